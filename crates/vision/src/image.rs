@@ -3,6 +3,14 @@
 //! One generic [`Image<T>`] serves every pixel type: `f32` depth in metres or grey levels,
 //! `[u8; 3]` sRGB colour, `u16` link ids, `[f32; 3]` normals. Pixel (x, y) is column x, row y,
 //! stored at `y * width + x`; x grows to the right and y downwards, as in the camera model.
+//!
+//! # Sub-pixel coordinates
+//!
+//! Everywhere in this crate, **pixel centres sit at integer coordinates**: pixel (x, y) covers
+//! the square [x - 0.5, x + 0.5] x [y - 0.5, y + 0.5], and a continuous position (2.0, 3.0) is
+//! the centre of pixel (2, 3). [`Image::bilinear`] interpolates between pixel centres, so it is
+//! defined on [0, width - 1] x [0, height - 1]. Image pyramids keep the same convention at every
+//! level: pixel (x, y) of level l is centred on (2^l x, 2^l y) of level 0.
 
 /// A row-major image of `T`.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,11 +30,84 @@ pub type Rgb8 = Image<[u8; 3]>;
 pub type LabelImage = Image<u16>;
 /// Unit normals (camera frame), zero where nothing was hit.
 pub type NormalImage = Image<[f32; 3]>;
+/// A binary mask: `true` marks the pixels of interest (edges, foreground, features).
+pub type Mask = Image<bool>;
+
+/// An axis-aligned pixel rectangle: columns `x..x + width`, rows `y..y + height` (half-open).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct Rect {
+    /// Leftmost column.
+    pub x: usize,
+    /// Top row.
+    pub y: usize,
+    /// Number of columns.
+    pub width: usize,
+    /// Number of rows.
+    pub height: usize,
+}
+
+impl Rect {
+    /// A rectangle from its top-left pixel and its size.
+    pub const fn new(x: usize, y: usize, width: usize, height: usize) -> Self {
+        Self {
+            x,
+            y,
+            width,
+            height,
+        }
+    }
+
+    /// The smallest rectangle holding the inclusive pixel range `min..=max`.
+    pub fn from_corners(min: (usize, usize), max: (usize, usize)) -> Self {
+        Self::new(min.0, min.1, max.0 + 1 - min.0, max.1 + 1 - min.1)
+    }
+
+    /// One past the rightmost column.
+    pub const fn x_end(&self) -> usize {
+        self.x + self.width
+    }
+
+    /// One past the bottom row.
+    pub const fn y_end(&self) -> usize {
+        self.y + self.height
+    }
+
+    /// Number of pixels.
+    pub const fn area(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// Whether the rectangle holds no pixel.
+    pub const fn is_empty(&self) -> bool {
+        self.width == 0 || self.height == 0
+    }
+
+    /// Whether pixel (x, y) lies inside.
+    pub const fn contains(&self, x: usize, y: usize) -> bool {
+        x >= self.x && x < self.x_end() && y >= self.y && y < self.y_end()
+    }
+
+    /// The part of the rectangle inside a `width` x `height` image (possibly empty).
+    pub fn clipped(&self, width: usize, height: usize) -> Self {
+        let x = self.x.min(width);
+        let y = self.y.min(height);
+        Self::new(
+            x,
+            y,
+            self.x_end().min(width) - x,
+            self.y_end().min(height) - y,
+        )
+    }
+}
 
 impl<T: Clone> Image<T> {
     /// An image filled with `value`.
     pub fn new(width: usize, height: usize, value: T) -> Self {
-        Self { width, height, data: vec![value; width * height] }
+        Self {
+            width,
+            height,
+            data: vec![value; width * height],
+        }
     }
 
     /// Sets every pixel to `value` (keeps the allocation).
@@ -34,16 +115,53 @@ impl<T: Clone> Image<T> {
         self.data.fill(value);
     }
 
+    /// Makes the image `width` x `height` filled with `value`, reusing the allocation when it
+    /// is large enough. Use it to keep output buffers alive across frames.
+    pub fn reset(&mut self, width: usize, height: usize, value: T) {
+        self.width = width;
+        self.height = height;
+        self.data.clear();
+        self.data.resize(width * height, value);
+    }
+
+    /// Makes `self` a copy of `src`, reusing the allocation.
+    pub fn copy_from(&mut self, src: &Self) {
+        self.width = src.width;
+        self.height = src.height;
+        self.data.clone_from(&src.data);
+    }
+
     /// Applies `f` to every pixel, producing a new image.
     pub fn map<U, F: FnMut(&T) -> U>(&self, f: F) -> Image<U> {
-        Image { width: self.width, height: self.height, data: self.data.iter().map(f).collect() }
+        Image {
+            width: self.width,
+            height: self.height,
+            data: self.data.iter().map(f).collect(),
+        }
     }
 }
 
 impl<T> Image<T> {
     /// Wraps a row-major buffer; `None` when `data.len() != width * height`.
     pub fn from_vec(width: usize, height: usize, data: Vec<T>) -> Option<Self> {
-        (data.len() == width * height).then_some(Self { width, height, data })
+        (data.len() == width * height).then_some(Self {
+            width,
+            height,
+            data,
+        })
+    }
+
+    /// Builds an image by calling `f(x, y)` for every pixel, row by row.
+    pub fn from_fn<F: FnMut(usize, usize) -> T>(width: usize, height: usize, mut f: F) -> Self {
+        let mut data = Vec::with_capacity(width * height);
+        for y in 0..height {
+            data.extend((0..width).map(|x| f(x, y)));
+        }
+        Self {
+            width,
+            height,
+            data,
+        }
     }
 
     /// Width in pixels.
@@ -114,7 +232,136 @@ impl<T> Image<T> {
     /// The pixel at signed (x, y), or `None` outside the image.
     #[inline]
     pub fn get(&self, x: i64, y: i64) -> Option<&T> {
-        self.contains(x, y).then(|| &self.data[y as usize * self.width + x as usize])
+        self.contains(x, y)
+            .then(|| &self.data[y as usize * self.width + x as usize])
+    }
+
+    /// Whether `other` has the same width and height.
+    #[inline]
+    pub fn same_size<U>(&self, other: &Image<U>) -> bool {
+        self.size() == other.size()
+    }
+
+    /// The rectangle covering the whole image.
+    pub fn rect(&self) -> Rect {
+        Rect::new(0, 0, self.width, self.height)
+    }
+
+    /// Iterates over the rows, top to bottom.
+    pub fn rows(&self) -> impl ExactSizeIterator<Item = &[T]> + '_ {
+        // `max(1)`: `chunks_exact(0)` panics; an image of width 0 has no pixels anyway.
+        self.data.chunks_exact(self.width.max(1))
+    }
+
+    /// Converts a linear index into `as_slice()` back to (x, y).
+    #[inline]
+    pub fn coords_of(&self, index: usize) -> (usize, usize) {
+        (index % self.width, index / self.width)
+    }
+}
+
+impl<T: Send + Sync> Image<T> {
+    /// Calls `f(y, row)` for every row, rows processed in parallel with rayon.
+    ///
+    /// Each row is produced by the same code whatever thread runs it, so as long as `f`
+    /// depends only on `y` and its captured read-only inputs the result is bit-identical for any
+    /// thread count.
+    pub(crate) fn par_rows_mut<F>(&mut self, f: F)
+    where
+        F: Fn(usize, &mut [T]) + Send + Sync,
+    {
+        self.par_rows_mut_with(|| (), |(), y, row| f(y, row));
+    }
+
+    /// Like [`Image::par_rows_mut`] with a per-task scratch value made by `init` (row buffers).
+    /// `f` must fully overwrite whatever it reads from the scratch, so that results do not
+    /// depend on which rows shared a task.
+    pub(crate) fn par_rows_mut_with<S, I, F>(&mut self, init: I, f: F)
+    where
+        I: Fn() -> S + Send + Sync,
+        F: Fn(&mut S, usize, &mut [T]) + Send + Sync,
+    {
+        use rayon::prelude::*;
+        if self.width == 0 || self.height == 0 {
+            return;
+        }
+        // Rows per rayon task: enough work per task that scheduling costs are negligible.
+        let rows_per_task = (16_384 / self.width).max(1);
+        self.data
+            .par_chunks_mut(self.width)
+            .with_min_len(rows_per_task)
+            .enumerate()
+            .for_each_init(init, |scratch, (y, row)| f(scratch, y, row));
+    }
+}
+
+/// Calls `f(scratch, y, row_a, row_b)` for every row of two images of the same size in
+/// parallel; the two-output version of [`Image::par_rows_mut_with`], with the same determinism.
+pub(crate) fn par_rows_mut_pair<A, B, S, I, F>(a: &mut Image<A>, b: &mut Image<B>, init: I, f: F)
+where
+    A: Send,
+    B: Send,
+    I: Fn() -> S + Send + Sync,
+    F: Fn(&mut S, usize, &mut [A], &mut [B]) + Send + Sync,
+{
+    use rayon::prelude::*;
+    assert!(
+        a.same_size(b),
+        "par_rows_mut_pair needs images of the same size"
+    );
+    if a.width == 0 || a.height == 0 {
+        return;
+    }
+    let rows_per_task = (16_384 / a.width).max(1);
+    a.data
+        .par_chunks_mut(a.width)
+        .zip(b.data.par_chunks_mut(b.width))
+        .with_min_len(rows_per_task)
+        .enumerate()
+        .for_each_init(init, |scratch, (y, (row_a, row_b))| {
+            f(scratch, y, row_a, row_b)
+        });
+}
+
+impl Image<f32> {
+    /// Bilinear interpolation at the continuous position (x, y), or `None` outside
+    /// [0, width - 1] x [0, height - 1] (pixel centres at integer coordinates) or for NaN input.
+    #[inline]
+    pub fn bilinear(&self, x: f32, y: f32) -> Option<f32> {
+        let inside = x >= 0.0
+            && y >= 0.0
+            && x <= (self.width as f32 - 1.0)
+            && y <= (self.height as f32 - 1.0);
+        inside.then(|| self.interpolate(x, y))
+    }
+
+    /// Bilinear interpolation with the position clamped into the image first, i.e. the border
+    /// pixels repeat outwards. An empty image samples as 0.
+    #[inline]
+    pub fn bilinear_clamped(&self, x: f32, y: f32) -> f32 {
+        if self.data.is_empty() {
+            return 0.0;
+        }
+        // `max` then `min` also maps NaN to 0.
+        let x = x.max(0.0).min(self.width as f32 - 1.0);
+        let y = y.max(0.0).min(self.height as f32 - 1.0);
+        self.interpolate(x, y)
+    }
+
+    /// Bilinear interpolation for a position already known to lie inside the image.
+    #[inline]
+    fn interpolate(&self, x: f32, y: f32) -> f32 {
+        let x0 = x as usize; // floor, since x >= 0
+        let y0 = y as usize;
+        let x1 = (x0 + 1).min(self.width - 1);
+        let y1 = (y0 + 1).min(self.height - 1);
+        let fx = x - x0 as f32;
+        let fy = y - y0 as f32;
+        let top = self.row(y0);
+        let bottom = self.row(y1);
+        let t = top[x0] + fx * (top[x1] - top[x0]);
+        let b = bottom[x0] + fx * (bottom[x1] - bottom[x0]);
+        t + fy * (b - t)
     }
 }
 
@@ -131,6 +378,37 @@ mod tests {
         assert_eq!(img.get(2, 1), Some(&7));
         assert_eq!(img.get(3, 1), None);
         assert_eq!(img.get(-1, 0), None);
+    }
+
+    #[test]
+    fn bilinear_interpolates_between_pixel_centres() {
+        let img = Image::from_fn(3, 2, |x, y| (x + 10 * y) as f32);
+        assert_eq!(img.bilinear(1.0, 1.0), Some(11.0));
+        assert_eq!(img.bilinear(0.5, 0.5), Some(5.5));
+        assert_eq!(img.bilinear(2.0, 1.0), Some(12.0));
+        assert_eq!(img.bilinear(2.01, 1.0), None);
+        assert_eq!(img.bilinear(-0.01, 0.0), None);
+        assert_eq!(img.bilinear(f32::NAN, 0.0), None);
+        assert_eq!(img.bilinear_clamped(-5.0, 0.25), 2.5);
+        assert_eq!(img.bilinear_clamped(9.0, 9.0), 12.0);
+    }
+
+    #[test]
+    fn rect_clipping_and_corners() {
+        let r = Rect::from_corners((2, 3), (4, 3));
+        assert_eq!(r, Rect::new(2, 3, 3, 1));
+        assert_eq!(r.area(), 3);
+        assert!(r.contains(4, 3) && !r.contains(5, 3));
+        assert_eq!(Rect::new(8, 1, 5, 5).clipped(10, 4), Rect::new(8, 1, 2, 3));
+        assert!(Rect::new(20, 0, 5, 5).clipped(10, 4).is_empty());
+    }
+
+    #[test]
+    fn reset_resizes_and_fills() {
+        let mut img = Image::new(4, 4, 1u8);
+        img.reset(2, 3, 9);
+        assert_eq!(img.size(), (2, 3));
+        assert!(img.as_slice().iter().all(|&v| v == 9));
     }
 
     #[test]

@@ -1,0 +1,392 @@
+//! Exact Euclidean distance transform of a binary mask, with the nearest feature pixel of every
+//! pixel.
+//!
+//! For every pixel p, [`DistanceTransform`] gives the Euclidean distance in pixels to the
+//! nearest `true` pixel of the mask (a *feature*, e.g. a Canny edge pixel) and which pixel that
+//! is. Chamfer-style trackers read the distance to score a hypothesis; the coarse-to-fine
+//! tracker reads the nearest index to pair each projected model edge point with an observed
+//! edge pixel and then compares their normals.
+//!
+//! Method: Felzenszwalb and Huttenlocher, "Distance Transforms of Sampled Functions" (2012).
+//! The squared distance is separable: a first pass finds, in every column, the nearest feature
+//! row; a second pass takes, in every row, the lower envelope of the parabolas
+//! `(x - x')^2 + g(x')^2` ([`Envelope1d`]). Both passes are linear in the number of pixels;
+//! the second runs row-parallel (bit-identical for any thread count). The result is exact, not
+//! a chamfer approximation; distances are measured between pixel centres.
+//!
+//! Ties (several features at the same distance) are broken deterministically but without a
+//! documented preference; any of them is a correct nearest feature.
+
+use crate::image::{GrayF32, Image, Mask, par_rows_mut_pair};
+
+/// Index value meaning "no feature" (the mask had no `true` pixel).
+pub const NO_FEATURE: u32 = u32::MAX;
+
+/// Lower envelope of sampled parabolas, the 1-D step of the transform; keeps its scratch
+/// buffers between calls.
+///
+/// Given samples f(0..n) (`f64::INFINITY` where there is no site), it finds for every q the
+/// p minimising `(q - p)^2 + f(p)`. That minimum is the 1-D generalised squared distance.
+#[derive(Clone, Debug, Default)]
+pub struct Envelope1d {
+    /// Parabolas on the envelope, left to right; only the first `len` entries are live.
+    parabolas: Vec<Parabola>,
+}
+
+/// One parabola `(x - site)^2 + f(site)` of the envelope.
+#[derive(Clone, Copy, Debug, Default)]
+struct Parabola {
+    site: u32,
+    /// `f(site) + site^2`, the part of the intersection formula that depends on the site only.
+    height: f64,
+    /// Abscissa where this parabola becomes the lowest (minus infinity for the first one).
+    start: f64,
+}
+
+impl Envelope1d {
+    /// An envelope solver with empty scratch buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Writes into `argmin[q]` the p minimising `(q - p)^2 + f[p]`, or [`NO_FEATURE`] when every
+    /// `f[p]` is infinite. The minimum itself is `(q - argmin[q])^2 + f[argmin[q]]`.
+    ///
+    /// Arithmetic is in f64. For integer samples below 2^26 and fewer than 2^20 samples
+    /// (squared image distances) the numerators and denominators of the parabola intersections
+    /// are exact and distinct intersections differ by far more than the rounding of one
+    /// division, so every comparison, hence the envelope and the result, is exact.
+    ///
+    /// # Panics
+    /// If `argmin` is shorter than `f`, or `f` has more than `u32::MAX - 1` samples.
+    pub fn solve(&mut self, f: &[f64], argmin: &mut [u32]) {
+        assert!(
+            argmin.len() >= f.len(),
+            "argmin must have one entry per sample"
+        );
+        assert!(f.len() < NO_FEATURE as usize, "too many samples");
+        let len = self.build(f);
+        self.read_out(len, &mut argmin[..f.len()]);
+    }
+
+    /// Builds the envelope of the parabolas rooted at the finite samples of `f`; returns the
+    /// number of parabolas on it.
+    fn build(&mut self, f: &[f64]) -> usize {
+        self.parabolas.resize(f.len(), Parabola::default());
+        let envelope = &mut self.parabolas[..];
+        let mut len = 0;
+        for (q, &fq) in f.iter().enumerate().filter(|(_, fq)| fq.is_finite()) {
+            let qf = q as f64;
+            let height = fq + qf * qf;
+            // Pop every parabola that the new one hides entirely; the first is never hidden.
+            let mut start = f64::NEG_INFINITY;
+            while len > 0 {
+                let last = envelope[len - 1];
+                start = (height - last.height) / (2.0 * (qf - f64::from(last.site)));
+                if len > 1 && start <= last.start {
+                    len -= 1;
+                } else {
+                    break;
+                }
+            }
+            envelope[len] = Parabola {
+                site: q as u32,
+                height,
+                start,
+            };
+            len += 1;
+        }
+        len
+    }
+
+    /// Reads the first `len` parabolas of the envelope at every integer q of `argmin`.
+    fn read_out(&self, len: usize, argmin: &mut [u32]) {
+        let envelope = &self.parabolas[..len];
+        let Some(first) = envelope.first() else {
+            argmin.fill(NO_FEATURE);
+            return;
+        };
+        let mut current = first;
+        let mut rest = envelope[1..].iter().peekable();
+        for (q, out) in argmin.iter_mut().enumerate() {
+            while let Some(next) = rest.next_if(|next| next.start < q as f64) {
+                current = next;
+            }
+            *out = current.site;
+        }
+    }
+}
+
+/// Distance to, and index of, the nearest feature pixel of every pixel; reusable across frames.
+#[derive(Clone, Debug)]
+pub struct DistanceTransform {
+    distance_px: GrayF32,
+    nearest: Image<u32>,
+    /// Per pixel, the row of the nearest feature in the same column ([`NO_FEATURE`]: none).
+    column_nearest_row: Image<u32>,
+}
+
+impl Default for DistanceTransform {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl DistanceTransform {
+    /// An empty transform, to be filled by [`DistanceTransform::compute_into`].
+    pub fn new() -> Self {
+        Self {
+            distance_px: GrayF32::new(0, 0, 0.0),
+            nearest: Image::new(0, 0, NO_FEATURE),
+            column_nearest_row: Image::new(0, 0, NO_FEATURE),
+        }
+    }
+
+    /// The transform of `features`.
+    pub fn compute(features: &Mask) -> Self {
+        let mut transform = Self::new();
+        transform.compute_into(features);
+        transform
+    }
+
+    /// Recomputes the transform for `features`, reusing the buffers.
+    ///
+    /// # Panics
+    /// If the mask has `u32::MAX` pixels or more (indices are `u32`).
+    pub fn compute_into(&mut self, features: &Mask) {
+        let pixels = features.width() * features.height();
+        assert!(
+            pixels < NO_FEATURE as usize,
+            "image too large for u32 pixel indices"
+        );
+        self.nearest_feature_rows_by_column(features);
+        self.nearest_features_by_row();
+    }
+
+    /// Euclidean distance in pixels to the nearest feature (`f32::INFINITY` if there is none;
+    /// 0 on features).
+    pub fn distance(&self) -> &GrayF32 {
+        &self.distance_px
+    }
+
+    /// Linear index (`y * width + x`) of the nearest feature of every pixel, or [`NO_FEATURE`].
+    pub fn nearest_index(&self) -> &Image<u32> {
+        &self.nearest
+    }
+
+    /// Distance in pixels from (x, y) to its nearest feature.
+    pub fn distance_at(&self, x: usize, y: usize) -> f32 {
+        *self.distance_px.at(x, y)
+    }
+
+    /// The nearest feature pixel of (x, y), or `None` when the mask had no feature.
+    pub fn nearest_at(&self, x: usize, y: usize) -> Option<(usize, usize)> {
+        let index = *self.nearest.at(x, y);
+        (index != NO_FEATURE).then(|| self.nearest.coords_of(index as usize))
+    }
+
+    /// Exact squared distance (integer, pixels^2) from (x, y) to its nearest feature.
+    pub fn squared_distance_at(&self, x: usize, y: usize) -> Option<u64> {
+        self.nearest_at(x, y)
+            .map(|(fx, fy)| squared_distance((x, y), (fx, fy)))
+    }
+
+    /// Column pass: two sweeps (down, then up) keeping the nearest feature row per column.
+    fn nearest_feature_rows_by_column(&mut self, features: &Mask) {
+        let (width, height) = features.size();
+        let rows = &mut self.column_nearest_row;
+        rows.reset(width, height, NO_FEATURE);
+        // Downwards: the last feature row at or above y.
+        let mut above = vec![NO_FEATURE; width];
+        for y in 0..height {
+            for ((last, &is_feature), out) in
+                above.iter_mut().zip(features.row(y)).zip(rows.row_mut(y))
+            {
+                if is_feature {
+                    *last = y as u32;
+                }
+                *out = *last;
+            }
+        }
+        // Upwards: replace by the first feature row below y where that one is nearer.
+        let mut below = above; // reuse the allocation
+        below.fill(NO_FEATURE);
+        for y in (0..height).rev() {
+            for ((next, &is_feature), out) in
+                below.iter_mut().zip(features.row(y)).zip(rows.row_mut(y))
+            {
+                if is_feature {
+                    *next = y as u32;
+                }
+                let y = y as u32;
+                let nearer_below =
+                    *next != NO_FEATURE && (*out == NO_FEATURE || *next - y < y - *out);
+                if nearer_below {
+                    *out = *next;
+                }
+            }
+        }
+    }
+
+    /// Row pass: in every row, the lower envelope of `(x - x')^2 + dy(x')^2` picks the column
+    /// x' of the nearest feature; its row comes from the column pass. Writes the nearest index
+    /// and the distance (exact: integer squared distance, one square root).
+    fn nearest_features_by_row(&mut self) {
+        let (width, height) = self.column_nearest_row.size();
+        let column_rows = &self.column_nearest_row;
+        self.nearest.reset(width, height, NO_FEATURE);
+        self.distance_px.reset(width, height, f32::INFINITY);
+        par_rows_mut_pair(
+            &mut self.nearest,
+            &mut self.distance_px,
+            || {
+                (
+                    Envelope1d::new(),
+                    vec![0.0f64; width],
+                    vec![NO_FEATURE; width],
+                )
+            },
+            |(envelope, f, argmin), y, nearest, distance| {
+                let column_rows = column_rows.row(y);
+                for (fx, &row) in f.iter_mut().zip(column_rows) {
+                    *fx = if row == NO_FEATURE {
+                        f64::INFINITY
+                    } else {
+                        (f64::from(row) - y as f64).powi(2)
+                    };
+                }
+                envelope.solve(f, argmin);
+                for (x, ((n, d), &feature_x)) in nearest
+                    .iter_mut()
+                    .zip(distance.iter_mut())
+                    .zip(argmin.iter())
+                    .enumerate()
+                {
+                    if feature_x != NO_FEATURE {
+                        let feature_y = column_rows[feature_x as usize];
+                        *n = feature_y * width as u32 + feature_x;
+                        *d = distance_from_squared(squared_distance(
+                            (x, y),
+                            (feature_x as usize, feature_y as usize),
+                        ));
+                    }
+                }
+            },
+        );
+    }
+}
+
+/// `sqrt(d2)` rounded to the nearest f32: a single f32 square root is correctly rounded for
+/// every `d2` exactly representable in f32 (below 2^24, i.e. any image up to 2896 px across).
+#[inline]
+fn distance_from_squared(d2: u64) -> f32 {
+    if d2 < 1 << 24 {
+        (d2 as f32).sqrt()
+    } else {
+        (d2 as f64).sqrt() as f32
+    }
+}
+
+/// Squared Euclidean distance between two pixels.
+#[inline]
+fn squared_distance(a: (usize, usize), b: (usize, usize)) -> u64 {
+    let dx = a.0.abs_diff(b.0) as u64;
+    let dy = a.1.abs_diff(b.1) as u64;
+    dx * dx + dy * dy
+}
+
+/// Distance transform of `features` (allocates; keep a [`DistanceTransform`] to reuse buffers).
+pub fn distance_transform(features: &Mask) -> DistanceTransform {
+    DistanceTransform::compute(features)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn mask_strategy() -> impl Strategy<Value = Mask> {
+        (1usize..14, 1usize..14, 0.0f64..0.3).prop_flat_map(|(w, h, density)| {
+            prop::collection::vec(prop::bool::weighted(density.max(0.01)), w * h).prop_map(
+                move |bits| Mask::from_vec(w, h, bits).unwrap_or_else(|| Mask::new(w, h, false)),
+            )
+        })
+    }
+
+    fn brute_force_squared(mask: &Mask, x: usize, y: usize) -> Option<u64> {
+        let (w, h) = mask.size();
+        (0..h)
+            .flat_map(|fy| (0..w).map(move |fx| (fx, fy)))
+            .filter(|&(fx, fy)| *mask.at(fx, fy))
+            .map(|f| squared_distance((x, y), f))
+            .min()
+    }
+
+    #[test]
+    fn single_feature_gives_euclidean_distances() {
+        let mut mask = Mask::new(7, 5, false);
+        *mask.at_mut(2, 1) = true;
+        let dt = distance_transform(&mask);
+        assert_eq!(dt.distance_at(2, 1), 0.0);
+        assert_eq!(dt.distance_at(5, 5 - 1), (9.0f32 + 9.0).sqrt());
+        assert_eq!(dt.nearest_at(6, 0), Some((2, 1)));
+        assert_eq!(dt.squared_distance_at(0, 4), Some(4 + 9));
+    }
+
+    #[test]
+    fn empty_mask_has_no_nearest_feature() {
+        let dt = distance_transform(&Mask::new(4, 3, false));
+        assert!(dt.distance().as_slice().iter().all(|d| d.is_infinite()));
+        assert_eq!(dt.nearest_at(1, 1), None);
+        let empty = distance_transform(&Mask::new(0, 0, false));
+        assert_eq!(empty.distance().size(), (0, 0));
+    }
+
+    #[test]
+    fn buffers_are_reused_across_sizes() {
+        let mut dt = DistanceTransform::new();
+        dt.compute_into(&Mask::new(9, 9, true));
+        let mut small = Mask::new(3, 2, false);
+        *small.at_mut(2, 1) = true;
+        dt.compute_into(&small);
+        assert_eq!(dt.distance().size(), (3, 2));
+        assert_eq!(dt.nearest_at(0, 0), Some((2, 1)));
+    }
+
+    proptest! {
+        #[test]
+        fn matches_brute_force_and_nearest_is_at_that_distance(mask in mask_strategy()) {
+            let dt = distance_transform(&mask);
+            for y in 0..mask.height() {
+                for x in 0..mask.width() {
+                    let expected = brute_force_squared(&mask, x, y);
+                    prop_assert_eq!(dt.squared_distance_at(x, y), expected, "at ({}, {})", x, y);
+                    match (expected, dt.nearest_at(x, y)) {
+                        (Some(d2), Some((fx, fy))) => {
+                            prop_assert!(*mask.at(fx, fy), "nearest ({}, {}) is not a feature", fx, fy);
+                            prop_assert_eq!(dt.distance_at(x, y), (d2 as f64).sqrt() as f32);
+                        }
+                        (None, None) => prop_assert!(dt.distance_at(x, y).is_infinite()),
+                        (e, n) => prop_assert!(false, "expected {:?}, nearest {:?}", e, n),
+                    }
+                }
+            }
+        }
+
+        #[test]
+        fn envelope_solves_the_1d_problem(f in prop::collection::vec(prop::option::weighted(0.4, 0u32..50), 1..30)) {
+            let samples: Vec<f64> = f.iter().map(|v| v.map_or(f64::INFINITY, f64::from)).collect();
+            let mut argmin = vec![0; samples.len()];
+            Envelope1d::new().solve(&samples, &mut argmin);
+            for (q, &p) in argmin.iter().enumerate() {
+                let value = |p: usize| (q as f64 - p as f64).powi(2) + samples[p];
+                let best = (0..samples.len()).map(value).fold(f64::INFINITY, f64::min);
+                if best.is_infinite() {
+                    prop_assert_eq!(p, NO_FEATURE);
+                } else {
+                    prop_assert_eq!(value(p as usize), best);
+                }
+            }
+        }
+    }
+}
