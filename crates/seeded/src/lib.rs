@@ -45,7 +45,10 @@ impl Stream {
             let word = mix(h0 ^ mix(seed.wrapping_add(i as u64 + 1)));
             chunk.copy_from_slice(&word.to_le_bytes());
         }
-        Self { rng: ChaCha8Rng::from_seed(key), spare_normal: None }
+        Self {
+            rng: ChaCha8Rng::from_seed(key),
+            spare_normal: None,
+        }
     }
 
     /// A child stream, named relative to this one's seed material: `child("frame/7")`.

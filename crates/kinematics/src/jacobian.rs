@@ -1,0 +1,204 @@
+//! Point and frame Jacobians from a [`Poses`], in world or any other frame.
+//!
+//! Columns follow the raw state (`Wrt::Raw`: a floating base contributes the 4 quaternion
+//! components, DigitEyes eq. 10 and appendix A) or the tangent space (`Wrt::Tangent`: a 6-DOF
+//! base increment, translation then world rotation vector; see [`crate::state`]). Formulas
+//! (MATH.md): a revolute joint with world axis `a` through `o` gives `a x (p - o)`; a prismatic
+//! joint `a`; a mimic joint `k a_m x (p - o_m)` added to its driver's column; a quaternion
+//! component `q_j` gives `omega_j x (p - t)` with `omega_j = 2 E(q/|q|) e_j / |q|` — the exact
+//! derivative of the normalised rotation `R(q/|q|)` that forward kinematics uses, at any
+//! non-zero q (on the unit sphere it is DigitEyes' `2 E(q) e_j`).
+//!
+//! Frame Jacobians stack the linear velocity of the link origin (rows 0..3) over the angular
+//! velocity (rows 3..6).
+
+use crate::fk::Poses;
+use crate::model::{LinkId, Model};
+use crate::state::{BaseKind, Wrt};
+use nalgebra::{Dyn, Matrix3xX, OMatrix, Point3, Rotation3, U6, Vector3};
+
+/// A 6 x n frame Jacobian (linear rows first).
+pub type FrameJacobian = OMatrix<f64, U6, Dyn>;
+/// A 3 x n point Jacobian.
+pub type PointJacobian = Matrix3xX<f64>;
+
+/// Receives Jacobian columns: linear and (for frames) angular parts.
+trait ColumnSink {
+    fn add(&mut self, col: usize, linear: Vector3<f64>, angular: Vector3<f64>);
+}
+
+impl ColumnSink for PointJacobian {
+    #[inline]
+    fn add(&mut self, col: usize, linear: Vector3<f64>, _angular: Vector3<f64>) {
+        let mut c = self.column_mut(col);
+        c += linear;
+    }
+}
+
+impl ColumnSink for FrameJacobian {
+    #[inline]
+    fn add(&mut self, col: usize, linear: Vector3<f64>, angular: Vector3<f64>) {
+        let mut c = self.column_mut(col);
+        c.fixed_rows_mut::<3>(0).add_assign(&linear);
+        c.fixed_rows_mut::<3>(3).add_assign(&angular);
+    }
+}
+
+trait AddAssign3 {
+    fn add_assign(&mut self, v: &Vector3<f64>);
+}
+
+impl<S: nalgebra::StorageMut<f64, nalgebra::U3, nalgebra::U1>> AddAssign3
+    for nalgebra::Matrix<f64, nalgebra::U3, nalgebra::U1, S>
+{
+    #[inline]
+    fn add_assign(&mut self, v: &Vector3<f64>) {
+        *self += v;
+    }
+}
+
+impl Model {
+    /// The 3 x n Jacobian of a point fixed to `link`, given by its world position, in world
+    /// coordinates.
+    pub fn point_jacobian(
+        &self,
+        poses: &Poses,
+        link: LinkId,
+        point_world: &Point3<f64>,
+        wrt: Wrt,
+    ) -> PointJacobian {
+        let mut j = PointJacobian::zeros(self.layout.columns(wrt));
+        self.point_jacobian_into(poses, link, point_world, wrt, &mut j);
+        j
+    }
+
+    /// In-place form of [`Model::point_jacobian`]; `out` must have the right column count.
+    pub fn point_jacobian_into(
+        &self,
+        poses: &Poses,
+        link: LinkId,
+        point_world: &Point3<f64>,
+        wrt: Wrt,
+        out: &mut PointJacobian,
+    ) {
+        assert_eq!(
+            out.ncols(),
+            self.layout.columns(wrt),
+            "Jacobian has the wrong column count"
+        );
+        out.fill(0.0);
+        self.accumulate(poses, link, &point_world.coords, wrt, out);
+    }
+
+    /// The 6 x n frame Jacobian of `link` (velocity of its origin over its angular velocity),
+    /// world coordinates.
+    pub fn frame_jacobian(&self, poses: &Poses, link: LinkId, wrt: Wrt) -> FrameJacobian {
+        let mut j = FrameJacobian::zeros(self.layout.columns(wrt));
+        self.frame_jacobian_into(poses, link, wrt, &mut j);
+        j
+    }
+
+    /// In-place form of [`Model::frame_jacobian`].
+    pub fn frame_jacobian_into(
+        &self,
+        poses: &Poses,
+        link: LinkId,
+        wrt: Wrt,
+        out: &mut FrameJacobian,
+    ) {
+        assert_eq!(
+            out.ncols(),
+            self.layout.columns(wrt),
+            "Jacobian has the wrong column count"
+        );
+        out.fill(0.0);
+        let origin = poses.world_from_link[link.0].translation.vector;
+        self.accumulate(poses, link, &origin, wrt, out);
+    }
+
+    /// Adds every column that moves `p` (world) on `link`.
+    fn accumulate<S: ColumnSink>(
+        &self,
+        poses: &Poses,
+        link: LinkId,
+        p: &Vector3<f64>,
+        wrt: Wrt,
+        out: &mut S,
+    ) {
+        self.accumulate_base(poses, p, wrt, out);
+        for entry in &self.support[link.0] {
+            let frame = &poses.joint_frames[entry.joint.0];
+            let col = match wrt {
+                Wrt::Raw => entry.drive.param,
+                Wrt::Tangent => self.layout.tangent_column_of_joint(entry.drive.param),
+            };
+            let k = entry.drive.multiplier;
+            if entry.prismatic {
+                out.add(col, frame.axis * k, Vector3::zeros());
+            } else {
+                let linear = frame.axis.cross(&(p - frame.origin)) * k;
+                out.add(col, linear, frame.axis * k);
+            }
+        }
+    }
+
+    fn accumulate_base<S: ColumnSink>(
+        &self,
+        poses: &Poses,
+        p: &Vector3<f64>,
+        wrt: Wrt,
+        out: &mut S,
+    ) {
+        let base = &poses.base;
+        let r = p - base.origin;
+        match self.base {
+            BaseKind::Fixed => {}
+            BaseKind::Planar => {
+                let axes = &base.plane_axes;
+                out.add(0, axes.column(0).into_owned(), Vector3::zeros());
+                out.add(1, axes.column(1).into_owned(), Vector3::zeros());
+                let normal = axes.column(2).into_owned();
+                out.add(2, normal.cross(&r), normal);
+            }
+            BaseKind::Floating => {
+                for k in 0..3 {
+                    out.add(k, Vector3::ith(k, 1.0), Vector3::zeros());
+                }
+                match wrt {
+                    Wrt::Raw => {
+                        for j in 0..4 {
+                            let omega = base.quaternion_rates.column(j).into_owned();
+                            out.add(3 + j, omega.cross(&r), omega);
+                        }
+                    }
+                    Wrt::Tangent => {
+                        for k in 0..3 {
+                            let e = Vector3::ith(k, 1.0);
+                            out.add(3 + k, e.cross(&r), e);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Re-expresses a world point Jacobian in another frame: `target_from_world.rotation * J`
+/// (e.g. `camera_from_world` for DigitEyes' camera-frame Jacobians, eqs. 8-10).
+pub fn point_jacobian_in(j: &PointJacobian, target_from_world: &Rotation3<f64>) -> PointJacobian {
+    target_from_world.matrix() * j
+}
+
+/// Re-expresses a world frame Jacobian in another frame (both 3-row blocks rotated). The
+/// linear rows stay the velocity of the link origin.
+pub fn frame_jacobian_in(j: &FrameJacobian, target_from_world: &Rotation3<f64>) -> FrameJacobian {
+    let mut out = j.clone();
+    let r = target_from_world.matrix();
+    for mut c in out.column_iter_mut() {
+        let lin = r * c.fixed_rows::<3>(0);
+        let ang = r * c.fixed_rows::<3>(3);
+        c.fixed_rows_mut::<3>(0).copy_from(&lin);
+        c.fixed_rows_mut::<3>(3).copy_from(&ang);
+    }
+    out
+}
