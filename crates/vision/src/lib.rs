@@ -13,10 +13,14 @@
 //!   any thread count.
 
 pub mod canny;
+pub mod components;
 pub mod convert;
 pub mod distance;
 pub mod filter;
 pub mod flow;
+pub mod histogram;
 pub mod image;
+pub mod io;
+pub mod profile;
 
 pub use image::{DepthImage, GrayF32, Image, LabelImage, Mask, NormalImage, Rect, Rgb8};
