@@ -40,13 +40,14 @@ pub struct CannyParams {
 }
 
 impl Default for CannyParams {
-    /// sigma 1.4 px, thresholds 0.03 and 0.08 grey per pixel: a clean unit step gives about
-    /// 0.28, so contrast steps down to roughly 0.3 seed edges and 0.1 continue them.
+    /// sigma 1.4 px, thresholds 0.02 and 0.05 grey per pixel. A clean step of contrast c
+    /// peaks at about 0.28 c after smoothing, so steps of contrast 0.18 and more seed edges and
+    /// steps down to 0.07 continue them; smoothed 8-bit sensor noise stays near 0.001.
     fn default() -> Self {
         Self {
             sigma_px: 1.4,
-            low_threshold: 0.03,
-            high_threshold: 0.08,
+            low_threshold: 0.02,
+            high_threshold: 0.05,
         }
     }
 }
@@ -58,7 +59,7 @@ pub struct EdgePixel {
     pub x: u32,
     /// Row.
     pub y: u32,
-    /// Gradient orientation `atan2(gy, gx)`, radians in (-pi, pi]: the edge normal, pointing
+    /// Gradient orientation `atan2(gy, gx)`, radians in [-pi, pi]: the edge normal, pointing
     /// from dark to bright.
     pub normal_rad: f32,
     /// Gradient magnitude, grey units per pixel.

@@ -74,21 +74,30 @@ impl Envelope1d {
     fn build(&mut self, f: &[f64]) -> usize {
         self.parabolas.resize(f.len(), Parabola::default());
         let envelope = &mut self.parabolas[..];
-        let mut len = 0;
-        for (q, &fq) in f.iter().enumerate().filter(|(_, fq)| fq.is_finite()) {
+        let mut sites = f.iter().enumerate().filter(|(_, fq)| fq.is_finite());
+        let Some((first, &f_first)) = sites.next() else {
+            return 0;
+        };
+        let first = first as f64;
+        // The first parabola starts at minus infinity, so the pop test below never removes it.
+        envelope[0] = Parabola {
+            site: first as u32,
+            height: f_first + first * first,
+            start: f64::NEG_INFINITY,
+        };
+        let mut len = 1;
+        for (q, &fq) in sites {
             let qf = q as f64;
             let height = fq + qf * qf;
-            // Pop every parabola that the new one hides entirely; the first is never hidden.
-            let mut start = f64::NEG_INFINITY;
-            while len > 0 {
+            // Pop every parabola that the new one hides entirely.
+            let start = loop {
                 let last = envelope[len - 1];
-                start = (height - last.height) / (2.0 * (qf - f64::from(last.site)));
-                if len > 1 && start <= last.start {
-                    len -= 1;
-                } else {
-                    break;
+                let start = (height - last.height) / (2.0 * (qf - f64::from(last.site)));
+                if start > last.start {
+                    break start;
                 }
-            }
+                len -= 1;
+            };
             envelope[len] = Parabola {
                 site: q as u32,
                 height,
@@ -102,17 +111,16 @@ impl Envelope1d {
     /// Reads the first `len` parabolas of the envelope at every integer q of `argmin`.
     fn read_out(&self, len: usize, argmin: &mut [u32]) {
         let envelope = &self.parabolas[..len];
-        let Some(first) = envelope.first() else {
+        if envelope.is_empty() {
             argmin.fill(NO_FEATURE);
             return;
-        };
-        let mut current = first;
-        let mut rest = envelope[1..].iter().peekable();
+        }
+        let mut k = 0;
         for (q, out) in argmin.iter_mut().enumerate() {
-            while let Some(next) = rest.next_if(|next| next.start < q as f64) {
-                current = next;
+            while k + 1 < envelope.len() && envelope[k + 1].start < q as f64 {
+                k += 1;
             }
-            *out = current.site;
+            *out = envelope[k].site;
         }
     }
 }
@@ -195,7 +203,7 @@ impl DistanceTransform {
     fn nearest_feature_rows_by_column(&mut self, features: &Mask) {
         let (width, height) = features.size();
         let rows = &mut self.column_nearest_row;
-        rows.reset(width, height, NO_FEATURE);
+        rows.resize(width, height, NO_FEATURE); // the downward sweep writes every pixel
         // Downwards: the last feature row at or above y.
         let mut above = vec![NO_FEATURE; width];
         for y in 0..height {
@@ -234,8 +242,9 @@ impl DistanceTransform {
     fn nearest_features_by_row(&mut self) {
         let (width, height) = self.column_nearest_row.size();
         let column_rows = &self.column_nearest_row;
-        self.nearest.reset(width, height, NO_FEATURE);
-        self.distance_px.reset(width, height, f32::INFINITY);
+        // Every pixel is written below, so the buffers need the right size, not a fill.
+        self.nearest.resize(width, height, NO_FEATURE);
+        self.distance_px.resize(width, height, f32::INFINITY);
         par_rows_mut_pair(
             &mut self.nearest,
             &mut self.distance_px,
@@ -262,14 +271,16 @@ impl DistanceTransform {
                     .zip(argmin.iter())
                     .enumerate()
                 {
-                    if feature_x != NO_FEATURE {
+                    (*n, *d) = if feature_x == NO_FEATURE {
+                        (NO_FEATURE, f32::INFINITY)
+                    } else {
                         let feature_y = column_rows[feature_x as usize];
-                        *n = feature_y * width as u32 + feature_x;
-                        *d = distance_from_squared(squared_distance(
-                            (x, y),
-                            (feature_x as usize, feature_y as usize),
-                        ));
-                    }
+                        let d2 = squared_distance((x, y), (feature_x as usize, feature_y as usize));
+                        (
+                            feature_y * width as u32 + feature_x,
+                            distance_from_squared(d2),
+                        )
+                    };
                 }
             },
         );

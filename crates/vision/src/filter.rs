@@ -12,7 +12,7 @@
 //! * Borders replicate the edge pixel (clamp-to-edge); a constant image stays constant.
 //! * Gradients are in grey units **per pixel**: the Sobel operator is normalised by 1/8 so that
 //!   it and the central difference both estimate the same derivative. x grows to the right,
-//!   y grows downwards; orientations are `atan2(gy, gx)` in radians, (-pi, pi], measured from
+//!   y grows downwards; orientations are `atan2(gy, gx)` in radians, [-pi, pi], measured from
 //!   +x towards +y (clockwise on screen), pointing from dark to bright.
 //! * Rows are filtered in parallel with rayon; every output row is computed by the same code
 //!   whatever thread runs it, so results are bit-identical for any thread count.
@@ -261,7 +261,7 @@ impl Gradients {
         self.combine_into(out, |gx, gy| (gx * gx + gy * gy).sqrt());
     }
 
-    /// Gradient orientation image, radians in (-pi, pi].
+    /// Gradient orientation image, radians in [-pi, pi].
     pub fn orientation(&self) -> GrayF32 {
         let mut out = GrayF32::new(0, 0, 0.0);
         self.combine_into(&mut out, |gx, gy| gy.atan2(gx));

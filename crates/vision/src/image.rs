@@ -124,6 +124,15 @@ impl<T: Clone> Image<T> {
         self.data.resize(width * height, value);
     }
 
+    /// Makes the image `width` x `height`, reusing the allocation; unlike [`Image::reset`] the
+    /// pixels are left as they are (new ones set to `value`), so it is for buffers about to be
+    /// overwritten entirely.
+    pub fn resize(&mut self, width: usize, height: usize, value: T) {
+        self.width = width;
+        self.height = height;
+        self.data.resize(width * height, value);
+    }
+
     /// Makes `self` a copy of `src`, reusing the allocation.
     pub fn copy_from(&mut self, src: &Self) {
         self.width = src.width;

@@ -351,6 +351,8 @@ fn decode_png<T: PngPixel>(bytes: &[u8], path: &Path) -> Result<Image<T>, PngErr
             .ok_or_else(|| decoding_error(png::DecodingError::LimitsExceeded))?
     ];
     let frame = reader.next_frame(&mut buffer).map_err(decoding_error)?;
+    // Read on to the end marker, so that a file cut after its image data is still refused.
+    reader.finish().map_err(decoding_error)?;
     let row_bytes = width * T::BYTES;
     let mut pixels = Vec::with_capacity(width * height);
     for row in buffer.chunks_exact(frame.line_size).take(height) {
