@@ -33,8 +33,9 @@ fn synthetic_frame(shift_px: f32) -> GrayF32 {
     })
 }
 
-/// Median wall time of `REPEATS` runs of `f`.
-fn median_time(mut f: impl FnMut()) -> Duration {
+/// (minimum, median) wall time of `REPEATS` runs of `f`. On a shared machine the minimum is the
+/// better estimate of the undisturbed cost.
+fn wall_times(mut f: impl FnMut()) -> (Duration, Duration) {
     f(); // warm up caches and buffers
     let mut times: Vec<Duration> = (0..REPEATS)
         .map(|_| {
@@ -44,11 +45,13 @@ fn median_time(mut f: impl FnMut()) -> Duration {
         })
         .collect();
     times.sort();
-    times[REPEATS / 2]
+    (times[0], times[REPEATS / 2])
 }
 
 fn report(name: &str, f: impl FnMut()) {
-    println!("{name:<44} {:>8.3} ms", median_time(f).as_secs_f64() * 1e3);
+    let (min, median) = wall_times(f);
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!("{name:<44} {:>8.3} {:>8.3}", ms(min), ms(median));
 }
 
 fn run_all() {
@@ -94,7 +97,8 @@ fn run_all() {
 
 fn main() {
     for threads in [1, rayon::current_num_threads()] {
-        println!("--- {WIDTH}x{HEIGHT}, {threads} thread(s), median of {REPEATS} ---");
+        println!("--- {WIDTH}x{HEIGHT}, {threads} thread(s), {REPEATS} runs ---");
+        println!("{:<44} {:>8} {:>8}", "operation", "min ms", "med ms");
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
             Ok(pool) => pool.install(run_all),
             Err(error) => eprintln!("cannot build a {threads}-thread pool: {error}"),

@@ -84,10 +84,7 @@ pub fn rgb_to_gray(rgb: &Rgb8) -> GrayF32 {
 
 /// Like [`rgb_to_gray`], writing into `gray` (resized as needed) to reuse its allocation.
 pub fn rgb_to_gray_into(rgb: &Rgb8, gray: &mut GrayF32) {
-    gray.reset(rgb.width(), rgb.height(), 0.0);
-    for (g, &p) in gray.as_mut_slice().iter_mut().zip(rgb.as_slice()) {
-        *g = gray_of(p);
-    }
+    rgb.map_into(gray, |&p| gray_of(p));
 }
 
 /// Relative luminance in [0, 1] (Rec. 709 weights on linear light) of every pixel.
@@ -168,10 +165,7 @@ pub fn rgb_to_hsv(rgb: &Rgb8) -> Image<Hsv> {
 
 /// Like [`rgb_to_hsv`], writing into `hsv` (resized as needed) to reuse its allocation.
 pub fn rgb_to_hsv_into(rgb: &Rgb8, hsv: &mut Image<Hsv>) {
-    hsv.reset(rgb.width(), rgb.height(), Hsv::default());
-    for (h, &p) in hsv.as_mut_slice().iter_mut().zip(rgb.as_slice()) {
-        *h = hsv_of(p);
-    }
+    rgb.map_into(hsv, |&p| hsv_of(p));
 }
 
 #[inline]

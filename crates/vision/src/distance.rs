@@ -25,22 +25,39 @@ pub const NO_FEATURE: u32 = u32::MAX;
 /// Lower envelope of sampled parabolas, the 1-D step of the transform; keeps its scratch
 /// buffers between calls.
 ///
-/// Given samples f(0..n) (`f64::INFINITY` where there is no site), it finds for every q the
-/// p minimising `(q - p)^2 + f(p)`. That minimum is the 1-D generalised squared distance.
+/// Given integer samples f(0..n) ([`NO_SITE`] where there is no site), it finds for every q
+/// the p minimising `(q - p)^2 + f(p)`. That minimum is the 1-D generalised squared distance.
+/// All arithmetic is exact integer arithmetic: parabola intersections are kept as fractions
+/// and compared by cross-multiplication.
 #[derive(Clone, Debug, Default)]
 pub struct Envelope1d {
     /// Parabolas on the envelope, left to right; only the first `len` entries are live.
     parabolas: Vec<Parabola>,
 }
 
+/// Sample value meaning "no parabola here" for [`Envelope1d::solve`].
+pub const NO_SITE: u32 = u32::MAX;
+
 /// One parabola `(x - site)^2 + f(site)` of the envelope.
 #[derive(Clone, Copy, Debug, Default)]
 struct Parabola {
     site: u32,
     /// `f(site) + site^2`, the part of the intersection formula that depends on the site only.
-    height: f64,
-    /// Abscissa where this parabola becomes the lowest (minus infinity for the first one).
-    start: f64,
+    height: i64,
+    /// Abscissa `start_num / start_den` (`start_den > 0`) where this parabola becomes the
+    /// lowest; unused (minus infinity) for the first parabola.
+    start_num: i64,
+    start_den: i64,
+}
+
+impl Parabola {
+    /// Whether this parabola starts at or after `num / den` (`den > 0`): then a new parabola
+    /// undercutting it from `num / den` on hides it entirely. Meaningless for the first
+    /// parabola, whose start is minus infinity.
+    #[inline]
+    fn starts_at_or_after(&self, num: i64, den: i64) -> bool {
+        self.start_num * den >= num * self.start_den
+    }
 }
 
 impl Envelope1d {
@@ -49,59 +66,49 @@ impl Envelope1d {
         Self::default()
     }
 
-    /// Writes into `argmin[q]` the p minimising `(q - p)^2 + f[p]`, or [`NO_FEATURE`] when every
-    /// `f[p]` is infinite. The minimum itself is `(q - argmin[q])^2 + f[argmin[q]]`.
-    ///
-    /// Arithmetic is in f64. For integer samples below 2^26 and fewer than 2^20 samples
-    /// (squared image distances) the numerators and denominators of the parabola intersections
-    /// are exact and distinct intersections differ by far more than the rounding of one
-    /// division, so every comparison, hence the envelope and the result, is exact.
+    /// Writes into `argmin[q]` the p minimising `(q - p)^2 + f[p]` over the samples that are not
+    /// [`NO_SITE`], or [`NO_FEATURE`] when there is none. The minimum itself is
+    /// `(q - argmin[q])^2 + f[argmin[q]]`. Exact.
     ///
     /// # Panics
-    /// If `argmin` is shorter than `f`, or `f` has more than `u32::MAX - 1` samples.
-    pub fn solve(&mut self, f: &[f64], argmin: &mut [u32]) {
+    /// If `argmin` is shorter than `f`, or `f` has 2^20 samples or more (the products of the
+    /// exact comparisons must fit in 64 bits).
+    pub fn solve(&mut self, f: &[u32], argmin: &mut [u32]) {
         assert!(
             argmin.len() >= f.len(),
             "argmin must have one entry per sample"
         );
-        assert!(f.len() < NO_FEATURE as usize, "too many samples");
+        assert!(f.len() < 1 << 20, "too many samples");
         let len = self.build(f);
         self.read_out(len, &mut argmin[..f.len()]);
     }
 
-    /// Builds the envelope of the parabolas rooted at the finite samples of `f`; returns the
-    /// number of parabolas on it.
-    fn build(&mut self, f: &[f64]) -> usize {
+    /// Builds the envelope of the parabolas rooted at the sites of `f`; returns the number of
+    /// parabolas on it.
+    fn build(&mut self, f: &[u32]) -> usize {
         self.parabolas.resize(f.len(), Parabola::default());
         let envelope = &mut self.parabolas[..];
-        let mut sites = f.iter().enumerate().filter(|(_, fq)| fq.is_finite());
-        let Some((first, &f_first)) = sites.next() else {
-            return 0;
-        };
-        let first = first as f64;
-        // The first parabola starts at minus infinity, so the pop test below never removes it.
-        envelope[0] = Parabola {
-            site: first as u32,
-            height: f_first + first * first,
-            start: f64::NEG_INFINITY,
-        };
-        let mut len = 1;
-        for (q, &fq) in sites {
-            let qf = q as f64;
-            let height = fq + qf * qf;
-            // Pop every parabola that the new one hides entirely.
-            let start = loop {
-                let last = envelope[len - 1];
-                let start = (height - last.height) / (2.0 * (qf - f64::from(last.site)));
-                if start > last.start {
-                    break start;
+        let mut len = 0;
+        for (q, &fq) in f.iter().enumerate().filter(|(_, fq)| **fq != NO_SITE) {
+            let qi = q as i64;
+            let height = i64::from(fq) + qi * qi;
+            // Pop every parabola that the new one hides entirely: those starting at or after
+            // the abscissa where the new one undercuts them. The first one is never hidden.
+            let (mut num, mut den) = (0, 1);
+            while len > 0 {
+                let last = &envelope[len - 1];
+                (num, den) = (height - last.height, 2 * (qi - i64::from(last.site)));
+                if len > 1 && last.starts_at_or_after(num, den) {
+                    len -= 1;
+                } else {
+                    break;
                 }
-                len -= 1;
-            };
+            }
             envelope[len] = Parabola {
                 site: q as u32,
                 height,
-                start,
+                start_num: num,
+                start_den: den,
             };
             len += 1;
         }
@@ -117,7 +124,10 @@ impl Envelope1d {
         }
         let mut k = 0;
         for (q, out) in argmin.iter_mut().enumerate() {
-            while k + 1 < envelope.len() && envelope[k + 1].start < q as f64 {
+            // Advance while the next parabola starts before q.
+            while k + 1 < envelope.len()
+                && envelope[k + 1].start_num < q as i64 * envelope[k + 1].start_den
+            {
                 k += 1;
             }
             *out = envelope[k].site;
@@ -251,7 +261,7 @@ impl DistanceTransform {
             || {
                 (
                     Envelope1d::new(),
-                    vec![0.0f64; width],
+                    vec![NO_SITE; width],
                     vec![NO_FEATURE; width],
                 )
             },
@@ -259,9 +269,9 @@ impl DistanceTransform {
                 let column_rows = column_rows.row(y);
                 for (fx, &row) in f.iter_mut().zip(column_rows) {
                     *fx = if row == NO_FEATURE {
-                        f64::INFINITY
+                        NO_SITE
                     } else {
-                        (f64::from(row) - y as f64).powi(2)
+                        (row.abs_diff(y as u32)).pow(2)
                     };
                 }
                 envelope.solve(f, argmin);
@@ -385,17 +395,17 @@ mod tests {
         }
 
         #[test]
-        fn envelope_solves_the_1d_problem(f in prop::collection::vec(prop::option::weighted(0.4, 0u32..50), 1..30)) {
-            let samples: Vec<f64> = f.iter().map(|v| v.map_or(f64::INFINITY, f64::from)).collect();
+        fn envelope_solves_the_1d_problem(
+            f in prop::collection::vec(prop::option::weighted(0.4, prop_oneof![0u32..50, 0..NO_SITE]), 1..30),
+        ) {
+            let samples: Vec<u32> = f.iter().map(|v| v.unwrap_or(NO_SITE)).collect();
             let mut argmin = vec![0; samples.len()];
             Envelope1d::new().solve(&samples, &mut argmin);
             for (q, &p) in argmin.iter().enumerate() {
-                let value = |p: usize| (q as f64 - p as f64).powi(2) + samples[p];
-                let best = (0..samples.len()).map(value).fold(f64::INFINITY, f64::min);
-                if best.is_infinite() {
-                    prop_assert_eq!(p, NO_FEATURE);
-                } else {
-                    prop_assert_eq!(value(p as usize), best);
+                let value = |p: usize| (samples[p] != NO_SITE).then(|| q.abs_diff(p).pow(2) as u64 + u64::from(samples[p]));
+                match (0..samples.len()).filter_map(value).min() {
+                    None => prop_assert_eq!(p, NO_FEATURE),
+                    Some(best) => prop_assert_eq!(value(p as usize), Some(best)),
                 }
             }
         }

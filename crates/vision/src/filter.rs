@@ -54,7 +54,7 @@ pub fn correlate_separable(
     );
     assert!(step > 0, "step must be at least 1");
     let (width, height) = src.size();
-    dst.reset(width.div_ceil(step), height.div_ceil(step), 0.0);
+    dst.resize(width.div_ceil(step), height.div_ceil(step), 0.0); // every pixel is written
     dst.par_rows_mut_with(
         || vec![0.0f32; width],
         |column_sums, y, out_row| {
@@ -271,7 +271,7 @@ impl Gradients {
     /// `out = f(gx, gy)` pixel by pixel.
     fn combine_into(&self, out: &mut GrayF32, f: impl Fn(f32, f32) -> f32 + Send + Sync) {
         let (width, height) = self.size();
-        out.reset(width, height, 0.0);
+        out.resize(width, height, 0.0); // every pixel is written
         out.par_rows_mut(|y, row| {
             for ((o, &gx), &gy) in row.iter_mut().zip(self.gx.row(y)).zip(self.gy.row(y)) {
                 *o = f(gx, gy);

@@ -140,6 +140,14 @@ impl<T: Clone> Image<T> {
         self.data.clone_from(&src.data);
     }
 
+    /// Applies `f` to every pixel, writing into `out` (resized as needed, allocation reused).
+    pub fn map_into<U: Clone + Default, F: FnMut(&T) -> U>(&self, out: &mut Image<U>, mut f: F) {
+        out.resize(self.width, self.height, U::default());
+        for (o, p) in out.data.iter_mut().zip(&self.data) {
+            *o = f(p);
+        }
+    }
+
     /// Applies `f` to every pixel, producing a new image.
     pub fn map<U, F: FnMut(&T) -> U>(&self, f: F) -> Image<U> {
         Image {
