@@ -1,0 +1,377 @@
+//! The tiled z-buffer rasteriser: z-depth, colour with cast shadows, segmentation labels and
+//! camera-frame normals of a [`SceneGeometry`] seen by a `kinematics::Camera`.
+//!
+//! Pipeline per frame: triangle setup (bounding-sphere frustum culling per instance, near and
+//! guard-band clipping, back-face culling, 1/256-pixel snapping), binning into tiles of 16
+//! full-width rows, a parallel z-buffer pass that stores a perspective-correct depth key and the
+//! winning triangle per pixel, then a parallel deferred resolve pass. Shadows come from one
+//! orthographic shadow map per shadow-casting light, rendered with the same kernel.
+//!
+//! Conventions: pixel centres sit at integer coordinates (as in `kinematics::camera`), depth is
+//! the camera-frame z of the surface in metres (not the ray length) and 0 where nothing is hit,
+//! normals are unit camera-frame vectors (zero on the background), colour is 8-bit sRGB.
+//! Output is bit-identical whatever the number of rayon threads.
+
+mod kernel;
+mod setup;
+mod shade;
+mod view;
+
+pub use setup::Cull;
+pub use view::NEAR_M;
+
+use crate::scene::{Instance, Lighting, SceneGeometry};
+use kernel::Target;
+use kinematics::{Camera, Pose};
+use nalgebra::{Point3, Vector3};
+use setup::TriangleSet;
+use shade::{CameraLight, InstanceShade, ShadeInputs, ShadowMap};
+use view::{Affine, View};
+use vision::{DepthImage, LabelImage, NormalImage, Rgb8};
+
+/// Which outputs [`Renderer::render`] produces (depth is always produced).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Shaded 8-bit sRGB colour.
+    pub colour: bool,
+    /// Cast shadows in the colour image (from lights with `shadows: true`).
+    pub shadows: bool,
+    /// Camera-frame unit normals.
+    pub normals: bool,
+    /// Segmentation labels.
+    pub labels: bool,
+}
+
+impl RenderOptions {
+    /// Every output, with shadows.
+    pub const ALL: Self = Self {
+        colour: true,
+        shadows: true,
+        normals: true,
+        labels: true,
+    };
+    /// Depth only.
+    pub const DEPTH: Self = Self {
+        colour: false,
+        shadows: false,
+        normals: false,
+        labels: false,
+    };
+}
+
+impl Default for RenderOptions {
+    /// Every output, with shadows.
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+/// The images of one rendered frame. Outputs that were not requested keep whatever they held
+/// (empty images until first requested).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// z-depth (m), 0 where nothing is hit.
+    pub depth: DepthImage,
+    /// 8-bit sRGB colour.
+    pub colour: Rgb8,
+    /// Segmentation labels (see `scene` for the convention).
+    pub labels: LabelImage,
+    /// Unit camera-frame normals, zero on the background.
+    pub normals: NormalImage,
+}
+
+impl Frame {
+    fn empty() -> Self {
+        Self {
+            depth: DepthImage::new(0, 0, 0.0),
+            colour: Rgb8::new(0, 0, [0; 3]),
+            labels: LabelImage::new(0, 0, 0),
+            normals: NormalImage::new(0, 0, [0.0; 3]),
+        }
+    }
+}
+
+/// Default side of a shadow map (texels).
+pub const DEFAULT_SHADOW_MAP_SIZE: usize = 1024;
+
+/// A rasteriser with reusable buffers. Create one per thread (or per camera) and keep it: a
+/// frame then allocates nothing once the buffers have grown.
+pub struct Renderer {
+    frame: Frame,
+    target: Target,
+    triangles: TriangleSet,
+    shadow_target: Target,
+    shadow_triangles: TriangleSet,
+    shadow_maps: Vec<ShadowMap>,
+    instance_shades: Vec<InstanceShade>,
+    shadow_map_size: usize,
+}
+
+impl Renderer {
+    /// A renderer whose buffers start at `width x height` (they follow the camera's size).
+    pub fn new(width: usize, height: usize) -> Self {
+        let mut frame = Frame::empty();
+        frame.depth.reset(width, height, 0.0);
+        Self {
+            frame,
+            target: Target::default(),
+            triangles: TriangleSet::default(),
+            shadow_target: Target::default(),
+            shadow_triangles: TriangleSet::default(),
+            shadow_maps: Vec::new(),
+            instance_shades: Vec::new(),
+            shadow_map_size: DEFAULT_SHADOW_MAP_SIZE,
+        }
+    }
+
+    /// Sets the side (texels, at least 16) of the square shadow maps.
+    pub fn set_shadow_map_size(&mut self, texels: usize) {
+        self.shadow_map_size = texels.max(16);
+    }
+
+    /// The last frame.
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// Renders the requested outputs of `scene` under `lighting`.
+    pub fn render(
+        &mut self,
+        camera: &Camera,
+        scene: &SceneGeometry,
+        lighting: &Lighting,
+        options: &RenderOptions,
+    ) -> &Frame {
+        let view = View::of_camera(camera);
+        let shading = options.colour || options.normals;
+        self.triangles
+            .build(&view, &scene.instances, |_| true, Cull::Back, shading);
+        self.target
+            .draw(view.width, view.height, &self.triangles.tris, true);
+        let lights = if options.colour {
+            self.prepare_lights(&view, &scene.instances, lighting, options.shadows)
+        } else {
+            Vec::new()
+        };
+        self.instance_shades.clear();
+        self.instance_shades
+            .extend(scene.instances.iter().map(|inst| InstanceShade {
+                label: inst.label,
+                albedo: inst.surface.albedo,
+                texture: inst.surface.texture.clone(),
+                mesh_from_camera: Affine::of_pose(
+                    &(inst.world_from_mesh.inverse() * view.camera_from_world.inverse()),
+                ),
+            }));
+        let (w, h) = (view.width, view.height);
+        let frame = &mut self.frame;
+        frame.depth.reset(w, h, 0.0);
+        if options.labels {
+            frame.labels.reset(w, h, 0);
+        }
+        if options.normals {
+            frame.normals.reset(w, h, [0.0; 3]);
+        }
+        if options.colour {
+            frame.colour.reset(w, h, [0; 3]);
+        }
+        let inputs = ShadeInputs {
+            view: &view,
+            keys: &self.target.keys,
+            ids: &self.target.ids,
+            tri_shading: &self.triangles.shading,
+            tri_instance: &self.triangles.instance,
+            instances: &self.instance_shades,
+            lights: &lights,
+            shadow_maps: &self.shadow_maps,
+            ambient: lighting.ambient,
+            background: &scene.background,
+            world_from_camera: Affine::of_pose(&view.camera_from_world.inverse()),
+        };
+        let tiles = shade::tiles_of(
+            w,
+            Some(frame.depth.as_mut_slice()),
+            options.labels.then(|| frame.labels.as_mut_slice()),
+            options.normals.then(|| frame.normals.as_mut_slice()),
+            options.colour.then(|| frame.colour.as_mut_slice()),
+            h.div_ceil(kernel::TILE_ROWS),
+        );
+        shade::resolve(&inputs, tiles);
+        &self.frame
+    }
+
+    /// The fast hypothesis path: z-depth of `instances` only (no ids, no shading).
+    pub fn render_depth(&mut self, camera: &Camera, instances: &[Instance]) -> &DepthImage {
+        self.depth_and_maybe_labels(camera, instances, false);
+        &self.frame.depth
+    }
+
+    /// z-depth and segmentation labels of `instances`.
+    pub fn render_depth_labels(
+        &mut self,
+        camera: &Camera,
+        instances: &[Instance],
+    ) -> (&DepthImage, &LabelImage) {
+        self.depth_and_maybe_labels(camera, instances, true);
+        (&self.frame.depth, &self.frame.labels)
+    }
+
+    fn depth_and_maybe_labels(&mut self, camera: &Camera, instances: &[Instance], labels: bool) {
+        let view = View::of_camera(camera);
+        self.triangles
+            .build(&view, instances, |_| true, Cull::Back, false);
+        self.target
+            .draw(view.width, view.height, &self.triangles.tris, labels);
+        self.instance_shades.clear();
+        if labels {
+            self.instance_shades
+                .extend(instances.iter().map(|inst| InstanceShade {
+                    label: inst.label,
+                    albedo: [0.0; 3],
+                    texture: None,
+                    mesh_from_camera: Affine::of_pose(&Pose::identity()),
+                }));
+        }
+        let (w, h) = (view.width, view.height);
+        let frame = &mut self.frame;
+        frame.depth.reset(w, h, 0.0);
+        if labels {
+            frame.labels.reset(w, h, 0);
+        }
+        let inputs = ShadeInputs {
+            view: &view,
+            keys: &self.target.keys,
+            ids: &self.target.ids,
+            tri_shading: &[],
+            tri_instance: &self.triangles.instance,
+            instances: &self.instance_shades,
+            lights: &[],
+            shadow_maps: &[],
+            ambient: 0.0,
+            background: &crate::scene::Background::Colour([0.0; 3]),
+            world_from_camera: Affine::of_pose(&Pose::identity()),
+        };
+        let tiles = shade::tiles_of(
+            w,
+            Some(frame.depth.as_mut_slice()),
+            labels.then(|| frame.labels.as_mut_slice()),
+            None,
+            None,
+            h.div_ceil(kernel::TILE_ROWS),
+        );
+        shade::resolve(&inputs, tiles);
+    }
+
+    /// Camera-frame lights, rendering a shadow map for each shadow-casting light.
+    fn prepare_lights(
+        &mut self,
+        view: &View,
+        instances: &[Instance],
+        lighting: &Lighting,
+        shadows: bool,
+    ) -> Vec<CameraLight> {
+        let casters = caster_bounds(instances);
+        let mut maps = std::mem::take(&mut self.shadow_maps);
+        let mut used = 0;
+        let mut lights = Vec::with_capacity(lighting.lights.len());
+        for light in &lighting.lights {
+            let norm = light.direction_world.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                continue;
+            }
+            let travel = light.direction_world / norm;
+            let towards = view.camera_from_world.rotation * -travel;
+            let shadow = match (shadows && light.shadows, casters) {
+                (true, Some((centre, radius))) => {
+                    let light_view = self.shadow_view(&travel, &centre, radius);
+                    self.shadow_triangles.build(
+                        &light_view,
+                        instances,
+                        |inst| inst.casts_shadows,
+                        Cull::Front,
+                        false,
+                    );
+                    self.shadow_target.draw(
+                        light_view.width,
+                        light_view.height,
+                        &self.shadow_triangles.tris,
+                        false,
+                    );
+                    let light_from_camera = Affine::of_pose(
+                        &(light_view.camera_from_world * view.camera_from_world.inverse()),
+                    );
+                    let bias_m = 1.5 / light_view.fx;
+                    if used == maps.len() {
+                        maps.push(ShadowMap {
+                            view: light_view.clone(),
+                            keys: Vec::new(),
+                            light_from_camera,
+                            bias_m,
+                        });
+                    }
+                    let map = &mut maps[used];
+                    map.view = light_view;
+                    map.light_from_camera = light_from_camera;
+                    map.bias_m = bias_m;
+                    std::mem::swap(&mut map.keys, &mut self.shadow_target.keys);
+                    used += 1;
+                    Some(used - 1)
+                }
+                _ => None,
+            };
+            lights.push(CameraLight {
+                towards_light: [towards.x as f32, towards.y as f32, towards.z as f32],
+                radiance: light.colour.map(|c| c * light.intensity),
+                shadow,
+            });
+        }
+        maps.truncate(used);
+        self.shadow_maps = maps;
+        lights
+    }
+
+    /// An orthographic view along `travel` that frames the casters' bounding ball.
+    fn shadow_view(&self, travel: &Vector3<f64>, centre: &Point3<f64>, radius: f64) -> View {
+        let size = self.shadow_map_size;
+        let z = *travel;
+        let helper = if z.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        let x = helper.cross(&z).normalize();
+        let y = z.cross(&x);
+        let rotation = nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(
+            &[x, y, z],
+        ));
+        let eye = centre - z * (2.0 * radius);
+        let world_from_light = kinematics::pose::pose_from_parts(eye.coords, rotation);
+        let f = (size as f64 / (2.0 * radius)) as f32;
+        let c = (size as f32 - 1.0) / 2.0;
+        View::new([f, f, c, c], (size, size), true, world_from_light.inverse())
+    }
+}
+
+/// World bounding ball (centre, radius) of the shadow casters, `None` without any.
+fn caster_bounds(instances: &[Instance]) -> Option<(Point3<f64>, f64)> {
+    let balls: Vec<(Point3<f64>, f64)> = instances
+        .iter()
+        .filter(|i| i.casts_shadows && !i.mesh.triangles.is_empty())
+        .map(|i| {
+            let (c, r) = i.mesh.bounding_sphere();
+            let c = i.world_from_mesh * Point3::new(c[0] as f64, c[1] as f64, c[2] as f64);
+            (c, r as f64)
+        })
+        .collect();
+    if balls.is_empty() {
+        return None;
+    }
+    let centre = Point3::from(
+        balls.iter().map(|(c, _)| c.coords).sum::<Vector3<f64>>() / balls.len() as f64,
+    );
+    let radius = balls
+        .iter()
+        .map(|(c, r)| (c - centre).norm() + r)
+        .fold(0.0, f64::max);
+    (radius.is_finite() && radius > 0.0).then_some((centre, radius * 1.01))
+}

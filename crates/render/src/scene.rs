@@ -1,0 +1,421 @@
+//! What the renderer draws: mesh instances with a label and a surface, directional lights,
+//! and the background.
+//!
+//! Colours are linear RGB in [0, 1] everywhere in this module; the rasteriser converts to 8-bit
+//! sRGB only when it writes the colour image. A surface's colour at a point is its albedo times
+//! its texture (when it has one), so a textured surface usually has albedo [1, 1, 1].
+//!
+//! Label convention (segmentation ids, `u16`): [`BACKGROUND_LABEL`] = 0, body link i has
+//! `LINK_LABEL_BASE + i`, scene object k (occluders, distractors, the table) has
+//! `OBJECT_LABEL_BASE + k`.
+
+use crate::mesh::RenderMesh;
+use kinematics::Pose;
+use nalgebra::Vector3;
+use std::sync::Arc;
+use vision::Rgb8;
+
+/// Segmentation id of pixels where nothing was hit.
+pub const BACKGROUND_LABEL: u16 = 0;
+/// Body link i is labelled `LINK_LABEL_BASE + i` (link order of the model).
+pub const LINK_LABEL_BASE: u16 = 1;
+/// Scene object k (occluder, distractor, table) is labelled `OBJECT_LABEL_BASE + k`.
+pub const OBJECT_LABEL_BASE: u16 = 1000;
+
+/// The label of body link `link_index`.
+pub fn link_label(link_index: usize) -> u16 {
+    LINK_LABEL_BASE.saturating_add(u16::try_from(link_index).unwrap_or(u16::MAX))
+}
+
+/// The label of scene object `object_index`.
+pub fn object_label(object_index: usize) -> u16 {
+    OBJECT_LABEL_BASE.saturating_add(u16::try_from(object_index).unwrap_or(u16::MAX))
+}
+
+/// The link index of a body label, `None` for the background and for scene objects.
+pub fn link_of_label(label: u16) -> Option<usize> {
+    (LINK_LABEL_BASE..OBJECT_LABEL_BASE)
+        .contains(&label)
+        .then(|| usize::from(label - LINK_LABEL_BASE))
+}
+
+/// A colour pattern over a 2-D texture coordinate (metres in the mesh frame).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pattern {
+    /// Squares of side `cell_m` alternating between two colours.
+    Checker {
+        /// Side of one square (m).
+        cell_m: f32,
+        /// The two colours (linear RGB).
+        colours: [[f32; 3]; 2],
+    },
+    /// Smooth value noise (sum of `octaves` octaves, each half the size and half the weight
+    /// of the previous one) blending two colours.
+    ValueNoise {
+        /// Size of the coarsest noise cell (m).
+        scale_m: f32,
+        /// Number of octaves (1 to 8 are useful).
+        octaves: u32,
+        /// Colours at noise 0 and 1 (linear RGB).
+        colours: [[f32; 3]; 2],
+        /// Seed of the lattice values.
+        seed: u64,
+    },
+    /// Wood-like bands: stripes across the first texture coordinate, warped by value noise.
+    Wood {
+        /// Distance between two dark bands (m).
+        band_m: f32,
+        /// Size of the warping noise cell (m).
+        warp_scale_m: f32,
+        /// Warp amplitude, in bands.
+        warp: f32,
+        /// Light and dark wood colours (linear RGB).
+        colours: [[f32; 3]; 2],
+        /// Seed of the warping noise.
+        seed: u64,
+    },
+    /// A picture tiled over the surface.
+    Image(ImagePattern),
+}
+
+/// A picture used as a texture: linear-RGB texels and their size on the surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImagePattern {
+    width: usize,
+    height: usize,
+    texels: Vec<[f32; 3]>,
+    metres_per_texel: f32,
+}
+
+impl ImagePattern {
+    /// Decodes an 8-bit sRGB image; each texel covers `metres_per_texel` on the surface and
+    /// the picture repeats. `None` for an empty image or a non-positive texel size.
+    pub fn from_rgb8(image: &Rgb8, metres_per_texel: f32) -> Option<Self> {
+        let ok = image.width() > 0
+            && image.height() > 0
+            && metres_per_texel.is_finite()
+            && metres_per_texel > 0.0;
+        ok.then(|| Self {
+            width: image.width(),
+            height: image.height(),
+            texels: image
+                .as_slice()
+                .iter()
+                .map(|p| p.map(|c| crate::colour::srgb8_to_linear(c)))
+                .collect(),
+            metres_per_texel,
+        })
+    }
+
+    fn sample(&self, s: f32, t: f32) -> [f32; 3] {
+        let x = (s / self.metres_per_texel).floor() as i64;
+        let y = (t / self.metres_per_texel).floor() as i64;
+        let x = x.rem_euclid(self.width as i64) as usize;
+        let y = y.rem_euclid(self.height as i64) as usize;
+        self.texels[y * self.width + x]
+    }
+}
+
+/// How mesh-frame points get their 2-D texture coordinate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mapping {
+    /// Project along a mesh-frame axis (0 = x, 1 = y, 2 = z): the coordinate is the point's
+    /// two other components, in cyclic order.
+    Planar {
+        /// The projection axis (0, 1 or 2; larger values are read as 2).
+        axis: u8,
+    },
+    /// Project along the mesh-frame axis closest to the surface normal (box / triplanar
+    /// projection without blending).
+    Box,
+}
+
+/// A procedural or image texture and its projection onto the surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// The colour pattern.
+    pub pattern: Pattern,
+    /// How mesh-frame points map to pattern coordinates.
+    pub mapping: Mapping,
+}
+
+impl Texture {
+    /// A checkerboard with cells of `cell_m`, box-projected.
+    pub fn checker(cell_m: f32, colours: [[f32; 3]; 2]) -> Self {
+        Self {
+            pattern: Pattern::Checker { cell_m, colours },
+            mapping: Mapping::Box,
+        }
+    }
+
+    /// Four-octave value noise of coarsest cell `scale_m`, box-projected.
+    pub fn noise(scale_m: f32, colours: [[f32; 3]; 2], seed: u64) -> Self {
+        Self {
+            pattern: Pattern::ValueNoise {
+                scale_m,
+                octaves: 4,
+                colours,
+                seed,
+            },
+            mapping: Mapping::Box,
+        }
+    }
+
+    /// A light wood-like grain with bands `band_m` apart, box-projected.
+    pub fn wood(band_m: f32, seed: u64) -> Self {
+        Self {
+            pattern: Pattern::Wood {
+                band_m,
+                warp_scale_m: band_m * 4.0,
+                warp: 0.6,
+                colours: [[0.50, 0.30, 0.14], [0.28, 0.14, 0.05]],
+                seed,
+            },
+            mapping: Mapping::Box,
+        }
+    }
+
+    /// The texture's linear-RGB colour at mesh-frame point `p` with mesh-frame normal `n`.
+    pub fn sample(&self, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
+        let axis = match self.mapping {
+            Mapping::Planar { axis } => usize::from(axis.min(2)),
+            Mapping::Box => dominant_axis(n),
+        };
+        let s = p[(axis + 1) % 3];
+        let t = p[(axis + 2) % 3];
+        match &self.pattern {
+            Pattern::Checker { cell_m, colours } => {
+                let i = (s / cell_m).floor() as i64 + (t / cell_m).floor() as i64;
+                colours[i.rem_euclid(2) as usize]
+            }
+            Pattern::ValueNoise {
+                scale_m,
+                octaves,
+                colours,
+                seed,
+            } => mix(colours, fractal_noise(s / scale_m, t / scale_m, *octaves, *seed)),
+            Pattern::Wood {
+                band_m,
+                warp_scale_m,
+                warp,
+                colours,
+                seed,
+            } => {
+                let warped =
+                    s / band_m + warp * fractal_noise(s / warp_scale_m, t / warp_scale_m, 3, *seed);
+                let phase = warped - warped.floor();
+                // Narrow dark late-wood band, wide light early wood.
+                let dark = smoothstep(0.65, 0.9, phase) * (1.0 - smoothstep(0.9, 1.0, phase));
+                mix(colours, dark)
+            }
+            Pattern::Image(image) => image.sample(s, t),
+        }
+    }
+}
+
+fn dominant_axis(n: [f32; 3]) -> usize {
+    let a = n.map(f32::abs);
+    if a[0] >= a[1] && a[0] >= a[2] {
+        0
+    } else if a[1] >= a[2] {
+        1
+    } else {
+        2
+    }
+}
+
+fn mix(colours: &[[f32; 3]; 2], t: f32) -> [f32; 3] {
+    let t = t.clamp(0.0, 1.0);
+    std::array::from_fn(|k| colours[0][k] + (colours[1][k] - colours[0][k]) * t)
+}
+
+fn smoothstep(edge0: f32, edge1: f32, x: f32) -> f32 {
+    let t = ((x - edge0) / (edge1 - edge0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// A lattice value in [0, 1) (SplitMix64 of the cell and the seed).
+fn lattice(x: i64, y: i64, seed: u64) -> f32 {
+    let mut z = seed
+        ^ (x as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+        ^ (y as u64).wrapping_mul(0xc2b2_ae3d_27d4_eb4f);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 40) as f32 / (1u64 << 24) as f32
+}
+
+/// Bilinearly interpolated (smoothstep-weighted) lattice noise in [0, 1).
+fn value_noise(s: f32, t: f32, seed: u64) -> f32 {
+    let (x0, y0) = (s.floor(), t.floor());
+    let (fx, fy) = (s - x0, t - y0);
+    let (ix, iy) = (x0 as i64, y0 as i64);
+    let (wx, wy) = (fx * fx * (3.0 - 2.0 * fx), fy * fy * (3.0 - 2.0 * fy));
+    let top = lattice(ix, iy, seed) * (1.0 - wx) + lattice(ix + 1, iy, seed) * wx;
+    let bottom = lattice(ix, iy + 1, seed) * (1.0 - wx) + lattice(ix + 1, iy + 1, seed) * wx;
+    top * (1.0 - wy) + bottom * wy
+}
+
+/// Octave sum of value noise, normalised back to [0, 1).
+fn fractal_noise(s: f32, t: f32, octaves: u32, seed: u64) -> f32 {
+    let (mut sum, mut weight, mut total, mut freq) = (0.0, 1.0, 0.0, 1.0);
+    for octave in 0..octaves.clamp(1, 16) {
+        sum += weight * value_noise(s * freq, t * freq, seed.wrapping_add(u64::from(octave)));
+        total += weight;
+        weight *= 0.5;
+        freq *= 2.0;
+    }
+    sum / total
+}
+
+/// How a surface reflects light: Lambertian albedo, optionally modulated by a texture.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// Linear-RGB diffuse albedo in [0, 1].
+    pub albedo: [f32; 3],
+    /// Optional texture multiplied into the albedo, mapped in the mesh frame.
+    pub texture: Option<Arc<Texture>>,
+}
+
+impl Surface {
+    /// An untextured surface.
+    pub fn plain(albedo: [f32; 3]) -> Self {
+        Self {
+            albedo,
+            texture: None,
+        }
+    }
+
+    /// A textured surface (albedo 1).
+    pub fn textured(texture: Arc<Texture>) -> Self {
+        Self {
+            albedo: [1.0; 3],
+            texture: Some(texture),
+        }
+    }
+}
+
+/// One mesh placed in the world with its segmentation label and surface.
+#[derive(Clone, Debug)]
+pub struct Instance {
+    /// Segmentation id written where this instance is visible (see the label constants).
+    pub label: u16,
+    /// The mesh, in its own frame.
+    pub mesh: Arc<RenderMesh>,
+    /// Placement of the mesh frame in the world.
+    pub world_from_mesh: Pose,
+    /// Surface appearance.
+    pub surface: Surface,
+    /// Whether it casts shadows (a table usually receives only).
+    pub casts_shadows: bool,
+}
+
+/// A light at infinity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DirectionalLight {
+    /// Direction the light travels (world frame; need not be unit length): a light shining
+    /// straight down has (0, 0, -1) in a z-up world.
+    pub direction_world: Vector3<f64>,
+    /// Irradiance scale: a surface facing the light with albedo 1 gets `intensity * colour`.
+    pub intensity: f32,
+    /// Linear-RGB colour of the light.
+    pub colour: [f32; 3],
+    /// Whether this light casts shadows (shadow map) when the render options ask for them.
+    pub shadows: bool,
+}
+
+/// The lights of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lighting {
+    /// Directional lights.
+    pub lights: Vec<DirectionalLight>,
+    /// Ambient term added to every lit surface (fraction of the albedo, white).
+    pub ambient: f32,
+}
+
+impl Default for Lighting {
+    /// One white shadow-casting light from above and slightly in front (z-up world), intensity
+    /// 0.8, and ambient 0.2.
+    fn default() -> Self {
+        Self {
+            lights: vec![DirectionalLight {
+                direction_world: Vector3::new(0.3, 0.2, -1.0),
+                intensity: 0.8,
+                colour: [1.0; 3],
+                shadows: true,
+            }],
+            ambient: 0.2,
+        }
+    }
+}
+
+/// What is seen where no instance is hit.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Background {
+    /// A flat linear-RGB colour.
+    Colour([f32; 3]),
+    /// A texture at infinity: sampled at the world direction of the pixel's ray (a unit
+    /// vector, used as both the point and the normal of the texture's mapping; with
+    /// [`Mapping::Box`] this is a sky box whose pattern coordinates are direction components).
+    Texture(Arc<Texture>),
+}
+
+impl Default for Background {
+    fn default() -> Self {
+        Background::Colour([0.05, 0.05, 0.06])
+    }
+}
+
+/// Everything the rasteriser draws in one frame.
+#[derive(Clone, Debug, Default)]
+pub struct SceneGeometry {
+    /// Mesh instances.
+    pub instances: Vec<Instance>,
+    /// Background.
+    pub background: Background,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_round_trip() {
+        assert_eq!(link_label(0), 1);
+        assert_eq!(link_of_label(link_label(17)), Some(17));
+        assert_eq!(link_of_label(BACKGROUND_LABEL), None);
+        assert_eq!(link_of_label(object_label(2)), None);
+        assert_eq!(object_label(2), 1002);
+    }
+
+    #[test]
+    fn checker_alternates_and_noise_stays_in_range() {
+        let c = Texture::checker(0.1, [[0.0; 3], [1.0; 3]]);
+        let up = [0.0, 0.0, 1.0];
+        assert_eq!(c.sample([0.05, 0.05, 0.0], up), [0.0; 3]);
+        assert_eq!(c.sample([0.15, 0.05, 0.0], up), [1.0; 3]);
+        assert_eq!(c.sample([-0.05, 0.05, 0.0], up), [1.0; 3]);
+        let n = Texture::noise(0.05, [[0.0; 3], [1.0; 3]], 3);
+        let w = Texture::wood(0.01, 3);
+        let mut distinct = std::collections::BTreeSet::new();
+        for i in 0..200 {
+            let p = [i as f32 * 0.0037, i as f32 * 0.0021, 0.0];
+            let v = n.sample(p, up)[0];
+            assert!((0.0..=1.0).contains(&v));
+            distinct.insert((v * 1000.0) as i32);
+            let wood = w.sample(p, up);
+            assert!(wood.iter().all(|c| (0.0..=1.0).contains(c)));
+        }
+        assert!(distinct.len() > 50, "noise must vary: {}", distinct.len());
+    }
+
+    #[test]
+    fn image_pattern_tiles() {
+        let img = Rgb8::from_fn(2, 1, |x, _| if x == 0 { [0, 0, 0] } else { [255; 3] });
+        let p = ImagePattern::from_rgb8(&img, 0.5).expect("valid image");
+        assert_eq!(p.sample(0.1, 0.0), [0.0; 3]);
+        assert_eq!(p.sample(0.6, 0.0), [1.0; 3]);
+        assert_eq!(p.sample(1.1, 0.0), [0.0; 3]);
+        assert!(ImagePattern::from_rgb8(&img, 0.0).is_none());
+    }
+}
