@@ -170,12 +170,13 @@ impl DistanceTransform {
     /// Recomputes the transform for `features`, reusing the buffers.
     ///
     /// # Panics
-    /// If the mask has `u32::MAX` pixels or more (indices are `u32`).
+    /// If the mask has `u32::MAX` pixels or more (indices are `u32`) or is 2^20 pixels wide or
+    /// more (see [`Envelope1d::solve`]); cameras are far smaller.
     pub fn compute_into(&mut self, features: &Mask) {
         let pixels = features.width() * features.height();
         assert!(
-            pixels < NO_FEATURE as usize,
-            "image too large for u32 pixel indices"
+            pixels < NO_FEATURE as usize && features.width() < 1 << 20,
+            "image too large for the distance transform's integer indices"
         );
         self.nearest_feature_rows_by_column(features);
         self.nearest_features_by_row();
