@@ -1,0 +1,46 @@
+//! Scores for articulated and multi-target trackers, and everything around them: the results
+//! schema users script against, reports, and the comparison with a committed baseline.
+//!
+//! The pieces, in the order data flows through them:
+//! - [`truth`]: the scorer's own ground-truth types; the harness converts scenes into them
+//!   (this crate does not depend on the scene crate, and nothing here reaches a tracker).
+//! - [`score`]: a [`Scorer`] per sequence turns a run's estimates into per-frame records and
+//!   [`Metrics`], using [`articulated`] errors, [`pck`], [`loss`], [`occlusion`] binning,
+//!   [`multi_target`] scores (with the [`assignment`] solver), [`runtime`] statistics and the
+//!   Cramér-Rao floor ([`crlb`]).
+//! - [`results`]: results.json and the per-frame CSV, written one run at a time and atomically,
+//!   and read back for `--resume`.
+//! - [`report`]: report.md and a self-contained report.html with plots.
+//! - [`compare`]: baseline comparison with a tolerances file; [`dashboard`]: benchmark-dashboard
+//!   JSON.
+//!
+//! RESULTS.md beside this crate documents the file formats and every metric.
+pub mod articulated;
+pub mod assignment;
+pub mod compare;
+pub mod crlb;
+pub mod dashboard;
+pub mod error;
+pub mod loss;
+pub mod metrics;
+pub mod multi_target;
+pub mod occlusion;
+pub mod pck;
+pub mod report;
+pub mod results;
+pub mod runtime;
+pub mod score;
+pub mod stats;
+pub mod truth;
+
+pub use compare::{Comparison, Tolerances, compare};
+pub use dashboard::{dashboard, write_dashboard};
+pub use error::EvalError;
+pub use metrics::{Direction, MetricSpec, Metrics, metric_spec};
+pub use multi_target::{MatchCriterion, MultiTargetConfig};
+pub use report::{Overlay, Report, ReportInput, build_report, write_report};
+pub use results::{
+    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION, read_results,
+};
+pub use score::{FrameRecord, RunScore, ScoreConfig, Scorer};
+pub use truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TargetTruth, TruthFrame};

@@ -1,0 +1,460 @@
+//! The results files: results.json (one record per run) and the per-frame CSV, written one run
+//! at a time and atomically, and read back so that an interrupted suite can be resumed.
+//!
+//! Layout of a results directory:
+//! - `results.json`: `{"schema_version", "suite", "runs": [...]}` (see [`ResultsFile`] and
+//!   RESULTS.md); rewritten after every run through a temporary file and a rename, so it is
+//!   always complete and parseable, whatever moment the suite is interrupted at;
+//! - `frames/<scenario>__<tracker>__<seed>.csv`: the per-frame records of one run, written
+//!   (atomically) before the run is added to results.json;
+//! - `frames.csv`: every run's per-frame records in one table, with scenario, tracker and seed
+//!   columns, written by [`ResultsStore::finish`].
+//!
+//! Runs are kept sorted by (scenario, tracker, seed), so the files do not depend on the order
+//! runs finished in (only timings differ between runs of the same suite).
+
+use crate::error::EvalError;
+use crate::metrics::Metrics;
+use crate::score::FrameRecord;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The schema version this build writes and reads.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Whether a run completed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// Every frame was tracked and scored.
+    Ok,
+    /// The tracker panicked, returned an error, NaN, or diverged; `reason` says which.
+    Failed,
+}
+
+/// How a run's numbers must be read: reports print these labels wherever the run appears.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Protocol {
+    /// A reference baseline (oracle, frozen), not a published method.
+    pub reference: bool,
+    /// The paper the tracker implements, or `reference baseline`.
+    pub paper: String,
+    /// Labels such as `reference baseline`, `initialised from ground truth`,
+    /// `fed by a simulated detector (not a CNN)`.
+    pub labels: Vec<String>,
+    /// The observation model of the Cramér-Rao floor of this run's sequence.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor_model: Option<String>,
+}
+
+/// One run: a tracker on a scenario at a seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Scenario name.
+    pub scenario: String,
+    /// Tracker id.
+    pub tracker: String,
+    /// Seed of the scene's noise (and of the tracker's randomness).
+    pub seed: u64,
+    /// `ok` or `failed`.
+    pub status: RunStatus,
+    /// Why it failed (`null` for `ok`).
+    pub reason: Option<String>,
+    /// Frames tracked (for a failed run: frames completed before the failure).
+    pub frames: usize,
+    /// The scores (empty for a failed run).
+    pub metrics: Metrics,
+    /// How to read the run.
+    #[serde(default)]
+    pub protocol: Protocol,
+}
+
+impl RunRecord {
+    /// The run's key.
+    pub fn key(&self) -> RunKey {
+        RunKey {
+            scenario: self.scenario.clone(),
+            tracker: self.tracker.clone(),
+            seed: self.seed,
+        }
+    }
+}
+
+/// Identifies a run within a suite.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct RunKey {
+    /// Scenario name.
+    pub scenario: String,
+    /// Tracker id.
+    pub tracker: String,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl RunKey {
+    /// `scenario / tracker / seed N`, for messages.
+    pub fn label(&self) -> String {
+        format!("{} / {} / seed {}", self.scenario, self.tracker, self.seed)
+    }
+
+    /// File name of the run's per-frame CSV (unsafe characters replaced by `_`).
+    pub fn frames_file_name(&self) -> String {
+        let clean = |s: &str| -> String {
+            s.chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect()
+        };
+        format!(
+            "{}__{}__{}.csv",
+            clean(&self.scenario),
+            clean(&self.tracker),
+            self.seed
+        )
+    }
+}
+
+/// The content of results.json.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResultsFile {
+    /// [`SCHEMA_VERSION`] of the writer.
+    pub schema_version: u32,
+    /// The suite's name.
+    pub suite: String,
+    /// Every run, sorted by (scenario, tracker, seed).
+    pub runs: Vec<RunRecord>,
+}
+
+impl ResultsFile {
+    /// An empty results file for `suite`.
+    pub fn new(suite: impl Into<String>) -> Self {
+        Self {
+            schema_version: SCHEMA_VERSION,
+            suite: suite.into(),
+            runs: Vec::new(),
+        }
+    }
+
+    /// The run with `key`.
+    pub fn run(&self, key: &RunKey) -> Option<&RunRecord> {
+        self.runs.iter().find(|r| r.key() == *key)
+    }
+
+    /// Adds or replaces a run, keeping the order.
+    pub fn upsert(&mut self, run: RunRecord) {
+        let key = run.key();
+        match self.runs.binary_search_by(|r| r.key().cmp(&key)) {
+            Ok(i) => self.runs[i] = run,
+            Err(i) => self.runs.insert(i, run),
+        }
+    }
+}
+
+/// Reads and checks a results.json.
+pub fn read_results(path: &Path) -> Result<ResultsFile, EvalError> {
+    let text = std::fs::read_to_string(path).map_err(|e| EvalError::io(path, e))?;
+    #[derive(Deserialize)]
+    struct Version {
+        schema_version: u32,
+    }
+    let version: Version = serde_json::from_str(&text).map_err(|source| EvalError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if version.schema_version != SCHEMA_VERSION {
+        return Err(EvalError::SchemaVersion {
+            path: path.to_path_buf(),
+            found: version.schema_version,
+            supported: SCHEMA_VERSION,
+        });
+    }
+    let mut file: ResultsFile = serde_json::from_str(&text).map_err(|source| EvalError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    file.runs.sort_by_key(RunRecord::key);
+    Ok(file)
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so
+/// readers see either the old or the new content, never a partial one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), EvalError> {
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("results");
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(|e| EvalError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| EvalError::io(path, e))
+}
+
+/// The per-frame CSV columns, in order.
+pub const FRAME_COLUMNS: [&str; 18] = [
+    "frame",
+    "time_s",
+    "occluded_fraction",
+    "joint_err_deg",
+    "base_translation_err_mm",
+    "base_rotation_err_deg",
+    "keypoint_err_mm",
+    "palm_err_cm",
+    "forearm_err_cm",
+    "reproj_err_px",
+    "crlb_palm_cm",
+    "ote_px",
+    "overlap",
+    "lost",
+    "flagged_lost",
+    "confidence",
+    "ms",
+    "iterations",
+];
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// The cells of one record, in [`FRAME_COLUMNS`] order (empty for missing values; booleans 0/1).
+fn record_cells(r: &FrameRecord) -> [String; 18] {
+    [
+        r.frame.to_string(),
+        r.time_s.to_string(),
+        r.occluded_fraction.to_string(),
+        opt(r.joint_err_deg),
+        opt(r.base_translation_err_mm),
+        opt(r.base_rotation_err_deg),
+        opt(r.keypoint_err_mm),
+        opt(r.palm_err_cm),
+        opt(r.forearm_err_cm),
+        opt(r.reproj_err_px),
+        opt(r.crlb_palm_cm),
+        opt(r.ote_px),
+        opt(r.overlap),
+        u8::from(r.lost).to_string(),
+        u8::from(r.flagged_lost).to_string(),
+        r.confidence.to_string(),
+        opt(r.ms),
+        r.iterations.to_string(),
+    ]
+}
+
+/// A CSV field, quoted when it holds a comma, quote or line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// One run's records as CSV (header first).
+pub fn frames_csv(records: &[FrameRecord]) -> String {
+    let mut out = FRAME_COLUMNS.join(",");
+    out.push('\n');
+    for r in records {
+        out.push_str(&record_cells(r).join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Parses a CSV written by [`frames_csv`] (`path` names the file in errors).
+pub fn parse_frames_csv(text: &str, path: &Path) -> Result<Vec<FrameRecord>, EvalError> {
+    let err = |line: usize, message: String| EvalError::Csv {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut lines = text.lines().enumerate();
+    let header = lines.next().map(|(_, l)| l).unwrap_or("");
+    if header != FRAME_COLUMNS.join(",") {
+        return Err(err(
+            1,
+            format!("unexpected header (expected `{}`)", FRAME_COLUMNS.join(",")),
+        ));
+    }
+    lines
+        .filter(|(_, l)| !l.is_empty())
+        .map(|(i, line)| {
+            let cells: Vec<&str> = line.split(',').collect();
+            if cells.len() != FRAME_COLUMNS.len() {
+                return Err(err(
+                    i + 1,
+                    format!("{} cells, expected {}", cells.len(), FRAME_COLUMNS.len()),
+                ));
+            }
+            let num = |c: usize| -> Result<Option<f64>, EvalError> {
+                if cells[c].is_empty() {
+                    return Ok(None);
+                }
+                cells[c].parse::<f64>().map(Some).map_err(|_| {
+                    err(
+                        i + 1,
+                        format!(
+                            "column {} = `{}` is not a number",
+                            FRAME_COLUMNS[c], cells[c]
+                        ),
+                    )
+                })
+            };
+            let req = |c: usize| -> Result<f64, EvalError> {
+                num(c)?.ok_or_else(|| err(i + 1, format!("column {} is empty", FRAME_COLUMNS[c])))
+            };
+            Ok(FrameRecord {
+                frame: req(0)? as usize,
+                time_s: req(1)?,
+                occluded_fraction: req(2)?,
+                joint_err_deg: num(3)?,
+                base_translation_err_mm: num(4)?,
+                base_rotation_err_deg: num(5)?,
+                keypoint_err_mm: num(6)?,
+                palm_err_cm: num(7)?,
+                forearm_err_cm: num(8)?,
+                reproj_err_px: num(9)?,
+                crlb_palm_cm: num(10)?,
+                ote_px: num(11)?,
+                overlap: num(12)?,
+                lost: req(13)? != 0.0,
+                flagged_lost: req(14)? != 0.0,
+                confidence: req(15)?,
+                ms: num(16)?,
+                iterations: req(17)? as u32,
+            })
+        })
+        .collect()
+}
+
+/// A results directory being filled run by run.
+#[derive(Debug)]
+pub struct ResultsStore {
+    dir: PathBuf,
+    file: ResultsFile,
+    frames: BTreeMap<RunKey, Vec<FrameRecord>>,
+}
+
+impl ResultsStore {
+    /// Starts a fresh results directory for `suite` (creating it; per-run CSVs of an earlier
+    /// suite in `frames/` are removed) and writes an empty results.json.
+    pub fn create(dir: &Path, suite: &str) -> Result<Self, EvalError> {
+        let frames_dir = dir.join("frames");
+        std::fs::create_dir_all(&frames_dir).map_err(|e| EvalError::io(&frames_dir, e))?;
+        for entry in std::fs::read_dir(&frames_dir).map_err(|e| EvalError::io(&frames_dir, e))? {
+            let path = entry.map_err(|e| EvalError::io(&frames_dir, e))?.path();
+            if path.extension().is_some_and(|x| x == "csv") {
+                std::fs::remove_file(&path).map_err(|e| EvalError::io(&path, e))?;
+            }
+        }
+        let store = Self {
+            dir: dir.to_path_buf(),
+            file: ResultsFile::new(suite),
+            frames: BTreeMap::new(),
+        };
+        store.write_results()?;
+        Ok(store)
+    }
+
+    /// Reopens a results directory of `suite` to complete it: the runs recorded there (and
+    /// their per-frame CSVs) are kept. Starts fresh when there is no results.json yet.
+    pub fn resume(dir: &Path, suite: &str) -> Result<Self, EvalError> {
+        let path = dir.join("results.json");
+        if !path.exists() {
+            return Self::create(dir, suite);
+        }
+        let file = read_results(&path)?;
+        if file.suite != suite {
+            return Err(EvalError::SuiteMismatch {
+                path,
+                found: file.suite,
+                expected: suite.to_string(),
+            });
+        }
+        let mut frames = BTreeMap::new();
+        for run in &file.runs {
+            let key = run.key();
+            let csv = dir.join("frames").join(key.frames_file_name());
+            let records = match std::fs::read_to_string(&csv) {
+                Ok(text) => parse_frames_csv(&text, &csv)?,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+                Err(e) => return Err(EvalError::io(&csv, e)),
+            };
+            frames.insert(key, records);
+        }
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            file,
+            frames,
+        })
+    }
+
+    /// The results directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Whether `key` is already recorded.
+    pub fn contains(&self, key: &RunKey) -> bool {
+        self.file.run(key).is_some()
+    }
+
+    /// Records one run: its per-frame CSV, then results.json (both atomically).
+    pub fn record(&mut self, run: RunRecord, frames: Vec<FrameRecord>) -> Result<(), EvalError> {
+        let key = run.key();
+        let csv = self.dir.join("frames").join(key.frames_file_name());
+        write_atomic(&csv, frames_csv(&frames).as_bytes())?;
+        self.file.upsert(run);
+        self.frames.insert(key, frames);
+        self.write_results()
+    }
+
+    /// Writes the combined frames.csv; returns its path.
+    pub fn finish(&self) -> Result<PathBuf, EvalError> {
+        let mut out = format!("scenario,tracker,seed,{}\n", FRAME_COLUMNS.join(","));
+        for (key, records) in &self.frames {
+            for r in records {
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{}",
+                    csv_field(&key.scenario),
+                    csv_field(&key.tracker),
+                    key.seed,
+                    record_cells(r).join(",")
+                );
+            }
+        }
+        let path = self.dir.join("frames.csv");
+        write_atomic(&path, out.as_bytes())?;
+        Ok(path)
+    }
+
+    /// The results so far.
+    pub fn results(&self) -> &ResultsFile {
+        &self.file
+    }
+
+    /// The per-frame records of a recorded run.
+    pub fn frames(&self, key: &RunKey) -> Option<&[FrameRecord]> {
+        self.frames.get(key).map(Vec::as_slice)
+    }
+
+    /// Every run's per-frame records.
+    pub fn all_frames(&self) -> &BTreeMap<RunKey, Vec<FrameRecord>> {
+        &self.frames
+    }
+
+    fn write_results(&self) -> Result<(), EvalError> {
+        let path = self.dir.join("results.json");
+        let json = serde_json::to_string_pretty(&self.file).map_err(|source| EvalError::Json {
+            path: path.clone(),
+            source,
+        })?;
+        write_atomic(&path, json.as_bytes())
+    }
+}

@@ -1,0 +1,125 @@
+//! Baseline comparison and the dashboard export.
+
+use crate::results::run;
+use eval::compare::{RunChange, Verdict};
+use eval::results::RunStatus;
+use eval::{ResultsFile, Tolerances, compare, dashboard};
+use std::path::Path;
+
+fn file(runs: Vec<eval::RunRecord>) -> ResultsFile {
+    let mut f = ResultsFile::new("default");
+    for r in runs {
+        f.upsert(r);
+    }
+    f
+}
+
+#[test]
+fn identical_results_do_not_regress() {
+    let base = file(vec![run("s", "t", 0, 2.0)]);
+    let c = compare(&base, &base, &Tolerances::default());
+    assert!(!c.regressed());
+    assert!(
+        c.metrics
+            .iter()
+            .all(|m| m.verdict == Verdict::Unchanged || m.verdict == Verdict::Changed)
+    );
+    assert!(c.to_string().contains("no regression"));
+}
+
+#[test]
+fn worse_beyond_tolerance_regresses_and_better_is_reported() {
+    let base = file(vec![run("s", "t", 0, 2.0), run("s", "u", 0, 2.0)]);
+    let mut worse = run("s", "t", 0, 2.2); // +10% palm error: beyond the default 5%
+    worse.metrics.pck_auc_50mm = Some(0.6); // better AUC
+    let slightly = run("s", "u", 0, 2.05); // +2.5%: within
+    let now = file(vec![worse, slightly]);
+    let c = compare(&base, &now, &Tolerances::default());
+    assert!(c.regressed());
+    let verdict = |tracker: &str, metric: &str| {
+        c.metrics
+            .iter()
+            .find(|m| m.run.tracker == tracker && m.metric == metric)
+            .map(|m| m.verdict)
+    };
+    assert_eq!(verdict("t", "palm_err_cm_mean"), Some(Verdict::Regression));
+    assert_eq!(verdict("t", "pck_auc_50mm"), Some(Verdict::Better));
+    assert_eq!(
+        verdict("u", "palm_err_cm_mean"),
+        Some(Verdict::WorseWithinTolerance)
+    );
+    // a looser per-metric tolerance accepts it
+    let loose = Tolerances::parse(
+        "[metrics.palm_err_cm_mean]\nabsolute = 0.5\n",
+        Path::new("t.toml"),
+    )
+    .unwrap_or_default();
+    assert!(!compare(&base, &now, &loose).regressed());
+    let text = c.to_string();
+    assert!(text.contains("REGRESSIONS") && text.contains("palm_err_cm_mean"));
+}
+
+#[test]
+fn failures_and_missing_runs_are_run_level_changes() {
+    let base = file(vec![run("s", "t", 0, 2.0), run("s", "gone", 0, 1.0)]);
+    let mut failed = run("s", "t", 0, 2.0);
+    failed.status = RunStatus::Failed;
+    failed.reason = Some("panicked at frame 3: boom".into());
+    failed.metrics = Default::default();
+    let now = file(vec![failed, run("s", "new", 0, 1.0)]);
+    let c = compare(&base, &now, &Tolerances::default());
+    assert!(c.regressed());
+    assert!(
+        c.runs
+            .iter()
+            .any(|r| matches!(r, RunChange::NowFails { reason, .. } if reason.contains("boom")))
+    );
+    assert!(
+        c.runs
+            .iter()
+            .any(|r| matches!(r, RunChange::Missing(k) if k.tracker == "gone"))
+    );
+    assert!(
+        c.runs
+            .iter()
+            .any(|r| matches!(r, RunChange::New(k) if k.tracker == "new"))
+    );
+    // missing runs can be allowed, failures cannot
+    let allow =
+        Tolerances::parse("allow_missing_runs = true\n", Path::new("t.toml")).unwrap_or_default();
+    let only_missing = file(vec![run("s", "t", 0, 2.0)]);
+    assert!(!compare(&base, &only_missing, &allow).regressed());
+    assert!(compare(&base, &only_missing, &Tolerances::default()).regressed());
+}
+
+#[test]
+fn a_vanished_metric_is_a_regression() {
+    let base = file(vec![run("s", "t", 0, 2.0)]);
+    let mut now = run("s", "t", 0, 2.0);
+    now.metrics.palm_err_cm_mean = None;
+    assert!(compare(&base, &file(vec![now]), &Tolerances::default()).regressed());
+}
+
+#[test]
+fn dashboard_splits_by_direction_and_skips_failures() {
+    let mut failed = run("s", "f", 0, 9.0);
+    failed.status = RunStatus::Failed;
+    let d = dashboard(&file(vec![run("s", "t", 0, 2.0), failed]));
+    let names: Vec<&str> = d
+        .smaller_is_better
+        .iter()
+        .map(|e| e.name.as_str())
+        .collect();
+    assert!(names.contains(&"s/t/seed0/palm_err_cm_mean"));
+    assert!(names.contains(&"s/t/seed0/ms_per_frame_median"));
+    assert!(!names.iter().any(|n| n.starts_with("s/f/")));
+    assert!(!names.iter().any(|n| n.ends_with("frames_scored")));
+    assert_eq!(d.bigger_is_better.len(), 1);
+    assert_eq!(d.bigger_is_better[0].unit, "ratio");
+    let json = serde_json::to_value(&d.smaller_is_better).unwrap_or_default();
+    assert!(
+        json[0].get("name").is_some()
+            && json[0].get("unit").is_some()
+            && json[0].get("value").is_some()
+    );
+}
