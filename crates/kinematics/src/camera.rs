@@ -157,9 +157,10 @@ impl Camera {
     ) -> Result<Self, CameraError> {
         let name = name.into();
         let z = target - eye;
-        let x = z.cross(&-up);
-        if !(z.norm() > 1e-9 && x.norm() > 1e-9 * z.norm() * up.norm())
-            || !x.iter().all(|v| v.is_finite())
+        let x = z.cross(&up);
+        if !(z.norm() > 1e-9
+            && x.norm() > 1e-9 * z.norm() * up.norm()
+            && x.iter().all(|v| v.is_finite()))
         {
             return Err(CameraError::Pose {
                 camera: name,

@@ -3,12 +3,16 @@
 //! One pass over the joints (parents first). The result, [`Poses`], also keeps each joint's
 //! world axis and origin and the base's rate axes so that any number of point and frame
 //! Jacobians can then be formed without recomputing transforms.
+//!
+//! Speed: joints whose axis is a coordinate axis (every DH joint, most URDF joints) rotate the
+//! parent's rotation matrix by updating two of its columns, and identity origins and tails are
+//! skipped; this keeps FK of a 7-joint arm at the cost of a few dozen multiply-adds per joint.
 
 use crate::error::StateError;
-use crate::model::{JointType, LinkId, Model};
+use crate::model::{Joint, JointType, LinkId, Model};
 use crate::pose::{Pose, pose_from_parts, quaternion_rate_matrix, rotation_about};
 use crate::state::BaseKind;
-use nalgebra::{Matrix3x4, Point3, Rotation3, Translation3, Vector3};
+use nalgebra::{Matrix3, Matrix3x4, Point3, Rotation3, Translation3, Unit, Vector3};
 
 /// A joint's axis and origin in world coordinates (after its parent moved, before its own
 /// motion: the axis is the same before and after).
@@ -20,6 +24,80 @@ pub struct JointFrame {
     pub origin: Vector3<f64>,
 }
 
+/// How a joint moves its child, precomputed when the model is built.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Motion {
+    kind: MotionKind,
+    /// `parent_from_joint`, or None when it is the identity.
+    pre: Option<Pose>,
+    /// `joint_from_child`, or None when it is the identity.
+    tail: Option<Pose>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum MotionKind {
+    Fixed,
+    /// Rotation about coordinate axis `axis` (0, 1, 2) of the joint frame, angle times `sign`.
+    RotateAxis {
+        axis: usize,
+        sign: f64,
+    },
+    /// Rotation about a general unit axis.
+    Rotate(Unit<Vector3<f64>>),
+    /// Translation along a unit axis.
+    Translate(Vector3<f64>),
+}
+
+fn non_identity(p: &Pose) -> Option<Pose> {
+    let eye = (p.to_homogeneous() - nalgebra::Matrix4::identity())
+        .abs()
+        .max()
+        == 0.0;
+    (!eye).then_some(*p)
+}
+
+impl Motion {
+    pub(crate) fn of(joint: &Joint) -> Self {
+        let a = joint.axis.into_inner();
+        let kind = match joint.joint_type {
+            JointType::Fixed => MotionKind::Fixed,
+            JointType::Prismatic => MotionKind::Translate(a),
+            JointType::Revolute | JointType::Continuous => {
+                match (0..3)
+                    .find(|&k| a[k].abs() == 1.0 && a.iter().filter(|v| **v == 0.0).count() == 2)
+                {
+                    Some(k) => MotionKind::RotateAxis {
+                        axis: k,
+                        sign: a[k],
+                    },
+                    None => MotionKind::Rotate(joint.axis),
+                }
+            }
+        };
+        Self {
+            kind,
+            pre: non_identity(&joint.parent_from_joint),
+            tail: non_identity(&joint.joint_from_child),
+        }
+    }
+}
+
+/// Right-multiplies `m` by the rotation of `angle` about coordinate axis `axis`.
+#[inline]
+fn rotate_columns(m: &mut Matrix3<f64>, axis: usize, angle: f64) {
+    let (s, c) = crate::pose::sin_cos(angle);
+    // R_k(angle) mixes the two columns other than k: (i, j) = the cyclic successors of k.
+    let (i, j) = match axis {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    let ci = m.column(i).into_owned();
+    let cj = m.column(j).into_owned();
+    m.set_column(i, &(ci * c + cj * s));
+    m.set_column(j, &(cj * c - ci * s));
+}
+
 /// The base placement and the derivatives of its parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct BaseFrame {
@@ -28,7 +106,7 @@ pub(crate) struct BaseFrame {
     /// Floating: `2 E(q/|q|) / |q|` — column j is d(omega)/d(q_j) for the raw components.
     pub quaternion_rates: Matrix3x4<f64>,
     /// Planar: the plane's x, y and normal axes in world coordinates (columns).
-    pub plane_axes: nalgebra::Matrix3<f64>,
+    pub plane_axes: Matrix3<f64>,
 }
 
 /// The result of forward kinematics at one state.
@@ -48,7 +126,7 @@ impl Poses {
             base: BaseFrame {
                 origin: Vector3::zeros(),
                 quaternion_rates: Matrix3x4::zeros(),
-                plane_axes: nalgebra::Matrix3::identity(),
+                plane_axes: Matrix3::identity(),
             },
         }
     }
@@ -87,35 +165,50 @@ impl Model {
     /// Forward kinematics into an existing [`Poses`] (no allocation).
     pub fn forward_into(&self, q: &[f64], poses: &mut Poses) -> Result<(), StateError> {
         self.layout.validate(q)?;
-        debug_assert_eq!(poses.world_from_link.len(), self.links.len());
+        assert_eq!(
+            poses.world_from_link.len(),
+            self.links.len(),
+            "Poses belong to another model"
+        );
         poses.world_from_link[0] = self.root_pose(q, &mut poses.base);
-        for (k, joint) in self.joints.iter().enumerate() {
-            let world_from_parent = poses.world_from_link[joint.parent.0];
-            let world_from_joint = world_from_parent * joint.parent_from_joint;
-            let axis_world = world_from_joint.rotation * joint.axis.into_inner();
+        for (k, (joint, motion)) in self.joints.iter().zip(&self.motions).enumerate() {
+            let world_from_parent = &poses.world_from_link[joint.parent.0];
+            let world_from_joint = match &motion.pre {
+                Some(pre) => world_from_parent * pre,
+                None => *world_from_parent,
+            };
+            let mut rotation = world_from_joint.rotation.into_inner();
+            let mut translation = world_from_joint.translation.vector;
+            let value = self.drives[k].map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
+            let axis_world = match motion.kind {
+                MotionKind::Fixed => Vector3::zeros(),
+                MotionKind::RotateAxis { axis, sign } => {
+                    let a = rotation.column(axis) * sign;
+                    rotate_columns(&mut rotation, axis, sign * value);
+                    a
+                }
+                MotionKind::Rotate(axis) => {
+                    rotation *= rotation_about(&axis, value).into_inner();
+                    world_from_joint.rotation * axis.into_inner()
+                }
+                MotionKind::Translate(axis) => {
+                    let a = world_from_joint.rotation * axis;
+                    translation += a * value;
+                    a
+                }
+            };
             poses.joint_frames[k] = JointFrame {
                 axis: axis_world,
                 origin: world_from_joint.translation.vector,
             };
-            let value = self.drives[k].map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
-            let moved = match joint.joint_type {
-                JointType::Fixed => world_from_joint,
-                JointType::Revolute | JointType::Continuous => {
-                    world_from_joint
-                        * Pose::from_parts(
-                            Translation3::identity(),
-                            rotation_about(&joint.axis, value),
-                        )
-                }
-                JointType::Prismatic => {
-                    world_from_joint
-                        * Pose::from_parts(
-                            Translation3::from(joint.axis.into_inner() * value),
-                            Rotation3::identity(),
-                        )
-                }
+            let moved = Pose::from_parts(
+                Translation3::from(translation),
+                Rotation3::from_matrix_unchecked(rotation),
+            );
+            poses.world_from_link[joint.child.0] = match &motion.tail {
+                Some(tail) => moved * tail,
+                None => moved,
             };
-            poses.world_from_link[joint.child.0] = moved * joint.joint_from_child;
         }
         Ok(())
     }

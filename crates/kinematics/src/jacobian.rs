@@ -22,38 +22,23 @@ pub type FrameJacobian = OMatrix<f64, U6, Dyn>;
 /// A 3 x n point Jacobian.
 pub type PointJacobian = Matrix3xX<f64>;
 
-/// Receives Jacobian columns: linear and (for frames) angular parts.
-trait ColumnSink {
-    fn add(&mut self, col: usize, linear: Vector3<f64>, angular: Vector3<f64>);
+/// A column-major Jacobian buffer: 3 rows (point) or 6 rows (frame: linear over angular).
+struct Columns<'a, const ROWS: usize> {
+    data: &'a mut [f64],
 }
 
-impl ColumnSink for PointJacobian {
-    #[inline]
-    fn add(&mut self, col: usize, linear: Vector3<f64>, _angular: Vector3<f64>) {
-        let mut c = self.column_mut(col);
-        c += linear;
-    }
-}
-
-impl ColumnSink for FrameJacobian {
-    #[inline]
-    fn add(&mut self, col: usize, linear: Vector3<f64>, angular: Vector3<f64>) {
-        let mut c = self.column_mut(col);
-        c.fixed_rows_mut::<3>(0).add_assign(&linear);
-        c.fixed_rows_mut::<3>(3).add_assign(&angular);
-    }
-}
-
-trait AddAssign3 {
-    fn add_assign(&mut self, v: &Vector3<f64>);
-}
-
-impl<S: nalgebra::StorageMut<f64, nalgebra::U3, nalgebra::U1>> AddAssign3
-    for nalgebra::Matrix<f64, nalgebra::U3, nalgebra::U1, S>
-{
-    #[inline]
-    fn add_assign(&mut self, v: &Vector3<f64>) {
-        *self += v;
+impl<const ROWS: usize> Columns<'_, ROWS> {
+    #[inline(always)]
+    fn add(&mut self, col: usize, linear: &Vector3<f64>, angular: &Vector3<f64>) {
+        let c = &mut self.data[col * ROWS..(col + 1) * ROWS];
+        c[0] += linear.x;
+        c[1] += linear.y;
+        c[2] += linear.z;
+        if ROWS == 6 {
+            c[3] += angular.x;
+            c[4] += angular.y;
+            c[5] += angular.z;
+        }
     }
 }
 
@@ -87,7 +72,10 @@ impl Model {
             "Jacobian has the wrong column count"
         );
         out.fill(0.0);
-        self.accumulate(poses, link, &point_world.coords, wrt, out);
+        let mut cols = Columns::<3> {
+            data: out.as_mut_slice(),
+        };
+        self.accumulate(poses, link, &point_world.coords, wrt, &mut cols);
     }
 
     /// The 6 x n frame Jacobian of `link` (velocity of its origin over its angular velocity),
@@ -113,17 +101,20 @@ impl Model {
         );
         out.fill(0.0);
         let origin = poses.world_from_link[link.0].translation.vector;
-        self.accumulate(poses, link, &origin, wrt, out);
+        let mut cols = Columns::<6> {
+            data: out.as_mut_slice(),
+        };
+        self.accumulate(poses, link, &origin, wrt, &mut cols);
     }
 
     /// Adds every column that moves `p` (world) on `link`.
-    fn accumulate<S: ColumnSink>(
+    fn accumulate<const ROWS: usize>(
         &self,
         poses: &Poses,
         link: LinkId,
         p: &Vector3<f64>,
         wrt: Wrt,
-        out: &mut S,
+        out: &mut Columns<'_, ROWS>,
     ) {
         self.accumulate_base(poses, p, wrt, out);
         for entry in &self.support[link.0] {
@@ -133,21 +124,21 @@ impl Model {
                 Wrt::Tangent => self.layout.tangent_column_of_joint(entry.drive.param),
             };
             let k = entry.drive.multiplier;
+            let axis = frame.axis * k;
             if entry.prismatic {
-                out.add(col, frame.axis * k, Vector3::zeros());
+                out.add(col, &axis, &Vector3::zeros());
             } else {
-                let linear = frame.axis.cross(&(p - frame.origin)) * k;
-                out.add(col, linear, frame.axis * k);
+                out.add(col, &axis.cross(&(p - frame.origin)), &axis);
             }
         }
     }
 
-    fn accumulate_base<S: ColumnSink>(
+    fn accumulate_base<const ROWS: usize>(
         &self,
         poses: &Poses,
         p: &Vector3<f64>,
         wrt: Wrt,
-        out: &mut S,
+        out: &mut Columns<'_, ROWS>,
     ) {
         let base = &poses.base;
         let r = p - base.origin;
@@ -155,26 +146,27 @@ impl Model {
             BaseKind::Fixed => {}
             BaseKind::Planar => {
                 let axes = &base.plane_axes;
-                out.add(0, axes.column(0).into_owned(), Vector3::zeros());
-                out.add(1, axes.column(1).into_owned(), Vector3::zeros());
+                let zero = Vector3::zeros();
+                out.add(0, &axes.column(0).into_owned(), &zero);
+                out.add(1, &axes.column(1).into_owned(), &zero);
                 let normal = axes.column(2).into_owned();
-                out.add(2, normal.cross(&r), normal);
+                out.add(2, &normal.cross(&r), &normal);
             }
             BaseKind::Floating => {
                 for k in 0..3 {
-                    out.add(k, Vector3::ith(k, 1.0), Vector3::zeros());
+                    out.add(k, &Vector3::ith(k, 1.0), &Vector3::zeros());
                 }
                 match wrt {
                     Wrt::Raw => {
                         for j in 0..4 {
                             let omega = base.quaternion_rates.column(j).into_owned();
-                            out.add(3 + j, omega.cross(&r), omega);
+                            out.add(3 + j, &omega.cross(&r), &omega);
                         }
                     }
                     Wrt::Tangent => {
                         for k in 0..3 {
                             let e = Vector3::ith(k, 1.0);
-                            out.add(3 + k, e.cross(&r), e);
+                            out.add(3 + k, &e.cross(&r), &e);
                         }
                     }
                 }

@@ -44,3 +44,5 @@ pub fn load_model(path: impl AsRef<std::path::Path>) -> Result<Model, ModelError
     }
 }
 pub mod check;
+#[cfg(feature = "testing")]
+pub mod testing;

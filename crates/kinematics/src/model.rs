@@ -168,6 +168,8 @@ pub struct Model {
     pub(crate) layout: StateLayout,
     pub(crate) drives: Vec<Option<Drive>>,
     pub(crate) support: Vec<Vec<SupportEntry>>,
+    /// Per joint: how forward kinematics applies it (axis-aligned fast paths).
+    pub(crate) motions: Vec<crate::fk::Motion>,
     /// `ancestors[link]`: every joint between the link and the root.
     pub(crate) ancestors: Vec<Vec<JointId>>,
 }
@@ -333,6 +335,7 @@ impl Model {
         for kp in &mut m.keypoints {
             kp.point_in_link = Point3::from(mirror_vector(&kp.point_in_link.coords));
         }
+        m.motions = m.joints.iter().map(crate::fk::Motion::of).collect();
         m
     }
 }
@@ -505,6 +508,10 @@ impl ModelBuilder {
         if self.materials.is_empty() {
             self.material("default", None);
         }
+        if self.base == BaseKind::Floating {
+            // A floating base's pose is its state; there is no fixed placement to keep.
+            self.world_from_base = Pose::identity();
+        }
         self.check_unique()?;
         self.check_values()?;
         let link_index: HashMap<&str, usize> = self
@@ -611,6 +618,7 @@ impl ModelBuilder {
         let drives = resolve_drives(&self, &joints, &layout)?;
         let ancestors = ancestors_of(&links, &joints);
         let support = support_of(&ancestors, &joints, &drives);
+        let motions = joints.iter().map(crate::fk::Motion::of).collect();
         Ok(Model {
             name: self.name,
             source: self.source,
@@ -623,6 +631,7 @@ impl ModelBuilder {
             layout,
             drives,
             support,
+            motions,
             ancestors,
         })
     }

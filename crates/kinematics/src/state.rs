@@ -349,11 +349,21 @@ impl StateLayout {
     }
 }
 
-/// Normalises a (w, x, y, z) quaternion slice in place, choosing w >= 0.
+/// Normalises a (w, x, y, z) quaternion slice in place, choosing w >= 0. A quaternion whose
+/// norm is already 1 to within rounding is only sign-corrected, which makes the operation
+/// exactly idempotent.
 pub fn normalise_quaternion(wxyz: &mut [f64]) {
     let n = wxyz.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if n > 0.0 && n.is_finite() {
-        let s = if wxyz[0] < 0.0 { -1.0 / n } else { 1.0 / n };
+    if !(n > 0.0 && n.is_finite()) {
+        return;
+    }
+    let scale = if (n - 1.0).abs() <= 4.0 * f64::EPSILON {
+        1.0
+    } else {
+        1.0 / n
+    };
+    let s = if wxyz[0] < 0.0 { -scale } else { scale };
+    if s != 1.0 {
         wxyz.iter_mut().for_each(|v| *v *= s);
     }
 }

@@ -73,18 +73,20 @@ pub fn parse_urdf(text: &str, path: &Path, base_dir: &Path) -> Result<Model, Mod
         }
     }
     let ctx = Ctx { path, base_dir };
-    let (base, skip_joint, skip_link) = base_of(&robot, &ctx)?;
-    b.base = base;
+    let base = base_of(&robot, &ctx)?;
+    b.base = base.kind;
+    b.world_from_base = base.world_from_base;
+    let skip_link = base.world_joint.map(|_| "world");
     for link in robot
         .links
         .iter()
-        .filter(|l| Some(l.name.as_str()) != skip_link.as_deref())
+        .filter(|l| Some(l.name.as_str()) != skip_link)
     {
         let spec = link_spec(link, &ctx, &mut b, lines.line("link", &link.name))?;
         b.links.push(spec);
     }
     for (k, joint) in robot.joints.iter().enumerate() {
-        if Some(k) == skip_joint {
+        if Some(k) == base.world_joint {
             continue;
         }
         b.joints
@@ -122,45 +124,106 @@ fn unsupported(ctx: &Ctx, element: String, what: &str, fix: &str) -> ModelError 
     }
 }
 
-/// The base kind, and the `world` joint and link to drop when the root is floating or planar.
-fn base_of(
-    robot: &urdf_rs::Robot,
-    ctx: &Ctx,
-) -> Result<(BaseKind, Option<usize>, Option<String>), ModelError> {
-    let mut found = (BaseKind::Fixed, None, None);
+/// How the URDF's root is placed: the base kind, world_from_base, and the `world` joint and
+/// link that are absorbed into it.
+struct BaseOf {
+    kind: BaseKind,
+    world_from_base: Pose,
+    world_joint: Option<usize>,
+}
+
+/// A root link named `world` without geometry whose only joint is floating, planar or fixed
+/// becomes the base (floating: the pose is the state; planar: the plane is the joint's origin;
+/// fixed: world_from_root is the joint's origin). Floating and planar joints anywhere else, and
+/// spherical joints, are refused.
+fn base_of(robot: &urdf_rs::Robot, ctx: &Ctx) -> Result<BaseOf, ModelError> {
+    let world_is_root = robot
+        .links
+        .iter()
+        .any(|l| l.name == "world" && l.visual.is_empty() && l.collision.is_empty())
+        && !robot.joints.iter().any(|j| j.child.link == "world");
+    let from_world: Vec<usize> = (0..robot.joints.len())
+        .filter(|&k| robot.joints[k].parent.link == "world")
+        .collect();
+    let world_joint = match (world_is_root, from_world.as_slice()) {
+        (true, [k]) => Some(*k),
+        _ => None,
+    };
     for (k, j) in robot.joints.iter().enumerate() {
-        let kind = match j.joint_type {
-            urdf_rs::JointType::Floating => BaseKind::Floating,
-            urdf_rs::JointType::Planar => BaseKind::Planar,
+        let element = describe("joint", &j.name, None);
+        match j.joint_type {
             urdf_rs::JointType::Spherical => {
                 return Err(unsupported(
                     ctx,
-                    format!("joint \"{}\"", j.name),
+                    element,
                     "a spherical joint",
                     "model it as three revolute joints with zero-length links between them",
                 ));
             }
-            _ => continue,
-        };
-        let parent_is_root_world = j.parent.link == "world"
-            && !robot.joints.iter().any(|o| o.child.link == "world")
-            && robot
-                .joints
-                .iter()
-                .filter(|o| o.parent.link == "world")
-                .count()
-                == 1;
-        if !parent_is_root_world || found.1.is_some() {
-            return Err(unsupported(
-                ctx,
-                format!("joint \"{}\"", j.name),
-                "a floating or planar joint away from the root",
-                "only a single floating or planar joint from a root link named \"world\" is allowed; it becomes the base",
-            ));
+            urdf_rs::JointType::Floating | urdf_rs::JointType::Planar if Some(k) != world_joint => {
+                return Err(unsupported(
+                    ctx,
+                    element,
+                    "a floating or planar joint away from the root",
+                    "only a single floating or planar joint from a root link named \"world\" is allowed; it becomes the base",
+                ));
+            }
+            _ => {}
         }
-        found = (kind, Some(k), Some("world".to_string()));
     }
-    Ok(found)
+    let Some(k) = world_joint else {
+        return Ok(BaseOf {
+            kind: BaseKind::Fixed,
+            world_from_base: Pose::identity(),
+            world_joint: None,
+        });
+    };
+    let j = &robot.joints[k];
+    let origin = pose_of(&j.origin);
+    let element = describe("joint", &j.name, None);
+    let base = match j.joint_type {
+        urdf_rs::JointType::Floating => {
+            if !is_identity(&origin) {
+                return Err(unsupported(
+                    ctx,
+                    element,
+                    "an <origin> on the floating base joint",
+                    "remove it: a floating base's pose is its state",
+                ));
+            }
+            BaseOf {
+                kind: BaseKind::Floating,
+                world_from_base: Pose::identity(),
+                world_joint,
+            }
+        }
+        urdf_rs::JointType::Planar => {
+            if (Vector3::from(j.axis.xyz.0) - Vector3::z()).norm() > 1e-12 {
+                return Err(unsupported(
+                    ctx,
+                    element,
+                    "a planar joint whose normal is not z",
+                    "rotate the joint's <origin> so that the plane's normal is its z axis",
+                ));
+            }
+            BaseOf {
+                kind: BaseKind::Planar,
+                world_from_base: origin,
+                world_joint,
+            }
+        }
+        urdf_rs::JointType::Fixed => BaseOf {
+            kind: BaseKind::Fixed,
+            world_from_base: origin,
+            world_joint,
+        },
+        _ => BaseOf {
+            kind: BaseKind::Fixed,
+            world_from_base: Pose::identity(),
+            world_joint: None,
+        },
+    };
+    Ok(base)
 }
 
 fn pose_of(p: &urdf_rs::Pose) -> Pose {
@@ -387,13 +450,14 @@ pub fn to_urdf_string(model: &Model) -> String {
         );
     }
     let root = model.link(model.root());
+    let placed = !is_identity(model.world_from_base());
     match model.base() {
-        BaseKind::Fixed => {}
+        BaseKind::Fixed if !placed => {}
         kind => {
-            let t = if kind == BaseKind::Floating {
-                "floating"
-            } else {
-                "planar"
+            let t = match kind {
+                BaseKind::Floating => "floating",
+                BaseKind::Planar => "planar",
+                BaseKind::Fixed => "fixed",
             };
             let _ = writeln!(s, "  <link name=\"world\"/>");
             let origin = origin_xml(model.world_from_base());

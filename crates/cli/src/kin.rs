@@ -1,0 +1,452 @@
+//! `artrack kin ...`: inspect a model, its forward kinematics and Jacobians, and check every
+//! analytic Jacobian against central finite differences.
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use kinematics::{LinkId, Model, Wrt, check_jacobians, load_model};
+use nalgebra::Point3;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Largest finite-difference disagreement `kin check` accepts.
+const CHECK_TOLERANCE: f64 = 1e-6;
+
+#[derive(Subcommand)]
+pub enum KinCommand {
+    /// List a model's links, joints, keypoints and its state layout with limits.
+    Info {
+        /// A URDF file or a DH table (*.dh.toml).
+        model: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print world_from_link (4 x 4, metres) of every link at a state.
+    Fk {
+        /// A URDF file or a DH table (*.dh.toml).
+        model: PathBuf,
+        #[command(flatten)]
+        state: StateArg,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print a link's 6 x n frame Jacobian (linear rows first), or with --point the 3 x n
+    /// Jacobian of a point fixed to the link, in world coordinates.
+    Jacobian {
+        /// A URDF file or a DH table (*.dh.toml).
+        model: PathBuf,
+        #[command(flatten)]
+        state: StateArg,
+        /// The link's name (see `kin info`).
+        #[arg(long)]
+        link: String,
+        /// A point fixed to the link, in the link's frame (metres): X,Y,Z.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            num_args = 3,
+            allow_negative_numbers = true
+        )]
+        point: Option<Vec<f64>>,
+        /// Columns with respect to the raw state (quaternion components) or the tangent space
+        /// (6-DOF base increment).
+        #[arg(long, value_enum, default_value_t = WrtArg::Raw)]
+        wrt: WrtArg,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Compare every analytic Jacobian (points and frames, raw and tangent) with central
+    /// finite differences at random in-limit states and print the worst error.
+    Check {
+        /// Models to check (URDF or DH files).
+        models: Vec<PathBuf>,
+        /// Check every model in the robots/ folder.
+        #[arg(long)]
+        all: bool,
+        /// Random states per model.
+        #[arg(long, default_value_t = 20)]
+        samples: usize,
+        /// Seed of the random states.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
+    /// Write a model as URDF (DH tails become fixed joints, so link frames are preserved).
+    ExportUrdf {
+        /// A URDF file or a DH table (*.dh.toml).
+        model: PathBuf,
+    },
+}
+
+/// A state given on the command line.
+#[derive(Args)]
+pub struct StateArg {
+    /// State values in `kin info` order, comma separated: radians, metres, the quaternion as
+    /// w,x,y,z. Default: the neutral state.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    q: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum WrtArg {
+    /// The raw state parameters.
+    Raw,
+    /// The tangent space.
+    Tangent,
+}
+
+pub fn run(cmd: KinCommand) -> Result<ExitCode> {
+    match cmd {
+        KinCommand::Info { model, json } => info(&load(&model)?, json),
+        KinCommand::Fk { model, state, json } => {
+            let m = load(&model)?;
+            fk(&m, &state_of(&m, &state)?, json)
+        }
+        KinCommand::Jacobian {
+            model,
+            state,
+            link,
+            point,
+            wrt,
+            json,
+        } => {
+            let m = load(&model)?;
+            let q = state_of(&m, &state)?;
+            let wrt = match wrt {
+                WrtArg::Raw => Wrt::Raw,
+                WrtArg::Tangent => Wrt::Tangent,
+            };
+            jacobian(&m, &q, &link, point.as_deref(), wrt, json)
+        }
+        KinCommand::Check {
+            models,
+            all,
+            samples,
+            seed,
+        } => check(models, all, samples, seed),
+        KinCommand::ExportUrdf { model } => {
+            print!("{}", kinematics::urdf::to_urdf_string(&load(&model)?));
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn load(path: &Path) -> Result<Model> {
+    Ok(load_model(path)?)
+}
+
+fn state_of(model: &Model, arg: &StateArg) -> Result<Vec<f64>> {
+    let q = arg.q.clone().unwrap_or_else(|| model.layout().neutral());
+    model.layout().validate(&q).context("--q")?;
+    Ok(q)
+}
+
+/// A limit for JSON: `null` when unbounded.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+#[derive(Serialize)]
+struct InfoJson {
+    model: String,
+    state: Vec<ParamJson>,
+    links: Vec<String>,
+    joints: Vec<JointJson>,
+    keypoints: Vec<KeypointJson>,
+}
+
+#[derive(Serialize)]
+struct ParamJson {
+    name: String,
+    lower: Option<f64>,
+    upper: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct JointJson {
+    name: String,
+    #[serde(rename = "type")]
+    joint_type: String,
+    parent: String,
+    child: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mimic: Option<MimicJson>,
+}
+
+#[derive(Serialize)]
+struct MimicJson {
+    joint: String,
+    multiplier: f64,
+    offset: f64,
+}
+
+#[derive(Serialize)]
+struct KeypointJson {
+    name: String,
+    link: String,
+    xyz: [f64; 3],
+}
+
+fn info(m: &Model, json: bool) -> Result<ExitCode> {
+    let doc = InfoJson {
+        model: m.name().to_string(),
+        state: m
+            .layout()
+            .params()
+            .iter()
+            .map(|p| ParamJson {
+                name: p.name.clone(),
+                lower: finite(p.lower),
+                upper: finite(p.upper),
+            })
+            .collect(),
+        links: m.links().iter().map(|l| l.name.clone()).collect(),
+        joints: m
+            .joints()
+            .iter()
+            .map(|j| JointJson {
+                name: j.name.clone(),
+                joint_type: j.joint_type.name().to_string(),
+                parent: m.link(j.parent).name.clone(),
+                child: m.link(j.child).name.clone(),
+                mimic: j.mimic.as_ref().map(|mm| MimicJson {
+                    joint: m.joint(mm.joint).name.clone(),
+                    multiplier: mm.multiplier,
+                    offset: mm.offset,
+                }),
+            })
+            .collect(),
+        keypoints: m
+            .keypoints()
+            .iter()
+            .map(|k| KeypointJson {
+                name: k.name.clone(),
+                link: m.link(k.link).name.clone(),
+                xyz: [k.point_in_link.x, k.point_in_link.y, k.point_in_link.z],
+            })
+            .collect(),
+    };
+    if json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "model {} ({}), base {:?}",
+        m.name(),
+        m.source().display(),
+        m.base()
+    );
+    println!(
+        "{} links, {} joints, {} state values ({} tangent), {} keypoints\n",
+        m.links().len(),
+        m.joints().len(),
+        m.layout().len(),
+        m.layout().tangent_len(),
+        m.keypoints().len()
+    );
+    println!("state (pass --q in this order):");
+    for (i, p) in m.layout().params().iter().enumerate() {
+        let (unit, scale) = if p.kind.is_angle() {
+            ("deg", 180.0 / std::f64::consts::PI)
+        } else {
+            ("", 1.0)
+        };
+        let fmt = |v: f64| {
+            if v.is_finite() {
+                format!("{:.2}", v * scale)
+            } else {
+                "-".into()
+            }
+        };
+        println!(
+            "  {i:>3} {:<28} [{:>8}, {:>8}] {unit}",
+            p.name,
+            fmt(p.lower),
+            fmt(p.upper)
+        );
+    }
+    println!("\njoints:");
+    for j in &doc.joints {
+        let mimic = j
+            .mimic
+            .as_ref()
+            .map(|mm| {
+                format!(
+                    "  (mimics {} x {} + {})",
+                    mm.joint, mm.multiplier, mm.offset
+                )
+            })
+            .unwrap_or_default();
+        println!(
+            "  {:<26} {:<10} {} -> {}{mimic}",
+            j.name, j.joint_type, j.parent, j.child
+        );
+    }
+    println!("\nkeypoints:");
+    for k in &doc.keypoints {
+        println!(
+            "  {:<26} on {:<24} at [{:.4}, {:.4}, {:.4}] m",
+            k.name, k.link, k.xyz[0], k.xyz[1], k.xyz[2]
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Serialize)]
+struct FkJson {
+    links: Vec<LinkPoseJson>,
+}
+
+#[derive(Serialize)]
+struct LinkPoseJson {
+    name: String,
+    world_from_link: [[f64; 4]; 4],
+}
+
+fn fk(m: &Model, q: &[f64], json: bool) -> Result<ExitCode> {
+    let poses = m.forward(q)?;
+    let doc = FkJson {
+        links: m
+            .links()
+            .iter()
+            .enumerate()
+            .map(|(i, l)| LinkPoseJson {
+                name: l.name.clone(),
+                world_from_link: kinematics::pose::to_rows(poses.world_from_link(LinkId(i))),
+            })
+            .collect(),
+    };
+    if json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        for l in &doc.links {
+            println!("{}:", l.name);
+            for row in &l.world_from_link {
+                println!(
+                    "  [{:>10.6} {:>10.6} {:>10.6} {:>10.6}]",
+                    row[0], row[1], row[2], row[3]
+                );
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Serialize)]
+struct JacobianJson {
+    rows: usize,
+    cols: usize,
+    columns: Vec<String>,
+    data: Vec<Vec<f64>>,
+}
+
+fn jacobian(
+    m: &Model,
+    q: &[f64],
+    link: &str,
+    point: Option<&[f64]>,
+    wrt: Wrt,
+    json: bool,
+) -> Result<ExitCode> {
+    let link = m.link_id(link)?;
+    let poses = m.forward(q)?;
+    let matrix: nalgebra::DMatrix<f64> = match point {
+        Some(p) => {
+            let [x, y, z] = p else {
+                bail!("--point takes three numbers X,Y,Z")
+            };
+            let world = poses.point_in_world(link, &Point3::new(*x, *y, *z));
+            let j = m.point_jacobian(&poses, link, &world, wrt);
+            nalgebra::DMatrix::from_column_slice(3, j.ncols(), j.as_slice())
+        }
+        None => {
+            let j = m.frame_jacobian(&poses, link, wrt);
+            nalgebra::DMatrix::from_column_slice(6, j.ncols(), j.as_slice())
+        }
+    };
+    let doc = JacobianJson {
+        rows: matrix.nrows(),
+        cols: matrix.ncols(),
+        columns: m.layout().column_names(wrt),
+        data: matrix
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect(),
+    };
+    if json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        for (c, name) in doc.columns.iter().enumerate() {
+            let col: Vec<String> = (0..doc.rows)
+                .map(|r| format!("{:>10.6}", doc.data[r][c]))
+                .collect();
+            println!("{name:<28} {}", col.join(" "));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The robots/ folder: beside the current directory, or found from the binary's source tree.
+fn robots_dir() -> Result<PathBuf> {
+    let here = PathBuf::from("robots");
+    if here.is_dir() {
+        return Ok(here);
+    }
+    let source_tree = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    if source_tree.is_dir() {
+        return Ok(source_tree);
+    }
+    bail!("no robots/ folder here; run from the repository root or name the models")
+}
+
+fn shipped_models() -> Result<Vec<PathBuf>> {
+    let dir = robots_dir()?;
+    let mut models: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            let n = p.to_string_lossy();
+            n.ends_with(".urdf") || n.ends_with(".dh.toml")
+        })
+        .collect();
+    models.sort();
+    Ok(models)
+}
+
+fn check(mut models: Vec<PathBuf>, all: bool, samples: usize, seed: u64) -> Result<ExitCode> {
+    if all {
+        models.extend(shipped_models()?);
+    }
+    if models.is_empty() {
+        bail!("name at least one model, or pass --all for every model in robots/");
+    }
+    let mut worst = 0.0_f64;
+    for path in &models {
+        let m = load(path)?;
+        let start = std::time::Instant::now();
+        let r = check_jacobians(&m, samples, seed)?;
+        let verdict = if r.worst_error <= CHECK_TOLERANCE {
+            "ok"
+        } else {
+            "FAIL"
+        };
+        println!(
+            "{verdict:<4} {:<16} {:>7} entries at {} states, worst |analytic - finite difference| = {:.2e} ({}), {:.2} s",
+            m.name(),
+            r.entries,
+            r.samples,
+            r.worst_error,
+            r.worst_at,
+            start.elapsed().as_secs_f64()
+        );
+        worst = worst.max(r.worst_error);
+    }
+    if worst > CHECK_TOLERANCE {
+        println!("worst error {worst:.2e} exceeds the tolerance {CHECK_TOLERANCE:.0e}");
+        return Ok(ExitCode::FAILURE);
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,153 @@
+//! Bad input gets a clear error naming the file, the element and the fix; never a panic.
+
+use kinematics::dh::parse_dh;
+use kinematics::urdf::parse_urdf;
+use kinematics::{ModelError, StateError, load_model};
+use std::path::Path;
+
+fn urdf_error(text: &str) -> String {
+    match parse_urdf(
+        text,
+        Path::new("bad.urdf"),
+        Path::new("/tmp/artrack-models"),
+    ) {
+        Ok(_) => panic!("should be refused:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn dh_error(text: &str) -> String {
+    match parse_dh(text, Path::new("bad.dh.toml")) {
+        Ok(_) => panic!("should be refused:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const TWO_LINKS: &str = r#"<robot name="r"><link name="a"/><link name="b"/>JOINT</robot>"#;
+
+fn with_joint(joint: &str) -> String {
+    TWO_LINKS.replace("JOINT", joint)
+}
+
+#[test]
+fn urdf_errors_name_the_element_and_the_fix() {
+    let e = urdf_error("<robot name=\"r\"><link name=\"a\"></robot>");
+    assert!(e.contains("bad.urdf") && e.contains("malformed"), "{e}");
+    let e = urdf_error(&with_joint(
+        r#"<joint name="j" type="revolute"><parent link="nope"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
+    ));
+    assert!(
+        e.contains("joint \"j\"") && e.contains("\"nope\"") && e.contains("line 1"),
+        "{e}"
+    );
+    let e = urdf_error(&with_joint(
+        r#"<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>"#,
+    ));
+    assert!(e.contains("limit") && e.contains("joint \"j\""), "{e}");
+    let e = urdf_error(&with_joint(
+        r#"<joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/></joint>"#,
+    ));
+    assert!(e.contains("axis"), "{e}");
+    let e = urdf_error(&with_joint(
+        r#"<joint name="j" type="spherical"><parent link="a"/><child link="b"/></joint>"#,
+    ));
+    assert!(e.contains("not supported"), "{e}");
+    let e = urdf_error(
+        r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:property name="x" value="1"/></robot>"#,
+    );
+    assert!(e.contains("xacro"), "{e}");
+    let e = urdf_error(&with_joint(
+        r#"<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint><joint name="k" type="fixed"><parent link="b"/><child link="a"/></joint>"#,
+    ));
+    assert!(e.contains("tree"), "{e}");
+    let e = urdf_error(
+        r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="../../etc/x.stl"/></geometry></visual></link></robot>"#,
+    );
+    assert!(e.contains("leaves the model's folder"), "{e}");
+    let e = urdf_error(
+        r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="package://robot/x.stl"/></geometry></visual></link></robot>"#,
+    );
+    assert!(e.contains("scheme"), "{e}");
+    let e = urdf_error(
+        r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="missing.stl"/></geometry></visual></link></robot>"#,
+    );
+    assert!(
+        e.contains("missing.stl") && e.contains("cannot read"),
+        "{e}"
+    );
+    let e = urdf_error(
+        r#"<robot name="r"><link name="a"><keypoint name="k" xyz="1 2"/></link></robot>"#,
+    );
+    assert!(e.contains("xyz") && e.contains("three numbers"), "{e}");
+    let e = urdf_error(r#"<robot name="r"><link name="a"/><link name="a"/></robot>"#);
+    assert!(e.contains("two links"), "{e}");
+}
+
+#[test]
+fn dh_errors_name_line_and_field() {
+    let e = dh_error(
+        "name = \"h\"\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nalhpa = 1\n",
+    );
+    assert!(e.contains("bad.dh.toml:") && e.contains("alhpa"), "{e}");
+    let e = dh_error("name = \"h\"\nconvention = \"sideways\"\n");
+    assert!(e.contains(":2:") && e.contains("sideways"), "{e}");
+    let e = dh_error(
+        "name = \"h\"\n[base]\nlink = \"p\"\n[[joint]]\nname = \"j\"\nparent = \"q\"\nchild = \"c\"\nlimits = [0, 1]\n",
+    );
+    assert!(e.contains("\"q\"") && e.contains("line 4"), "{e}");
+    let e = dh_error(
+        "name = \"h\"\n[base]\nlink = \"p\"\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nlimits = [1, 0]\n",
+    );
+    assert!(e.contains("limit") && e.contains("lower <= upper"), "{e}");
+    let e = dh_error(
+        "name = \"h\"\n[base]\nlink = \"p\"\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nlimits = [0, 1]\nshape = [{ type = \"cylinder\", radius = -1, length = 1 }]\n",
+    );
+    assert!(e.contains("radius"), "{e}");
+    let e = dh_error(
+        "name = \"h\"\n[base]\nlink = \"p\"\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nlimits = [0, 1]\nshape = [{ type = \"cylinder\", radius = 1 }]\n",
+    );
+    assert!(e.contains("length"), "{e}");
+    let e = dh_error(
+        "name = \"h\"\n[base]\nlink = \"p\"\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nlimits = [0, 1]\nmimic = { joint = \"z\" }\n",
+    );
+    assert!(e.contains("\"z\""), "{e}");
+    let e = dh_error("this is not toml");
+    assert!(e.contains("bad.dh.toml:1:"), "{e}");
+}
+
+#[test]
+fn files_that_do_not_exist_or_have_no_known_format() {
+    let e = load_model("/nonexistent/robot.urdf").expect_err("missing file");
+    assert!(
+        matches!(e, ModelError::Io { .. }) && e.to_string().contains("/nonexistent/robot.urdf")
+    );
+    let e = load_model("robot.obj").expect_err("unknown format");
+    assert!(e.to_string().contains(".dh.toml"));
+}
+
+#[test]
+fn bad_states_are_refused() {
+    let m = kinematics::testing::shipped_model("hand27.dh.toml");
+    let e = m.forward(&[0.0; 3]).expect_err("too short");
+    assert!(matches!(
+        e,
+        StateError::WrongLength {
+            expected: 28,
+            got: 3,
+            ..
+        }
+    ));
+    assert!(e.to_string().contains("base_qw"));
+    let mut q = m.layout().neutral();
+    q[9] = f64::NAN;
+    assert!(matches!(
+        m.forward(&q),
+        Err(StateError::NotFinite { index: 9, .. })
+    ));
+    let mut q = m.layout().neutral();
+    q[3] = 0.0;
+    assert!(matches!(
+        m.forward(&q),
+        Err(StateError::ZeroQuaternion { .. })
+    ));
+}

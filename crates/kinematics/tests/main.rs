@@ -1,0 +1,7 @@
+//! Integration tests of the kinematics room (one binary, several modules).
+
+mod bad_input;
+mod fk_invariants;
+mod golden;
+mod jacobians;
+mod limits;
