@@ -28,7 +28,12 @@ pub fn linear_to_srgb8(linear: f32) -> u8 {
 /// A linear-RGB colour as 8-bit sRGB.
 #[inline]
 pub fn encode_rgb(linear: [f32; 3]) -> [u8; 3] {
-    linear.map(linear_to_srgb8)
+    let table = &**LINEAR_TO_SRGB8;
+    let code = |v: f32| {
+        let scaled = v.clamp(0.0, 1.0) * (ENCODE_STEPS - 1) as f32 + 0.5;
+        table[(scaled as usize).min(ENCODE_STEPS - 1)]
+    };
+    [code(linear[0]), code(linear[1]), code(linear[2])]
 }
 
 #[cfg(test)]

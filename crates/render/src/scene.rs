@@ -10,6 +10,7 @@
 //! `OBJECT_LABEL_BASE + k`.
 
 use crate::mesh::RenderMesh;
+use crate::noise::{self, NoiseTable};
 use kinematics::Pose;
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -50,7 +51,7 @@ pub enum Pattern {
         colours: [[f32; 3]; 2],
     },
     /// Smooth value noise (sum of `octaves` octaves, each half the size and half the weight
-    /// of the previous one) blending two colours.
+    /// of the previous one; periodic over 16 coarse cells, see `noise`) blending two colours.
     ValueNoise {
         /// Size of the coarsest noise cell (m).
         scale_m: f32,
@@ -108,8 +109,8 @@ impl ImagePattern {
     }
 
     fn sample(&self, s: f32, t: f32) -> [f32; 3] {
-        let x = (s / self.metres_per_texel).floor() as i64;
-        let y = (t / self.metres_per_texel).floor() as i64;
+        let x = i64::from(floor_i32(s / self.metres_per_texel));
+        let y = i64::from(floor_i32(t / self.metres_per_texel));
         let x = x.rem_euclid(self.width as i64) as usize;
         let y = y.rem_euclid(self.height as i64) as usize;
         self.texels[y * self.width + x]
@@ -176,34 +177,46 @@ impl Texture {
     }
 
     /// The texture's linear-RGB colour at mesh-frame point `p` with mesh-frame normal `n`.
+    ///
+    /// Looks up the shared noise table on every call; to sample many points build a
+    /// [`TextureSampler`] once.
     pub fn sample(&self, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
+        self.sample_with(self.noise_table().as_deref(), p, n)
+    }
+
+    fn noise_table(&self) -> Option<Arc<NoiseTable>> {
+        match &self.pattern {
+            Pattern::ValueNoise { octaves, seed, .. } => Some(noise::table(*octaves, *seed)),
+            Pattern::Wood { seed, .. } => Some(noise::table(WOOD_WARP_OCTAVES, *seed)),
+            Pattern::Checker { .. } | Pattern::Image(_) => None,
+        }
+    }
+
+    fn sample_with(&self, noise: Option<&NoiseTable>, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
         let axis = match self.mapping {
             Mapping::Planar { axis } => usize::from(axis.min(2)),
             Mapping::Box => dominant_axis(n),
         };
         let s = p[(axis + 1) % 3];
         let t = p[(axis + 2) % 3];
+        let noise_at = |s: f32, t: f32| noise.map_or(0.5, |table| table.sample(s, t));
         match &self.pattern {
             Pattern::Checker { cell_m, colours } => {
-                let i = (s / cell_m).floor() as i64 + (t / cell_m).floor() as i64;
-                colours[i.rem_euclid(2) as usize]
+                let i = floor_i32(s / cell_m).wrapping_add(floor_i32(t / cell_m));
+                colours[(i & 1) as usize]
             }
             Pattern::ValueNoise {
-                scale_m,
-                octaves,
-                colours,
-                seed,
-            } => mix(colours, fractal_noise(s / scale_m, t / scale_m, *octaves, *seed)),
+                scale_m, colours, ..
+            } => mix(colours, noise_at(s / scale_m, t / scale_m)),
             Pattern::Wood {
                 band_m,
                 warp_scale_m,
                 warp,
                 colours,
-                seed,
+                ..
             } => {
-                let warped =
-                    s / band_m + warp * fractal_noise(s / warp_scale_m, t / warp_scale_m, 3, *seed);
-                let phase = warped - warped.floor();
+                let warped = s / band_m + warp * noise_at(s / warp_scale_m, t / warp_scale_m);
+                let phase = warped - floor_i32(warped) as f32;
                 // Narrow dark late-wood band, wide light early wood.
                 let dark = smoothstep(0.65, 0.9, phase) * (1.0 - smoothstep(0.9, 1.0, phase));
                 mix(colours, dark)
@@ -234,38 +247,35 @@ fn smoothstep(edge0: f32, edge1: f32, x: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// A lattice value in [0, 1) (SplitMix64 of the cell and the seed).
-fn lattice(x: i64, y: i64, seed: u64) -> f32 {
-    let mut z = seed
-        ^ (x as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
-        ^ (y as u64).wrapping_mul(0xc2b2_ae3d_27d4_eb4f);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
-    (z >> 40) as f32 / (1u64 << 24) as f32
+/// `floor` as an integer, without a libm call (valid for |x| < 2^31).
+#[inline]
+pub(crate) fn floor_i32(x: f32) -> i32 {
+    let i = x as i32;
+    i - i32::from(x < i as f32)
 }
 
-/// Bilinearly interpolated (smoothstep-weighted) lattice noise in [0, 1).
-fn value_noise(s: f32, t: f32, seed: u64) -> f32 {
-    let (x0, y0) = (s.floor(), t.floor());
-    let (fx, fy) = (s - x0, t - y0);
-    let (ix, iy) = (x0 as i64, y0 as i64);
-    let (wx, wy) = (fx * fx * (3.0 - 2.0 * fx), fy * fy * (3.0 - 2.0 * fy));
-    let top = lattice(ix, iy, seed) * (1.0 - wx) + lattice(ix + 1, iy, seed) * wx;
-    let bottom = lattice(ix, iy + 1, seed) * (1.0 - wx) + lattice(ix + 1, iy + 1, seed) * wx;
-    top * (1.0 - wy) + bottom * wy
+/// Octaves of the noise that warps wood bands.
+const WOOD_WARP_OCTAVES: u32 = 3;
+
+/// A texture ready to be sampled many times (its noise table resolved once).
+#[derive(Clone, Debug)]
+pub struct TextureSampler {
+    texture: Arc<Texture>,
+    noise: Option<Arc<NoiseTable>>,
 }
 
-/// Octave sum of value noise, normalised back to [0, 1).
-fn fractal_noise(s: f32, t: f32, octaves: u32, seed: u64) -> f32 {
-    let (mut sum, mut weight, mut total, mut freq) = (0.0, 1.0, 0.0, 1.0);
-    for octave in 0..octaves.clamp(1, 16) {
-        sum += weight * value_noise(s * freq, t * freq, seed.wrapping_add(u64::from(octave)));
-        total += weight;
-        weight *= 0.5;
-        freq *= 2.0;
+impl TextureSampler {
+    /// Resolves the texture's noise table.
+    pub fn new(texture: Arc<Texture>) -> Self {
+        let noise = texture.noise_table();
+        Self { texture, noise }
     }
-    sum / total
+
+    /// Same as [`Texture::sample`].
+    #[inline]
+    pub fn sample(&self, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
+        self.texture.sample_with(self.noise.as_deref(), p, n)
+    }
 }
 
 /// How a surface reflects light: Lambertian albedo, optionally modulated by a texture.

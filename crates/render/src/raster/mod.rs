@@ -24,6 +24,7 @@ use crate::scene::{Instance, Lighting, SceneGeometry};
 use kernel::Target;
 use kinematics::{Camera, Pose};
 use nalgebra::{Point3, Vector3};
+use std::sync::Arc;
 use setup::TriangleSet;
 use shade::{CameraLight, InstanceShade, ShadeInputs, ShadowMap};
 use view::{Affine, View};
@@ -92,7 +93,7 @@ impl Frame {
 }
 
 /// Default side of a shadow map (texels).
-pub const DEFAULT_SHADOW_MAP_SIZE: usize = 1024;
+pub const DEFAULT_SHADOW_MAP_SIZE: usize = 512;
 
 /// A rasteriser with reusable buffers. Create one per thread (or per camera) and keep it: a
 /// frame then allocates nothing once the buffers have grown.
@@ -158,7 +159,7 @@ impl Renderer {
             .extend(scene.instances.iter().map(|inst| InstanceShade {
                 label: inst.label,
                 albedo: inst.surface.albedo,
-                texture: inst.surface.texture.clone(),
+                texture: inst.surface.texture.clone().map(crate::scene::TextureSampler::new),
                 mesh_from_camera: Affine::of_pose(
                     &(inst.world_from_mesh.inverse() * view.camera_from_world.inverse()),
                 ),
@@ -186,6 +187,12 @@ impl Renderer {
             shadow_maps: &self.shadow_maps,
             ambient: lighting.ambient,
             background: &scene.background,
+            background_texture: match &scene.background {
+                crate::scene::Background::Texture(t) => {
+                    Some(crate::scene::TextureSampler::new(Arc::clone(t)))
+                }
+                crate::scene::Background::Colour(_) => None,
+            },
             world_from_camera: Affine::of_pose(&view.camera_from_world.inverse()),
         };
         let tiles = shade::tiles_of(
@@ -249,6 +256,7 @@ impl Renderer {
             shadow_maps: &[],
             ambient: 0.0,
             background: &crate::scene::Background::Colour([0.0; 3]),
+            background_texture: None,
             world_from_camera: Affine::of_pose(&Pose::identity()),
         };
         let tiles = shade::tiles_of(

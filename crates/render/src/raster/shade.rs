@@ -11,15 +11,14 @@ use super::kernel::TILE_ROWS;
 use super::setup::TriShading;
 use super::view::{Affine, EMPTY_KEY, View};
 use crate::colour::encode_rgb;
-use crate::scene::{BACKGROUND_LABEL, Background, Texture};
+use crate::scene::{BACKGROUND_LABEL, Background, TextureSampler, floor_i32};
 use rayon::prelude::*;
-use std::sync::Arc;
 
 /// Per-instance data of the shading pass.
 pub struct InstanceShade {
     pub label: u16,
     pub albedo: [f32; 3],
-    pub texture: Option<Arc<Texture>>,
+    pub texture: Option<TextureSampler>,
     /// Camera frame to mesh frame (texture coordinates are taken in the mesh frame).
     pub mesh_from_camera: Affine,
 }
@@ -50,9 +49,9 @@ impl ShadowMap {
     pub fn visibility(&self, p: [f32; 3]) -> f32 {
         let q = self.light_from_camera.point(p);
         let [u, v] = self.view.project(q);
-        let (x0, y0) = (u.floor(), v.floor());
-        let (fx, fy) = (u - x0, v - y0);
-        let (x0, y0) = (x0 as i64, y0 as i64);
+        let (x0, y0) = (floor_i32(u), floor_i32(v));
+        let (fx, fy) = (u - x0 as f32, v - y0 as f32);
+        let (x0, y0) = (i64::from(x0), i64::from(y0));
         let lit = |x: i64, y: i64| -> f32 {
             if x < 0 || y < 0 || x >= self.view.width as i64 || y >= self.view.height as i64 {
                 return 1.0;
@@ -80,6 +79,8 @@ pub struct ShadeInputs<'a> {
     pub shadow_maps: &'a [ShadowMap],
     pub ambient: f32,
     pub background: &'a Background,
+    /// Sampler of a textured background.
+    pub background_texture: Option<TextureSampler>,
     /// camera_from_world rotation transposed (camera directions to world directions).
     pub world_from_camera: Affine,
 }
@@ -134,43 +135,59 @@ fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
     let w = inp.view.width;
     let rows = (inp.view.height - y0).min(TILE_ROWS);
     let base = y0 * w;
-    for local in 0..rows * w {
-        let i = base + local;
-        let key = inp.keys[i];
-        if let Some(depth) = out.depth.as_deref_mut() {
-            depth[local] = inp.view.depth_of_key(key);
+    let keys = &inp.keys[base..base + rows * w];
+    let ids = if inp.ids.is_empty() {
+        &[][..]
+    } else {
+        &inp.ids[base..base + rows * w]
+    };
+    if let Some(depth) = out.depth.as_deref_mut() {
+        for (d, &key) in depth.iter_mut().zip(keys) {
+            *d = inp.view.depth_of_key(key);
         }
-        let hit = key != EMPTY_KEY;
-        let (x, y) = ((i % w) as f32, (i / w) as f32);
-        if let Some(labels) = out.labels.as_deref_mut() {
-            labels[local] = if hit {
-                inp.instances[inp.tri_instance[inp.ids[i] as usize - 1] as usize].label
-            } else {
+    }
+    if let Some(labels) = out.labels.as_deref_mut() {
+        for (l, &id) in labels.iter_mut().zip(ids) {
+            *l = if id == 0 {
                 BACKGROUND_LABEL
+            } else {
+                inp.instances[inp.tri_instance[id as usize - 1] as usize].label
             };
         }
-        if out.normals.is_none() && out.colour.is_none() {
-            continue;
-        }
-        if !hit {
+    }
+    if out.normals.is_none() && out.colour.is_none() {
+        return;
+    }
+    let flat_background = match inp.background {
+        Background::Colour(c) => Some(encode_rgb(*c)),
+        Background::Texture(_) => None,
+    };
+    for r in 0..rows {
+        let y = (y0 + r) as f32;
+        for x in 0..w {
+            let i = r * w + x;
+            let id = ids[i];
+            let xf = x as f32;
+            if id == 0 {
+                if let Some(normals) = out.normals.as_deref_mut() {
+                    normals[i] = [0.0; 3];
+                }
+                if let Some(colour) = out.colour.as_deref_mut() {
+                    colour[i] = flat_background
+                        .unwrap_or_else(|| encode_rgb(background_colour(inp, xf, y)));
+                }
+                continue;
+            }
+            let tri = id as usize - 1;
+            let normal = interpolated_normal(&inp.tri_shading[tri], xf, y);
             if let Some(normals) = out.normals.as_deref_mut() {
-                normals[local] = [0.0; 3];
+                normals[i] = normal;
             }
             if let Some(colour) = out.colour.as_deref_mut() {
-                colour[local] = encode_rgb(background_colour(inp, x, y));
+                let point = inp.view.backproject(xf, y, inp.view.depth_of_key(keys[i]));
+                let instance = &inp.instances[inp.tri_instance[tri] as usize];
+                colour[i] = encode_rgb(shade_point(inp, instance, point, normal));
             }
-            continue;
-        }
-        let tri = inp.ids[i] as usize - 1;
-        let normal = interpolated_normal(&inp.tri_shading[tri], x, y);
-        if let Some(normals) = out.normals.as_deref_mut() {
-            normals[local] = normal;
-        }
-        if let Some(colour) = out.colour.as_deref_mut() {
-            let z = inp.view.depth_of_key(key);
-            let point = inp.view.backproject(x, y, z);
-            let instance = &inp.instances[inp.tri_instance[tri] as usize];
-            colour[local] = encode_rgb(shade_point(inp, instance, point, normal));
         }
     }
 }
@@ -192,7 +209,7 @@ fn normalised(v: [f32; 3]) -> [f32; 3] {
     let len2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     if len2 > 0.0 {
         let inv = 1.0 / len2.sqrt();
-        v.map(|c| c * inv)
+        [v[0] * inv, v[1] * inv, v[2] * inv]
     } else {
         [0.0, 0.0, -1.0]
     }
@@ -232,7 +249,10 @@ fn background_colour(inp: &ShadeInputs, x: f32, y: f32) -> [f32; 3] {
         Background::Colour(c) => *c,
         Background::Texture(texture) => {
             let d = normalised(inp.world_from_camera.vector(inp.view.ray(x, y)));
-            texture.sample(d, d)
+            match &inp.background_texture {
+                Some(sampler) => sampler.sample(d, d),
+                None => texture.sample(d, d),
+            }
         }
     }
 }
