@@ -1,8 +1,11 @@
 //! Scores as JSON for benchmark dashboards (github-action-benchmark's "custom" tools).
 //!
-//! Two files, one per direction, each a JSON array of `{"name", "unit", "value"}`:
-//! - `benchmark-smaller.json` for the tool `customSmallerIsBetter` (errors, times, losses);
-//! - `benchmark-bigger.json` for the tool `customBiggerIsBetter` (AUC, accuracies, MOTA, fps).
+//! [`write_dashboard`] with a path such as `results/latest/dashboard.json` writes three files:
+//! - `dashboard.json`: every entry, `{"name", "unit", "value", "direction"}` with direction
+//!   `smaller_is_better` or `bigger_is_better`;
+//! - `dashboard-smaller.json`: `{"name", "unit", "value"}` entries for the tool
+//!   `customSmallerIsBetter` (errors, times, losses);
+//! - `dashboard-bigger.json`: the same for `customBiggerIsBetter` (AUC, accuracies, MOTA, fps).
 //!
 //! Every scalar metric of every `ok` run with a direction in the catalogue is exported, named
 //! `<scenario>/<tracker>/seed<seed>/<metric>`. Failed runs are left out (the comparison, not
@@ -60,20 +63,57 @@ pub fn dashboard(results: &ResultsFile) -> Dashboard {
     out
 }
 
-/// Writes `benchmark-smaller.json` and `benchmark-bigger.json` into `dir`; returns their paths.
-pub fn write_dashboard(dir: &Path, results: &ResultsFile) -> Result<[PathBuf; 2], EvalError> {
+/// An entry of the combined file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DirectedEntry {
+    /// The entry.
+    #[serde(flatten)]
+    pub entry: DashboardEntry,
+    /// Which way is better.
+    pub direction: Direction,
+}
+
+/// Writes the combined file at `path` and the two per-direction files beside it
+/// (`<stem>-smaller.json`, `<stem>-bigger.json`); returns the three paths.
+pub fn write_dashboard(path: &Path, results: &ResultsFile) -> Result<[PathBuf; 3], EvalError> {
     let d = dashboard(results);
-    let write = |name: &str, entries: &[DashboardEntry]| -> Result<PathBuf, EvalError> {
-        let path = dir.join(name);
-        let json = serde_json::to_string_pretty(entries).map_err(|source| EvalError::Json {
-            path: path.clone(),
-            source,
-        })?;
-        write_atomic(&path, json.as_bytes())?;
-        Ok(path)
-    };
+    let write =
+        |path: PathBuf, json: Result<String, serde_json::Error>| -> Result<PathBuf, EvalError> {
+            let json = json.map_err(|source| EvalError::Json {
+                path: path.clone(),
+                source,
+            })?;
+            write_atomic(&path, json.as_bytes())?;
+            Ok(path)
+        };
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("dashboard");
+    let sibling = |suffix: &str| path.with_file_name(format!("{stem}-{suffix}.json"));
+    let combined: Vec<DirectedEntry> = d
+        .smaller_is_better
+        .iter()
+        .map(|e| (e, Direction::SmallerIsBetter))
+        .chain(
+            d.bigger_is_better
+                .iter()
+                .map(|e| (e, Direction::BiggerIsBetter)),
+        )
+        .map(|(entry, direction)| DirectedEntry {
+            entry: entry.clone(),
+            direction,
+        })
+        .collect();
     Ok([
-        write("benchmark-smaller.json", &d.smaller_is_better)?,
-        write("benchmark-bigger.json", &d.bigger_is_better)?,
+        write(path.to_path_buf(), serde_json::to_string_pretty(&combined))?,
+        write(
+            sibling("smaller"),
+            serde_json::to_string_pretty(&d.smaller_is_better),
+        )?,
+        write(
+            sibling("bigger"),
+            serde_json::to_string_pretty(&d.bigger_is_better),
+        )?,
     ])
 }
