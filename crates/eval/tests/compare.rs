@@ -123,3 +123,29 @@ fn dashboard_splits_by_direction_and_skips_failures() {
             && json[0].get("value").is_some()
     );
 }
+
+#[test]
+fn dashboard_files_are_combined_and_split() {
+    let dir = crate::results::temp_dir("dashboard");
+    std::fs::create_dir_all(&dir).unwrap_or_default();
+    let paths = eval::write_dashboard(
+        &dir.join("dashboard.json"),
+        &file(vec![run("s", "t", 0, 2.0)]),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap_or_default()).unwrap_or_default()
+    };
+    let combined = read(&paths[0]);
+    assert!(
+        combined
+            .as_array()
+            .is_some_and(|a| !a.is_empty() && a.iter().all(|e| e["direction"].is_string()))
+    );
+    assert!(
+        paths[1].ends_with("dashboard-smaller.json") && paths[2].ends_with("dashboard-bigger.json")
+    );
+    let smaller = read(&paths[1]);
+    assert!(smaller[0].get("direction").is_none() && smaller[0]["unit"].is_string());
+    let _ = std::fs::remove_dir_all(&dir);
+}
