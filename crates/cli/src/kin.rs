@@ -16,16 +16,16 @@ const CHECK_TOLERANCE: f64 = 1e-6;
 pub enum KinCommand {
     /// List a model's links, joints, keypoints and its state layout with limits.
     Info {
-        /// A URDF file or a DH table (*.dh.toml).
-        model: PathBuf,
+        #[command(flatten)]
+        model: ModelArg,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
     },
     /// Print world_from_link (4 x 4, metres) of every link at a state.
     Fk {
-        /// A URDF file or a DH table (*.dh.toml).
-        model: PathBuf,
+        #[command(flatten)]
+        model: ModelArg,
         #[command(flatten)]
         state: StateArg,
         /// Print JSON instead of a table.
@@ -35,8 +35,8 @@ pub enum KinCommand {
     /// Print a link's 6 x n frame Jacobian (linear rows first), or with --point the 3 x n
     /// Jacobian of a point fixed to the link, in world coordinates.
     Jacobian {
-        /// A URDF file or a DH table (*.dh.toml).
-        model: PathBuf,
+        #[command(flatten)]
+        model: ModelArg,
         #[command(flatten)]
         state: StateArg,
         /// The link's name (see `kin info`).
@@ -45,8 +45,8 @@ pub enum KinCommand {
         /// A point fixed to the link, in the link's frame (metres): X,Y,Z.
         #[arg(
             long,
+            value_name = "X,Y,Z",
             value_delimiter = ',',
-            num_args = 3,
             allow_negative_numbers = true
         )]
         point: Option<Vec<f64>>,
@@ -75,9 +75,19 @@ pub enum KinCommand {
     },
     /// Write a model as URDF (DH tails become fixed joints, so link frames are preserved).
     ExportUrdf {
-        /// A URDF file or a DH table (*.dh.toml).
-        model: PathBuf,
+        #[command(flatten)]
+        model: ModelArg,
     },
+}
+
+/// A model file, optionally mirrored.
+#[derive(Args)]
+pub struct ModelArg {
+    /// A URDF file or a DH table (*.dh.toml).
+    model: PathBuf,
+    /// Mirror the model through its root's x-z plane (a left hand from a right hand).
+    #[arg(long)]
+    mirror: bool,
 }
 
 /// A state given on the command line.
@@ -99,9 +109,9 @@ pub enum WrtArg {
 
 pub fn run(cmd: KinCommand) -> Result<ExitCode> {
     match cmd {
-        KinCommand::Info { model, json } => info(&load(&model)?, json),
+        KinCommand::Info { model, json } => info(&load_arg(&model)?, json),
         KinCommand::Fk { model, state, json } => {
-            let m = load(&model)?;
+            let m = load_arg(&model)?;
             fk(&m, &state_of(&m, &state)?, json)
         }
         KinCommand::Jacobian {
@@ -112,7 +122,7 @@ pub fn run(cmd: KinCommand) -> Result<ExitCode> {
             wrt,
             json,
         } => {
-            let m = load(&model)?;
+            let m = load_arg(&model)?;
             let q = state_of(&m, &state)?;
             let wrt = match wrt {
                 WrtArg::Raw => Wrt::Raw,
@@ -127,7 +137,7 @@ pub fn run(cmd: KinCommand) -> Result<ExitCode> {
             seed,
         } => check(models, all, samples, seed),
         KinCommand::ExportUrdf { model } => {
-            print!("{}", kinematics::urdf::to_urdf_string(&load(&model)?));
+            crate::emit(&kinematics::urdf::to_urdf_string(&load_arg(&model)?))?;
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -135,6 +145,11 @@ pub fn run(cmd: KinCommand) -> Result<ExitCode> {
 
 fn load(path: &Path) -> Result<Model> {
     Ok(load_model(path)?)
+}
+
+fn load_arg(arg: &ModelArg) -> Result<Model> {
+    let m = load(&arg.model)?;
+    Ok(if arg.mirror { m.mirrored() } else { m })
 }
 
 fn state_of(model: &Model, arg: &StateArg) -> Result<Vec<f64>> {
@@ -229,16 +244,16 @@ fn info(m: &Model, json: bool) -> Result<ExitCode> {
             .collect(),
     };
     if json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    outln!(
         "model {} ({}), base {:?}",
         m.name(),
         m.source().display(),
         m.base()
     );
-    println!(
+    outln!(
         "{} links, {} joints, {} state values ({} tangent), {} keypoints\n",
         m.links().len(),
         m.joints().len(),
@@ -246,7 +261,7 @@ fn info(m: &Model, json: bool) -> Result<ExitCode> {
         m.layout().tangent_len(),
         m.keypoints().len()
     );
-    println!("state (pass --q in this order):");
+    outln!("state (pass --q in this order):");
     for (i, p) in m.layout().params().iter().enumerate() {
         let (unit, scale) = if p.kind.is_angle() {
             ("deg", 180.0 / std::f64::consts::PI)
@@ -260,14 +275,14 @@ fn info(m: &Model, json: bool) -> Result<ExitCode> {
                 "-".into()
             }
         };
-        println!(
+        outln!(
             "  {i:>3} {:<28} [{:>8}, {:>8}] {unit}",
             p.name,
             fmt(p.lower),
             fmt(p.upper)
         );
     }
-    println!("\njoints:");
+    outln!("\njoints:");
     for j in &doc.joints {
         let mimic = j
             .mimic
@@ -279,16 +294,23 @@ fn info(m: &Model, json: bool) -> Result<ExitCode> {
                 )
             })
             .unwrap_or_default();
-        println!(
+        outln!(
             "  {:<26} {:<10} {} -> {}{mimic}",
-            j.name, j.joint_type, j.parent, j.child
+            j.name,
+            j.joint_type,
+            j.parent,
+            j.child
         );
     }
-    println!("\nkeypoints:");
+    outln!("\nkeypoints:");
     for k in &doc.keypoints {
-        println!(
+        outln!(
             "  {:<26} on {:<24} at [{:.4}, {:.4}, {:.4}] m",
-            k.name, k.link, k.xyz[0], k.xyz[1], k.xyz[2]
+            k.name,
+            k.link,
+            k.xyz[0],
+            k.xyz[1],
+            k.xyz[2]
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -319,14 +341,17 @@ fn fk(m: &Model, q: &[f64], json: bool) -> Result<ExitCode> {
             .collect(),
     };
     if json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         for l in &doc.links {
-            println!("{}:", l.name);
+            outln!("{}:", l.name);
             for row in &l.world_from_link {
-                println!(
+                outln!(
                     "  [{:>10.6} {:>10.6} {:>10.6} {:>10.6}]",
-                    row[0], row[1], row[2], row[3]
+                    row[0],
+                    row[1],
+                    row[2],
+                    row[3]
                 );
             }
         }
@@ -376,13 +401,13 @@ fn jacobian(
             .collect(),
     };
     if json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         for (c, name) in doc.columns.iter().enumerate() {
             let col: Vec<String> = (0..doc.rows)
                 .map(|r| format!("{:>10.6}", doc.data[r][c]))
                 .collect();
-            println!("{name:<28} {}", col.join(" "));
+            outln!("{name:<28} {}", col.join(" "));
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -433,7 +458,7 @@ fn check(mut models: Vec<PathBuf>, all: bool, samples: usize, seed: u64) -> Resu
         } else {
             "FAIL"
         };
-        println!(
+        outln!(
             "{verdict:<4} {:<16} {:>7} entries at {} states, worst |analytic - finite difference| = {:.2e} ({}), {:.2} s",
             m.name(),
             r.entries,
@@ -445,7 +470,7 @@ fn check(mut models: Vec<PathBuf>, all: bool, samples: usize, seed: u64) -> Resu
         worst = worst.max(r.worst_error);
     }
     if worst > CHECK_TOLERANCE {
-        println!("worst error {worst:.2e} exceeds the tolerance {CHECK_TOLERANCE:.0e}");
+        outln!("worst error {worst:.2e} exceeds the tolerance {CHECK_TOLERANCE:.0e}");
         return Ok(ExitCode::FAILURE);
     }
     Ok(ExitCode::SUCCESS)

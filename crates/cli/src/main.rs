@@ -4,6 +4,14 @@
 //! calls the libraries and prints. Errors are reported once, here, as one message naming the
 //! file, the element and the fix, with a non-zero exit code (never a panic or a backtrace).
 
+/// Prints a line to standard output; a closed pipe (`artrack ... | head`) ends the program
+/// quietly instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::emit(&format!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
 mod kin;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +34,16 @@ enum Command {
     /// Kinematics tools: inspect models, forward kinematics, Jacobians, finite-difference checks.
     #[command(subcommand)]
     Kin(kin::KinCommand),
+}
+
+/// Writes `text` to standard output. A reader that went away (broken pipe) is not an error
+/// worth reporting: exit successfully.
+pub(crate) fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        other => Ok(other?),
+    }
 }
 
 fn main() -> ExitCode {

@@ -151,3 +151,34 @@ fn bad_states_are_refused() {
         Err(StateError::ZeroQuaternion { .. })
     ));
 }
+
+#[test]
+fn meshes_beside_the_model_load_and_scale() {
+    let dir = std::env::temp_dir().join(format!("artrack-mesh-test-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("meshes")).expect("temp dir");
+    std::fs::write(
+        dir.join("meshes/tri.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .expect("write obj");
+    let urdf = r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="meshes/tri.obj" scale="0.1 0.1 0.1"/></geometry></visual></link></robot>"#;
+    std::fs::write(dir.join("r.urdf"), urdf).expect("write urdf");
+    let m = load_model(dir.join("r.urdf")).expect("mesh loads");
+    let kinematics::ShapeKind::Mesh(mesh) = &m.links()[0].visuals[0].kind else {
+        panic!("a mesh shape")
+    };
+    assert_eq!(mesh.triangles.len(), 4);
+    assert!((mesh.vertices[1].x - 0.1).abs() < 1e-12, "scale applied");
+    std::fs::write(dir.join("meshes/bad.obj"), "v 0 0 0\nf 1 2 3\n").expect("write obj");
+    let e = parse_urdf(
+        &urdf.replace("tri.obj", "bad.obj"),
+        Path::new("r.urdf"),
+        &dir,
+    )
+    .expect_err("bad face index");
+    assert!(
+        e.to_string().contains("bad.obj") && e.to_string().contains("vertex"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
