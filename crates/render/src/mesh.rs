@@ -10,11 +10,14 @@
 //!
 //! Curved surfaces are approximated by polygons of [`Tessellation::segments`] sides around the
 //! axis and [`Tessellation::rings`] steps from pole to pole. The vertices sit slightly *outside*
-//! the true surface, at `2 r / (1 + cos(pi / n))`, so that the polygon's largest outward error
-//! (at a vertex) equals its largest inward error (mid-edge): both are
-//! `r (1 - cos(pi / n)) / 2`, about 0.43 % of the radius with the default n = 24. For a 16 mm
-//! finger at 0.5 m seen with fx = 525 px (17 px radius) that is 0.07 px; for the 90 mm KUKA
-//! base at 1 m (47 px radius) 0.2 px. [`surface_tolerance_m`] gives the bound for any shape.
+//! the true surface, at `2 r / (1 + c)`, so that the largest outward error (at a vertex) equals
+//! the largest inward error (at the deepest point of a facet): both are `r (1 - c) / (1 + c)`,
+//! where `c = cos(pi / segments)` on a cylinder side (mid-edge) and
+//! `c = cos(pi / segments) cos(pi / (2 rings))` on spherical parts (quad centre). With the
+//! default 24 segments and 12 rings that is 0.43 % of the radius on cylinders and 0.86 % on
+//! spheres and caps. For a 16 mm finger at 0.5 m seen with fx = 525 px (17 px radius) that is
+//! 0.07 px; for the 90 mm KUKA base at 1 m (47 px radius) 0.2 px. [`surface_tolerance_m`]
+//! gives the bound for any shape.
 
 use kinematics::ShapeKind;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -80,9 +83,9 @@ pub struct Tessellation {
 }
 
 impl Default for Tessellation {
-    /// 24 segments and 12 rings: 15 degree steps in both directions, so silhouettes are within
-    /// 0.43 % of the radius (see the module docs) and the KUKA LWR4 + SDH2 model tessellates
-    /// to about 4,000 triangles.
+    /// 24 segments and 12 rings: 15 degree steps in both directions, so surfaces are within
+    /// 0.43 % (cylinders) and 0.86 % (spheres, caps) of the radius (see the module docs) and
+    /// the KUKA LWR4 + SDH2 model tessellates to about 4,700 triangles.
     fn default() -> Self {
         Self {
             segments: 24,
@@ -99,15 +102,20 @@ impl Tessellation {
         (segments, rings)
     }
 
-    /// Largest angular step (radians) of the tessellation.
-    fn max_step(&self) -> f64 {
+    /// Cosine of the largest angle between a vertex and the deepest point of its facets:
+    /// half a segment around a cylinder, half a segment and half a ring on a sphere (a quad's
+    /// centre).
+    fn facet_cosines(&self) -> (f64, f64) {
         let (segments, rings) = self.effective();
-        (TAU / segments as f64).max(PI / rings as f64)
+        let around = (PI / segments as f64).cos();
+        (around, around * (PI / 2.0 / rings as f64).cos())
     }
 
-    /// Scale applied to radii so that the polygon's outward and inward errors are equal.
-    fn radius_scale(&self) -> f64 {
-        2.0 / (1.0 + (self.max_step() / 2.0).cos())
+    /// Outward scale of vertices on a cylinder side and on a spherical cap, chosen so that the
+    /// outward error at a vertex equals the inward error at the deepest facet point.
+    fn radius_scales(&self) -> (f64, f64) {
+        let (side, cap) = self.facet_cosines();
+        (2.0 / (1.0 + side), 2.0 / (1.0 + cap))
     }
 }
 
@@ -115,15 +123,16 @@ impl Tessellation {
 /// `r (1 - cos(step / 2)) / 2` for curved shapes (step = the tessellation's largest angle),
 /// a few float roundings for boxes and meshes.
 pub fn surface_tolerance_m(kind: &ShapeKind, quality: &Tessellation) -> f64 {
-    let curved = |r: f64| r * (1.0 - (quality.max_step() / 2.0).cos()) / 2.0 * 1.01;
+    let (side, cap) = quality.facet_cosines();
+    let bound = |r: f64, c: f64| r * (1.0 - c) / (1.0 + c) * 1.01;
     let float = 1e-6 * kind.bounding_radius().max(1e-3);
     float
         + match kind {
+            ShapeKind::Cylinder { radius, .. } => bound(*radius, side),
             ShapeKind::Sphere { radius }
             | ShapeKind::Hemisphere { radius }
-            | ShapeKind::Cylinder { radius, .. }
             | ShapeKind::Capsule { radius, .. }
-            | ShapeKind::CappedCylinder { radius, .. } => curved(*radius),
+            | ShapeKind::CappedCylinder { radius, .. } => bound(*radius, cap),
             ShapeKind::Box { .. } | ShapeKind::Mesh(_) => 0.0,
         }
 }
@@ -132,39 +141,41 @@ pub fn surface_tolerance_m(kind: &ShapeKind, quality: &Tessellation) -> f64 {
 pub fn tessellate(kind: &ShapeKind, quality: &Tessellation) -> RenderMesh {
     let mut mesh = RenderMesh::default();
     let (segments, rings) = quality.effective();
-    let revolve = Revolver {
-        segments,
-        scale: quality.radius_scale(),
-    };
+    let (side_scale, cap_scale) = quality.radius_scales();
+    let revolve = Revolver { segments };
     let half_rings = rings / 2;
     match kind {
         ShapeKind::Sphere { radius } => {
-            let profile = arc(*radius, 0.0, -FRAC_PI_2, FRAC_PI_2, rings);
+            let profile = arc(*radius, 0.0, -FRAC_PI_2, FRAC_PI_2, rings, cap_scale);
             revolve.surface(&mut mesh, &profile);
         }
         ShapeKind::Hemisphere { radius } => {
-            let profile = arc(*radius, 0.0, 0.0, FRAC_PI_2, half_rings);
+            let profile = arc(*radius, 0.0, 0.0, FRAC_PI_2, half_rings, cap_scale);
             revolve.surface(&mut mesh, &profile);
-            revolve.disc(&mut mesh, *radius, 0.0, false);
+            revolve.disc(&mut mesh, *radius * cap_scale, 0.0, false);
         }
         ShapeKind::Cylinder { radius, length } => {
             let (z0, z1) = (-length / 2.0, length / 2.0);
-            revolve.surface(&mut mesh, &side(*radius, z0, z1));
-            revolve.disc(&mut mesh, *radius, z0, false);
-            revolve.disc(&mut mesh, *radius, z1, true);
+            revolve.surface(&mut mesh, &side(*radius, z0, z1, side_scale));
+            revolve.disc(&mut mesh, *radius * side_scale, z0, false);
+            revolve.disc(&mut mesh, *radius * side_scale, z1, true);
         }
         ShapeKind::Capsule { radius, length } => {
             let (z0, z1) = (-length / 2.0, length / 2.0);
-            let mut profile = arc(*radius, z0, -FRAC_PI_2, 0.0, half_rings);
-            profile.extend(arc(*radius, z1, 0.0, FRAC_PI_2, half_rings));
+            let mut profile = arc(*radius, z0, -FRAC_PI_2, 0.0, half_rings, cap_scale);
+            profile.extend(arc(*radius, z1, 0.0, FRAC_PI_2, half_rings, cap_scale));
             revolve.surface(&mut mesh, &profile);
         }
         ShapeKind::CappedCylinder { radius, length } => {
             let (z0, z1) = (-length / 2.0, length / 2.0);
-            let mut profile = side(*radius, z0, z1);
-            profile.extend(arc(*radius, z1, 0.0, FRAC_PI_2, half_rings).into_iter().skip(1));
+            let mut profile = side(*radius, z0, z1, side_scale);
+            profile.extend(
+                arc(*radius, z1, 0.0, FRAC_PI_2, half_rings, cap_scale)
+                    .into_iter()
+                    .skip(1),
+            );
             revolve.surface(&mut mesh, &profile);
-            revolve.disc(&mut mesh, *radius, z0, false);
+            revolve.disc(&mut mesh, *radius * side_scale, z0, false);
         }
         ShapeKind::Box { half_extents } => {
             box_faces(&mut mesh, [half_extents.x, half_extents.y, half_extents.z]);
@@ -183,8 +194,8 @@ pub fn tessellate(kind: &ShapeKind, quality: &Tessellation) -> RenderMesh {
 }
 
 /// A point of a meridian profile: distance from the axis, height, the outward normal's radial
-/// and axial components, and the height of the centre about which the point's offset is
-/// scaled outwards (its own height on a straight side, the sphere centre on a cap).
+/// and axial components, the height of the centre about which the point's offset is scaled
+/// outwards (its own height on a straight side, the sphere centre on a cap), and that scale.
 #[derive(Clone, Copy, Debug)]
 struct ProfilePoint {
     r: f64,
@@ -192,10 +203,11 @@ struct ProfilePoint {
     normal_r: f64,
     normal_z: f64,
     centre_z: f64,
+    scale: f64,
 }
 
 /// The straight side of a cylinder from z0 to z1.
-fn side(radius: f64, z0: f64, z1: f64) -> Vec<ProfilePoint> {
+fn side(radius: f64, z0: f64, z1: f64, scale: f64) -> Vec<ProfilePoint> {
     [z0, z1]
         .map(|z| ProfilePoint {
             r: radius,
@@ -203,12 +215,20 @@ fn side(radius: f64, z0: f64, z1: f64) -> Vec<ProfilePoint> {
             normal_r: 1.0,
             normal_z: 0.0,
             centre_z: z,
+            scale,
         })
         .to_vec()
 }
 
 /// A circular arc of latitudes `from..=to` (radians, 0 = equator) around height `z_centre`.
-fn arc(radius: f64, z_centre: f64, from: f64, to: f64, steps: u32) -> Vec<ProfilePoint> {
+fn arc(
+    radius: f64,
+    z_centre: f64,
+    from: f64,
+    to: f64,
+    steps: u32,
+    scale: f64,
+) -> Vec<ProfilePoint> {
     (0..=steps)
         .map(|i| {
             let lat = from + (to - from) * i as f64 / steps as f64;
@@ -221,6 +241,7 @@ fn arc(radius: f64, z_centre: f64, from: f64, to: f64, steps: u32) -> Vec<Profil
                 normal_r: c,
                 normal_z: s,
                 centre_z: z_centre,
+                scale,
             }
         })
         .collect()
@@ -229,8 +250,6 @@ fn arc(radius: f64, z_centre: f64, from: f64, to: f64, steps: u32) -> Vec<Profil
 /// Builds surfaces of revolution about z.
 struct Revolver {
     segments: u32,
-    /// Outward scale of every offset from the axis or from a cap centre (see module docs).
-    scale: f64,
 }
 
 impl Revolver {
@@ -243,8 +262,8 @@ impl Revolver {
         let first = mesh.positions.len() as u32;
         let n = self.segments;
         for p in profile {
-            let r = p.r * self.scale;
-            let z = p.centre_z + (p.z - p.centre_z) * self.scale;
+            let r = p.r * p.scale;
+            let z = p.centre_z + (p.z - p.centre_z) * p.scale;
             for j in 0..n {
                 let (s, c) = self.angle(j);
                 mesh.push_vertex(
@@ -273,11 +292,10 @@ impl Revolver {
         }
     }
 
-    /// A flat disc at height z facing +z (`up`) or -z.
-    fn disc(&self, mesh: &mut RenderMesh, radius: f64, z: f64, up: bool) {
+    /// A flat disc of (already scaled) rim radius `r` at height z facing +z (`up`) or -z.
+    fn disc(&self, mesh: &mut RenderMesh, r: f64, z: f64, up: bool) {
         let normal = [0.0, 0.0, if up { 1.0 } else { -1.0 }];
         let centre = mesh.push_vertex([0.0, 0.0, z], normal);
-        let r = radius * self.scale;
         for j in 0..self.segments {
             let (s, c) = self.angle(j);
             mesh.push_vertex([r * c, r * s, z], normal);

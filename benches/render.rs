@@ -1,0 +1,75 @@
+//! Renderer throughput on the reference KUKA LWR4 + SDH2 scene (render::reference): 640 x 480,
+//! the arm about 1 m from the camera on a textured table with a box and a cylinder.
+//!
+//! * `render/full_frame`: depth + colour with shadows + segmentation (normals off), the
+//!   dataset-generation path; target >= 100 frames/s on one core.
+//! * `render/full_frame_untextured`: the same with plain table and background colours.
+//! * `render/hypothesis_depth`: depth of the body alone, the path model-based trackers use to
+//!   render hypotheses; target >= 500 frames/s on one core.
+//! * `render/hypothesis_depth_labels`: the same plus link labels.
+//!
+//! Single-core figures: `RAYON_NUM_THREADS=1 cargo bench -p artrack-benches --bench render`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use render::reference::ReferenceScene;
+use render::{Background, RenderOptions, Renderer};
+use std::hint::black_box;
+use std::path::PathBuf;
+
+fn reference() -> ReferenceScene {
+    let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    match ReferenceScene::kuka(&robots) {
+        Ok(r) => r,
+        Err(e) => panic!("the reference scene must load: {e}"),
+    }
+}
+
+fn bench_render(c: &mut Criterion) {
+    let reference = reference();
+    let scene = match reference.scene_at(&reference.state) {
+        Ok(s) => s,
+        Err(e) => panic!("the reference state must be valid: {e}"),
+    };
+    let mut untextured = scene.clone();
+    untextured.background = Background::Colour([0.5; 3]);
+    for inst in &mut untextured.instances {
+        inst.surface.texture = None;
+    }
+    let mut body = Vec::new();
+    if let Err(e) = reference.body_instances(&reference.state, &mut body) {
+        panic!("the reference state must be valid: {e}");
+    }
+    let (w, h) = reference.camera.size();
+    let mut renderer = Renderer::new(w as usize, h as usize);
+    let options = RenderOptions {
+        normals: false,
+        ..RenderOptions::ALL
+    };
+    let mut group = c.benchmark_group("render");
+    group.bench_function("full_frame", |b| {
+        b.iter(|| {
+            let frame = renderer.render(&reference.camera, &scene, &reference.lighting, &options);
+            black_box(frame.depth.as_slice()[0]);
+        })
+    });
+    group.bench_function("full_frame_untextured", |b| {
+        b.iter(|| {
+            let frame =
+                renderer.render(&reference.camera, &untextured, &reference.lighting, &options);
+            black_box(frame.depth.as_slice()[0]);
+        })
+    });
+    group.bench_function("hypothesis_depth", |b| {
+        b.iter(|| black_box(renderer.render_depth(&reference.camera, &body).as_slice()[0]))
+    });
+    group.bench_function("hypothesis_depth_labels", |b| {
+        b.iter(|| {
+            let (depth, labels) = renderer.render_depth_labels(&reference.camera, &body);
+            black_box((depth.as_slice()[0], labels.as_slice()[0]))
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_render);
+criterion_main!(benches);

@@ -1,0 +1,9 @@
+//! Integration tests of the renderer (one binary; see each module).
+
+mod common;
+mod depth;
+mod determinism;
+mod gltf_roundtrip;
+mod segmentation;
+mod sensor;
+mod shading;
