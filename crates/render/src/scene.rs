@@ -84,7 +84,7 @@ pub enum Pattern {
 pub struct ImagePattern {
     width: usize,
     height: usize,
-    texels: Vec<[f32; 3]>,
+    texels: Arc<[[f32; 3]]>,
     metres_per_texel: f32,
 }
 
@@ -102,8 +102,9 @@ impl ImagePattern {
             texels: image
                 .as_slice()
                 .iter()
-                .map(|p| p.map(|c| crate::colour::srgb8_to_linear(c)))
-                .collect(),
+                .map(|p| p.map(crate::colour::srgb8_to_linear))
+                .collect::<Vec<_>>()
+                .into(),
             metres_per_texel,
         })
     }
@@ -178,50 +179,122 @@ impl Texture {
 
     /// The texture's linear-RGB colour at mesh-frame point `p` with mesh-frame normal `n`.
     ///
-    /// Looks up the shared noise table on every call; to sample many points build a
-    /// [`TextureSampler`] once.
+    /// Prepares a [`TextureSampler`] on every call; to sample many points prepare one once.
     pub fn sample(&self, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
-        self.sample_with(self.noise_table().as_deref(), p, n)
+        TextureSampler::new(self).sample(p, n)
     }
+}
 
-    fn noise_table(&self) -> Option<Arc<NoiseTable>> {
-        match &self.pattern {
-            Pattern::ValueNoise { octaves, seed, .. } => Some(noise::table(*octaves, *seed)),
-            Pattern::Wood { seed, .. } => Some(noise::table(WOOD_WARP_OCTAVES, *seed)),
-            Pattern::Checker { .. } | Pattern::Image(_) => None,
-        }
-    }
+/// A pattern with its reciprocal scales and noise table resolved, ready for the shading loop.
+#[derive(Clone, Debug)]
+enum Prepared {
+    Checker {
+        inv_cell: f32,
+        colours: [[f32; 3]; 2],
+    },
+    Noise {
+        inv_scale: f32,
+        colours: [[f32; 3]; 2],
+        table: Arc<NoiseTable>,
+    },
+    Wood {
+        inv_band: f32,
+        inv_warp_scale: f32,
+        warp: f32,
+        colours: [[f32; 3]; 2],
+        table: Arc<NoiseTable>,
+    },
+    Image(ImagePattern),
+}
 
-    fn sample_with(&self, noise: Option<&NoiseTable>, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
-        let axis = match self.mapping {
-            Mapping::Planar { axis } => usize::from(axis.min(2)),
-            Mapping::Box => dominant_axis(n),
-        };
-        let s = p[(axis + 1) % 3];
-        let t = p[(axis + 2) % 3];
-        let noise_at = |s: f32, t: f32| noise.map_or(0.5, |table| table.sample(s, t));
-        match &self.pattern {
-            Pattern::Checker { cell_m, colours } => {
-                let i = floor_i32(s / cell_m).wrapping_add(floor_i32(t / cell_m));
-                colours[(i & 1) as usize]
-            }
+/// Octaves of the noise that warps wood bands.
+const WOOD_WARP_OCTAVES: u32 = 3;
+
+/// A texture ready to be sampled many times (reciprocals and noise table resolved once).
+#[derive(Clone, Debug)]
+pub struct TextureSampler {
+    mapping: Mapping,
+    pattern: Prepared,
+}
+
+impl TextureSampler {
+    /// Prepares `texture` for sampling.
+    pub fn new(texture: &Texture) -> Self {
+        let inv = |v: f32| if v != 0.0 { 1.0 / v } else { 0.0 };
+        let pattern = match &texture.pattern {
+            Pattern::Checker { cell_m, colours } => Prepared::Checker {
+                inv_cell: inv(*cell_m),
+                colours: *colours,
+            },
             Pattern::ValueNoise {
-                scale_m, colours, ..
-            } => mix(colours, noise_at(s / scale_m, t / scale_m)),
+                scale_m,
+                octaves,
+                colours,
+                seed,
+            } => Prepared::Noise {
+                inv_scale: inv(*scale_m),
+                colours: *colours,
+                table: noise::table(*octaves, *seed),
+            },
             Pattern::Wood {
                 band_m,
                 warp_scale_m,
                 warp,
                 colours,
-                ..
-            } => {
-                let warped = s / band_m + warp * noise_at(s / warp_scale_m, t / warp_scale_m);
-                let phase = warped - floor_i32(warped) as f32;
-                // Narrow dark late-wood band, wide light early wood.
-                let dark = smoothstep(0.65, 0.9, phase) * (1.0 - smoothstep(0.9, 1.0, phase));
-                mix(colours, dark)
+                seed,
+            } => Prepared::Wood {
+                inv_band: inv(*band_m),
+                inv_warp_scale: inv(*warp_scale_m),
+                warp: *warp,
+                colours: *colours,
+                table: noise::table(WOOD_WARP_OCTAVES, *seed),
+            },
+            Pattern::Image(image) => Prepared::Image(image.clone()),
+        };
+        Self {
+            mapping: texture.mapping,
+            pattern,
+        }
+    }
+
+    /// Same as [`Texture::sample`].
+    #[inline]
+    pub fn sample(&self, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
+        let axis = match self.mapping {
+            Mapping::Planar { axis } => usize::from(axis.min(2)),
+            Mapping::Box => dominant_axis(n),
+        };
+        let (s, t) = match axis {
+            0 => (p[1], p[2]),
+            1 => (p[2], p[0]),
+            _ => (p[0], p[1]),
+        };
+        match &self.pattern {
+            Prepared::Checker { inv_cell, colours } => {
+                let i = floor_i32(s * inv_cell).wrapping_add(floor_i32(t * inv_cell));
+                colours[(i & 1) as usize]
             }
-            Pattern::Image(image) => image.sample(s, t),
+            Prepared::Noise {
+                inv_scale,
+                colours,
+                table,
+            } => mix(colours, table.sample(s * inv_scale, t * inv_scale)),
+            Prepared::Wood {
+                inv_band,
+                inv_warp_scale,
+                warp,
+                colours,
+                table,
+            } => {
+                let warped = s * inv_band + warp * table.sample(s * inv_warp_scale, t * inv_warp_scale);
+                let phase = warped - floor_i32(warped) as f32;
+                // Narrow dark late-wood band (rising over 0.65..0.9, falling over 0.9..1),
+                // wide light early wood.
+                let rise = smooth01((phase - 0.65) * 4.0);
+                let fall = smooth01((phase - 0.9) * 10.0);
+                mix(colours, rise * (1.0 - fall))
+            }
+            Prepared::Image(image) => image.sample(s, t),
         }
     }
 }
@@ -242,8 +315,10 @@ fn mix(colours: &[[f32; 3]; 2], t: f32) -> [f32; 3] {
     std::array::from_fn(|k| colours[0][k] + (colours[1][k] - colours[0][k]) * t)
 }
 
-fn smoothstep(edge0: f32, edge1: f32, x: f32) -> f32 {
-    let t = ((x - edge0) / (edge1 - edge0)).clamp(0.0, 1.0);
+/// The smoothstep polynomial of `t` clamped to [0, 1].
+#[inline]
+fn smooth01(t: f32) -> f32 {
+    let t = t.clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
 
@@ -252,30 +327,6 @@ fn smoothstep(edge0: f32, edge1: f32, x: f32) -> f32 {
 pub(crate) fn floor_i32(x: f32) -> i32 {
     let i = x as i32;
     i - i32::from(x < i as f32)
-}
-
-/// Octaves of the noise that warps wood bands.
-const WOOD_WARP_OCTAVES: u32 = 3;
-
-/// A texture ready to be sampled many times (its noise table resolved once).
-#[derive(Clone, Debug)]
-pub struct TextureSampler {
-    texture: Arc<Texture>,
-    noise: Option<Arc<NoiseTable>>,
-}
-
-impl TextureSampler {
-    /// Resolves the texture's noise table.
-    pub fn new(texture: Arc<Texture>) -> Self {
-        let noise = texture.noise_table();
-        Self { texture, noise }
-    }
-
-    /// Same as [`Texture::sample`].
-    #[inline]
-    pub fn sample(&self, p: [f32; 3], n: [f32; 3]) -> [f32; 3] {
-        self.texture.sample_with(self.noise.as_deref(), p, n)
-    }
 }
 
 /// How a surface reflects light: Lambertian albedo, optionally modulated by a texture.

@@ -24,9 +24,8 @@ use crate::scene::{Instance, Lighting, SceneGeometry};
 use kernel::Target;
 use kinematics::{Camera, Pose};
 use nalgebra::{Point3, Vector3};
-use std::sync::Arc;
 use setup::TriangleSet;
-use shade::{CameraLight, InstanceShade, ShadeInputs, ShadowMap};
+use shade::{BackgroundCache, BackgroundPixels, CameraLight, InstanceShade, ShadeInputs, ShadowMap};
 use view::{Affine, View};
 use vision::{DepthImage, LabelImage, NormalImage, Rgb8};
 
@@ -105,6 +104,7 @@ pub struct Renderer {
     shadow_triangles: TriangleSet,
     shadow_maps: Vec<ShadowMap>,
     instance_shades: Vec<InstanceShade>,
+    background: BackgroundCache,
     shadow_map_size: usize,
 }
 
@@ -121,6 +121,7 @@ impl Renderer {
             shadow_triangles: TriangleSet::default(),
             shadow_maps: Vec::new(),
             instance_shades: Vec::new(),
+            background: BackgroundCache::default(),
             shadow_map_size: DEFAULT_SHADOW_MAP_SIZE,
         }
     }
@@ -159,7 +160,7 @@ impl Renderer {
             .extend(scene.instances.iter().map(|inst| InstanceShade {
                 label: inst.label,
                 albedo: inst.surface.albedo,
-                texture: inst.surface.texture.clone().map(crate::scene::TextureSampler::new),
+                texture: inst.surface.texture.as_deref().map(crate::scene::TextureSampler::new),
                 mesh_from_camera: Affine::of_pose(
                     &(inst.world_from_mesh.inverse() * view.camera_from_world.inverse()),
                 ),
@@ -186,14 +187,11 @@ impl Renderer {
             lights: &lights,
             shadow_maps: &self.shadow_maps,
             ambient: lighting.ambient,
-            background: &scene.background,
-            background_texture: match &scene.background {
-                crate::scene::Background::Texture(t) => {
-                    Some(crate::scene::TextureSampler::new(Arc::clone(t)))
-                }
-                crate::scene::Background::Colour(_) => None,
+            background: if options.colour {
+                shade::background_pixels(&mut self.background, &view, &scene.background)
+            } else {
+                BackgroundPixels::Flat([0; 3])
             },
-            world_from_camera: Affine::of_pose(&view.camera_from_world.inverse()),
         };
         let tiles = shade::tiles_of(
             w,
@@ -255,9 +253,7 @@ impl Renderer {
             lights: &[],
             shadow_maps: &[],
             ambient: 0.0,
-            background: &crate::scene::Background::Colour([0.0; 3]),
-            background_texture: None,
-            world_from_camera: Affine::of_pose(&Pose::identity()),
+            background: BackgroundPixels::Flat([0; 3]),
         };
         let tiles = shade::tiles_of(
             w,

@@ -47,19 +47,24 @@ pub struct ScreenTri {
     pub key_hi: f32,
 }
 
-/// What the shading pass needs of a triangle: screen vertices, perspective weights and
-/// camera-frame vertex normals, in the same (counter-clockwise) order as its [`ScreenTri`].
+/// What the shading pass needs of a triangle: its interpolated normal as an affine function of
+/// the pixel position.
+///
+/// The perspective-correct normal at pixel p is `sum_i w_i n_i` with
+/// `w_i = l_i(p) q_i / sum_j l_j(p) q_j` (l: linear barycentrics, q: 1/z per vertex). The
+/// shading pass normalises it anyway, so the common denominator can be dropped and the
+/// direction `sum_i l_i(p) q_i n_i` is affine in p: `normal0 + dx ddx + dy ddy`, with
+/// (dx, dy) = p - origin.
 #[derive(Clone, Copy, Debug)]
 pub struct TriShading {
     /// Screen position of vertex 0.
     pub origin: [f32; 2],
-    /// Linear barycentric weights of vertices 1 and 2 at pixel p are
-    /// `l[k] = grad[k][0] (p.x - origin.x) + grad[k][1] (p.y - origin.y)`.
-    pub grad: [[f32; 2]; 2],
-    /// Perspective weight (1 / z or 1) of each vertex.
-    pub persp: [f32; 3],
-    /// Camera-frame unit normals.
-    pub normals: [[f32; 3]; 3],
+    /// Un-normalised normal direction at `origin`.
+    pub normal0: [f32; 3],
+    /// Its change per pixel in x.
+    pub ddx: [f32; 3],
+    /// Its change per pixel in y.
+    pub ddy: [f32; 3],
 }
 
 /// The triangles of one frame and, optionally, their shading data and instances.
@@ -344,15 +349,23 @@ impl Emitter<'_> {
         self.tris.push(tri);
         self.instances.push(self.instance);
         if let Some(shading) = self.shading.as_deref_mut() {
+            // Barycentric gradients of vertices 1 and 2 (vertex 0 gets 1 - l1 - l2).
             let inv = 1.0 / det;
+            let grad1 = [dy2 * inv, -dx2 * inv];
+            let grad2 = [-dy1 * inv, dx1 * inv];
+            let q: [[f64; 3]; 3] =
+                std::array::from_fn(|i| n[i].map(|c| f64::from(c) * f64::from(v[i].persp)));
+            let (mut normal0, mut ddx, mut ddy) = ([0.0f32; 3], [0.0f32; 3], [0.0f32; 3]);
+            for k in 0..3 {
+                normal0[k] = q[0][k] as f32;
+                ddx[k] = ((q[1][k] - q[0][k]) * grad1[0] + (q[2][k] - q[0][k]) * grad2[0]) as f32;
+                ddy[k] = ((q[1][k] - q[0][k]) * grad1[1] + (q[2][k] - q[0][k]) * grad2[1]) as f32;
+            }
             shading.push(TriShading {
                 origin: [x0 as f32, y0 as f32],
-                grad: [
-                    [(dy2 * inv) as f32, (-dx2 * inv) as f32],
-                    [(-dy1 * inv) as f32, (dx1 * inv) as f32],
-                ],
-                persp: [v[0].persp, v[1].persp, v[2].persp],
-                normals: n,
+                normal0,
+                ddx,
+                ddy,
             });
         }
     }

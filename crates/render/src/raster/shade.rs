@@ -9,9 +9,10 @@
 
 use super::kernel::TILE_ROWS;
 use super::setup::TriShading;
-use super::view::{Affine, EMPTY_KEY, View};
+use super::view::{Affine, View};
 use crate::colour::encode_rgb;
-use crate::scene::{BACKGROUND_LABEL, Background, TextureSampler, floor_i32};
+use crate::scene::{BACKGROUND_LABEL, Background, Texture, TextureSampler, floor_i32};
+use std::sync::{Arc, Weak};
 use rayon::prelude::*;
 
 /// Per-instance data of the shading pass.
@@ -51,19 +52,22 @@ impl ShadowMap {
         let [u, v] = self.view.project(q);
         let (x0, y0) = (floor_i32(u), floor_i32(v));
         let (fx, fy) = (u - x0 as f32, v - y0 as f32);
-        let (x0, y0) = (i64::from(x0), i64::from(y0));
-        let lit = |x: i64, y: i64| -> f32 {
-            if x < 0 || y < 0 || x >= self.view.width as i64 || y >= self.view.height as i64 {
+        let (w, h) = (self.view.width as i32, self.view.height as i32);
+        // Orthographic keys are -z: a texel shadows q when its caster's far side is nearer to
+        // the light than q by more than the bias.
+        let threshold = -(q[2] - self.bias_m);
+        let lit = |x: i32, y: i32| -> f32 {
+            if x < 0 || y < 0 || x >= w || y >= h {
                 return 1.0;
             }
             let key = self.keys[y as usize * self.view.width + x as usize];
-            // Orthographic key is -z: the caster's far side is at depth -key.
-            let shadowed = key != EMPTY_KEY && q[2] > -key + self.bias_m;
-            if shadowed { 0.0 } else { 1.0 }
+            if key > threshold { 0.0 } else { 1.0 }
         };
-        let top = lit(x0, y0) * (1.0 - fx) + lit(x0 + 1, y0) * fx;
-        let bottom = lit(x0, y0 + 1) * (1.0 - fx) + lit(x0 + 1, y0 + 1) * fx;
-        top * (1.0 - fy) + bottom * fy
+        let (a, b) = (lit(x0, y0), lit(x0 + 1, y0));
+        let (c, d) = (lit(x0, y0 + 1), lit(x0 + 1, y0 + 1));
+        let top = a + (b - a) * fx;
+        let bottom = c + (d - c) * fx;
+        top + (bottom - top) * fy
     }
 }
 
@@ -78,11 +82,8 @@ pub struct ShadeInputs<'a> {
     pub lights: &'a [CameraLight],
     pub shadow_maps: &'a [ShadowMap],
     pub ambient: f32,
-    pub background: &'a Background,
-    /// Sampler of a textured background.
-    pub background_texture: Option<TextureSampler>,
-    /// camera_from_world rotation transposed (camera directions to world directions).
-    pub world_from_camera: Affine,
+    /// sRGB background: one colour, or one value per pixel.
+    pub background: BackgroundPixels<'a>,
 }
 
 /// The output rows of one tile; `None` for outputs not requested.
@@ -155,35 +156,56 @@ fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
             };
         }
     }
-    if out.normals.is_none() && out.colour.is_none() {
-        return;
+    let rows = RowRange { y0, rows, width: w };
+    match (out.normals.as_deref_mut(), out.colour.as_deref_mut()) {
+        (Some(n), Some(c)) => shade_rows::<true, true>(inp, rows, keys, ids, n, c),
+        (Some(n), None) => shade_rows::<true, false>(inp, rows, keys, ids, n, &mut []),
+        (None, Some(c)) => shade_rows::<false, true>(inp, rows, keys, ids, &mut [], c),
+        (None, None) => {}
     }
-    let flat_background = match inp.background {
-        Background::Colour(c) => Some(encode_rgb(*c)),
-        Background::Texture(_) => None,
-    };
-    for r in 0..rows {
-        let y = (y0 + r) as f32;
-        for x in 0..w {
-            let i = r * w + x;
+}
+
+#[derive(Clone, Copy)]
+struct RowRange {
+    y0: usize,
+    rows: usize,
+    width: usize,
+}
+
+/// Normals (`NORMALS`) and colour (`COLOUR`) of the tile's pixels.
+fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
+    inp: &ShadeInputs,
+    range: RowRange,
+    keys: &[f32],
+    ids: &[u32],
+    normals: &mut [[f32; 3]],
+    colour: &mut [[u8; 3]],
+) {
+    for r in 0..range.rows {
+        let y = (range.y0 + r) as f32;
+        let row = r * range.width;
+        for x in 0..range.width {
+            let i = row + x;
             let id = ids[i];
             let xf = x as f32;
             if id == 0 {
-                if let Some(normals) = out.normals.as_deref_mut() {
+                if NORMALS {
                     normals[i] = [0.0; 3];
                 }
-                if let Some(colour) = out.colour.as_deref_mut() {
-                    colour[i] = flat_background
-                        .unwrap_or_else(|| encode_rgb(background_colour(inp, xf, y)));
+                if COLOUR {
+                    colour[i] = match inp.background {
+                        BackgroundPixels::Flat(c) => c,
+                        BackgroundPixels::Image(pixels) => pixels[(range.y0 + r) * range.width + x],
+                    };
                 }
                 continue;
             }
             let tri = id as usize - 1;
             let normal = interpolated_normal(&inp.tri_shading[tri], xf, y);
-            if let Some(normals) = out.normals.as_deref_mut() {
+            if NORMALS {
                 normals[i] = normal;
             }
-            if let Some(colour) = out.colour.as_deref_mut() {
+            if COLOUR {
                 let point = inp.view.backproject(xf, y, inp.view.depth_of_key(keys[i]));
                 let instance = &inp.instances[inp.tri_instance[tri] as usize];
                 colour[i] = encode_rgb(shade_point(inp, instance, point, normal));
@@ -196,12 +218,11 @@ fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
 #[inline]
 fn interpolated_normal(t: &TriShading, x: f32, y: f32) -> [f32; 3] {
     let (dx, dy) = (x - t.origin[0], y - t.origin[1]);
-    let l1 = t.grad[0][0] * dx + t.grad[0][1] * dy;
-    let l2 = t.grad[1][0] * dx + t.grad[1][1] * dy;
-    let w = [(1.0 - l1 - l2) * t.persp[0], l1 * t.persp[1], l2 * t.persp[2]];
-    let n: [f32; 3] =
-        std::array::from_fn(|k| w[0] * t.normals[0][k] + w[1] * t.normals[1][k] + w[2] * t.normals[2][k]);
-    normalised(n)
+    normalised([
+        t.normal0[0] + t.ddx[0] * dx + t.ddy[0] * dy,
+        t.normal0[1] + t.ddx[1] * dx + t.ddy[1] * dy,
+        t.normal0[2] + t.ddx[2] * dx + t.ddy[2] * dy,
+    ])
 }
 
 #[inline]
@@ -243,16 +264,66 @@ fn shade_point(inp: &ShadeInputs, inst: &InstanceShade, point: [f32; 3], n: [f32
     std::array::from_fn(|k| albedo[k] * irradiance[k])
 }
 
-/// Background colour at pixel (x, y).
-fn background_colour(inp: &ShadeInputs, x: f32, y: f32) -> [f32; 3] {
-    match inp.background {
-        Background::Colour(c) => *c,
-        Background::Texture(texture) => {
-            let d = normalised(inp.world_from_camera.vector(inp.view.ray(x, y)));
-            match &inp.background_texture {
-                Some(sampler) => sampler.sample(d, d),
-                None => texture.sample(d, d),
-            }
+/// What the background contributes to the colour image.
+#[derive(Clone, Copy)]
+pub enum BackgroundPixels<'a> {
+    /// One sRGB colour everywhere.
+    Flat([u8; 3]),
+    /// A full image of sRGB values, row-major.
+    Image(&'a [[u8; 3]]),
+}
+
+/// A texture at infinity as seen by one camera. It depends only on the camera's orientation,
+/// intrinsics and image size, so it is kept while they (and the texture) stay the same.
+#[derive(Default)]
+pub struct BackgroundCache {
+    texture: Weak<Texture>,
+    /// world_from_camera rotation (row-major), fx, fy, cx, cy, width, height, projection.
+    key: Vec<f64>,
+    pixels: Vec<[u8; 3]>,
+}
+
+impl BackgroundCache {
+    /// The background of `view` (whose world_from_camera rotation is `world_from_camera`),
+    /// recomputed only when something it depends on changed.
+    pub fn pixels(&mut self, view: &View, texture: &Arc<Texture>) -> &[[u8; 3]] {
+        let world_from_camera = view.camera_from_world.inverse();
+        let r = world_from_camera.rotation.matrix();
+        let key: Vec<f64> = r
+            .iter()
+            .copied()
+            .chain([view.fx, view.fy, view.cx, view.cy].map(f64::from))
+            .chain([view.width as f64, view.height as f64, f64::from(u8::from(view.orthographic))])
+            .collect();
+        let same_texture = self.texture.upgrade().is_some_and(|t| Arc::ptr_eq(&t, texture));
+        if !(same_texture && self.key == key) {
+            let sampler = TextureSampler::new(texture);
+            let rotate = Affine::of_pose(&world_from_camera);
+            self.pixels.resize(view.width * view.height, [0; 3]);
+            self.pixels
+                .par_chunks_mut(view.width)
+                .enumerate()
+                .for_each(|(y, row)| {
+                    for (x, px) in row.iter_mut().enumerate() {
+                        let d = normalised(rotate.vector(view.ray(x as f32, y as f32)));
+                        *px = encode_rgb(sampler.sample(d, d));
+                    }
+                });
+            self.key = key;
+            self.texture = Arc::downgrade(texture);
         }
+        &self.pixels
+    }
+}
+
+/// The sRGB background of a scene for `view`.
+pub fn background_pixels<'a>(
+    cache: &'a mut BackgroundCache,
+    view: &View,
+    background: &Background,
+) -> BackgroundPixels<'a> {
+    match background {
+        Background::Colour(c) => BackgroundPixels::Flat(encode_rgb(*c)),
+        Background::Texture(texture) => BackgroundPixels::Image(cache.pixels(view, texture)),
     }
 }

@@ -21,6 +21,9 @@ pub type Plane = [f32; 4];
 pub struct View {
     pub fx: f32,
     pub fy: f32,
+    /// 1 / fx and 1 / fy.
+    pub inv_fx: f32,
+    pub inv_fy: f32,
     pub cx: f32,
     pub cy: f32,
     pub width: usize,
@@ -86,6 +89,8 @@ impl View {
         Self {
             fx,
             fy,
+            inv_fx: 1.0 / fx,
+            inv_fy: 1.0 / fy,
             cx,
             cy,
             width,
@@ -135,7 +140,7 @@ impl View {
     /// The camera point seen at pixel (x, y) at z-depth `z`.
     #[inline]
     pub fn backproject(&self, x: f32, y: f32, z: f32) -> [f32; 3] {
-        let (u, v) = ((x - self.cx) / self.fx, (y - self.cy) / self.fy);
+        let (u, v) = ((x - self.cx) * self.inv_fx, (y - self.cy) * self.inv_fy);
         if self.orthographic {
             [u, v, z]
         } else {
@@ -149,7 +154,7 @@ impl View {
         if self.orthographic {
             [0.0, 0.0, 1.0]
         } else {
-            [(x - self.cx) / self.fx, (y - self.cy) / self.fy, 1.0]
+            [(x - self.cx) * self.inv_fx, (y - self.cy) * self.inv_fy, 1.0]
         }
     }
 
