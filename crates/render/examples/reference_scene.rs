@@ -20,7 +20,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "body triangles: {}, scene triangles: {}",
         reference.body.triangle_count(),
-        scene.instances.iter().map(|i| i.mesh.triangle_count()).sum::<usize>()
+        scene
+            .instances
+            .iter()
+            .map(|i| i.mesh.triangle_count())
+            .sum::<usize>()
     );
     let options = RenderOptions {
         normals: false,
@@ -44,12 +48,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for inst in &mut flat.instances {
         inst.surface.texture = None;
     }
-    let plain = RenderOptions { colour: true, shadows: false, normals: false, labels: true };
+    let plain = RenderOptions {
+        colour: true,
+        shadows: false,
+        normals: false,
+        labels: true,
+    };
     println!(
         "breakdown (ms): depth+labels {:.2}, colour no shadows untextured {:.2}, + shadows {:.2}, textured no shadows {:.2}",
-        time(&mut renderer, &flat, RenderOptions { colour: false, ..plain }),
+        time(
+            &mut renderer,
+            &flat,
+            RenderOptions {
+                colour: false,
+                ..plain
+            }
+        ),
         time(&mut renderer, &flat, plain),
-        time(&mut renderer, &flat, RenderOptions { shadows: true, ..plain }),
+        time(
+            &mut renderer,
+            &flat,
+            RenderOptions {
+                shadows: true,
+                ..plain
+            }
+        ),
         time(&mut renderer, &scene, plain),
     );
     let mut body = Vec::new();
@@ -67,23 +90,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         1.0 / depth_only
     );
 
-    let frame = renderer.render(&reference.camera, &scene, &reference.lighting, &RenderOptions::ALL);
+    let frame = renderer.render(
+        &reference.camera,
+        &scene,
+        &reference.lighting,
+        &RenderOptions::ALL,
+    );
     Overlay::new(&frame.colour)?.save_png(out.join("colour.png"))?;
     let depth_vis = frame.depth.map(|&d| {
-        let v = if d > 0.0 { (255.0 * (1.0 - (d - 0.5) / 2.0)).clamp(0.0, 255.0) as u8 } else { 0 };
+        let v = if d > 0.0 {
+            (255.0 * (1.0 - (d - 0.5) / 2.0)).clamp(0.0, 255.0) as u8
+        } else {
+            0
+        };
         [v, v, v]
     });
     Overlay::new(&depth_vis)?.save_png(out.join("depth.png"))?;
     let label_vis = frame.labels.map(|&l| {
         let h = (l as u32).wrapping_mul(2_654_435_761);
-        if l == 0 { [0; 3] } else { [(h >> 24) as u8, (h >> 16) as u8, (h >> 8) as u8] }
+        if l == 0 {
+            [0; 3]
+        } else {
+            [(h >> 24) as u8, (h >> 16) as u8, (h >> 8) as u8]
+        }
     });
     Overlay::new(&label_vis)?.save_png(out.join("labels.png"))?;
-    let normal_vis = frame.normals.map(|n| n.map(|c| ((c * 0.5 + 0.5) * 255.0) as u8));
+    let normal_vis = frame
+        .normals
+        .map(|n| n.map(|c| ((c * 0.5 + 0.5) * 255.0) as u8));
     Overlay::new(&normal_vis)?.save_png(out.join("normals.png"))?;
     let mut overlay = Overlay::new(&frame.colour)?;
     overlay.draw_wireframe(&reference.camera, &body, [0, 255, 0], 0.5);
-    overlay.draw_label_contour(&frame.labels, |l| render::scene::link_of_label(l).is_some(), [255, 0, 255]);
+    overlay.draw_label_contour(
+        &frame.labels,
+        |l| render::scene::link_of_label(l).is_some(),
+        [255, 0, 255],
+    );
     let poses = reference.model.forward(&reference.state)?;
     let keypoints: Vec<_> = reference
         .model
@@ -92,10 +134,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|k| poses.point_in_world(k.link, &k.point_in_link))
         .collect();
     let views = render::keypoint_views(&reference.camera, &keypoints, &frame.depth, 0.01);
-    let (seen, hidden): (Vec<&render::KeypointView>, Vec<_>) = views.iter().partition(|v| v.visible);
-    overlay.draw_keypoints(&seen.iter().map(|v| v.pixel).collect::<Vec<_>>(), [0, 255, 255], Marker::Circle, 8.0);
-    overlay.draw_keypoints(&hidden.iter().map(|v| v.pixel).collect::<Vec<_>>(), [255, 0, 0], Marker::Cross, 8.0);
+    let (seen, hidden): (Vec<&render::KeypointView>, Vec<_>) =
+        views.iter().partition(|v| v.visible);
+    overlay.draw_keypoints(
+        &seen.iter().map(|v| v.pixel).collect::<Vec<_>>(),
+        [0, 255, 255],
+        Marker::Circle,
+        8.0,
+    );
+    overlay.draw_keypoints(
+        &hidden.iter().map(|v| v.pixel).collect::<Vec<_>>(),
+        [255, 0, 0],
+        Marker::Cross,
+        8.0,
+    );
     overlay.save_png(out.join("overlay.png"))?;
-    println!("wrote colour, depth, labels, normals and overlay PNGs to {}", out.display());
+    println!(
+        "wrote colour, depth, labels, normals and overlay PNGs to {}",
+        out.display()
+    );
     Ok(())
 }

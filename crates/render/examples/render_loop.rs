@@ -7,7 +7,10 @@ use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mode = std::env::args().nth(1).unwrap_or_else(|| "full".into());
-    let frames: usize = std::env::args().nth(2).and_then(|n| n.parse().ok()).unwrap_or(200);
+    let frames: usize = std::env::args()
+        .nth(2)
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(200);
     let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
     let r = ReferenceScene::kuka(&robots)?;
     let mut scene = r.scene_at(&r.state)?;
@@ -30,7 +33,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let depth = match mode.as_str() {
             "depth" => renderer.render_depth(&r.camera, &body),
             "depth_labels" => renderer.render_depth_labels(&r.camera, &body).0,
-            _ => &renderer.render(&r.camera, &scene, &r.lighting, &options).depth,
+            _ => {
+                &renderer
+                    .render(&r.camera, &scene, &r.lighting, &options)
+                    .depth
+            }
         };
         checksum += f64::from(depth.as_slice()[640 * 240 + 320]);
     }

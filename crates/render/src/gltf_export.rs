@@ -23,7 +23,9 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
     /// The output file could not be written.
-    #[error("cannot write glTF file {path}: {source}; check that the folder exists and is writable")]
+    #[error(
+        "cannot write glTF file {path}: {source}; check that the folder exists and is writable"
+    )]
     Write {
         /// The file.
         path: PathBuf,
@@ -153,8 +155,12 @@ impl MeshAccessors {
 
 impl Document {
     /// Appends bytes to the binary chunk (4-byte aligned) and returns their buffer view.
-    fn add_view(&mut self, bytes: &[u8], target: json::buffer::Target) -> json::Index<json::buffer::View> {
-        while self.bin.len() % 4 != 0 {
+    fn add_view(
+        &mut self,
+        bytes: &[u8],
+        target: json::buffer::Target,
+    ) -> json::Index<json::buffer::View> {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -180,7 +186,10 @@ impl Document {
         bounds: Option<([f32; 3], [f32; 3])>,
     ) -> json::Index<json::Accessor> {
         let (min, max) = match bounds {
-            Some((lo, hi)) => (Some(json::Value::from(lo.to_vec())), Some(json::Value::from(hi.to_vec()))),
+            Some((lo, hi)) => (
+                Some(json::Value::from(lo.to_vec())),
+                Some(json::Value::from(hi.to_vec())),
+            ),
             None => (None, None),
         };
         self.root.push(json::Accessor {
@@ -220,8 +229,13 @@ impl Document {
             Some((lo, hi)),
         );
         let view = self.add_view(&floats(&mesh.normals), Target::ArrayBuffer);
-        let normals =
-            self.add_accessor(view, mesh.normals.len(), ComponentType::F32, Type::Vec3, None);
+        let normals = self.add_accessor(
+            view,
+            mesh.normals.len(),
+            ComponentType::F32,
+            Type::Vec3,
+            None,
+        );
         let index_bytes: Vec<u8> = mesh
             .triangles
             .iter()
@@ -296,8 +310,8 @@ impl Document {
         });
         // glTF camera frame (x right, y up, looking down -z) = OpenCV frame turned about x.
         let opencv_from_gltf = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0));
-        let world_from_gltf = camera.world_from_camera().to_homogeneous()
-            * opencv_from_gltf.to_homogeneous();
+        let world_from_gltf =
+            camera.world_from_camera().to_homogeneous() * opencv_from_gltf.to_homogeneous();
         self.root.push(json::Node {
             camera: Some(index),
             matrix: Some(column_major(&world_from_gltf)),
@@ -317,7 +331,11 @@ impl Document {
             }
             // A directional light shines down its node's -z axis.
             let z = -travel.normalize();
-            let helper = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+            let helper = if z.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
             let x = helper.cross(&z).normalize();
             let y = z.cross(&x);
             let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
@@ -337,7 +355,6 @@ impl Document {
                     khr_lights_punctual: Some(khr::KhrLightsPunctual {
                         light: json::Index::new(lights.len() as u32 - 1),
                     }),
-                    ..Default::default()
                 }),
                 matrix: Some(column_major(&pose.to_homogeneous())),
                 name: Some(format!("light {i}")),
@@ -347,7 +364,6 @@ impl Document {
         if !lights.is_empty() {
             self.root.extensions = Some(json::extensions::root::Root {
                 khr_lights_punctual: Some(json::extensions::root::KhrLightsPunctual { lights }),
-                ..Default::default()
             });
             self.root
                 .extensions_used
@@ -357,7 +373,7 @@ impl Document {
     }
 
     fn finish(mut self) -> Result<Vec<u8>, ExportError> {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         if u32::try_from(self.bin.len()).is_err() {

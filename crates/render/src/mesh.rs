@@ -370,3 +370,139 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[0] * b[1] - a[1] * b[0],
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point3, Vector3};
+    use proptest::prelude::*;
+    use std::collections::BTreeMap;
+
+    fn primitives(r: f64, l: f64, h: [f64; 3]) -> Vec<ShapeKind> {
+        vec![
+            ShapeKind::Sphere { radius: r },
+            ShapeKind::Hemisphere { radius: r },
+            ShapeKind::Cylinder {
+                radius: r,
+                length: l,
+            },
+            ShapeKind::Capsule {
+                radius: r,
+                length: l,
+            },
+            ShapeKind::CappedCylinder {
+                radius: r,
+                length: l,
+            },
+            ShapeKind::Box {
+                half_extents: Vector3::from(h),
+            },
+        ]
+    }
+
+    fn point(p: [f32; 3]) -> Point3<f64> {
+        Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))
+    }
+
+    /// Every directed edge between distinct positions (matched by position, so that the
+    /// duplicated seam and pole vertices count as one) must meet its reverse exactly once.
+    fn is_closed(mesh: &RenderMesh) -> bool {
+        let key = |i: u32| mesh.positions[i as usize].map(|c| (c * 1e6).round() as i64);
+        let mut edges: BTreeMap<_, i32> = BTreeMap::new();
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                let (a, b) = (key(t[k]), key(t[(k + 1) % 3]));
+                if a != b {
+                    *edges.entry((a, b)).or_default() += 1;
+                }
+            }
+        }
+        edges
+            .iter()
+            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
+    }
+
+    proptest! {
+        /// Vertices lie within the stated tolerance of the true surface, vertex normals are
+        /// unit and point outwards, triangles wind outwards, and the surface is closed.
+        #[test]
+        fn tessellations_are_close_closed_and_outward(
+            r in 0.005f64..0.2,
+            l in 0.01f64..0.5,
+            h in proptest::array::uniform3(0.005f64..0.3),
+            segments in 3u32..40,
+            rings in 2u32..24,
+        ) {
+            let quality = Tessellation { segments, rings };
+            for kind in primitives(r, l, h) {
+                let mesh = tessellate(&kind, &quality);
+                let tol = surface_tolerance_m(&kind, &quality);
+                prop_assert_eq!(mesh.positions.len(), mesh.normals.len());
+                let interior = match kind {
+                    ShapeKind::Hemisphere { radius } => Point3::new(0.0, 0.0, radius / 4.0),
+                    _ => Point3::origin(),
+                };
+                for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+                    let outward = (point(*p) - interior).dot(&point(*n).coords);
+                    prop_assert!(outward > 0.0, "{}: inward normal {:?} at {:?}", kind.type_name(), n, p);
+                    let sd = kind.signed_distance(&point(*p));
+                    prop_assert!(sd.abs() <= tol, "{}: vertex {:?} is {} off (tol {})", kind.type_name(), p, sd, tol);
+                    let len = n.iter().map(|c| c * c).sum::<f32>().sqrt();
+                    prop_assert!((len - 1.0).abs() < 1e-5);
+                }
+                for t in &mesh.triangles {
+                    let [a, b, c] = t.map(|i| point(mesh.positions[i as usize]));
+                    let face = (b - a).cross(&(c - a));
+                    if face.norm() < 1e-12 {
+                        continue;
+                    }
+                    // Every primitive is convex: an interior point lies behind every face.
+                    let grad = a - interior;
+                    prop_assert!(face.dot(&grad) > 0.0, "{}: inward triangle {:?}", kind.type_name(), t);
+                }
+                prop_assert!(is_closed(&mesh), "{} is not closed", kind.type_name());
+            }
+        }
+    }
+
+    #[test]
+    fn default_quality_keeps_the_kuka_model_at_a_few_thousand_triangles() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../robots/kuka_lwr4_sdh2.urdf");
+        let model = kinematics::load_model(path).expect("shipped model");
+        let total: usize = model
+            .links()
+            .iter()
+            .flat_map(|l| &l.visuals)
+            .map(|s| tessellate(&s.kind, &Tessellation::default()).triangle_count())
+            .sum();
+        assert!((3_000..6_000).contains(&total), "{total} triangles");
+    }
+
+    #[test]
+    fn mesh_shapes_get_area_weighted_normals() {
+        let tri = kinematics::TriMesh {
+            vertices: vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+            ],
+            triangles: vec![[0, 1, 2]],
+            source: "test".into(),
+        };
+        let mesh = tessellate(
+            &ShapeKind::Mesh(std::sync::Arc::new(tri)),
+            &Tessellation::default(),
+        );
+        assert_eq!(mesh.triangles, vec![[0, 1, 2]]);
+        assert!(mesh.normals.iter().all(|n| *n == [0.0, 0.0, 1.0]));
+        let (centre, radius) = mesh.bounding_sphere();
+        assert!(mesh.positions.iter().all(|p| {
+            let d: f32 = (0..3)
+                .map(|k| (p[k] - centre[k]).powi(2))
+                .sum::<f32>()
+                .sqrt();
+            d <= radius
+        }));
+    }
+}

@@ -59,7 +59,12 @@ impl NoiseTable {
         let (x0, y0) = (floor_i32(u), floor_i32(v));
         let (fx, fy) = (u - x0 as f32, v - y0 as f32);
         let wrap = |i: i32| (i as usize) & (SIDE - 1);
-        let (xa, xb, ya, yb) = (wrap(x0), wrap(x0.wrapping_add(1)), wrap(y0), wrap(y0.wrapping_add(1)));
+        let (xa, xb, ya, yb) = (
+            wrap(x0),
+            wrap(x0.wrapping_add(1)),
+            wrap(y0),
+            wrap(y0.wrapping_add(1)),
+        );
         let at = |x: usize, y: usize| self.values[y * SIDE + x];
         let top = at(xa, ya) + (at(xb, ya) - at(xa, ya)) * fx;
         let bottom = at(xa, yb) + (at(xb, yb) - at(xa, yb)) * fx;

@@ -193,7 +193,10 @@ impl Overlay {
     ) {
         let half = size_px / 2.0;
         let mut path = PathBuilder::new();
-        for p in pixels.iter().filter(|p| p[0].is_finite() && p[1].is_finite()) {
+        for p in pixels
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
             let (x, y) = (p[0] as f32, p[1] as f32);
             match marker {
                 Marker::Cross => {
@@ -204,9 +207,15 @@ impl Overlay {
                 }
                 Marker::Circle => path.push_circle(x, y, half),
                 Marker::Square => {
-                    if let Some(rect) = Rect::from_xywh(x - half + 0.5, y - half + 0.5, size_px, size_px) {
-                        self.pixmap
-                            .fill_rect(rect, &Self::paint(colour), Transform::identity(), None);
+                    if let Some(rect) =
+                        Rect::from_xywh(x - half + 0.5, y - half + 0.5, size_px, size_px)
+                    {
+                        self.pixmap.fill_rect(
+                            rect,
+                            &Self::paint(colour),
+                            Transform::identity(),
+                            None,
+                        );
                     }
                 }
             }

@@ -9,8 +9,7 @@
 use crate::body::BodyMeshes;
 use crate::mesh::{Tessellation, tessellate};
 use crate::scene::{
-    Background, DirectionalLight, Instance, Lighting, SceneGeometry, Surface, Texture,
-    object_label,
+    Background, DirectionalLight, Instance, Lighting, SceneGeometry, Surface, Texture, object_label,
 };
 use kinematics::{Camera, Intrinsics, Model, ModelError, Pose, Projection, ShapeKind, StateError};
 use nalgebra::{Point3, Vector3};
@@ -57,15 +56,14 @@ impl ReferenceScene {
                 *q = value;
             }
         }
-        let object = |kind: ShapeKind, at: [f64; 3], surface: Surface, casts: bool, k: usize| {
-            Instance {
+        let object =
+            |kind: ShapeKind, at: [f64; 3], surface: Surface, casts: bool, k: usize| Instance {
                 label: object_label(k),
                 mesh: Arc::new(tessellate(&kind, &quality)),
                 world_from_mesh: kinematics::pose::translation(Vector3::from(at)),
                 surface,
                 casts_shadows: casts,
-            }
-        };
+            };
         let objects = vec![
             object(
                 ShapeKind::Box {

@@ -286,7 +286,8 @@ impl TextureSampler {
                 colours,
                 table,
             } => {
-                let warped = s * inv_band + warp * table.sample(s * inv_warp_scale, t * inv_warp_scale);
+                let warped =
+                    s * inv_band + warp * table.sample(s * inv_warp_scale, t * inv_warp_scale);
                 let phase = warped - floor_i32(warped) as f32;
                 // Narrow dark late-wood band (rising over 0.65..0.9, falling over 0.9..1),
                 // wide light early wood.

@@ -233,7 +233,11 @@ fn kinect_v1(
                 (x, y)
             };
             let z = f64::from(*truth.at(sx, sy));
-            let theta = if (sx, sy) == (x, y) { theta } else { incidence(sx, sy) };
+            let theta = if (sx, sy) == (x, y) {
+                theta
+            } else {
+                incidence(sx, sy)
+            };
             let noisy = rng.gaussian(z, p.axial_sigma_m(z, theta));
             *out = p.quantise(noisy) as f32;
         }

@@ -90,9 +90,9 @@ pub fn keypoint_views(
             let in_image = camera.in_image(&px);
             let visible = in_image && {
                 let (x, y) = (px.x.round() as i64, px.y.round() as i64);
-                depth.get(x, y).is_some_and(|&d| {
-                    d <= 0.0 || f64::from(d) >= depth_m - tolerance_m
-                })
+                depth
+                    .get(x, y)
+                    .is_some_and(|&d| d <= 0.0 || f64::from(d) >= depth_m - tolerance_m)
             };
             KeypointView {
                 pixel: [px.x, px.y],
@@ -102,4 +102,28 @@ pub fn keypoint_views(
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_and_occlusion_ratios() {
+        let scene = LabelImage::from_vec(4, 1, vec![0, 3, 3, 1000]).expect("size");
+        let body = LabelImage::from_vec(4, 1, vec![0, 3, 3, 3]).expect("size");
+        let counts = label_counts(&scene);
+        assert_eq!(counts.get(&3), Some(&2));
+        assert_eq!(counts.get(&1000), Some(&1));
+        let vis = visibility(&scene, &body);
+        assert_eq!(
+            vis[&3],
+            Visibility {
+                visible: 2,
+                unoccluded: 3
+            }
+        );
+        assert!((vis[&3].occlusion_ratio() - 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!(vis[&1000].occlusion_ratio(), 0.0);
+    }
 }

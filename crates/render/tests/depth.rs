@@ -17,7 +17,10 @@ fn a_fronto_parallel_plane_renders_at_its_depth_everywhere() {
     let mut renderer = Renderer::new(160, 120);
     let depth = renderer.render_depth(&camera, &[wall]);
     for &d in depth.as_slice() {
-        assert!((d - 1.5).abs() < 1e-5, "depth {d} instead of 1.5 (z-depth, not ray length)");
+        assert!(
+            (d - 1.5).abs() < 1e-5,
+            "depth {d} instead of 1.5 (z-depth, not ray length)"
+        );
     }
 }
 
@@ -61,15 +64,20 @@ fn nothing_behind_the_camera_and_nothing_missed_in_front() {
     assert!(depth.as_slice().iter().all(|&d| d == 0.0));
     let (depth, labels) = renderer.render_depth_labels(&camera, &[straddling]);
     let covered = labels.as_slice().iter().filter(|&&l| l == 2).count();
-    assert!(covered > 0 && depth.as_slice().iter().all(|&d| d >= 0.0 && d < 3.1));
+    assert!(covered > 0 && depth.as_slice().iter().all(|&d| (0.0..3.1).contains(&d)));
 }
 
 /// The shipped models the property test renders.
 fn models() -> Vec<Model> {
-    ["kuka_lwr4_sdh2.urdf", "hand20.dh.toml", "mouse_hand.dh.toml", "hand27.dh.toml"]
-        .iter()
-        .map(|f| kinematics::load_model(crate::common::robots().join(f)).expect("shipped model"))
-        .collect()
+    [
+        "kuka_lwr4_sdh2.urdf",
+        "hand20.dh.toml",
+        "mouse_hand.dh.toml",
+        "hand27.dh.toml",
+    ]
+    .iter()
+    .map(|f| kinematics::load_model(crate::common::robots().join(f)).expect("shipped model"))
+    .collect()
 }
 
 /// A camera looking at the model's link origins from a direction and distance set by `rng`.
@@ -79,9 +87,8 @@ fn camera_for(poses: &kinematics::Poses, rng: &mut seeded::Stream) -> Camera {
         .iter()
         .map(|p| Point3::from(p.translation.vector))
         .collect();
-    let centre = Point3::from(
-        origins.iter().map(|p| p.coords).sum::<Vector3<f64>>() / origins.len() as f64,
-    );
+    let centre =
+        Point3::from(origins.iter().map(|p| p.coords).sum::<Vector3<f64>>() / origins.len() as f64);
     let extent = origins
         .iter()
         .map(|p| (p - centre).norm())
@@ -152,18 +159,30 @@ fn every_shipped_model_is_seen_in_its_reference_views() {
         let mut renderer = Renderer::new(200, 150);
         let (_, labels) = renderer.render_depth_labels(&camera, &instances);
         let foreground = labels.as_slice().iter().filter(|&&l| l != 0).count();
-        assert!(foreground > 500, "{}: only {foreground} body pixels", model.name());
+        assert!(
+            foreground > 500,
+            "{}: only {foreground} body pixels",
+            model.name()
+        );
     }
 }
 
 #[test]
 fn full_render_and_hypothesis_path_give_the_same_depth() {
-    let reference = render::reference::ReferenceScene::kuka(&crate::common::robots()).expect("loads");
+    let reference =
+        render::reference::ReferenceScene::kuka(&crate::common::robots()).expect("loads");
     let mut body = Vec::new();
-    reference.body_instances(&reference.state, &mut body).expect("valid");
+    reference
+        .body_instances(&reference.state, &mut body)
+        .expect("valid");
     let mut renderer = Renderer::new(640, 480);
     let fast = renderer.render_depth(&reference.camera, &body).clone();
     let scene = crate::common::scene(body);
-    let full = renderer.render(&reference.camera, &scene, &reference.lighting, &RenderOptions::ALL);
+    let full = renderer.render(
+        &reference.camera,
+        &scene,
+        &reference.lighting,
+        &RenderOptions::ALL,
+    );
     assert_eq!(full.depth, fast);
 }

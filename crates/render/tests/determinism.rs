@@ -35,7 +35,13 @@ fn frame_hash(threads: usize) -> u64 {
                 h = h.wrapping_mul(0x0000_0100_0000_01b3);
             }
         };
-        for d in frame.depth.as_slice().iter().chain(noisy.as_slice()).chain(hypothesis.as_slice()) {
+        for d in frame
+            .depth
+            .as_slice()
+            .iter()
+            .chain(noisy.as_slice())
+            .chain(hypothesis.as_slice())
+        {
             eat(&d.to_le_bytes());
         }
         for c in frame.colour.as_slice() {

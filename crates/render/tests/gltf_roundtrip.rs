@@ -33,7 +33,10 @@ fn exported_scene_loads_back_with_its_geometry() {
                 assert!((f64::from(m[c][r]) - h[(r, c)]).abs() < 1e-6);
             }
         }
-        let albedo = primitive.material().pbr_metallic_roughness().base_color_factor();
+        let albedo = primitive
+            .material()
+            .pbr_metallic_roughness()
+            .base_color_factor();
         assert_eq!(&albedo[..3], &inst.surface.albedo[..]);
     }
 }

@@ -4,6 +4,7 @@ mod common;
 mod depth;
 mod determinism;
 mod gltf_roundtrip;
+mod overlay;
 mod segmentation;
 mod sensor;
 mod shading;

@@ -22,9 +22,15 @@ fn labels_cover_exactly_the_pixels_with_depth() {
     let counts = label_counts(&frame.labels);
     // Every object and most links are in view of the reference camera.
     for k in 0..3 {
-        assert!(counts.get(&object_label(k)).copied().unwrap_or(0) > 100, "object {k}");
+        assert!(
+            counts.get(&object_label(k)).copied().unwrap_or(0) > 100,
+            "object {k}"
+        );
     }
-    let links_seen = counts.keys().filter(|&&l| link_of_label(l).is_some()).count();
+    let links_seen = counts
+        .keys()
+        .filter(|&&l| link_of_label(l).is_some())
+        .count();
     assert!(links_seen >= 10, "only {links_seen} links in view");
     assert_eq!(counts.values().sum::<u32>(), 640 * 480);
 }
@@ -45,7 +51,8 @@ fn normals_are_unit_and_face_the_camera_where_there_is_depth() {
                 assert!((len - 1.0).abs() < 1e-4);
                 let (_, ray) = r.camera.ray_in_camera(x as f64, y as f64);
                 hits += 1;
-                if f64::from(n[0]) * ray.x + f64::from(n[1]) * ray.y + f64::from(n[2]) * ray.z < 0.0 {
+                if f64::from(n[0]) * ray.x + f64::from(n[1]) * ray.y + f64::from(n[2]) * ray.z < 0.0
+                {
                     facing += 1;
                 }
             } else {
@@ -54,7 +61,10 @@ fn normals_are_unit_and_face_the_camera_where_there_is_depth() {
         }
     }
     // Interpolated normals may tilt past 90 degrees only at silhouettes.
-    assert!(facing as f64 > 0.995 * hits as f64, "{facing} of {hits} normals face the camera");
+    assert!(
+        facing as f64 > 0.995 * hits as f64,
+        "{facing} of {hits} normals face the camera"
+    );
 }
 
 #[test]
@@ -72,11 +82,18 @@ fn a_box_in_front_of_a_link_lowers_its_visible_pixel_count() {
     let eye = nalgebra::Point3::from(r.camera.world_from_camera().translation.vector);
     let mid = eye + (centre - eye) * 0.5;
     let mut with_box = body.clone();
-    with_box.push(slab([mid.x, mid.y, mid.z], [0.03, 0.03, 0.03], object_label(0)));
+    with_box.push(slab(
+        [mid.x, mid.y, mid.z],
+        [0.03, 0.03, 0.03],
+        object_label(0),
+    ));
     let (_, occluded) = renderer.render_depth_labels(&r.camera, &with_box);
     let vis = visibility(occluded, &alone);
     let link_vis = vis[&link_label(link)];
-    assert!(link_vis.unoccluded > 500, "link barely visible: {link_vis:?}");
+    assert!(
+        link_vis.unoccluded > 500,
+        "link barely visible: {link_vis:?}"
+    );
     assert!(link_vis.visible < link_vis.unoccluded, "{link_vis:?}");
     assert!(link_vis.occlusion_ratio() > 0.05, "{link_vis:?}");
     // Links the box does not cover keep their counts.
@@ -105,15 +122,26 @@ fn keypoint_visibility_agrees_with_the_depth_buffer() {
     for v in &views {
         assert!(v.in_image);
         let d = f64::from(*depth.at(v.pixel[0].round() as usize, v.pixel[1].round() as usize));
-        assert_eq!(v.visible, d <= 0.0 || d >= v.depth_m - tolerance, "{v:?} vs buffer {d}");
+        assert_eq!(
+            v.visible,
+            d <= 0.0 || d >= v.depth_m - tolerance,
+            "{v:?} vs buffer {d}"
+        );
     }
     assert!(views.iter().any(|v| v.visible) && views.iter().any(|v| !v.visible));
     // Hide a visible keypoint behind a small box on its line of sight.
-    let target = views.iter().position(|v| v.visible).expect("some keypoint is visible");
+    let target = views
+        .iter()
+        .position(|v| v.visible)
+        .expect("some keypoint is visible");
     let eye = nalgebra::Point3::from(r.camera.world_from_camera().translation.vector);
     let mid = eye + (points[target] - eye) * 0.6;
     let mut hidden = body.clone();
-    hidden.push(slab([mid.x, mid.y, mid.z], [0.01, 0.01, 0.01], object_label(0)));
+    hidden.push(slab(
+        [mid.x, mid.y, mid.z],
+        [0.01, 0.01, 0.01],
+        object_label(0),
+    ));
     let depth = renderer.render_depth(&r.camera, &hidden).clone();
     let after = keypoint_views(&r.camera, &points, &depth, tolerance);
     assert!(!after[target].visible && after[target].in_image);

@@ -67,28 +67,44 @@ fn shadows_darken_the_occluded_side_and_only_when_asked() {
         ambient: 0.1,
     };
     let mut renderer = Renderer::new(96, 72);
-    let lit = renderer.render(&camera, &scene, &lighting, &RenderOptions::ALL).clone();
+    let lit = renderer
+        .render(&camera, &scene, &lighting, &RenderOptions::ALL)
+        .clone();
     let no_shadow = RenderOptions {
         shadows: false,
         ..RenderOptions::ALL
     };
-    let flat = renderer.render(&camera, &scene, &lighting, &no_shadow).clone();
+    let flat = renderer
+        .render(&camera, &scene, &lighting, &no_shadow)
+        .clone();
     // Shadow centre on the wall: the block centre moved along the light to z = 2.
     let t = (2.0 - 1.5) / 1.0;
     let shadow_world = nalgebra::Point3::new(0.15 - 0.3 * t, 0.0, 2.0);
     let px = camera.project(&shadow_world).expect("in front");
     let (sx, sy) = (px.x.round() as usize, px.y.round() as usize);
-    assert_eq!(*lit.labels.at(sx, sy), 1, "the shadow spot must be on the wall");
+    assert_eq!(
+        *lit.labels.at(sx, sy),
+        1,
+        "the shadow spot must be on the wall"
+    );
     let shadowed = srgb8_to_linear(lit.colour.at(sx, sy)[0]);
     let unshadowed = srgb8_to_linear(flat.colour.at(sx, sy)[0]);
     let far = srgb8_to_linear(lit.colour.at(5, 5)[0]);
     assert!(shadowed < 0.5 * unshadowed, "{shadowed} vs {unshadowed}");
-    assert!((far - unshadowed).abs() < 0.01, "lit wall away from the shadow: {far}");
+    assert!(
+        (far - unshadowed).abs() < 0.01,
+        "lit wall away from the shadow: {far}"
+    );
     // In shadow only the ambient term remains.
     assert!((shadowed - 0.5 * 0.1).abs() < 0.01, "{shadowed}");
     // The block itself is lit on its light-facing side.
-    let bp = camera.project(&nalgebra::Point3::new(0.15, 0.0, 1.45)).expect("in front");
-    assert_eq!(*lit.labels.at(bp.x.round() as usize, bp.y.round() as usize), 2);
+    let bp = camera
+        .project(&nalgebra::Point3::new(0.15, 0.0, 1.45))
+        .expect("in front");
+    assert_eq!(
+        *lit.labels.at(bp.x.round() as usize, bp.y.round() as usize),
+        2
+    );
 }
 
 #[test]
@@ -113,8 +129,14 @@ fn outputs_not_asked_for_are_left_alone() {
     let frame = renderer.render(&camera, &s, &Lighting::default(), &depth_only);
     assert_eq!(frame.colour.size(), (0, 0));
     assert_eq!(frame.labels.size(), (0, 0));
-    let labels = renderer.render(&camera, &s, &Lighting::default(), &RenderOptions::ALL).labels.clone();
+    let labels = renderer
+        .render(&camera, &s, &Lighting::default(), &RenderOptions::ALL)
+        .labels
+        .clone();
     let moved = scene(vec![slab([0.0, 0.0, 1.1], [3.0, 3.0, 0.1], 9)]);
     let frame = renderer.render(&camera, &moved, &Lighting::default(), &depth_only);
-    assert_eq!(frame.labels, labels, "labels must keep the previous frame's values");
+    assert_eq!(
+        frame.labels, labels,
+        "labels must keep the previous frame's values"
+    );
 }

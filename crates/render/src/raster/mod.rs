@@ -25,7 +25,9 @@ use kernel::Target;
 use kinematics::{Camera, Pose};
 use nalgebra::{Point3, Vector3};
 use setup::TriangleSet;
-use shade::{BackgroundCache, BackgroundPixels, CameraLight, InstanceShade, ShadeInputs, ShadowMap};
+use shade::{
+    BackgroundCache, BackgroundPixels, CameraLight, InstanceShade, ShadeInputs, ShadowMap,
+};
 use view::{Affine, View};
 use vision::{DepthImage, LabelImage, NormalImage, Rgb8};
 
@@ -157,13 +159,19 @@ impl Renderer {
         };
         self.instance_shades.clear();
         self.instance_shades
-            .extend(scene.instances.iter().map(|inst| InstanceShade {
-                label: inst.label,
-                albedo: inst.surface.albedo,
-                texture: inst.surface.texture.as_deref().map(crate::scene::TextureSampler::new),
-                mesh_from_camera: Affine::of_pose(
-                    &(inst.world_from_mesh.inverse() * view.camera_from_world.inverse()),
-                ),
+            .extend(scene.instances.iter().map(|inst| {
+                InstanceShade {
+                    label: inst.label,
+                    albedo: inst.surface.albedo,
+                    texture: inst
+                        .surface
+                        .texture
+                        .as_deref()
+                        .map(crate::scene::TextureSampler::new),
+                    mesh_from_camera: Affine::of_pose(
+                        &(inst.world_from_mesh.inverse() * view.camera_from_world.inverse()),
+                    ),
+                }
             }));
         let (w, h) = (view.width, view.height);
         let frame = &mut self.frame;
@@ -345,9 +353,8 @@ impl Renderer {
         };
         let x = helper.cross(&z).normalize();
         let y = z.cross(&x);
-        let rotation = nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(
-            &[x, y, z],
-        ));
+        let rotation =
+            nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z]));
         let eye = centre - z * (2.0 * radius);
         let world_from_light = kinematics::pose::pose_from_parts(eye.coords, rotation);
         let f = (size as f64 / (2.0 * radius)) as f32;
@@ -378,4 +385,116 @@ fn caster_bounds(instances: &[Instance]) -> Option<(Point3<f64>, f64)> {
         .map(|(c, r)| (c - centre).norm() + r)
         .fold(0.0, f64::max);
     (radius.is_finite() && radius > 0.0).then_some((centre, radius * 1.01))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::kernel::Target;
+    use super::setup::{Cull, TriangleSet};
+    use super::view::View;
+    use crate::mesh::RenderMesh;
+    use crate::scene::{Instance, Surface};
+    use kinematics::Pose;
+    use proptest::prelude::*;
+    use std::sync::Arc;
+
+    /// An orthographic view in which camera point (x, y, z) lands on pixel (x, y).
+    fn pixel_view(size: usize) -> View {
+        View::new([1.0, 1.0, 0.0, 0.0], (size, size), true, Pose::identity())
+    }
+
+    fn flat_mesh(points: &[[f32; 2]], triangles: Vec<[u32; 3]>) -> Instance {
+        let mesh = RenderMesh {
+            positions: points.iter().map(|p| [p[0], p[1], 1.0]).collect(),
+            normals: vec![[0.0, 0.0, -1.0]; points.len()],
+            triangles,
+        };
+        Instance {
+            label: 1,
+            mesh: Arc::new(mesh),
+            world_from_mesh: Pose::identity(),
+            surface: Surface::plain([1.0; 3]),
+            casts_shadows: false,
+        }
+    }
+
+    /// How many of the given triangles cover each pixel (each drawn on its own).
+    fn coverage(view: &View, points: &[[f32; 2]], triangles: &[[u32; 3]]) -> Vec<u32> {
+        let mut count = vec![0u32; view.width * view.height];
+        for t in triangles {
+            let inst = flat_mesh(points, vec![*t]);
+            let mut set = TriangleSet::default();
+            set.build(
+                view,
+                std::slice::from_ref(&inst),
+                |_| true,
+                Cull::None,
+                false,
+            );
+            let mut target = Target::default();
+            target.draw(view.width, view.height, &set.tris, false);
+            for (c, k) in count.iter_mut().zip(&target.keys) {
+                *c += u32::from(k.is_finite());
+            }
+        }
+        count
+    }
+
+    #[test]
+    fn a_square_on_pixel_centres_covers_its_top_left_pixels_once() {
+        let view = pixel_view(16);
+        let square = [[2.0, 2.0], [10.0, 2.0], [10.0, 10.0], [2.0, 10.0]];
+        for split in [[[0, 1, 2], [0, 2, 3]], [[0, 1, 3], [1, 2, 3]]] {
+            let count = coverage(&view, &square, &split);
+            for y in 0..16 {
+                for x in 0..16 {
+                    let inside = (2..10).contains(&x) && (2..10).contains(&y);
+                    assert_eq!(count[y * 16 + x], u32::from(inside), "pixel ({x}, {y})");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn back_faces_are_culled() {
+        let view = pixel_view(8);
+        // Counter-clockwise seen from the camera (outward normal towards -z): front.
+        let front = flat_mesh(&[[1.0, 1.0], [1.0, 6.0], [6.0, 1.0]], vec![[0, 1, 2]]);
+        let back = flat_mesh(&[[1.0, 1.0], [1.0, 6.0], [6.0, 1.0]], vec![[0, 2, 1]]);
+        let mut set = TriangleSet::default();
+        set.build(&view, &[front], |_| true, Cull::Back, false);
+        assert_eq!(set.tris.len(), 1);
+        set.build(&view, &[back], |_| true, Cull::Back, false);
+        assert_eq!(set.tris.len(), 0);
+    }
+
+    proptest! {
+        /// Both diagonal splits of a convex quad cover the same pixels, each exactly once:
+        /// shared edges are neither doubled nor cracked (top-left rule on snapped vertices).
+        #[test]
+        fn shared_edges_are_watertight(
+            cx in 8.0f32..24.0, cy in 8.0f32..24.0,
+            radii in proptest::array::uniform4(3.0f32..8.0),
+            turn in 0.0f32..1.57,
+            snap in proptest::bool::ANY,
+        ) {
+            let view = pixel_view(32);
+            let mut quad: Vec<[f32; 2]> = (0..4)
+                .map(|k| {
+                    let a = turn + k as f32 * std::f32::consts::FRAC_PI_2;
+                    [cx + radii[k] * a.cos(), cy + radii[k] * a.sin()]
+                })
+                .collect();
+            if snap {
+                // Vertices on pixel centres make ties on edges common.
+                for p in &mut quad {
+                    *p = p.map(f32::round);
+                }
+            }
+            let a = coverage(&view, &quad, &[[0, 1, 2], [0, 2, 3]]);
+            let b = coverage(&view, &quad, &[[0, 1, 3], [1, 2, 3]]);
+            prop_assert!(a.iter().all(|&c| c <= 1) && b.iter().all(|&c| c <= 1));
+            prop_assert_eq!(a, b);
+        }
+    }
 }

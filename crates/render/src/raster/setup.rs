@@ -123,7 +123,8 @@ impl TriangleSet {
             if !accept(inst) || inst.mesh.triangles.is_empty() {
                 continue;
             }
-            let camera_from_mesh = Affine::of_pose(&(view.camera_from_world * inst.world_from_mesh));
+            let camera_from_mesh =
+                Affine::of_pose(&(view.camera_from_world * inst.world_from_mesh));
             let (centre, radius) = inst.mesh.bounding_sphere();
             let centre = camera_from_mesh.point(centre);
             if !view.sphere_visible(centre, radius) {
@@ -167,13 +168,14 @@ impl TriangleSet {
             s.outcode.extend(s.camera.iter().map(|&p| view.outcode(p)));
         }
         s.projected.clear();
-        s.projected.extend(s.camera.iter().enumerate().map(|(i, &p)| {
-            if needs_clip && s.outcode[i] != 0 {
-                Projected::default()
-            } else {
-                project(view, p)
-            }
-        }));
+        s.projected
+            .extend(s.camera.iter().enumerate().map(|(i, &p)| {
+                if needs_clip && s.outcode[i] != 0 {
+                    Projected::default()
+                } else {
+                    project(view, p)
+                }
+            }));
         let mut emitter = Emitter {
             view,
             cull,
@@ -184,11 +186,7 @@ impl TriangleSet {
         };
         let s = &self.scratch;
         let normal_of = |i: usize| {
-            if shading {
-                s.normals[i]
-            } else {
-                [0.0; 3]
-            }
+            if shading { s.normals[i] } else { [0.0; 3] }
         };
         for t in &mesh.triangles {
             let [i0, i1, i2] = t.map(|i| i as usize);
@@ -302,9 +300,21 @@ impl Emitter<'_> {
         let area2 = area2.abs();
         let (w, h) = (self.view.width as i64, self.view.height as i64);
         let min_x = ceil_div(v.iter().map(|p| p.x).min().unwrap_or(0), SUBPIXEL).max(0);
-        let max_x = v.iter().map(|p| p.x).max().unwrap_or(0).div_euclid(SUBPIXEL).min(w - 1);
+        let max_x = v
+            .iter()
+            .map(|p| p.x)
+            .max()
+            .unwrap_or(0)
+            .div_euclid(SUBPIXEL)
+            .min(w - 1);
         let min_y = ceil_div(v.iter().map(|p| p.y).min().unwrap_or(0), SUBPIXEL).max(0);
-        let max_y = v.iter().map(|p| p.y).max().unwrap_or(0).div_euclid(SUBPIXEL).min(h - 1);
+        let max_y = v
+            .iter()
+            .map(|p| p.y)
+            .max()
+            .unwrap_or(0)
+            .div_euclid(SUBPIXEL)
+            .min(h - 1);
         if min_x > max_x || min_y > max_y {
             return;
         }

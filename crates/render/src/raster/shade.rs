@@ -12,8 +12,8 @@ use super::setup::TriShading;
 use super::view::{Affine, View};
 use crate::colour::encode_rgb;
 use crate::scene::{BACKGROUND_LABEL, Background, Texture, TextureSampler, floor_i32};
-use std::sync::{Arc, Weak};
 use rayon::prelude::*;
+use std::sync::{Arc, Weak};
 
 /// Per-instance data of the shading pass.
 pub struct InstanceShade {
@@ -257,8 +257,8 @@ fn shade_point(inp: &ShadeInputs, inst: &InstanceShade, point: [f32; 3], n: [f32
             .shadow
             .map_or(1.0, |s| inp.shadow_maps[s].visibility(point));
         let scale = cos * visible;
-        for k in 0..3 {
-            irradiance[k] += light.radiance[k] * scale;
+        for (e, r) in irradiance.iter_mut().zip(light.radiance) {
+            *e += r * scale;
         }
     }
     std::array::from_fn(|k| albedo[k] * irradiance[k])
@@ -293,9 +293,16 @@ impl BackgroundCache {
             .iter()
             .copied()
             .chain([view.fx, view.fy, view.cx, view.cy].map(f64::from))
-            .chain([view.width as f64, view.height as f64, f64::from(u8::from(view.orthographic))])
+            .chain([
+                view.width as f64,
+                view.height as f64,
+                f64::from(u8::from(view.orthographic)),
+            ])
             .collect();
-        let same_texture = self.texture.upgrade().is_some_and(|t| Arc::ptr_eq(&t, texture));
+        let same_texture = self
+            .texture
+            .upgrade()
+            .is_some_and(|t| Arc::ptr_eq(&t, texture));
         if !(same_texture && self.key == key) {
             let sampler = TextureSampler::new(texture);
             let rotate = Affine::of_pose(&world_from_camera);

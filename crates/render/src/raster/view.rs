@@ -154,7 +154,11 @@ impl View {
         if self.orthographic {
             [0.0, 0.0, 1.0]
         } else {
-            [(x - self.cx) * self.inv_fx, (y - self.cy) * self.inv_fy, 1.0]
+            [
+                (x - self.cx) * self.inv_fx,
+                (y - self.cy) * self.inv_fy,
+                1.0,
+            ]
         }
     }
 
