@@ -1,5 +1,5 @@
 //! Renders one path of the reference scene many times, for profiling (`perf stat`, `perf
-//! record`): `render_loop full|untextured|depth|depth_labels [frames]`.
+//! record`): `render_loop full|untextured|untextured_noshadow|labels_only|depth|depth_labels [frames]`.
 
 use render::reference::ReferenceScene;
 use render::{Background, RenderOptions, Renderer};
@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
     let r = ReferenceScene::kuka(&robots)?;
     let mut scene = r.scene_at(&r.state)?;
-    if mode == "untextured" {
+    if mode == "untextured" || mode == "untextured_noshadow" {
         scene.background = Background::Colour([0.5; 3]);
         for inst in &mut scene.instances {
             inst.surface.texture = None;
@@ -25,6 +25,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut renderer = Renderer::new(640, 480);
     let options = RenderOptions {
         normals: false,
+        shadows: !mode.ends_with("noshadow"),
+        colour: mode != "labels_only",
         ..RenderOptions::ALL
     };
     let start = std::time::Instant::now();

@@ -15,6 +15,7 @@
 mod kernel;
 mod setup;
 mod shade;
+mod shadow;
 mod view;
 
 pub use setup::Cull;
@@ -23,11 +24,9 @@ pub use view::NEAR_M;
 use crate::scene::{Instance, Lighting, SceneGeometry};
 use kernel::Target;
 use kinematics::{Camera, Pose};
-use nalgebra::{Point3, Vector3};
 use setup::TriangleSet;
-use shade::{
-    BackgroundCache, BackgroundPixels, CameraLight, InstanceShade, ShadeInputs, ShadowMap,
-};
+use shade::{BackgroundCache, BackgroundPixels, CameraLight, InstanceShade, ShadeInputs};
+use shadow::ShadowMap;
 use view::{Affine, View};
 use vision::{DepthImage, LabelImage, NormalImage, Rgb8};
 
@@ -282,9 +281,7 @@ impl Renderer {
         lighting: &Lighting,
         shadows: bool,
     ) -> Vec<CameraLight> {
-        let casters = caster_bounds(instances);
-        let mut maps = std::mem::take(&mut self.shadow_maps);
-        let mut used = 0;
+        self.shadow_maps.clear();
         let mut lights = Vec::with_capacity(lighting.lights.len());
         for light in &lighting.lights {
             let norm = light.direction_world.norm();
@@ -293,98 +290,38 @@ impl Renderer {
             }
             let travel = light.direction_world / norm;
             let towards = view.camera_from_world.rotation * -travel;
-            let shadow = match (shadows && light.shadows, casters) {
-                (true, Some((centre, radius))) => {
-                    let light_view = self.shadow_view(&travel, &centre, radius);
-                    self.shadow_triangles.build(
-                        &light_view,
-                        instances,
-                        |inst| inst.casts_shadows,
-                        Cull::Front,
-                        false,
-                    );
-                    self.shadow_target.draw(
-                        light_view.width,
-                        light_view.height,
-                        &self.shadow_triangles.tris,
-                        false,
-                    );
-                    let light_from_camera = Affine::of_pose(
-                        &(light_view.camera_from_world * view.camera_from_world.inverse()),
-                    );
-                    let bias_m = 1.5 / light_view.fx;
-                    if used == maps.len() {
-                        maps.push(ShadowMap {
-                            view: light_view.clone(),
-                            keys: Vec::new(),
-                            light_from_camera,
-                            bias_m,
-                        });
-                    }
-                    let map = &mut maps[used];
-                    map.view = light_view;
-                    map.light_from_camera = light_from_camera;
-                    map.bias_m = bias_m;
-                    std::mem::swap(&mut map.keys, &mut self.shadow_target.keys);
-                    used += 1;
-                    Some(used - 1)
-                }
-                _ => None,
-            };
+            let frame = (shadows && light.shadows)
+                .then(|| shadow::fit_light_view(&travel, instances, self.shadow_map_size))
+                .flatten();
+            let shadow = frame.map(|frame| {
+                self.shadow_triangles.build(
+                    &frame.view,
+                    instances,
+                    |inst| inst.casts_shadows,
+                    Cull::Front,
+                    false,
+                );
+                self.shadow_target.draw(
+                    frame.view.width,
+                    frame.view.height,
+                    &self.shadow_triangles.tris,
+                    false,
+                );
+                self.shadow_maps.push(ShadowMap::new(
+                    &frame,
+                    &self.shadow_target.keys,
+                    &view.camera_from_world,
+                ));
+                self.shadow_maps.len() - 1
+            });
             lights.push(CameraLight {
                 towards_light: [towards.x as f32, towards.y as f32, towards.z as f32],
                 radiance: light.colour.map(|c| c * light.intensity),
                 shadow,
             });
         }
-        maps.truncate(used);
-        self.shadow_maps = maps;
         lights
     }
-
-    /// An orthographic view along `travel` that frames the casters' bounding ball.
-    fn shadow_view(&self, travel: &Vector3<f64>, centre: &Point3<f64>, radius: f64) -> View {
-        let size = self.shadow_map_size;
-        let z = *travel;
-        let helper = if z.x.abs() < 0.9 {
-            Vector3::x()
-        } else {
-            Vector3::y()
-        };
-        let x = helper.cross(&z).normalize();
-        let y = z.cross(&x);
-        let rotation =
-            nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z]));
-        let eye = centre - z * (2.0 * radius);
-        let world_from_light = kinematics::pose::pose_from_parts(eye.coords, rotation);
-        let f = (size as f64 / (2.0 * radius)) as f32;
-        let c = (size as f32 - 1.0) / 2.0;
-        View::new([f, f, c, c], (size, size), true, world_from_light.inverse())
-    }
-}
-
-/// World bounding ball (centre, radius) of the shadow casters, `None` without any.
-fn caster_bounds(instances: &[Instance]) -> Option<(Point3<f64>, f64)> {
-    let balls: Vec<(Point3<f64>, f64)> = instances
-        .iter()
-        .filter(|i| i.casts_shadows && !i.mesh.triangles.is_empty())
-        .map(|i| {
-            let (c, r) = i.mesh.bounding_sphere();
-            let c = i.world_from_mesh * Point3::new(c[0] as f64, c[1] as f64, c[2] as f64);
-            (c, r as f64)
-        })
-        .collect();
-    if balls.is_empty() {
-        return None;
-    }
-    let centre = Point3::from(
-        balls.iter().map(|(c, _)| c.coords).sum::<Vector3<f64>>() / balls.len() as f64,
-    );
-    let radius = balls
-        .iter()
-        .map(|(c, r)| (c - centre).norm() + r)
-        .fold(0.0, f64::max);
-    (radius.is_finite() && radius > 0.0).then_some((centre, radius * 1.01))
 }
 
 #[cfg(test)]

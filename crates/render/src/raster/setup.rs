@@ -65,6 +65,9 @@ pub struct TriShading {
     pub ddx: [f32; 3],
     /// Its change per pixel in y.
     pub ddy: [f32; 3],
+    /// All three vertex normals are equal: `normal0` is that unit normal, constant over the
+    /// triangle (flat faces: boxes, caps, planes).
+    pub flat: bool,
 }
 
 /// The triangles of one frame and, optionally, their shading data and instances.
@@ -360,6 +363,16 @@ impl Emitter<'_> {
         self.instances.push(self.instance);
         if let Some(shading) = self.shading.as_deref_mut() {
             // Barycentric gradients of vertices 1 and 2 (vertex 0 gets 1 - l1 - l2).
+            if n[0] == n[1] && n[1] == n[2] {
+                shading.push(TriShading {
+                    origin: [x0 as f32, y0 as f32],
+                    normal0: n[0],
+                    ddx: [0.0; 3],
+                    ddy: [0.0; 3],
+                    flat: true,
+                });
+                return;
+            }
             let inv = 1.0 / det;
             let grad1 = [dy2 * inv, -dx2 * inv];
             let grad2 = [-dy1 * inv, dx1 * inv];
@@ -376,6 +389,7 @@ impl Emitter<'_> {
                 normal0,
                 ddx,
                 ddy,
+                flat: false,
             });
         }
     }

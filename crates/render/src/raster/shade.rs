@@ -9,9 +9,10 @@
 
 use super::kernel::TILE_ROWS;
 use super::setup::TriShading;
+use super::shadow::ShadowMap;
 use super::view::{Affine, View};
 use crate::colour::encode_rgb;
-use crate::scene::{BACKGROUND_LABEL, Background, Texture, TextureSampler, floor_i32};
+use crate::scene::{BACKGROUND_LABEL, Background, Texture, TextureSampler};
 use rayon::prelude::*;
 use std::sync::{Arc, Weak};
 
@@ -32,43 +33,6 @@ pub struct CameraLight {
     pub radiance: [f32; 3],
     /// Index into the shadow maps, if this light casts shadows.
     pub shadow: Option<usize>,
-}
-
-/// An orthographic depth map seen from a light, holding the far side of the shadow casters.
-pub struct ShadowMap {
-    pub view: View,
-    pub keys: Vec<f32>,
-    /// Main camera frame to light camera frame.
-    pub light_from_camera: Affine,
-    /// Depth tolerance (m) before a point counts as behind a caster.
-    pub bias_m: f32,
-}
-
-impl ShadowMap {
-    /// Fraction of the light reaching camera point `p` (bilinear percentage-closer filtering
-    /// over the four nearest texels; 1 outside the map).
-    pub fn visibility(&self, p: [f32; 3]) -> f32 {
-        let q = self.light_from_camera.point(p);
-        let [u, v] = self.view.project(q);
-        let (x0, y0) = (floor_i32(u), floor_i32(v));
-        let (fx, fy) = (u - x0 as f32, v - y0 as f32);
-        let (w, h) = (self.view.width as i32, self.view.height as i32);
-        // Orthographic keys are -z: a texel shadows q when its caster's far side is nearer to
-        // the light than q by more than the bias.
-        let threshold = -(q[2] - self.bias_m);
-        let lit = |x: i32, y: i32| -> f32 {
-            if x < 0 || y < 0 || x >= w || y >= h {
-                return 1.0;
-            }
-            let key = self.keys[y as usize * self.view.width + x as usize];
-            if key > threshold { 0.0 } else { 1.0 }
-        };
-        let (a, b) = (lit(x0, y0), lit(x0 + 1, y0));
-        let (c, d) = (lit(x0, y0 + 1), lit(x0 + 1, y0 + 1));
-        let top = a + (b - a) * fx;
-        let bottom = c + (d - c) * fx;
-        top + (bottom - top) * fy
-    }
 }
 
 /// Everything the resolve pass reads.
@@ -217,6 +181,9 @@ fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
 /// Perspective-correct interpolation of the vertex normals at pixel (x, y), normalised.
 #[inline]
 fn interpolated_normal(t: &TriShading, x: f32, y: f32) -> [f32; 3] {
+    if t.flat {
+        return t.normal0;
+    }
     let (dx, dy) = (x - t.origin[0], y - t.origin[1]);
     normalised([
         t.normal0[0] + t.ddx[0] * dx + t.ddy[0] * dy,
