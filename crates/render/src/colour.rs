@@ -26,7 +26,7 @@ pub fn linear_to_srgb8(linear: f32) -> u8 {
 }
 
 /// A linear-RGB colour as 8-bit sRGB.
-#[inline]
+#[inline(always)]
 pub fn encode_rgb(linear: [f32; 3]) -> [u8; 3] {
     let table = &**LINEAR_TO_SRGB8;
     let code = |v: f32| {

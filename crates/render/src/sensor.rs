@@ -155,7 +155,9 @@ pub enum ColourSensor {
 }
 
 /// Applies a depth model in place. `normals` (unit camera-frame normals of the same render)
-/// gives incidence angles; `camera` the intrinsics.
+/// gives incidence angles; `camera` the intrinsics and lines of sight. When `normals` is not
+/// the size of `depth` (normals were not rendered) every incidence is taken as 0, which turns
+/// off the grazing-angle dropouts and the angle terms of the noise.
 pub fn apply_depth(
     sensor: &DepthSensor,
     depth: &mut DepthImage,

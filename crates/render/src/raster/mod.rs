@@ -202,7 +202,7 @@ impl Renderer {
         };
         let tiles = shade::tiles_of(
             w,
-            Some(frame.depth.as_mut_slice()),
+            frame.depth.as_mut_slice(),
             options.labels.then(|| frame.labels.as_mut_slice()),
             options.normals.then(|| frame.normals.as_mut_slice()),
             options.colour.then(|| frame.colour.as_mut_slice()),
@@ -264,7 +264,7 @@ impl Renderer {
         };
         let tiles = shade::tiles_of(
             w,
-            Some(frame.depth.as_mut_slice()),
+            frame.depth.as_mut_slice(),
             labels.then(|| frame.labels.as_mut_slice()),
             None,
             None,

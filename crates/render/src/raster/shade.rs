@@ -10,7 +10,7 @@
 use super::kernel::TILE_ROWS;
 use super::setup::TriShading;
 use super::shadow::ShadowMap;
-use super::view::{Affine, View};
+use super::view::{Affine, EMPTY_KEY, View};
 use crate::colour::encode_rgb;
 use crate::scene::{BACKGROUND_LABEL, Background, Texture, TextureSampler};
 use rayon::prelude::*;
@@ -50,9 +50,9 @@ pub struct ShadeInputs<'a> {
     pub background: BackgroundPixels<'a>,
 }
 
-/// The output rows of one tile; `None` for outputs not requested.
+/// The output rows of one tile; `None` for outputs not requested (depth always is).
 pub struct TileOut<'a> {
-    pub depth: Option<&'a mut [f32]>,
+    pub depth: &'a mut [f32],
     pub labels: Option<&'a mut [u16]>,
     pub normals: Option<&'a mut [[f32; 3]]>,
     pub colour: Option<&'a mut [[u8; 3]]>,
@@ -61,7 +61,7 @@ pub struct TileOut<'a> {
 /// Splits each requested full-image buffer into tile slices.
 pub fn tiles_of<'a>(
     width: usize,
-    depth: Option<&'a mut [f32]>,
+    depth: &'a mut [f32],
     labels: Option<&'a mut [u16]>,
     normals: Option<&'a mut [[f32; 3]]>,
     colour: Option<&'a mut [[u8; 3]]>,
@@ -74,13 +74,13 @@ pub fn tiles_of<'a>(
         }
     }
     let band = TILE_ROWS * width;
-    let mut d = split(depth, band, tiles).into_iter();
+    let mut d = depth.chunks_mut(band);
     let mut l = split(labels, band, tiles).into_iter();
     let mut n = split(normals, band, tiles).into_iter();
     let mut c = split(colour, band, tiles).into_iter();
     (0..tiles)
         .map(|_| TileOut {
-            depth: d.next().flatten(),
+            depth: d.next().unwrap_or_default(),
             labels: l.next().flatten(),
             normals: n.next().flatten(),
             colour: c.next().flatten(),
@@ -106,9 +106,16 @@ fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
     } else {
         &inp.ids[base..base + rows * w]
     };
-    if let Some(depth) = out.depth.as_deref_mut() {
+    let depth = &mut *out.depth;
+    // Two branch-free loops (the compiler vectorises them): z = 1 / key or -key, 0 if empty.
+    if inp.view.orthographic {
         for (d, &key) in depth.iter_mut().zip(keys) {
-            *d = inp.view.depth_of_key(key);
+            *d = if key == EMPTY_KEY { 0.0 } else { -key };
+        }
+    } else {
+        for (d, &key) in depth.iter_mut().zip(keys) {
+            let z = 1.0 / key;
+            *d = if key == EMPTY_KEY { 0.0 } else { z };
         }
     }
     if let Some(labels) = out.labels.as_deref_mut() {
@@ -122,9 +129,9 @@ fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
     }
     let rows = RowRange { y0, rows, width: w };
     match (out.normals.as_deref_mut(), out.colour.as_deref_mut()) {
-        (Some(n), Some(c)) => shade_rows::<true, true>(inp, rows, keys, ids, n, c),
-        (Some(n), None) => shade_rows::<true, false>(inp, rows, keys, ids, n, &mut []),
-        (None, Some(c)) => shade_rows::<false, true>(inp, rows, keys, ids, &mut [], c),
+        (Some(n), Some(c)) => shade_rows::<true, true>(inp, rows, depth, ids, n, c),
+        (Some(n), None) => shade_rows::<true, false>(inp, rows, depth, ids, n, &mut []),
+        (None, Some(c)) => shade_rows::<false, true>(inp, rows, depth, ids, &mut [], c),
         (None, None) => {}
     }
 }
@@ -140,7 +147,7 @@ struct RowRange {
 fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
     inp: &ShadeInputs,
     range: RowRange,
-    keys: &[f32],
+    depth: &[f32],
     ids: &[u32],
     normals: &mut [[f32; 3]],
     colour: &mut [[u8; 3]],
@@ -170,7 +177,7 @@ fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
                 normals[i] = normal;
             }
             if COLOUR {
-                let point = inp.view.backproject(xf, y, inp.view.depth_of_key(keys[i]));
+                let point = inp.view.backproject(xf, y, depth[i]);
                 let instance = &inp.instances[inp.tri_instance[tri] as usize];
                 colour[i] = encode_rgb(shade_point(inp, instance, point, normal));
             }
@@ -179,7 +186,7 @@ fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
 }
 
 /// Perspective-correct interpolation of the vertex normals at pixel (x, y), normalised.
-#[inline]
+#[inline(always)]
 fn interpolated_normal(t: &TriShading, x: f32, y: f32) -> [f32; 3] {
     if t.flat {
         return t.normal0;
@@ -192,7 +199,7 @@ fn interpolated_normal(t: &TriShading, x: f32, y: f32) -> [f32; 3] {
     ])
 }
 
-#[inline]
+#[inline(always)]
 fn normalised(v: [f32; 3]) -> [f32; 3] {
     let len2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     if len2 > 0.0 {
@@ -204,7 +211,7 @@ fn normalised(v: [f32; 3]) -> [f32; 3] {
 }
 
 /// Linear colour of a lit surface point (camera frame).
-#[inline]
+#[inline(always)]
 fn shade_point(inp: &ShadeInputs, inst: &InstanceShade, point: [f32; 3], n: [f32; 3]) -> [f32; 3] {
     let mut albedo = inst.albedo;
     if let Some(texture) = &inst.texture {

@@ -124,7 +124,7 @@ impl ShadowMap {
 
     /// Fraction of the light reaching camera point `p` (bilinear percentage-closer filtering
     /// over the four nearest texels; 1 outside the map).
-    #[inline]
+    #[inline(always)]
     pub fn visibility(&self, p: [f32; 3]) -> f32 {
         let q = self.light_from_camera.point(p);
         let [u, v] = self.view.project(q);

@@ -125,18 +125,6 @@ impl View {
         if self.orthographic { 1.0 } else { 1.0 / z }
     }
 
-    /// z-depth (m) of a stored key, 0 for an empty pixel.
-    #[inline]
-    pub fn depth_of_key(&self, key: f32) -> f32 {
-        if key == EMPTY_KEY {
-            0.0
-        } else if self.orthographic {
-            -key
-        } else {
-            1.0 / key
-        }
-    }
-
     /// The camera point seen at pixel (x, y) at z-depth `z`.
     #[inline]
     pub fn backproject(&self, x: f32, y: f32, z: f32) -> [f32; 3] {
