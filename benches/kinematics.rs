@@ -5,7 +5,7 @@
 //! Run: `cargo bench -p artrack-benches --bench kinematics`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use kinematics::{FrameJacobian, LinkId, Model, Poses, Wrt, load_model};
+use kinematics::{FrameJacobian, LinkId, LinkJacobians, Model, Poses, Wrt, load_model};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -55,9 +55,19 @@ fn fk_all_frame_jacobians_hand27(c: &mut Criterion) {
     let qs = states(&m, 64);
     let mut poses = Poses::for_model(&m);
     let cols = m.layout().columns(Wrt::Tangent);
-    let mut jacs: Vec<FrameJacobian> = (0..m.links().len()).map(|_| FrameJacobian::zeros(cols)).collect();
+    let mut all = LinkJacobians::new(&m, Wrt::Tangent);
     let mut i = 0;
     c.bench_function("fk+all link frame jacobians/hand27", |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            m.forward_into(black_box(&qs[i]), &mut poses).expect("valid state");
+            m.update_link_jacobians(&poses, &mut all);
+            black_box(&all);
+        })
+    });
+    // The same result through the one-link-at-a-time dense API, for comparison.
+    let mut jacs: Vec<FrameJacobian> = (0..m.links().len()).map(|_| FrameJacobian::zeros(cols)).collect();
+    c.bench_function("fk+all link frame jacobians, one call per link/hand27", |b| {
         b.iter(|| {
             i = (i + 1) % qs.len();
             m.forward_into(black_box(&qs[i]), &mut poses).expect("valid state");

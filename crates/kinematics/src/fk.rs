@@ -28,10 +28,93 @@ pub struct JointFrame {
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Motion {
     kind: MotionKind,
-    /// `parent_from_joint`, or None when it is the identity.
-    pre: Option<Pose>,
-    /// `joint_from_child`, or None when it is the identity.
-    tail: Option<Pose>,
+    /// `parent_from_joint`.
+    pre: Fixed,
+    /// `joint_from_child`.
+    tail: Fixed,
+}
+
+/// A fixed transform, stored by what it needs to compute (DH rows and URDF origins are
+/// often pure translations or the identity).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fixed {
+    Identity,
+    Translation(Vector3<f64>),
+    /// A translation followed by a rotation about coordinate axis `axis` (DH's `Rx(alpha)`).
+    AxisRotation {
+        translation: Vector3<f64>,
+        axis: usize,
+        sin: f64,
+        cos: f64,
+    },
+    General(Pose),
+}
+
+/// The coordinate axis a rotation turns about, with the angle's sine and cosine.
+fn coordinate_axis_rotation(m: &Matrix3<f64>) -> Option<(usize, f64, f64)> {
+    (0..3).find_map(|k| {
+        let (i, j) = cyclic_pair(k);
+        let e = Vector3::ith(k, 1.0);
+        let fixed = m.column(k).into_owned() == e && m.row(k).transpose() == e;
+        // R_k(a) has [cos, sin] in column i at rows (i, j).
+        (fixed && m[(i, i)] == m[(j, j)] && m[(i, j)] == -m[(j, i)])
+            .then(|| (k, m[(j, i)], m[(i, i)]))
+    })
+}
+
+/// The two axes a rotation about axis `k` mixes, in cyclic order.
+#[inline(always)]
+fn cyclic_pair(k: usize) -> (usize, usize) {
+    match k {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    }
+}
+
+impl Fixed {
+    fn of(p: &Pose) -> Self {
+        let r = p.rotation.matrix();
+        let t = p.translation.vector;
+        if *r == Matrix3::identity() {
+            return if t == Vector3::zeros() {
+                Fixed::Identity
+            } else {
+                Fixed::Translation(t)
+            };
+        }
+        match coordinate_axis_rotation(r) {
+            Some((axis, sin, cos)) => Fixed::AxisRotation {
+                translation: t,
+                axis,
+                sin,
+                cos,
+            },
+            None => Fixed::General(*p),
+        }
+    }
+
+    /// `(rotation, translation) * self`, in place.
+    #[inline(always)]
+    fn apply(&self, rotation: &mut Matrix3<f64>, translation: &mut Vector3<f64>) {
+        match self {
+            Fixed::Identity => {}
+            Fixed::Translation(t) => *translation += *rotation * t,
+            Fixed::AxisRotation {
+                translation: t,
+                axis,
+                sin,
+                cos,
+            } => {
+                *translation += *rotation * t;
+                rotate_columns_by(rotation, *axis, *sin, *cos);
+            }
+            Fixed::General(p) => {
+                *translation += *rotation * p.translation.vector;
+                *rotation *= p.rotation.matrix();
+            }
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,14 +129,6 @@ enum MotionKind {
     Rotate(Unit<Vector3<f64>>),
     /// Translation along a unit axis.
     Translate(Vector3<f64>),
-}
-
-fn non_identity(p: &Pose) -> Option<Pose> {
-    let eye = (p.to_homogeneous() - nalgebra::Matrix4::identity())
-        .abs()
-        .max()
-        == 0.0;
-    (!eye).then_some(*p)
 }
 
 impl Motion {
@@ -76,8 +151,8 @@ impl Motion {
         };
         Self {
             kind,
-            pre: non_identity(&joint.parent_from_joint),
-            tail: non_identity(&joint.joint_from_child),
+            pre: Fixed::of(&joint.parent_from_joint),
+            tail: Fixed::of(&joint.joint_from_child),
         }
     }
 }
@@ -86,12 +161,14 @@ impl Motion {
 #[inline]
 fn rotate_columns(m: &mut Matrix3<f64>, axis: usize, angle: f64) {
     let (s, c) = crate::pose::sin_cos(angle);
-    // R_k(angle) mixes the two columns other than k: (i, j) = the cyclic successors of k.
-    let (i, j) = match axis {
-        0 => (1, 2),
-        1 => (2, 0),
-        _ => (0, 1),
-    };
+    rotate_columns_by(m, axis, s, c);
+}
+
+/// Right-multiplies `m` by the rotation about coordinate axis `axis` with sine `s`, cosine `c`.
+#[inline(always)]
+fn rotate_columns_by(m: &mut Matrix3<f64>, axis: usize, s: f64, c: f64) {
+    // R_k mixes the two columns other than k: (i, j) = the cyclic successors of k.
+    let (i, j) = cyclic_pair(axis);
     let ci = m.column(i).into_owned();
     let cj = m.column(j).into_owned();
     m.set_column(i, &(ci * c + cj * s));
@@ -173,12 +250,10 @@ impl Model {
         poses.world_from_link[0] = self.root_pose(q, &mut poses.base);
         for (k, (joint, motion)) in self.joints.iter().zip(&self.motions).enumerate() {
             let world_from_parent = &poses.world_from_link[joint.parent.0];
-            let world_from_joint = match &motion.pre {
-                Some(pre) => world_from_parent * pre,
-                None => *world_from_parent,
-            };
-            let mut rotation = world_from_joint.rotation.into_inner();
-            let mut translation = world_from_joint.translation.vector;
+            let mut rotation = world_from_parent.rotation.into_inner();
+            let mut translation = world_from_parent.translation.vector;
+            motion.pre.apply(&mut rotation, &mut translation);
+            let origin = translation;
             let value = self.drives[k].map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
             let axis_world = match motion.kind {
                 MotionKind::Fixed => Vector3::zeros(),
@@ -188,27 +263,25 @@ impl Model {
                     a
                 }
                 MotionKind::Rotate(axis) => {
+                    let a = rotation * axis.into_inner();
                     rotation *= rotation_about(&axis, value).into_inner();
-                    world_from_joint.rotation * axis.into_inner()
+                    a
                 }
                 MotionKind::Translate(axis) => {
-                    let a = world_from_joint.rotation * axis;
+                    let a = rotation * axis;
                     translation += a * value;
                     a
                 }
             };
             poses.joint_frames[k] = JointFrame {
                 axis: axis_world,
-                origin: world_from_joint.translation.vector,
+                origin,
             };
-            let moved = Pose::from_parts(
+            motion.tail.apply(&mut rotation, &mut translation);
+            poses.world_from_link[joint.child.0] = Pose::from_parts(
                 Translation3::from(translation),
                 Rotation3::from_matrix_unchecked(rotation),
             );
-            poses.world_from_link[joint.child.0] = match &motion.tail {
-                Some(tail) => moved * tail,
-                None => moved,
-            };
         }
         Ok(())
     }

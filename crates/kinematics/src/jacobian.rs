@@ -23,21 +23,27 @@ pub type FrameJacobian = OMatrix<f64, U6, Dyn>;
 pub type PointJacobian = Matrix3xX<f64>;
 
 /// A column-major Jacobian buffer: 3 rows (point) or 6 rows (frame: linear over angular).
-struct Columns<'a, const ROWS: usize> {
+///
+/// With `ASSIGN`, columns are overwritten instead of accumulated: valid when every column is
+/// written at most once (no mimic joint shares a column with its driver in the same chain),
+/// and it saves zeroing them first.
+struct Columns<'a, const ROWS: usize, const ASSIGN: bool = false> {
     data: &'a mut [f64],
 }
 
-impl<const ROWS: usize> Columns<'_, ROWS> {
+impl<const ROWS: usize, const ASSIGN: bool> Columns<'_, ROWS, ASSIGN> {
     #[inline(always)]
     fn add(&mut self, col: usize, linear: &Vector3<f64>, angular: &Vector3<f64>) {
         let c = &mut self.data[col * ROWS..(col + 1) * ROWS];
-        c[0] += linear.x;
-        c[1] += linear.y;
-        c[2] += linear.z;
-        if ROWS == 6 {
-            c[3] += angular.x;
-            c[4] += angular.y;
-            c[5] += angular.z;
+        let values = [
+            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+        ];
+        for (dst, v) in c.iter_mut().zip(values) {
+            if ASSIGN {
+                *dst = v;
+            } else {
+                *dst += v;
+            }
         }
     }
 }
@@ -71,7 +77,7 @@ impl Model {
             self.layout.columns(wrt),
             "Jacobian has the wrong column count"
         );
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         let mut cols = Columns::<3> {
             data: out.as_mut_slice(),
         };
@@ -99,7 +105,7 @@ impl Model {
             self.layout.columns(wrt),
             "Jacobian has the wrong column count"
         );
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         let origin = poses.world_from_link[link.0].translation.vector;
         let mut cols = Columns::<6> {
             data: out.as_mut_slice(),
@@ -108,20 +114,20 @@ impl Model {
     }
 
     /// Adds every column that moves `p` (world) on `link`.
-    fn accumulate<const ROWS: usize>(
+    fn accumulate<const ROWS: usize, const ASSIGN: bool>(
         &self,
         poses: &Poses,
         link: LinkId,
         p: &Vector3<f64>,
         wrt: Wrt,
-        out: &mut Columns<'_, ROWS>,
+        out: &mut Columns<'_, ROWS, ASSIGN>,
     ) {
         self.accumulate_base(poses, p, wrt, out);
         for entry in &self.support[link.0] {
             let frame = &poses.joint_frames[entry.joint.0];
             let col = match wrt {
-                Wrt::Raw => entry.drive.param,
-                Wrt::Tangent => self.layout.tangent_column_of_joint(entry.drive.param),
+                Wrt::Raw => entry.raw_column,
+                Wrt::Tangent => entry.tangent_column,
             };
             let k = entry.drive.multiplier;
             let axis = frame.axis * k;
@@ -133,12 +139,12 @@ impl Model {
         }
     }
 
-    fn accumulate_base<const ROWS: usize>(
+    fn accumulate_base<const ROWS: usize, const ASSIGN: bool>(
         &self,
         poses: &Poses,
         p: &Vector3<f64>,
         wrt: Wrt,
-        out: &mut Columns<'_, ROWS>,
+        out: &mut Columns<'_, ROWS, ASSIGN>,
     ) {
         let base = &poses.base;
         let r = p - base.origin;
@@ -170,6 +176,93 @@ impl Model {
                         }
                     }
                 }
+            }
+        }
+    }
+}
+
+/// The frame Jacobians of every link at once, in buffers kept between calls.
+///
+/// Each link's Jacobian is non-zero only in the base columns and the columns of the joints
+/// between it and the root, a set fixed by the model; those columns are rewritten on every
+/// update and the others stay zero from construction, so updating all links costs what
+/// their support costs, not `links x 6 x n` stores.
+#[derive(Clone, Debug)]
+pub struct LinkJacobians {
+    wrt: Wrt,
+    jacobians: Vec<FrameJacobian>,
+    /// Per link: every column that can be non-zero (base columns and support columns).
+    live_columns: Vec<Vec<usize>>,
+    /// Per link: whether two support joints share a column (a mimic below its driver), so
+    /// that the columns must be zeroed and accumulated rather than assigned.
+    shared_columns: Vec<bool>,
+}
+
+impl LinkJacobians {
+    /// Zeroed Jacobians of every link of `model`, with respect to `wrt`.
+    pub fn new(model: &Model, wrt: Wrt) -> Self {
+        let cols = model.layout.columns(wrt);
+        let base_cols = match wrt {
+            Wrt::Raw => model.base.raw_len(),
+            Wrt::Tangent => model.base.tangent_len(),
+        };
+        let (live_columns, shared_columns) = model
+            .support
+            .iter()
+            .map(|support| {
+                let mut live: Vec<usize> = (0..base_cols).collect();
+                for e in support {
+                    live.push(match wrt {
+                        Wrt::Raw => e.raw_column,
+                        Wrt::Tangent => e.tangent_column,
+                    });
+                }
+                let written = live.len();
+                live.sort_unstable();
+                live.dedup();
+                let shared = live.len() != written;
+                (live, shared)
+            })
+            .unzip();
+        Self {
+            wrt,
+            jacobians: vec![FrameJacobian::zeros(cols); model.links.len()],
+            live_columns,
+            shared_columns,
+        }
+    }
+
+    /// The frame Jacobian of `link` (as of the last [`Model::update_link_jacobians`]).
+    pub fn of(&self, link: LinkId) -> &FrameJacobian {
+        &self.jacobians[link.0]
+    }
+
+    /// All of them, in link order.
+    pub fn all(&self) -> &[FrameJacobian] {
+        &self.jacobians
+    }
+}
+
+impl Model {
+    /// Recomputes every link's frame Jacobian (world coordinates) from `poses`.
+    pub fn update_link_jacobians(&self, poses: &Poses, out: &mut LinkJacobians) {
+        assert_eq!(
+            out.jacobians.len(),
+            self.links.len(),
+            "LinkJacobians belong to another model"
+        );
+        for (l, jac) in out.jacobians.iter_mut().enumerate() {
+            let data = jac.as_mut_slice();
+            let origin = poses.world_from_link[l].translation.vector;
+            if out.shared_columns[l] {
+                for &c in &out.live_columns[l] {
+                    data[6 * c..6 * c + 6].fill(0.0);
+                }
+                let mut cols = Columns::<6, false> { data };
+                self.accumulate(poses, LinkId(l), &origin, out.wrt, &mut cols);
+            } else {
+                let mut cols = Columns::<6, true> { data };
+                self.accumulate(poses, LinkId(l), &origin, out.wrt, &mut cols);
             }
         }
     }

@@ -20,7 +20,9 @@ pub use camera::{Camera, CameraError, Intrinsics, Projection};
 pub use check::{CheckReport, check_jacobians};
 pub use error::{LookupError, ModelError, StateError};
 pub use fk::{JointFrame, Poses};
-pub use jacobian::{FrameJacobian, PointJacobian, frame_jacobian_in, point_jacobian_in};
+pub use jacobian::{
+    FrameJacobian, LinkJacobians, PointJacobian, frame_jacobian_in, point_jacobian_in,
+};
 pub use model::{
     Joint, JointId, JointLimits, JointType, Keypoint, Link, LinkId, Model, ModelBuilder,
 };

@@ -151,6 +151,10 @@ pub(crate) struct SupportEntry {
     pub joint: JointId,
     pub drive: Drive,
     pub prismatic: bool,
+    /// The Jacobian column of the driving parameter, raw state.
+    pub raw_column: usize,
+    /// The Jacobian column of the driving parameter, tangent space.
+    pub tangent_column: usize,
 }
 
 /// A kinematic tree with shapes, keypoints, materials and a named state layout.
@@ -617,7 +621,7 @@ impl ModelBuilder {
         let layout = self.layout(&joints)?;
         let drives = resolve_drives(&self, &joints, &layout)?;
         let ancestors = ancestors_of(&links, &joints);
-        let support = support_of(&ancestors, &joints, &drives);
+        let support = support_of(&ancestors, &joints, &drives, &layout);
         let motions = joints.iter().map(crate::fk::Motion::of).collect();
         Ok(Model {
             name: self.name,
@@ -994,6 +998,7 @@ fn support_of(
     ancestors: &[Vec<JointId>],
     joints: &[Joint],
     drives: &[Option<Drive>],
+    layout: &StateLayout,
 ) -> Vec<Vec<SupportEntry>> {
     ancestors
         .iter()
@@ -1005,6 +1010,8 @@ fn support_of(
                         joint: j,
                         drive,
                         prismatic: joints[j.0].joint_type == JointType::Prismatic,
+                        raw_column: drive.param,
+                        tangent_column: layout.tangent_column_of_joint(drive.param),
                     })
                 })
                 .collect()

@@ -61,7 +61,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() >= 1e5 {
         return x.sin_cos();
     }
-    let n = (x * TWO_OVER_PI).round();
+    // Round to nearest by the 1.5 * 2^52 trick: `f64::round` is a software call on baseline
+    // x86-64 and would cost more than the polynomials.
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    let n = (x * TWO_OVER_PI + ROUNDER) - ROUNDER;
     let r = (x - n * PIO2_HI) - n * PIO2_LO;
     let z = r * r;
     let sin_r = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));

@@ -150,3 +150,26 @@ fn raw_quaternion_columns_are_digiteyes_eq_10() {
     let j2 = m.point_jacobian(&poses2, tip.link, &p, Wrt::Raw);
     assert!((j2.column(4) * 2.0 - j.column(4)).norm() < 1e-9);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The all-links update equals one dense call per link, in both parameterisations,
+    /// including models whose mimic joints share a column with their driver.
+    #[test]
+    fn link_jacobians_equal_per_link_calls((model, q) in arb_model_and_state(10)) {
+        let poses = model.forward(&q).expect("valid");
+        for wrt in [Wrt::Raw, Wrt::Tangent] {
+            let mut all = kinematics::LinkJacobians::new(&model, wrt);
+            // twice, so that stale values from the first update would show
+            model.update_link_jacobians(&poses, &mut all);
+            let other = model.forward(&model.layout().neutral()).expect("valid");
+            model.update_link_jacobians(&other, &mut all);
+            model.update_link_jacobians(&poses, &mut all);
+            for l in 0..model.links().len() {
+                let dense = model.frame_jacobian(&poses, LinkId(l), wrt);
+                prop_assert!((all.of(LinkId(l)) - dense).abs().max() < 1e-15);
+            }
+        }
+    }
+}
