@@ -11,6 +11,7 @@ use crate::schema::ObjectRole;
 use crate::trajectory::{RotationTrack, ScalarTrack};
 use crate::truth::SceneSequence;
 use kinematics::{Camera, Model, Pose, ShapeKind};
+use render::{ColourSensor, DepthSensor};
 use nalgebra::{Translation3, Vector3};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -187,60 +188,15 @@ pub struct AmbientSpec {
     pub intensity: f64,
 }
 
-/// Kinect-v1 depth model parameters (MATH.md, Nguyen, Izadi & Lovell 2012).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct KinectV1Spec {
-    /// Nearest valid depth (m).
-    pub min_range_m: f64,
-    /// Farthest valid depth (m).
-    pub max_range_m: f64,
-    /// Projector-camera baseline (m).
-    pub baseline_m: f64,
-    /// Focal length of the disparity camera (px).
-    pub disparity_focal_px: f64,
-    /// Disparity quantisation step (px).
-    pub disparity_step_px: f64,
-    /// Whether lateral (in-image) noise is applied.
-    pub lateral_noise: bool,
-    /// Surfaces seen more obliquely than this lose their return (deg from the line of sight).
-    pub grazing_dropout_deg: f64,
-    /// Depth jumps larger than this drop the farther pixel (projector shadow), m.
-    pub edge_dropout_m: f64,
-}
-
-impl Default for KinectV1Spec {
-    fn default() -> Self {
-        Self {
-            min_range_m: 0.4,
-            max_range_m: 4.0,
-            baseline_m: 0.075,
-            disparity_focal_px: 580.0,
-            disparity_step_px: 0.125,
-            lateral_noise: true,
-            grazing_dropout_deg: 80.0,
-            edge_dropout_m: 0.05,
-        }
-    }
-}
-
-/// A depth sensor model.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub enum DepthSensorSpec {
-    /// The rendered z-depth, exactly.
-    Perfect,
-    /// Kinect-v1-like noise and dropouts.
-    KinectV1(KinectV1Spec),
-}
-
 /// A camera with its sensor models.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CameraSpec {
     /// The calibrated camera.
     pub camera: Arc<Camera>,
     /// Depth sensor model.
-    pub depth: DepthSensorSpec,
-    /// Standard deviation of additive colour noise (8-bit levels; 0 = none).
-    pub colour_noise_sigma: f64,
+    pub depth: DepthSensor,
+    /// Colour sensor model.
+    pub colour: ColourSensor,
 }
 
 /// Physics settings.

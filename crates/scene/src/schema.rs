@@ -390,7 +390,8 @@ pub(crate) enum DepthModelKind {
     KinectV1,
 }
 
-/// `[camera.depth]`: the model and, for `kinect_v1`, optional parameter overrides.
+/// `[camera.depth]`: the model and, for `kinect_v1`, optional overrides of the renderer's
+/// `KinectV1Params` (same names; the incidence limit in degrees).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct DepthSensorFile {
@@ -398,11 +399,17 @@ pub(crate) struct DepthSensorFile {
     pub min_range_m: Option<f64>,
     pub max_range_m: Option<f64>,
     pub baseline_m: Option<f64>,
-    pub disparity_focal_px: Option<f64>,
+    pub focal_px: Option<f64>,
     pub disparity_step_px: Option<f64>,
-    pub lateral_noise: Option<bool>,
-    pub grazing_dropout_deg: Option<f64>,
-    pub edge_dropout_m: Option<f64>,
+    pub axial_base_m: Option<f64>,
+    pub axial_quadratic: Option<f64>,
+    pub axial_angle: Option<f64>,
+    pub lateral_base_px: Option<f64>,
+    pub lateral_angle_px: Option<f64>,
+    pub max_incidence_deg: Option<f64>,
+    pub projector_shadow: Option<bool>,
+    pub discontinuity_fraction: Option<f64>,
+    pub discontinuity_dropout: Option<f64>,
 }
 
 /// `[camera.colour]`.
@@ -410,6 +417,7 @@ pub(crate) struct DepthSensorFile {
 #[serde(deny_unknown_fields)]
 pub(crate) struct ColourSensorFile {
     pub noise_sigma: f64,
+    pub shot_noise: Option<f64>,
 }
 
 /// `[physics]`.

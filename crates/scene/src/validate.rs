@@ -14,6 +14,7 @@ use crate::spans::{FieldPath, SourceMap};
 use crate::trajectory::{Interpolation, Profile, RotationTrack, ScalarTrack, Window};
 use crate::truth::SceneSequence;
 use kinematics::mesh::{load_mesh, resolve_mesh_path};
+use render::{ColourSensor, DepthSensor, KinectV1Params};
 use kinematics::{BaseKind, Camera, Intrinsics, Model, ParamKind, Pose, Projection, ShapeKind};
 use nalgebra::{Point3, Quaternion, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::BTreeSet;
@@ -816,53 +817,72 @@ impl Validator<'_, '_> {
             }
         };
         let depth = match &c.depth {
-            None => DepthSensorSpec::Perfect,
+            None => DepthSensor::Perfect,
             Some(d) => self.depth_sensor(&p.key("depth"), d)?,
         };
-        let colour_noise_sigma = match &c.colour {
-            None => 0.0,
-            Some(col) => self.in_range(&p.key("colour").key("noise_sigma"), col.noise_sigma, 0.0, 64.0, "a noise standard deviation (8-bit levels)")?,
+        let colour = match &c.colour {
+            None => ColourSensor::Perfect,
+            Some(col) => {
+                let cp = p.key("colour");
+                let sigma = self.in_range(&cp.key("noise_sigma"), col.noise_sigma, 0.0, 64.0, "a noise standard deviation (8-bit levels)")?;
+                let shot = col.shot_noise.map(|s| self.in_range(&cp.key("shot_noise"), s, 0.0, 16.0, "a shot-noise variance per level")).transpose()?.unwrap_or(0.0);
+                if sigma == 0.0 && shot == 0.0 {
+                    ColourSensor::Perfect
+                } else {
+                    ColourSensor::Noisy { sigma: sigma as f32, shot: shot as f32 }
+                }
+            }
         };
-        Ok(CameraSpec { camera: Arc::new(camera), depth, colour_noise_sigma })
+        Ok(CameraSpec { camera: Arc::new(camera), depth, colour })
     }
 
-    fn depth_sensor(&self, p: &FieldPath, d: &DepthSensorFile) -> Result<DepthSensorSpec, ScenarioError> {
-        let params = [
-            ("min_range_m", d.min_range_m.is_some()),
-            ("max_range_m", d.max_range_m.is_some()),
-            ("baseline_m", d.baseline_m.is_some()),
-            ("disparity_focal_px", d.disparity_focal_px.is_some()),
-            ("disparity_step_px", d.disparity_step_px.is_some()),
-            ("lateral_noise", d.lateral_noise.is_some()),
-            ("grazing_dropout_deg", d.grazing_dropout_deg.is_some()),
-            ("edge_dropout_m", d.edge_dropout_m.is_some()),
+    fn depth_sensor(&self, p: &FieldPath, d: &DepthSensorFile) -> Result<DepthSensor, ScenarioError> {
+        let overrides = [
+            ("min_range_m", d.min_range_m),
+            ("max_range_m", d.max_range_m),
+            ("baseline_m", d.baseline_m),
+            ("focal_px", d.focal_px),
+            ("disparity_step_px", d.disparity_step_px),
+            ("axial_base_m", d.axial_base_m),
+            ("axial_quadratic", d.axial_quadratic),
+            ("axial_angle", d.axial_angle),
+            ("lateral_base_px", d.lateral_base_px),
+            ("lateral_angle_px", d.lateral_angle_px),
+            ("max_incidence_deg", d.max_incidence_deg),
+            ("discontinuity_fraction", d.discontinuity_fraction),
+            ("discontinuity_dropout", d.discontinuity_dropout),
         ];
         match d.model {
             DepthModelKind::Perfect => {
-                if let Some((field, _)) = params.iter().find(|(_, given)| *given) {
+                let given = overrides.iter().find(|(_, v)| v.is_some()).map(|(f, _)| *f).or(d.projector_shadow.map(|_| "projector_shadow"));
+                if let Some(field) = given {
                     return Err(self.invalid(&p.key(field), "(given)", "a perfect sensor has no parameters; set model = \"kinect_v1\" or remove it"));
                 }
-                Ok(DepthSensorSpec::Perfect)
+                Ok(DepthSensor::Perfect)
             }
             DepthModelKind::KinectV1 => {
-                let def = KinectV1Spec::default();
-                let pos = |field: &str, v: Option<f64>, default: f64, unit: &str| -> Result<f64, ScenarioError> {
-                    v.map(|v| self.positive(&p.key(field), v, unit)).transpose().map(|v| v.unwrap_or(default))
+                let mut k = KinectV1Params::default();
+                let get = |field: &str, v: Option<f64>, lo: f64, hi: f64, default: f64, what: &str| -> Result<f64, ScenarioError> {
+                    v.map(|v| self.in_range(&p.key(field), v, lo, hi, what)).transpose().map(|v| v.unwrap_or(default))
                 };
-                let spec = KinectV1Spec {
-                    min_range_m: pos("min_range_m", d.min_range_m, def.min_range_m, "m")?,
-                    max_range_m: pos("max_range_m", d.max_range_m, def.max_range_m, "m")?,
-                    baseline_m: pos("baseline_m", d.baseline_m, def.baseline_m, "m")?,
-                    disparity_focal_px: pos("disparity_focal_px", d.disparity_focal_px, def.disparity_focal_px, "pixels")?,
-                    disparity_step_px: pos("disparity_step_px", d.disparity_step_px, def.disparity_step_px, "pixels")?,
-                    lateral_noise: d.lateral_noise.unwrap_or(def.lateral_noise),
-                    grazing_dropout_deg: d.grazing_dropout_deg.map(|v| self.in_range(&p.key("grazing_dropout_deg"), v, 1.0, 90.0, "an angle (degrees)")).transpose()?.unwrap_or(def.grazing_dropout_deg),
-                    edge_dropout_m: pos("edge_dropout_m", d.edge_dropout_m, def.edge_dropout_m, "m")?,
-                };
-                if spec.min_range_m >= spec.max_range_m {
-                    return Err(self.invalid(&p.key("max_range_m"), spec.max_range_m, format!("must exceed min_range_m ({})", spec.min_range_m)));
+                k.min_range_m = get("min_range_m", d.min_range_m, 0.01, 100.0, k.min_range_m, "a range (m)")?;
+                k.max_range_m = get("max_range_m", d.max_range_m, 0.01, 100.0, k.max_range_m, "a range (m)")?;
+                k.baseline_m = get("baseline_m", d.baseline_m, 1e-3, 1.0, k.baseline_m, "a baseline (m)")?;
+                k.focal_px = get("focal_px", d.focal_px, 1.0, 1e5, k.focal_px, "a focal length (px)")?;
+                k.disparity_step_px = get("disparity_step_px", d.disparity_step_px, 0.0, 10.0, k.disparity_step_px, "a disparity step (px; 0 disables quantisation)")?;
+                k.axial_base_m = get("axial_base_m", d.axial_base_m, 0.0, 1.0, k.axial_base_m, "a noise level (m)")?;
+                k.axial_quadratic = get("axial_quadratic", d.axial_quadratic, 0.0, 1.0, k.axial_quadratic, "a coefficient (m per m^2)")?;
+                k.axial_angle = get("axial_angle", d.axial_angle, 0.0, 1.0, k.axial_angle, "a coefficient")?;
+                k.lateral_base_px = get("lateral_base_px", d.lateral_base_px, 0.0, 20.0, k.lateral_base_px, "a noise level (px)")?;
+                k.lateral_angle_px = get("lateral_angle_px", d.lateral_angle_px, 0.0, 20.0, k.lateral_angle_px, "a coefficient (px)")?;
+                k.max_incidence_rad = get("max_incidence_deg", d.max_incidence_deg, 1.0, 90.0, k.max_incidence_rad.to_degrees(), "an angle (degrees)")?.to_radians();
+                k.discontinuity_fraction = get("discontinuity_fraction", d.discontinuity_fraction, 0.0, 10.0, k.discontinuity_fraction, "a relative depth jump")?;
+                k.discontinuity_dropout = get("discontinuity_dropout", d.discontinuity_dropout, 0.0, 1.0, k.discontinuity_dropout, "a probability")?;
+                k.projector_shadow = d.projector_shadow.unwrap_or(k.projector_shadow);
+                if k.min_range_m >= k.max_range_m {
+                    return Err(self.invalid(&p.key("max_range_m"), k.max_range_m, format!("must exceed min_range_m ({})", k.min_range_m)));
                 }
-                Ok(DepthSensorSpec::KinectV1(spec))
+                Ok(DepthSensor::KinectV1(k))
             }
         }
     }
