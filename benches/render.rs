@@ -4,6 +4,9 @@
 //! * `render/full_frame`: depth + colour with shadows + segmentation (normals off), the
 //!   dataset-generation path; target >= 100 frames/s on one core.
 //! * `render/full_frame_untextured`: the same with plain table and background colours.
+//! * `render/full_frame_moving_camera`: the full frame with the camera turned by a different
+//!   tiny angle every iteration, so that nothing cached for a still camera (background at
+//!   infinity, textured albedo of static objects) can be reused.
 //! * `render/hypothesis_depth`: depth of the body alone, the path model-based trackers use to
 //!   render hypotheses; target >= 500 frames/s on one core.
 //! * `render/hypothesis_depth_labels`: the same plus link labels.
@@ -54,8 +57,36 @@ fn bench_render(c: &mut Criterion) {
     });
     group.bench_function("full_frame_untextured", |b| {
         b.iter(|| {
-            let frame =
-                renderer.render(&reference.camera, &untextured, &reference.lighting, &options);
+            let frame = renderer.render(
+                &reference.camera,
+                &untextured,
+                &reference.lighting,
+                &options,
+            );
+            black_box(frame.depth.as_slice()[0]);
+        })
+    });
+    let mut turn = 0u32;
+    group.bench_function("full_frame_moving_camera", |b| {
+        b.iter(|| {
+            turn = turn.wrapping_add(1);
+            let angle = 1e-5 * f64::from(turn % 1000 + 1);
+            let rotation =
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), angle);
+            let pose = kinematics::pose::pose_from_parts(
+                reference.camera.world_from_camera().translation.vector,
+                rotation * reference.camera.world_from_camera().rotation,
+            );
+            let camera = match kinematics::Camera::new(
+                "moving",
+                *reference.camera.intrinsics(),
+                reference.camera.projection(),
+                pose,
+            ) {
+                Ok(c) => c,
+                Err(e) => panic!("a turned camera stays valid: {e}"),
+            };
+            let frame = renderer.render(&camera, &scene, &reference.lighting, &options);
             black_box(frame.depth.as_slice()[0]);
         })
     });

@@ -140,3 +140,59 @@ fn outputs_not_asked_for_are_left_alone() {
         "labels must keep the previous frame's values"
     );
 }
+
+#[test]
+fn cached_texture_albedo_never_changes_the_picture() {
+    let r = render::reference::ReferenceScene::kuka(&crate::common::robots()).expect("loads");
+    let scene = r.scene_at(&r.state).expect("valid");
+    let fresh = |camera: &kinematics::Camera, scene: &render::SceneGeometry| {
+        let (w, h) = camera.size();
+        Renderer::new(w as usize, h as usize)
+            .render(camera, scene, &r.lighting, &RenderOptions::ALL)
+            .colour
+            .clone()
+    };
+    let mut renderer = Renderer::new(640, 480);
+    let first = renderer
+        .render(&r.camera, &scene, &r.lighting, &RenderOptions::ALL)
+        .colour
+        .clone();
+    let second = renderer
+        .render(&r.camera, &scene, &r.lighting, &RenderOptions::ALL)
+        .colour
+        .clone();
+    assert_eq!(first, second);
+    // Move the textured table: the cache must not serve the old albedo.
+    let mut moved = scene.clone();
+    let table = moved
+        .instances
+        .iter_mut()
+        .find(|i| i.surface.texture.is_some())
+        .expect("a textured instance");
+    table.world_from_mesh =
+        kinematics::pose::translation(Vector3::new(0.013, -0.007, 0.0)) * table.world_from_mesh;
+    let after_move = renderer
+        .render(&r.camera, &moved, &r.lighting, &RenderOptions::ALL)
+        .colour
+        .clone();
+    assert_eq!(after_move, fresh(&r.camera, &moved));
+    assert_ne!(after_move, first);
+    // Another image size reuses nothing either.
+    let small = kinematics::Camera::new(
+        "small",
+        kinematics::Intrinsics::from_fov(320, 240, 60.0),
+        kinematics::Projection::Pinhole,
+        *r.camera.world_from_camera(),
+    )
+    .expect("valid");
+    let small_frame = renderer
+        .render(&small, &moved, &r.lighting, &RenderOptions::ALL)
+        .colour
+        .clone();
+    assert_eq!(small_frame, fresh(&small, &moved));
+    let back = renderer
+        .render(&r.camera, &moved, &r.lighting, &RenderOptions::ALL)
+        .colour
+        .clone();
+    assert_eq!(back, after_move);
+}

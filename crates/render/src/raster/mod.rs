@@ -12,6 +12,7 @@
 //! normals are unit camera-frame vectors (zero on the background), colour is 8-bit sRGB.
 //! Output is bit-identical whatever the number of rayon threads.
 
+mod albedo_cache;
 mod kernel;
 mod setup;
 mod shade;
@@ -106,6 +107,7 @@ pub struct Renderer {
     shadow_maps: Vec<ShadowMap>,
     instance_shades: Vec<InstanceShade>,
     background: BackgroundCache,
+    albedo_cache: albedo_cache::AlbedoCache,
     shadow_map_size: usize,
 }
 
@@ -123,6 +125,7 @@ impl Renderer {
             shadow_maps: Vec::new(),
             instance_shades: Vec::new(),
             background: BackgroundCache::default(),
+            albedo_cache: albedo_cache::AlbedoCache::default(),
             shadow_map_size: DEFAULT_SHADOW_MAP_SIZE,
         }
     }
@@ -156,10 +159,29 @@ impl Renderer {
         } else {
             Vec::new()
         };
+        let mesh_from_camera: Vec<Affine> = scene
+            .instances
+            .iter()
+            .map(|inst| {
+                Affine::of_pose(
+                    &(inst.world_from_mesh.inverse() * view.camera_from_world.inverse()),
+                )
+            })
+            .collect();
+        let cache_slots = if options.colour {
+            self.albedo_cache
+                .assign(&view, &scene.instances, &mesh_from_camera)
+        } else {
+            vec![None; scene.instances.len()]
+        };
         self.instance_shades.clear();
-        self.instance_shades
-            .extend(scene.instances.iter().map(|inst| {
-                InstanceShade {
+        self.instance_shades.extend(
+            scene
+                .instances
+                .iter()
+                .zip(mesh_from_camera)
+                .zip(cache_slots)
+                .map(|((inst, mesh_from_camera), cache)| InstanceShade {
                     label: inst.label,
                     albedo: inst.surface.albedo,
                     texture: inst
@@ -167,11 +189,10 @@ impl Renderer {
                         .texture
                         .as_deref()
                         .map(crate::scene::TextureSampler::new),
-                    mesh_from_camera: Affine::of_pose(
-                        &(inst.world_from_mesh.inverse() * view.camera_from_world.inverse()),
-                    ),
-                }
-            }));
+                    cache,
+                    mesh_from_camera,
+                }),
+        );
         let (w, h) = (view.width, view.height);
         let frame = &mut self.frame;
         frame.depth.reset(w, h, 0.0);
@@ -206,6 +227,8 @@ impl Renderer {
             options.labels.then(|| frame.labels.as_mut_slice()),
             options.normals.then(|| frame.normals.as_mut_slice()),
             options.colour.then(|| frame.colour.as_mut_slice()),
+            self.albedo_cache
+                .tiles(w * kernel::TILE_ROWS, h.div_ceil(kernel::TILE_ROWS)),
             h.div_ceil(kernel::TILE_ROWS),
         );
         shade::resolve(&inputs, tiles);
@@ -241,6 +264,7 @@ impl Renderer {
                     label: inst.label,
                     albedo: [0.0; 3],
                     texture: None,
+                    cache: None,
                     mesh_from_camera: Affine::of_pose(&Pose::identity()),
                 }));
         }
@@ -268,6 +292,7 @@ impl Renderer {
             labels.then(|| frame.labels.as_mut_slice()),
             None,
             None,
+            Vec::new(),
             h.div_ceil(kernel::TILE_ROWS),
         );
         shade::resolve(&inputs, tiles);

@@ -7,6 +7,7 @@
 //! light, then encoded as 8-bit sRGB. Rows are processed in parallel tiles, each pixel
 //! independently, so the output does not depend on the thread count.
 
+use super::albedo_cache::CacheRows;
 use super::kernel::TILE_ROWS;
 use super::setup::TriShading;
 use super::shadow::ShadowMap;
@@ -21,6 +22,8 @@ pub struct InstanceShade {
     pub label: u16,
     pub albedo: [f32; 3],
     pub texture: Option<TextureSampler>,
+    /// Entry of the albedo cache, for textured instances.
+    pub cache: Option<usize>,
     /// Camera frame to mesh frame (texture coordinates are taken in the mesh frame).
     pub mesh_from_camera: Affine,
 }
@@ -53,6 +56,8 @@ pub struct ShadeInputs<'a> {
 /// The output rows of one tile; `None` for outputs not requested (depth always is).
 pub struct TileOut<'a> {
     pub depth: &'a mut [f32],
+    /// Rows of the albedo cache entries.
+    pub cache: Vec<CacheRows<'a>>,
     pub labels: Option<&'a mut [u16]>,
     pub normals: Option<&'a mut [[f32; 3]]>,
     pub colour: Option<&'a mut [[u8; 3]]>,
@@ -65,6 +70,7 @@ pub fn tiles_of<'a>(
     labels: Option<&'a mut [u16]>,
     normals: Option<&'a mut [[f32; 3]]>,
     colour: Option<&'a mut [[u8; 3]]>,
+    cache: Vec<Vec<CacheRows<'a>>>,
     tiles: usize,
 ) -> Vec<TileOut<'a>> {
     fn split<T>(buf: Option<&mut [T]>, band: usize, tiles: usize) -> Vec<Option<&mut [T]>> {
@@ -78,9 +84,11 @@ pub fn tiles_of<'a>(
     let mut l = split(labels, band, tiles).into_iter();
     let mut n = split(normals, band, tiles).into_iter();
     let mut c = split(colour, band, tiles).into_iter();
+    let mut cache = cache.into_iter();
     (0..tiles)
         .map(|_| TileOut {
             depth: d.next().unwrap_or_default(),
+            cache: cache.next().unwrap_or_default(),
             labels: l.next().flatten(),
             normals: n.next().flatten(),
             colour: c.next().flatten(),
@@ -129,9 +137,13 @@ fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
     }
     let rows = RowRange { y0, rows, width: w };
     match (out.normals.as_deref_mut(), out.colour.as_deref_mut()) {
-        (Some(n), Some(c)) => shade_rows::<true, true>(inp, rows, depth, ids, n, c),
-        (Some(n), None) => shade_rows::<true, false>(inp, rows, depth, ids, n, &mut []),
-        (None, Some(c)) => shade_rows::<false, true>(inp, rows, depth, ids, &mut [], c),
+        (Some(n), Some(c)) => shade_rows::<true, true>(inp, rows, depth, ids, n, c, &mut out.cache),
+        (Some(n), None) => {
+            shade_rows::<true, false>(inp, rows, depth, ids, n, &mut [], &mut out.cache)
+        }
+        (None, Some(c)) => {
+            shade_rows::<false, true>(inp, rows, depth, ids, &mut [], c, &mut out.cache)
+        }
         (None, None) => {}
     }
 }
@@ -151,6 +163,7 @@ fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
     ids: &[u32],
     normals: &mut [[f32; 3]],
     colour: &mut [[u8; 3]],
+    cache: &mut [CacheRows],
 ) {
     for r in 0..range.rows {
         let y = (range.y0 + r) as f32;
@@ -179,7 +192,20 @@ fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
             if COLOUR {
                 let point = inp.view.backproject(xf, y, depth[i]);
                 let instance = &inp.instances[inp.tri_instance[tri] as usize];
-                colour[i] = encode_rgb(shade_point(inp, instance, point, normal));
+                let albedo = match (&instance.texture, instance.cache) {
+                    (None, _) => instance.albedo,
+                    (Some(texture), None) => textured_albedo(instance, texture, point, normal),
+                    (Some(texture), Some(c)) => {
+                        let rows = &mut cache[c];
+                        if !rows.filled[i] {
+                            rows.values[i] = textured_albedo(instance, texture, point, normal);
+                            rows.filled[i] = true;
+                        }
+                        rows.values[i]
+                    }
+                };
+                let e = irradiance(inp, point, normal);
+                colour[i] = encode_rgb([albedo[0] * e[0], albedo[1] * e[1], albedo[2] * e[2]]);
             }
         }
     }
@@ -210,16 +236,29 @@ fn normalised(v: [f32; 3]) -> [f32; 3] {
     }
 }
 
-/// Linear colour of a lit surface point (camera frame).
+/// Albedo times texture at a surface point (camera frame).
 #[inline(always)]
-fn shade_point(inp: &ShadeInputs, inst: &InstanceShade, point: [f32; 3], n: [f32; 3]) -> [f32; 3] {
-    let mut albedo = inst.albedo;
-    if let Some(texture) = &inst.texture {
-        let p_mesh = inst.mesh_from_camera.point(point);
-        let n_mesh = inst.mesh_from_camera.vector(n);
-        let t = texture.sample(p_mesh, n_mesh);
-        albedo = std::array::from_fn(|k| albedo[k] * t[k]);
-    }
+fn textured_albedo(
+    inst: &InstanceShade,
+    texture: &TextureSampler,
+    point: [f32; 3],
+    n: [f32; 3],
+) -> [f32; 3] {
+    let t = texture.sample(
+        inst.mesh_from_camera.point(point),
+        inst.mesh_from_camera.vector(n),
+    );
+    [
+        inst.albedo[0] * t[0],
+        inst.albedo[1] * t[1],
+        inst.albedo[2] * t[2],
+    ]
+}
+
+/// Irradiance (ambient plus every light's cosine term times its shadow visibility) at a
+/// surface point with unit normal `n` (camera frame).
+#[inline(always)]
+fn irradiance(inp: &ShadeInputs, point: [f32; 3], n: [f32; 3]) -> [f32; 3] {
     let mut irradiance = [inp.ambient; 3];
     for light in inp.lights {
         let l = light.towards_light;
@@ -235,7 +274,7 @@ fn shade_point(inp: &ShadeInputs, inst: &InstanceShade, point: [f32; 3], n: [f32
             *e += r * scale;
         }
     }
-    std::array::from_fn(|k| albedo[k] * irradiance[k])
+    irradiance
 }
 
 /// What the background contributes to the colour image.
