@@ -183,3 +183,20 @@ fn other_schema_versions_are_refused() {
     ));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+proptest! {
+    #[test]
+    fn metrics_round_trip_exactly_through_json(a in any::<f64>(), b in -1e9f64..1e9, c in 0.0f64..1.0, n in any::<u32>()) {
+        let finite = |v: f64| v.is_finite().then_some(v);
+        let m = Metrics {
+            palm_err_cm_mean: finite(a),
+            keypoint_err_mm_mean: Some(b),
+            pck_auc_50mm: Some(c),
+            lost_frames: Some(u64::from(n)),
+            ..Default::default()
+        };
+        let json = serde_json::to_string(&m).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let back: Metrics = serde_json::from_str(&json).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(back, m);
+    }
+}

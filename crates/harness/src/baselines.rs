@@ -1,0 +1,137 @@
+//! Reference baselines. They bound every plot and are labelled as references everywhere.
+//!
+//! - **oracle**: the ground truth plus calibrated noise, an upper bound. It is the only
+//!   component besides the scorer that reads ground truth, and for that reason it is *not* a
+//!   [`track_api::Tracker`] (a `Tracker` only ever sees observations): the type system keeps
+//!   the separation. Its noise is calibrated to the observation model: in every frame it
+//!   draws a tangent-space offset from `N(0, I^+)`, the inverse Fisher information of that
+//!   frame's keypoint and depth observations (see `eval::crlb`), i.e. the error of an efficient
+//!   unbiased estimator, so its `crlb_ratio` is about 1 by construction. Directions the
+//!   observations do not constrain get no noise (in a frame with no observation at all the
+//!   oracle is exact): it stays an upper bound. Multi-target truth gets isotropic pixel noise
+//!   of the detector's sigma on the box centres.
+//! - **frozen**: holds the frame-0 state for the whole sequence, a lower bound for any tracker
+//!   that moves at all. It *is* a `Tracker` and gets the frame-0 state the regular way,
+//!   through `TrackerInit` with the ground-truth-start protocol.
+
+use crate::sequence::RenderedSequence;
+use eval::crlb::FisherInformation;
+use kinematics::Poses;
+use seeded::Stream;
+use std::time::Instant;
+use track_api::{
+    Estimate, InitProtocol, Observation, TargetEstimate, TrackError, Tracker, TrackerInfo,
+    TrackerInit,
+};
+
+/// Id of the oracle baseline.
+pub const ORACLE: &str = "oracle";
+/// Id of the frozen baseline.
+pub const FROZEN: &str = "frozen";
+
+/// The oracle's identity card.
+pub fn oracle_info(pixel_sigma_px: f64) -> TrackerInfo {
+    TrackerInfo {
+        id: ORACLE.to_string(),
+        paper: "reference baseline: ground truth plus calibrated noise (upper bound)".to_string(),
+        bodies: Vec::new(),
+        init: InitProtocol::GroundTruthStart,
+        reference: true,
+        parameters: vec![
+            (
+                "noise".into(),
+                "N(0, inverse Fisher information) per frame".into(),
+            ),
+            ("target_sigma_px".into(), pixel_sigma_px.to_string()),
+        ],
+    }
+}
+
+/// The oracle's estimates for every frame of `sequence`, with the time spent per frame (ms).
+pub fn oracle_estimates(
+    sequence: &RenderedSequence,
+    seed: u64,
+    pixel_sigma_px: f64,
+) -> (Vec<Estimate>, Vec<f64>) {
+    let truth = sequence.truth();
+    let layout = truth.model.layout();
+    let mut poses = Poses::for_model(&truth.model);
+    let mut estimates = Vec::with_capacity(truth.frames.len());
+    let mut ms = Vec::with_capacity(truth.frames.len());
+    for (f, frame) in truth.frames.iter().enumerate() {
+        let start = Instant::now();
+        let mut rng = Stream::new(seed, &format!("oracle/{}/frame/{f}", sequence.scenario));
+        let state = match FisherInformation::at_frame(truth, f, &mut poses) {
+            Some(fisher) => layout.integrate(&frame.state, &fisher.sample_offset(&mut rng), 1.0),
+            None => frame.state.clone(),
+        };
+        let targets = frame
+            .targets
+            .iter()
+            .filter(|t| t.present)
+            .map(|t| {
+                let du = rng.gaussian(0.0, pixel_sigma_px);
+                let dv = rng.gaussian(0.0, pixel_sigma_px);
+                let b = t.bbox_px;
+                TargetEstimate {
+                    label: t.label.clone(),
+                    centre_px: [t.centre_px[0] + du, t.centre_px[1] + dv],
+                    position_m: t.position_m,
+                    bbox_px: [b[0] + du, b[1] + dv, b[2] + du, b[3] + dv],
+                }
+            })
+            .collect();
+        estimates.push(Estimate {
+            state: Some(state),
+            targets,
+            confidence: 1.0,
+            lost: false,
+            iterations: 0,
+        });
+        ms.push(start.elapsed().as_secs_f64() * 1000.0);
+    }
+    (estimates, ms)
+}
+
+/// Holds the frame-0 state.
+#[derive(Clone, Debug, Default)]
+pub struct Frozen {
+    state: Option<Vec<f64>>,
+}
+
+impl Frozen {
+    /// The frozen baseline's identity card.
+    pub fn info_card() -> TrackerInfo {
+        TrackerInfo {
+            id: FROZEN.to_string(),
+            paper: "reference baseline: the frame-0 state held still (lower bound)".to_string(),
+            bodies: Vec::new(),
+            init: InitProtocol::GroundTruthStart,
+            reference: true,
+            parameters: Vec::new(),
+        }
+    }
+}
+
+impl Tracker for Frozen {
+    fn info(&self) -> TrackerInfo {
+        Self::info_card()
+    }
+
+    fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
+        self.state = Some(init.initial_state.clone().ok_or_else(|| {
+            TrackError::Unsupported("frozen needs the frame-0 state (ground-truth start)".into())
+        })?);
+        Ok(())
+    }
+
+    fn track(&mut self, _observation: &Observation) -> Result<Estimate, TrackError> {
+        Ok(Estimate {
+            state: self.state.clone(),
+            targets: Vec::new(),
+            confidence: 0.0,
+            lost: false,
+            iterations: 0,
+        })
+    }
+}

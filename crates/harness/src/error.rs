@@ -1,0 +1,114 @@
+//! The harness's error type. Messages name the file, field or run and say how to fix it.
+//!
+//! Failures of a single run (a tracker that panics, returns NaN or diverges) are not errors:
+//! they are recorded in results.json as failed runs and the suite goes on.
+
+use std::path::PathBuf;
+
+/// Why a suite (or a scoring job) cannot go on.
+#[derive(Debug, thiserror::Error)]
+pub enum HarnessError {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The suite file does not parse (the message has line and column).
+    #[error("suite file {}: {message}", path.display())]
+    SuiteSyntax {
+        /// The suite file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A suite field has an invalid value.
+    #[error("suite file {}: `{field}` = {value} is invalid: {fix}", path.display())]
+    SuiteInvalid {
+        /// The suite file.
+        path: PathBuf,
+        /// The field (`detector.pixel_sigma_px`, `scenario[2].path`).
+        field: String,
+        /// Its value.
+        value: String,
+        /// How to fix it.
+        fix: String,
+    },
+    /// A tracker named on the command line or in the suite is not registered.
+    #[error("unknown tracker `{name}`; registered trackers: {known}")]
+    UnknownTracker {
+        /// The name given.
+        name: String,
+        /// Every registered id.
+        known: String,
+    },
+    /// A scenario named on the command line is not in the suite.
+    #[error("unknown scenario `{name}`; the suite has: {known}")]
+    UnknownScenario {
+        /// The name given.
+        name: String,
+        /// Every scenario of the suite.
+        known: String,
+    },
+    /// A scenario file is invalid (the scene crate's message says where and why).
+    #[error(transparent)]
+    Scenario(Box<scene::ScenarioError>),
+    /// A dataset could not be rendered, written or read.
+    #[error(transparent)]
+    Dataset(Box<scene::DatasetError>),
+    /// The detector refused its parameters or input.
+    #[error(transparent)]
+    Detector(#[from] detector::DetectorError),
+    /// Scoring, results or report files failed.
+    #[error(transparent)]
+    Eval(#[from] eval::EvalError),
+    /// Bring-your-own estimates do not match the format or the dataset.
+    #[error("estimates file {}: {message}", path.display())]
+    Estimates {
+        /// The estimates file.
+        path: PathBuf,
+        /// What is wrong, with the frame or field.
+        message: String,
+    },
+    /// The thread pool could not be built.
+    #[error("cannot start {threads} worker threads: {message}; try a smaller --threads")]
+    ThreadPool {
+        /// Threads asked for.
+        threads: usize,
+        /// The cause.
+        message: String,
+    },
+    /// An overlay image could not be made.
+    #[error("overlay of scenario {scenario}: {message}")]
+    Overlay {
+        /// The scenario.
+        scenario: String,
+        /// The cause.
+        message: String,
+    },
+}
+
+impl From<scene::ScenarioError> for HarnessError {
+    fn from(e: scene::ScenarioError) -> Self {
+        HarnessError::Scenario(Box::new(e))
+    }
+}
+
+impl From<scene::DatasetError> for HarnessError {
+    fn from(e: scene::DatasetError) -> Self {
+        HarnessError::Dataset(Box::new(e))
+    }
+}
+
+impl HarnessError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        HarnessError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,29 @@
+//! artrack's harness: runs every registered tracker on every scenario of a suite, scores the
+//! runs, and writes results and reports.
+//!
+//! - [`suite`]: suite files (scenarios, trackers, frames, seeds, detector and scoring
+//!   parameters).
+//! - [`runner`]: [`run_suite_with`] plans the runs, renders each (scenario, seed) once and
+//!   shares it, runs trackers in parallel on a local thread pool, records failures, writes
+//!   results run by run (`--resume` completes an interrupted suite) and the report.
+//! - [`registry`]: the reference baselines and the trackers crate's published trackers.
+//! - [`baselines`]: `oracle` (ground truth plus calibrated noise; not a `Tracker`) and `frozen`.
+//! - the simulated keypoint detector (not a CNN) comes from the `detector` crate; the harness
+//!   builds its ground-truth input and hands its output to trackers inside observations.
+//! - [`sequence`]: a rendered sequence, observations kept apart from the truth.
+//! - [`overlay`]: overlay images for the report.
+//!
+//! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
+pub mod baselines;
+pub mod error;
+pub mod overlay;
+pub mod registry;
+pub mod runner;
+pub mod sequence;
+pub mod suite;
+
+pub use error::HarnessError;
+pub use registry::{Entry, EntryKind, Registry};
+pub use runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with};
+pub use sequence::{OverlayFrame, RenderedSequence};
+pub use suite::Suite;

@@ -1,0 +1,647 @@
+//! The suite runner: plans runs, renders each (scenario, seed) once, runs every tracker on it
+//! in parallel, records each run as soon as it finishes, and writes the report.
+//!
+//! Scheduling: runs are grouped by (scenario, seed); the groups and, inside each, the runs
+//! are processed in parallel on a local rayon pool of `--threads` workers. A group renders its
+//! sequence once, shares it (`Arc`) among its runs and drops it when they are done, so only a
+//! few sequences are in memory at a time. Nothing is locked while rendering or tracking
+//! (rayon workers that wait may pick up other groups, and a lock held across that would
+//! deadlock); the results store is locked only to record a finished run.
+//!
+//! Determinism: every random draw (sensor noise, detector, oracle, tracker seeds) comes from a
+//! stream named after the scenario, seed and frame, and results are stored sorted, so the
+//! files are the same at any thread count except for the timings.
+//!
+//! Failures: a tracker that panics (caught with `catch_unwind`), returns an error, returns a
+//! non-finite or wrongly sized estimate, or diverges (its palm farther than
+//! `runner.divergence_m` from the truth) is recorded as a failed run with the reason and the
+//! frame; the other runs go on.
+
+use crate::baselines::oracle_estimates;
+use crate::error::HarnessError;
+use crate::overlay::{OverlayBase, OverlayEstimate, draw_overlays};
+use crate::registry::{Entry, EntryKind, MakeTracker, Registry};
+use crate::sequence::RenderedSequence;
+use crate::suite::Suite;
+use eval::results::RunStatus;
+use eval::{ReportInput, ResultsFile, ResultsStore, RunKey, RunRecord, build_report, write_report};
+use indicatif::{ProgressBar, ProgressStyle};
+use kinematics::Poses;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+use track_api::{Estimate, TrackerInfo};
+
+/// What `artrack run` asks for (command-line options over the suite file's values).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOptions {
+    /// The suite file.
+    pub suite: PathBuf,
+    /// Only these trackers (ids).
+    pub trackers: Option<Vec<String>>,
+    /// Only these scenarios (names).
+    pub scenarios: Option<Vec<String>>,
+    /// Frames per scenario (overrides the suite).
+    pub frames: Option<usize>,
+    /// Seeds per scenario (overrides the suite).
+    pub seeds: Option<u64>,
+    /// Worker threads (default: every core).
+    pub threads: Option<usize>,
+    /// Results directory.
+    pub out: PathBuf,
+    /// Keep the runs already recorded in `out` and run only the missing ones.
+    pub resume: bool,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+}
+
+impl RunOptions {
+    /// Options for `suite` writing to `out`, everything else from the suite file.
+    pub fn new(suite: impl Into<PathBuf>, out: impl Into<PathBuf>) -> Self {
+        Self {
+            suite: suite.into(),
+            trackers: None,
+            scenarios: None,
+            frames: None,
+            seeds: None,
+            threads: None,
+            out: out.into(),
+            resume: false,
+            progress: false,
+        }
+    }
+}
+
+/// A scenario as the runner sees it before rendering.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioInfo {
+    /// Name (unique in the suite).
+    pub name: String,
+    /// Body model name (trackers declare the bodies they support by it).
+    pub model: String,
+    /// Frames that will be rendered.
+    pub frames: usize,
+    /// Trackers the suite restricts this scenario to.
+    pub trackers: Option<Vec<String>>,
+}
+
+/// Something that renders sequences: the scene crate in [`crate::scenes::SceneSource`], or a
+/// synthetic source in tests.
+pub trait SequenceSource: Sync {
+    /// The scenarios, in suite order.
+    fn scenarios(&self) -> &[ScenarioInfo];
+
+    /// Renders scenario `index` at `seed`.
+    fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError>;
+}
+
+/// What a suite run did.
+#[derive(Clone, Debug)]
+pub struct SuiteOutcome {
+    /// The results (every run in the directory, resumed ones included).
+    pub results: ResultsFile,
+    /// The results directory.
+    pub out: PathBuf,
+    /// Runs executed now.
+    pub runs_executed: usize,
+    /// Runs kept from an earlier, interrupted invocation.
+    pub runs_resumed: usize,
+    /// Runs recorded as failed (among all).
+    pub runs_failed: usize,
+    /// Wall time of this invocation (s).
+    pub elapsed_s: f64,
+    /// Files written (report, figures, CSV).
+    pub files: Vec<PathBuf>,
+}
+
+/// One planned run.
+#[derive(Clone, Debug)]
+struct PlannedRun<'r> {
+    entry: &'r Entry,
+    key: RunKey,
+}
+
+/// The runs of one (scenario, seed).
+#[derive(Clone, Debug)]
+struct SequenceJob<'r> {
+    scenario: usize,
+    seed: u64,
+    runs: Vec<PlannedRun<'r>>,
+}
+
+/// Runs `suite` with an explicit registry and sequence source (the library entry point tests
+/// and other front ends use).
+pub fn run_suite_with(
+    suite: &Suite,
+    registry: &Registry,
+    source: &dyn SequenceSource,
+    options: &RunOptions,
+) -> Result<SuiteOutcome, HarnessError> {
+    let started = Instant::now();
+    let trackers = selected_trackers(suite, registry, options)?;
+    let seeds = options.seeds.unwrap_or(suite.seeds).max(1);
+    let store = if options.resume {
+        ResultsStore::resume(&options.out, &suite.name)?
+    } else {
+        ResultsStore::create(&options.out, &suite.name)?
+    };
+    let (jobs, resumed) = plan(source.scenarios(), &trackers, seeds, &store);
+    let threads = options
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| HarnessError::ThreadPool {
+            threads,
+            message: e.to_string(),
+        })?;
+    let total_runs: usize = jobs.iter().map(|j| j.runs.len()).sum();
+    let total_frames: usize = jobs
+        .iter()
+        .map(|j| j.runs.len() * source.scenarios()[j.scenario].frames)
+        .sum();
+    let progress = progress_bar(options.progress, total_frames as u64, total_runs);
+    let shared = Shared {
+        store: Mutex::new(store),
+        error: Mutex::new(None),
+        overlays: Mutex::new(OverlayCollector::default()),
+        progress,
+        runs_done: std::sync::atomic::AtomicUsize::new(0),
+        total_runs,
+        divergence_m: suite.runner.divergence_m,
+        overlays_wanted: suite.overlays,
+    };
+    pool.install(|| {
+        jobs.par_iter()
+            .with_max_len(1)
+            .for_each(|job| run_job(job, source, &shared));
+    });
+    shared.progress.finish_and_clear();
+    if let Some(e) = shared.error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    let store = shared.store.into_inner().unwrap_or_else(|p| p.into_inner());
+    let mut files = vec![store.finish()?];
+    let overlays = shared
+        .overlays
+        .into_inner()
+        .unwrap_or_else(|p| p.into_inner())
+        .draw()?;
+    let elapsed_s = started.elapsed().as_secs_f64();
+    let notes = vec![
+        format!(
+            "{total_runs} run(s) executed in {elapsed_s:.1} s wall time on {threads} worker thread(s); {resumed} run(s) kept from an earlier invocation (--resume)"
+        ),
+        "Timings are wall-clock times of each tracker's per-frame call in this run, on this machine; runs shared the cores.".to_string(),
+    ];
+    let report = build_report(&ReportInput {
+        results: store.results(),
+        frames: store.all_frames(),
+        overlays: &overlays,
+        notes: &notes,
+    });
+    files.extend(write_report(&options.out, &report)?);
+    let results = store.results().clone();
+    Ok(SuiteOutcome {
+        runs_failed: results
+            .runs
+            .iter()
+            .filter(|r| r.status == RunStatus::Failed)
+            .count(),
+        results,
+        out: options.out.clone(),
+        runs_executed: total_runs,
+        runs_resumed: resumed,
+        elapsed_s,
+        files,
+    })
+}
+
+/// The registry entries to run, in registry order.
+fn selected_trackers<'r>(
+    suite: &Suite,
+    registry: &'r Registry,
+    options: &RunOptions,
+) -> Result<Vec<&'r Entry>, HarnessError> {
+    let wanted = options.trackers.as_ref().or(suite.trackers.as_ref());
+    let Some(wanted) = wanted else {
+        return Ok(registry.entries().iter().collect());
+    };
+    for name in wanted {
+        if registry.get(name).is_none() {
+            return Err(HarnessError::UnknownTracker {
+                name: name.clone(),
+                known: registry.ids(),
+            });
+        }
+    }
+    Ok(registry
+        .entries()
+        .iter()
+        .filter(|e| wanted.contains(&e.info.id))
+        .collect())
+}
+
+/// Every (scenario, seed) with the runs it still needs; also how many runs are kept.
+fn plan<'r>(
+    scenarios: &[ScenarioInfo],
+    trackers: &[&'r Entry],
+    seeds: u64,
+    store: &ResultsStore,
+) -> (Vec<SequenceJob<'r>>, usize) {
+    let mut jobs = Vec::new();
+    let mut resumed = 0;
+    for (index, scenario) in scenarios.iter().enumerate() {
+        for seed in 0..seeds {
+            let mut runs = Vec::new();
+            for &entry in trackers {
+                let allowed = scenario
+                    .trackers
+                    .as_ref()
+                    .is_none_or(|t| t.contains(&entry.info.id));
+                if !allowed || !entry.supports(&scenario.model) {
+                    continue;
+                }
+                let key = RunKey {
+                    scenario: scenario.name.clone(),
+                    tracker: entry.info.id.clone(),
+                    seed,
+                };
+                if store.contains(&key) {
+                    resumed += 1;
+                } else {
+                    runs.push(PlannedRun { entry, key });
+                }
+            }
+            if !runs.is_empty() {
+                jobs.push(SequenceJob {
+                    scenario: index,
+                    seed,
+                    runs,
+                });
+            }
+        }
+    }
+    (jobs, resumed)
+}
+
+fn progress_bar(show: bool, frames: u64, runs: usize) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(frames);
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{wide_bar}] {pos}/{len} frames, {per_sec}, {eta} left, {msg}",
+    );
+    if let Ok(style) = style {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(format!("runs 0/{runs}"));
+    bar
+}
+
+/// State shared by the workers.
+struct Shared {
+    store: Mutex<ResultsStore>,
+    error: Mutex<Option<HarnessError>>,
+    overlays: Mutex<OverlayCollector>,
+    progress: ProgressBar,
+    runs_done: std::sync::atomic::AtomicUsize,
+    total_runs: usize,
+    divergence_m: f64,
+    overlays_wanted: bool,
+}
+
+impl Shared {
+    fn failed_already(&self) -> bool {
+        self.error.lock().map(|e| e.is_some()).unwrap_or(true)
+    }
+
+    fn fail(&self, error: HarnessError) {
+        if let Ok(mut slot) = self.error.lock() {
+            slot.get_or_insert(error);
+        }
+    }
+
+    /// Keeps the overlay frame of a sequence.
+    fn add_overlay_base(&self, sequence: &RenderedSequence) {
+        if let (Ok(mut o), Some(base)) = (self.overlays.lock(), OverlayBase::of(sequence)) {
+            o.bases.insert(sequence.scenario.clone(), base);
+        }
+    }
+
+    /// Keeps a run's estimate at the overlay frame.
+    fn add_overlay_estimate(&self, sequence: &RenderedSequence, entry: &Entry, output: &RunOutput) {
+        let (Some(state), Ok(mut o)) = (output.overlay_state.clone(), self.overlays.lock()) else {
+            return;
+        };
+        o.estimates.push(OverlayEstimate {
+            scenario: sequence.scenario.clone(),
+            tracker: eval::report::display_name(&output.record),
+            reference: entry.info.reference,
+            state,
+        });
+    }
+
+    fn record(&self, run: RunRecord, frames: Vec<eval::FrameRecord>) {
+        let result = match self.store.lock() {
+            Ok(mut store) => store.record(run, frames).map_err(HarnessError::from),
+            Err(_) => return,
+        };
+        if let Err(e) = result {
+            self.fail(e);
+        }
+        let done = self
+            .runs_done
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+            + 1;
+        self.progress
+            .set_message(format!("runs {done}/{}", self.total_runs));
+    }
+}
+
+/// Renders one (scenario, seed) and runs its trackers.
+fn run_job(job: &SequenceJob, source: &dyn SequenceSource, shared: &Shared) {
+    if shared.failed_already() {
+        return;
+    }
+    let sequence = match source.render(job.scenario, job.seed) {
+        Ok(s) => s,
+        Err(e) => {
+            // a scene that cannot be rendered fails its runs, not the suite
+            let reason = format!("the scene could not be rendered: {e}");
+            for run in &job.runs {
+                let record = failed_record(&run.key, run.entry, None, 0, reason.clone());
+                shared.record(record, Vec::new());
+            }
+            return;
+        }
+    };
+    let overlay = shared.overlays_wanted && job.seed == 0;
+    if overlay {
+        shared.add_overlay_base(&sequence);
+    }
+    job.runs.par_iter().with_max_len(1).for_each(|run| {
+        if shared.failed_already() {
+            return;
+        }
+        let output = run_one(&sequence, run, shared);
+        if overlay {
+            shared.add_overlay_estimate(&sequence, run.entry, &output);
+        }
+        shared.record(output.record, output.frames);
+    });
+}
+
+/// A finished run.
+struct RunOutput {
+    record: RunRecord,
+    frames: Vec<eval::FrameRecord>,
+    overlay_state: Option<Vec<f64>>,
+}
+
+/// Why a run stopped early.
+struct Failure {
+    frames_done: usize,
+    reason: String,
+}
+
+fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> RunOutput {
+    let entry = run.entry;
+    let seed = run.key.seed;
+    let n = sequence.frames() as u64;
+    let tracked = match &entry.kind {
+        EntryKind::Oracle { pixel_sigma_px } => {
+            let out = oracle_estimates(sequence, seed, *pixel_sigma_px);
+            shared.progress.inc(n);
+            Ok(out)
+        }
+        EntryKind::Tracker(make) => track_sequence(
+            sequence,
+            make,
+            &entry.info,
+            seed,
+            shared.divergence_m,
+            &shared.progress,
+        ),
+    };
+    let floor_model = Some(sequence.truth().noise.describe());
+    let (estimates, ms) = match tracked {
+        Ok(t) => t,
+        Err(f) => {
+            shared.progress.inc(n.saturating_sub(f.frames_done as u64));
+            return RunOutput {
+                record: failed_record(
+                    &run.key,
+                    entry,
+                    sequence.detector_label.as_deref(),
+                    f.frames_done,
+                    f.reason,
+                ),
+                frames: Vec::new(),
+                overlay_state: None,
+            };
+        }
+    };
+    let protocol = entry.protocol(sequence.detector_label.as_deref(), floor_model);
+    match sequence.scorer.score(&estimates, Some(&ms)) {
+        Ok(score) => RunOutput {
+            overlay_state: sequence
+                .overlay
+                .as_ref()
+                .and_then(|o| estimates.get(o.frame))
+                .and_then(|e| e.state.clone()),
+            record: RunRecord {
+                scenario: run.key.scenario.clone(),
+                tracker: run.key.tracker.clone(),
+                seed,
+                status: RunStatus::Ok,
+                reason: None,
+                frames: estimates.len(),
+                metrics: score.metrics,
+                protocol,
+            },
+            frames: score.frames,
+        },
+        Err(e) => RunOutput {
+            record: failed_record(
+                &run.key,
+                entry,
+                sequence.detector_label.as_deref(),
+                estimates.len(),
+                format!("its estimates could not be scored: {e}"),
+            ),
+            frames: Vec::new(),
+            overlay_state: None,
+        },
+    }
+}
+
+fn failed_record(
+    key: &RunKey,
+    entry: &Entry,
+    detector: Option<&str>,
+    frames: usize,
+    reason: String,
+) -> RunRecord {
+    RunRecord {
+        scenario: key.scenario.clone(),
+        tracker: key.tracker.clone(),
+        seed: key.seed,
+        status: RunStatus::Failed,
+        reason: Some(reason),
+        frames,
+        metrics: Default::default(),
+        protocol: entry.protocol(detector, None),
+    }
+}
+
+/// The text of a caught panic.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".to_string())
+}
+
+/// Runs a `Tracker` over every frame, timing each `track` call.
+fn track_sequence(
+    sequence: &RenderedSequence,
+    make: &MakeTracker,
+    info: &TrackerInfo,
+    seed: u64,
+    divergence_m: f64,
+    progress: &ProgressBar,
+) -> Result<(Vec<Estimate>, Vec<f64>), Failure> {
+    let fail = |frames_done: usize, reason: String| Failure {
+        frames_done,
+        reason,
+    };
+    let mut tracker = catch_unwind(AssertUnwindSafe(|| make())).map_err(|p| {
+        fail(
+            0,
+            format!("panicked while being created: {}", panic_message(&*p)),
+        )
+    })?;
+    let init = sequence.tracker_init(info, seed);
+    match catch_unwind(AssertUnwindSafe(|| tracker.init(&init))) {
+        Err(p) => return Err(fail(0, format!("panicked in init: {}", panic_message(&*p)))),
+        Ok(Err(e)) => return Err(fail(0, format!("init failed: {e}"))),
+        Ok(Ok(())) => {}
+    }
+    let mut check = EstimateCheck::new(sequence, divergence_m);
+    let mut estimates = Vec::with_capacity(sequence.frames());
+    let mut ms = Vec::with_capacity(sequence.frames());
+    for (f, observation) in sequence.observations.iter().enumerate() {
+        let start = Instant::now();
+        let result = catch_unwind(AssertUnwindSafe(|| tracker.track(observation)));
+        ms.push(start.elapsed().as_secs_f64() * 1000.0);
+        let estimate = match result {
+            Err(p) => {
+                return Err(fail(
+                    f,
+                    format!("panicked at frame {f}: {}", panic_message(&*p)),
+                ));
+            }
+            Ok(Err(e)) => return Err(fail(f, format!("returned an error at frame {f}: {e}"))),
+            Ok(Ok(e)) => e,
+        };
+        check
+            .check(f, &estimate)
+            .map_err(|reason| fail(f, reason))?;
+        estimates.push(estimate);
+        progress.inc(1);
+    }
+    Ok((estimates, ms))
+}
+
+/// Validity and divergence checks of estimates (reads the truth; never seen by trackers).
+struct EstimateCheck<'s> {
+    sequence: &'s RenderedSequence,
+    poses: Poses,
+    divergence_m: f64,
+}
+
+impl<'s> EstimateCheck<'s> {
+    fn new(sequence: &'s RenderedSequence, divergence_m: f64) -> Self {
+        Self {
+            poses: Poses::for_model(&sequence.model),
+            sequence,
+            divergence_m,
+        }
+    }
+
+    /// `Err(reason)` for a non-finite, malformed or diverged estimate.
+    fn check(&mut self, frame: usize, estimate: &Estimate) -> Result<(), String> {
+        let layout = self.sequence.model.layout();
+        if let Some(state) = &estimate.state {
+            if state.len() != layout.len() {
+                return Err(format!(
+                    "returned a state of {} values at frame {frame}; the model has {}",
+                    state.len(),
+                    layout.len()
+                ));
+            }
+            if let Some(i) = state.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "returned NaN or infinity at frame {frame} (state parameter {})",
+                    layout.params()[i].name
+                ));
+            }
+            self.sequence
+                .model
+                .forward_into(state, &mut self.poses)
+                .map_err(|e| format!("returned an invalid state at frame {frame}: {e}"))?;
+            let truth = self.sequence.truth();
+            let link = truth.palm_link.unwrap_or(self.sequence.model.root());
+            let estimated = self.poses.world_from_link(link).translation.vector;
+            let true_position = truth.frames[frame].world_from_link[link.0]
+                .translation
+                .vector;
+            let off = (estimated - true_position).norm();
+            if off > self.divergence_m {
+                return Err(format!(
+                    "diverged at frame {frame}: link {} is {off:.1} m from the truth (limit {} m)",
+                    self.sequence.model.link(link).name,
+                    self.divergence_m
+                ));
+            }
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if let Some(t) = estimate
+            .targets
+            .iter()
+            .find(|t| !(finite(&t.centre_px) && finite(&t.bbox_px)))
+        {
+            return Err(format!(
+                "returned NaN or infinity at frame {frame} (target {})",
+                t.label
+            ));
+        }
+        if !estimate.confidence.is_finite() {
+            return Err(format!("returned a non-finite confidence at frame {frame}"));
+        }
+        Ok(())
+    }
+}
+
+/// Overlay material gathered while the runs go.
+#[derive(Default)]
+struct OverlayCollector {
+    bases: BTreeMap<String, OverlayBase>,
+    estimates: Vec<OverlayEstimate>,
+}
+
+impl OverlayCollector {
+    fn draw(mut self) -> Result<Vec<eval::Overlay>, HarnessError> {
+        self.estimates
+            .sort_by(|a, b| (&a.scenario, &a.tracker).cmp(&(&b.scenario, &b.tracker)));
+        draw_overlays(&self.bases, &self.estimates)
+    }
+}

@@ -1,0 +1,323 @@
+//! A synthetic sequence source (forward kinematics, small blank images) and test trackers, so
+//! that the runner can be tested without rendering.
+
+use detector::{
+    CameraTruth, Detector, DetectorFrame, DetectorTruth, FrameKey, KeypointTruth,
+    SimulatedDetector, SimulatedDetectorParams,
+};
+use eval::truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TruthFrame};
+use eval::{ScoreConfig, Scorer};
+use harness::{OverlayFrame, RenderedSequence, ScenarioInfo, SequenceSource};
+use kinematics::{Camera, Intrinsics, Model, Projection};
+use nalgebra::{Point3, Vector3};
+use std::path::PathBuf;
+use std::sync::Arc;
+use track_api::{
+    Estimate, InitProtocol, Observation, TrackError, Tracker, TrackerInfo, TrackerInit, View,
+};
+use vision::{DepthImage, GrayF32, Rgb8};
+
+pub fn kuka() -> Arc<Model> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots/kuka_lwr4_sdh2.urdf");
+    Arc::new(kinematics::load_model(&path).unwrap_or_else(|e| panic!("{e}")))
+}
+
+fn camera(name: &str, eye: [f64; 3]) -> Arc<Camera> {
+    Arc::new(
+        Camera::look_at(
+            name,
+            Intrinsics::from_fov(160, 120, 60.0),
+            Projection::Pinhole,
+            Point3::from(eye),
+            Point3::new(0.0, 0.0, 0.6),
+            Vector3::z(),
+        )
+        .unwrap_or_else(|e| panic!("{e}")),
+    )
+}
+
+/// The arm waving its first two joints; the occluded fraction ramps from 0 to 0.6.
+pub fn states(model: &Model, frames: usize) -> Vec<Vec<f64>> {
+    (0..frames)
+        .map(|f| {
+            let mut q = model.layout().neutral();
+            let t = f as f64 / 10.0;
+            q[0] = 0.5 * t.sin();
+            q[1] = 0.3 + 0.2 * (1.3 * t).cos();
+            q[3] = -0.8;
+            q
+        })
+        .collect()
+}
+
+/// Scenarios of the synthetic source: names and frame counts.
+pub struct SyntheticSource {
+    pub infos: Vec<ScenarioInfo>,
+    pub model: Arc<Model>,
+    pub cameras: Vec<Arc<Camera>>,
+}
+
+impl SyntheticSource {
+    pub fn new(scenarios: &[(&str, usize)]) -> Self {
+        let model = kuka();
+        Self {
+            infos: scenarios
+                .iter()
+                .map(|(name, frames)| ScenarioInfo {
+                    name: name.to_string(),
+                    model: model.name().to_string(),
+                    frames: *frames,
+                    trackers: None,
+                })
+                .collect(),
+            model,
+            cameras: vec![
+                camera("front", [2.0, 0.3, 0.8]),
+                camera("side", [0.4, 2.0, 1.0]),
+            ],
+        }
+    }
+}
+
+impl SequenceSource for SyntheticSource {
+    fn scenarios(&self) -> &[ScenarioInfo] {
+        &self.infos
+    }
+
+    fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, harness::HarnessError> {
+        let info = &self.infos[index];
+        let model = &self.model;
+        let detector = SimulatedDetector::new(SimulatedDetectorParams::default())?;
+        let mut frames = Vec::new();
+        let mut observations = Vec::new();
+        for (f, state) in states(model, info.frames).into_iter().enumerate() {
+            let poses = model.forward(&state).unwrap_or_else(|e| panic!("{e}"));
+            let keypoints_world: Vec<Point3<f64>> = model
+                .keypoints()
+                .iter()
+                .map(|k| poses.point_in_world(k.link, &k.point_in_link))
+                .collect();
+            let keypoints_px: Vec<Vec<KeypointPx>> = self
+                .cameras
+                .iter()
+                .map(|c| {
+                    keypoints_world
+                        .iter()
+                        .map(|p| {
+                            let px = c.project(p);
+                            KeypointPx {
+                                pixel: px.map(|q| [q.x, q.y]),
+                                visible: px.is_some_and(|q| c.in_image(&q)),
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let views: Vec<View> = self
+                .cameras
+                .iter()
+                .map(|c| View {
+                    camera: c.clone(),
+                    depth: Arc::new(DepthImage::new(160, 120, 1.5)),
+                    colour: Arc::new(Rgb8::new(160, 120, [40, 40, 40])),
+                    grey: Arc::new(GrayF32::new(160, 120, 0.15)),
+                })
+                .collect();
+            let detector_truth = DetectorTruth {
+                state: state.clone(),
+                keypoints_world: keypoints_world.clone(),
+                cameras: self
+                    .cameras
+                    .iter()
+                    .zip(&keypoints_px)
+                    .map(|(c, row)| CameraTruth {
+                        keypoints: row
+                            .iter()
+                            .zip(&keypoints_world)
+                            .map(|(kp, p)| KeypointTruth {
+                                view: render::KeypointView {
+                                    pixel: kp.pixel.unwrap_or([f64::NAN; 2]),
+                                    depth_m: c.point_in_camera(p).z,
+                                    in_image: kp.visible,
+                                    visible: kp.visible,
+                                },
+                                occluded_fraction: if kp.visible { 0.0 } else { 1.0 },
+                            })
+                            .collect(),
+                        distractor_pixels: Vec::new(),
+                    })
+                    .collect(),
+            };
+            let detections = detector.detect(&DetectorFrame {
+                key: FrameKey {
+                    seed,
+                    scenario: &info.name,
+                    frame: f,
+                },
+                model,
+                views: &views,
+                truth: Some(&detector_truth),
+            })?;
+            observations.push(Observation {
+                frame: f,
+                time_s: f as f64 / 10.0,
+                views,
+                detections: Some(Arc::new(detections)),
+            });
+            frames.push(TruthFrame {
+                time_s: f as f64 / 10.0,
+                state,
+                world_from_link: poses.all().to_vec(),
+                keypoints_world,
+                keypoints_px,
+                body_occluded_fraction: 0.6 * f as f64 / info.frames.max(1) as f64,
+                targets: Vec::new(),
+            });
+        }
+        let truth = SequenceTruth {
+            model: model.clone(),
+            cameras: self.cameras.clone(),
+            frame_rate_hz: 10.0,
+            frames,
+            palm_link: model.link_id("sdh2_palm_link").ok(),
+            forearm_link: model.link_id("lwr_arm_5_link").ok(),
+            noise: ObservationNoise {
+                keypoint_sigma_px: Some(1.5),
+                depth: vec![DepthNoise::KINECT_V1; 2],
+            },
+        };
+        let scorer = Scorer::new(Arc::new(truth), ScoreConfig::default())?;
+        Ok(RenderedSequence {
+            scenario: info.name.clone(),
+            seed,
+            model: model.clone(),
+            cameras: self.cameras.clone(),
+            frame_rate_hz: 10.0,
+            overlay: Some(OverlayFrame {
+                frame: info.frames / 2,
+                colour: observations[info.frames / 2].views[0].colour.clone(),
+            }),
+            observations,
+            scorer: Arc::new(scorer),
+            detector_label: Some(detector.name()),
+        })
+    }
+}
+
+/// How a test tracker misbehaves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Behaviour {
+    /// Returns the neutral state plus seeded noise (deterministic per seed).
+    Noisy,
+    /// Panics at this frame.
+    PanicAt(usize),
+    /// Returns NaN at this frame.
+    NanAt(usize),
+    /// Returns an error at this frame.
+    ErrorAt(usize),
+    /// Reads the detector's keypoints (declares the `detector` parameter).
+    UsesDetector,
+}
+
+pub struct TestTracker {
+    pub id: String,
+    pub behaviour: Behaviour,
+    layout_len: usize,
+    neutral: Vec<f64>,
+    rng: Option<seeded::Stream>,
+}
+
+impl TestTracker {
+    pub fn new(id: &str, behaviour: Behaviour) -> Self {
+        Self {
+            id: id.to_string(),
+            behaviour,
+            layout_len: 0,
+            neutral: Vec::new(),
+            rng: None,
+        }
+    }
+}
+
+impl Tracker for TestTracker {
+    fn info(&self) -> TrackerInfo {
+        let mut parameters = vec![("behaviour".to_string(), format!("{:?}", self.behaviour))];
+        if self.behaviour == Behaviour::UsesDetector {
+            parameters.push(("detector".to_string(), "keypoints".to_string()));
+        }
+        TrackerInfo {
+            id: self.id.clone(),
+            paper: "test tracker".to_string(),
+            bodies: vec!["kuka_lwr4_sdh2".to_string()],
+            init: InitProtocol::SelfInitialised,
+            reference: false,
+            parameters,
+        }
+    }
+
+    fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
+        assert!(
+            init.initial_state.is_none(),
+            "a self-initialised tracker must not get the truth"
+        );
+        self.layout_len = init.model.layout().len();
+        self.neutral = init.model.layout().neutral();
+        self.rng = Some(seeded::Stream::new(init.seed, "test-tracker"));
+        Ok(())
+    }
+
+    fn track(&mut self, observation: &Observation) -> Result<Estimate, TrackError> {
+        let f = observation.frame;
+        let mut state = self.neutral.clone();
+        if let Some(rng) = self.rng.as_mut() {
+            for v in state.iter_mut().take(7) {
+                *v += rng.gaussian(0.0, 0.05);
+            }
+        }
+        match self.behaviour {
+            Behaviour::PanicAt(k) if k == f => panic!("test tracker gave up at frame {f}"),
+            Behaviour::NanAt(k) if k == f => state[2] = f64::NAN,
+            Behaviour::ErrorAt(k) if k == f => return Err(TrackError::Diverged("lost it".into())),
+            Behaviour::UsesDetector => {
+                let n = observation
+                    .detections
+                    .as_ref()
+                    .map_or(0, |d| d.keypoints[0].len());
+                state[6] = n as f64 * 0.01;
+            }
+            _ => {}
+        }
+        Ok(Estimate {
+            state: Some(state),
+            targets: Vec::new(),
+            confidence: 0.5,
+            lost: false,
+            iterations: 2,
+        })
+    }
+}
+
+/// The baselines plus test trackers.
+pub fn registry(trackers: &[(&str, Behaviour)]) -> harness::Registry {
+    let mut r = harness::Registry::baselines(1.5);
+    for (id, behaviour) in trackers {
+        let (id, behaviour) = (id.to_string(), *behaviour);
+        let info = TestTracker::new(&id, behaviour).info();
+        r.add(
+            info,
+            Arc::new(move || Box::new(TestTracker::new(&id, behaviour)) as Box<dyn Tracker>),
+        );
+    }
+    r
+}
+
+pub fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("artrack-harness-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+pub fn suite(text: &str) -> harness::Suite {
+    harness::Suite::parse(text, &PathBuf::from("/nonexistent/test-suite.toml"))
+        .unwrap_or_else(|e| panic!("{e}"))
+}

@@ -1,0 +1,6 @@
+//! Integration tests of the harness (one binary, one module per topic).
+
+mod fixtures;
+
+mod baselines;
+mod runner;

@@ -1,0 +1,225 @@
+//! The runner: failures recorded while other runs go on, thread-count independence, resume.
+
+use crate::fixtures::*;
+use eval::results::RunStatus;
+use harness::{RunOptions, run_suite_with};
+
+const SUITE: &str = "[[scenario]]\npath = \"a.toml\"\n[[scenario]]\npath = \"b.toml\"\n";
+
+fn options(out: &std::path::Path, threads: usize) -> RunOptions {
+    let mut o = RunOptions::new("/nonexistent/test-suite.toml", out);
+    o.threads = Some(threads);
+    o
+}
+
+/// A run record without its timing metrics (the only thing allowed to differ).
+fn without_timings(mut r: eval::RunRecord) -> eval::RunRecord {
+    r.metrics.ms_per_frame_median = None;
+    r.metrics.ms_per_frame_p95 = None;
+    r.metrics.fps = None;
+    r
+}
+
+#[test]
+fn failures_are_recorded_and_the_other_runs_go_on() {
+    let out = temp_dir("failures");
+    let source = SyntheticSource::new(&[("a", 8), ("b", 6)]);
+    let registry = registry(&[
+        ("noisy", Behaviour::Noisy),
+        ("panicky", Behaviour::PanicAt(2)),
+        ("nan", Behaviour::NanAt(1)),
+        ("error", Behaviour::ErrorAt(3)),
+        ("detector_user", Behaviour::UsesDetector),
+    ]);
+    let outcome = run_suite_with(&suite(SUITE), &registry, &source, &options(&out, 2))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(outcome.runs_executed, 2 * 7);
+    assert_eq!(outcome.runs_failed, 2 * 3);
+    let reason = |tracker: &str| {
+        outcome
+            .results
+            .runs
+            .iter()
+            .find(|r| r.scenario == "a" && r.tracker == tracker)
+            .map(|r| (r.status, r.reason.clone().unwrap_or_default(), r.frames))
+    };
+    let (status, why, frames) = reason("panicky").unwrap_or_else(|| panic!("no run"));
+    assert_eq!(status, RunStatus::Failed);
+    assert!(
+        why.contains("panicked at frame 2") && why.contains("gave up"),
+        "{why}"
+    );
+    assert_eq!(frames, 2);
+    let (_, why, _) = reason("nan").unwrap_or_else(|| panic!("no run"));
+    assert!(
+        why.contains("NaN") && why.contains("frame 1") && why.contains("lwr_a3_joint"),
+        "{why}"
+    );
+    let (_, why, _) = reason("error").unwrap_or_else(|| panic!("no run"));
+    assert!(
+        why.contains("error at frame 3") && why.contains("lost it"),
+        "{why}"
+    );
+    for ok in ["oracle", "frozen", "noisy", "detector_user"] {
+        let (status, why, frames) = reason(ok).unwrap_or_else(|| panic!("no run"));
+        assert_eq!((status, frames), (RunStatus::Ok, 8), "{ok}: {why}");
+    }
+    // labels: references, ground-truth start, detector
+    let protocol = |tracker: &str| {
+        outcome
+            .results
+            .runs
+            .iter()
+            .find(|r| r.tracker == tracker)
+            .map(|r| r.protocol.clone())
+            .unwrap_or_default()
+    };
+    assert!(protocol("oracle").reference && protocol("frozen").reference);
+    assert!(
+        protocol("frozen")
+            .labels
+            .iter()
+            .any(|l| l == "initialised from ground truth")
+    );
+    assert!(
+        protocol("detector_user")
+            .labels
+            .iter()
+            .any(|l| l.contains("simulated detector (not a CNN)"))
+    );
+    assert!(
+        !protocol("noisy")
+            .labels
+            .iter()
+            .any(|l| l.contains("detector"))
+    );
+    // every file of the results directory
+    let on_disk = eval::read_results(&out.join("results.json")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(on_disk.runs.len(), 14);
+    for f in [
+        "frames.csv",
+        "report.md",
+        "report.html",
+        "figures/runtime.svg",
+        "overlays/000.png",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap_or_default();
+    assert!(html.contains("panicked at frame 2") && html.contains("oracle (reference)"));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let source = SyntheticSource::new(&[("a", 7), ("b", 5), ("c", 4)]);
+    let registry = registry(&[
+        ("noisy", Behaviour::Noisy),
+        ("panicky", Behaviour::PanicAt(3)),
+    ]);
+    let suite = suite("seeds = 2\n[[scenario]]\npath = \"a\"\n");
+    let run = |threads: usize| {
+        let out = temp_dir(&format!("threads{threads}"));
+        let outcome = run_suite_with(&suite, &registry, &source, &options(&out, threads))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let csv = std::fs::read_to_string(out.join("frames.csv")).unwrap_or_default();
+        let _ = std::fs::remove_dir_all(&out);
+        // drop the ms column (second to last) from the per-frame table
+        let csv: Vec<String> = csv
+            .lines()
+            .map(|l| {
+                let mut cells: Vec<&str> = l.split(',').collect();
+                let n = cells.len();
+                cells.remove(n - 2);
+                cells.join(",")
+            })
+            .collect();
+        let runs: Vec<eval::RunRecord> = outcome
+            .results
+            .runs
+            .into_iter()
+            .map(without_timings)
+            .collect();
+        (runs, csv)
+    };
+    let (runs1, csv1) = run(1);
+    let (runs2, csv2) = run(2);
+    assert_eq!(runs1.len(), 3 * 2 * 4);
+    assert_eq!(runs1, runs2);
+    assert_eq!(csv1, csv2);
+    // and the seeds differ from each other
+    let palm = |seed: u64| {
+        runs1
+            .iter()
+            .find(|r| r.tracker == "noisy" && r.seed == seed)
+            .and_then(|r| r.metrics.palm_err_cm_mean)
+    };
+    assert_ne!(palm(0), palm(1));
+}
+
+#[test]
+fn resume_completes_an_interrupted_suite() {
+    let out = temp_dir("resume");
+    let source = SyntheticSource::new(&[("a", 5), ("b", 5)]);
+    let registry = registry(&[("noisy", Behaviour::Noisy)]);
+    let suite = suite(SUITE);
+    // "interrupted": only the oracle ran
+    let mut first = options(&out, 2);
+    first.trackers = Some(vec!["oracle".into()]);
+    let partial =
+        run_suite_with(&suite, &registry, &source, &first).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(partial.results.runs.len(), 2);
+    let mut resume = options(&out, 2);
+    resume.resume = true;
+    let done =
+        run_suite_with(&suite, &registry, &source, &resume).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(done.runs_resumed, 2);
+    assert_eq!(done.runs_executed, 4);
+    assert_eq!(done.results.runs.len(), 6);
+    // the resumed oracle runs are the recorded ones, untouched
+    for r in &partial.results.runs {
+        assert_eq!(done.results.run(&r.key()), Some(r));
+    }
+    // resuming a complete suite runs nothing
+    let again =
+        run_suite_with(&suite, &registry, &source, &resume).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((again.runs_executed, again.runs_resumed), (0, 6));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn divergence_and_unknown_trackers() {
+    let out = temp_dir("divergence");
+    let source = SyntheticSource::new(&[("a", 4)]);
+    let registry = registry(&[("noisy", Behaviour::Noisy)]);
+    let strict = suite("[runner]\ndivergence_m = 0.05\n[[scenario]]\npath = \"a\"\n");
+    let outcome = run_suite_with(&strict, &registry, &source, &options(&out, 1))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let noisy = outcome
+        .results
+        .runs
+        .iter()
+        .find(|r| r.tracker == "noisy")
+        .cloned()
+        .unwrap_or_else(|| panic!("no run"));
+    assert_eq!(noisy.status, RunStatus::Failed);
+    assert!(
+        noisy
+            .reason
+            .as_deref()
+            .is_some_and(|r| r.contains("diverged at frame 0")),
+        "{:?}",
+        noisy.reason
+    );
+    let mut bad = options(&out, 1);
+    bad.trackers = Some(vec!["nope".into()]);
+    let e = run_suite_with(&strict, &registry, &source, &bad)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("nope") && e.contains("oracle, frozen, noisy"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
