@@ -1,5 +1,6 @@
 //! Renders one path of the reference scene many times, for profiling (`perf stat`, `perf
-//! record`): `render_loop full|untextured|untextured_noshadow|labels_only|depth|depth_labels [frames]`.
+//! record`): `render_loop full|moving|untextured|untextured_noshadow|labels_only|depth|depth_labels
+//! [frames]` (`moving` turns the camera a little every frame, defeating the still-camera caches)..
 
 use render::reference::ReferenceScene;
 use render::{Background, RenderOptions, Renderer};
@@ -31,13 +32,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let start = std::time::Instant::now();
     let mut checksum = 0.0f64;
-    for _ in 0..frames {
+    for frame in 0..frames {
+        let camera = if mode == "moving" {
+            let angle = 1e-5 * (frame + 1) as f64;
+            let rotation =
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), angle);
+            kinematics::Camera::new(
+                "moving",
+                *r.camera.intrinsics(),
+                r.camera.projection(),
+                kinematics::pose::pose_from_parts(
+                    r.camera.world_from_camera().translation.vector,
+                    rotation * r.camera.world_from_camera().rotation,
+                ),
+            )?
+        } else {
+            r.camera.clone()
+        };
         let depth = match mode.as_str() {
-            "depth" => renderer.render_depth(&r.camera, &body),
-            "depth_labels" => renderer.render_depth_labels(&r.camera, &body).0,
+            "depth" => renderer.render_depth(&camera, &body),
+            "depth_labels" => renderer.render_depth_labels(&camera, &body).0,
             _ => {
                 &renderer
-                    .render(&r.camera, &scene, &r.lighting, &options)
+                    .render(&camera, &scene, &r.lighting, &options)
                     .depth
             }
         };
