@@ -7,6 +7,11 @@
 //! winning triangle per pixel, then a parallel deferred resolve pass. Shadows come from one
 //! orthographic shadow map per shadow-casting light, rendered with the same kernel.
 //!
+//! A [`Renderer`] keeps two caches for still cameras, neither of which changes a single output
+//! bit: the background at infinity (recomputed when the camera turns or its intrinsics change)
+//! and the textured albedo of instances that keep still relative to the camera (see
+//! `albedo_cache`). Speed on the reference KUKA scene is measured by `benches/render.rs`.
+//!
 //! Conventions: pixel centres sit at integer coordinates (as in `kinematics::camera`), depth is
 //! the camera-frame z of the surface in metres (not the ray length) and 0 where nothing is hit,
 //! normals are unit camera-frame vectors (zero on the background), colour is 8-bit sRGB.
