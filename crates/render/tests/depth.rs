@@ -186,3 +186,48 @@ fn full_render_and_hypothesis_path_give_the_same_depth() {
     );
     assert_eq!(full.depth, fast);
 }
+
+#[test]
+fn orthographic_cameras_render_z_depth_and_true_sizes() {
+    // 200 px per metre, looking down +z from the origin.
+    let k = kinematics::Intrinsics {
+        fx: 200.0,
+        fy: 200.0,
+        cx: 63.5,
+        cy: 47.5,
+        width: 128,
+        height: 96,
+    };
+    let camera = Camera::new(
+        "ortho",
+        k,
+        kinematics::Projection::Orthographic,
+        kinematics::Pose::identity(),
+    )
+    .expect("valid");
+    let ball = crate::common::instance(
+        &kinematics::ShapeKind::Sphere { radius: 0.1 },
+        kinematics::pose::translation(Vector3::new(0.0, 0.0, 2.0)),
+        3,
+        [0.5; 3],
+    );
+    let mut renderer = Renderer::new(128, 96);
+    let (depth, labels) = renderer.render_depth_labels(&camera, &[ball]);
+    // The ball's nearest point is at z = 1.9 right at the principal point.
+    let centre = f64::from(*depth.at(64, 48));
+    assert!((centre - 1.9).abs() < 1e-3, "{centre}");
+    // Silhouette: 0.1 m * 200 px/m = 20 px radius, area pi r^2 within the tessellation bound.
+    let area = labels.as_slice().iter().filter(|&&l| l == 3).count() as f64;
+    let expected = std::f64::consts::PI * 20.0 * 20.0;
+    assert!((area / expected - 1.0).abs() < 0.03, "{area} vs {expected}");
+    for y in 0..96 {
+        for x in 0..128 {
+            let z = f64::from(*depth.at(x, y));
+            if z > 0.0 {
+                let p = camera.backproject(x as f64, y as f64, z);
+                let off = (p - Point3::new(0.0, 0.0, 2.0)).norm() - 0.1;
+                assert!(off.abs() < 1e-3, "({x}, {y}) is {off} m off the ball");
+            }
+        }
+    }
+}
