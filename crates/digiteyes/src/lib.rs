@@ -1,0 +1,53 @@
+//! DigitEyes (Rehg & Kanade 1993, CMU-CS-93-220): model-based articulated hand tracking from
+//! grey images with line and point features, Gauss-Newton with a diagonal stabiliser, one or
+//! more cameras, and the 3D-mouse application.
+//!
+//! | module | paper | what |
+//! |---|---|---|
+//! | [`features`] | 3.2 | link (cylinder axis) and tip (hemisphere centre) features from the model's shapes |
+//! | [`geometry`] | 3.2 | exact projected silhouettes of cylinders and spheres (orthographic and pinhole) |
+//! | [`measure`] | 4 | local trackers: slices, derivative peaks, axis-line fit, tip search |
+//! | [`occlusion`] | 2 | self-occlusion in the predicted configuration, by analytic ray casting |
+//! | [`residual`] | 5.1, 5.3 | link and tip residuals of all cameras and their Jacobian (eqs. 3, 6-10) |
+//! | [`solve`] | 5.2 | Gauss-Newton with the constant diagonal stabiliser S (eq. 5), raw or tangent |
+//! | [`tracker`] | 5 | [`DigitEyes`], the `track_api::Tracker`, its [`Config`] and the [`variants`] |
+//! | [`mouse`] | 6.1 | the mouse-pole mapping and the coupling analysis over the paper's four phases |
+//! | [`synthetic`] | 6 | rendered test observations (two-camera hand, table-top mouse hand) |
+//!
+//! The tracker sees only the grey images of an `Observation` (no depth, no segmentation, no
+//! ground truth); its protocol is the paper's known start (`InitProtocol::GroundTruthStart`).
+//!
+//! # Registering the variants
+//!
+//! [`variants`] returns one factory per variant (`digiteyes`, `digiteyes_1cam`,
+//! `digiteyes_tangent`; see [`tracker::variant_list`]); each factory makes a fresh,
+//! uninitialised tracker:
+//!
+//! ```
+//! for make in digiteyes::variants() {
+//!     let tracker = make();
+//!     let info = tracker.info();
+//!     assert!(info.supports("hand27") && info.supports("mouse_hand"));
+//! }
+//! ```
+//!
+//! This crate depends on kinematics, vision, track-api and render (for test images only) and
+//! never on the scene crate.
+
+pub mod error;
+pub mod features;
+pub mod geometry;
+pub mod measure;
+pub mod mouse;
+pub mod occlusion;
+pub mod residual;
+pub mod solve;
+pub mod synthetic;
+pub mod tracker;
+
+pub use error::DigitEyesError;
+pub use features::{FeatureModel, LinkFeature, TipFeature};
+pub use measure::{Contrast, LineMeasurement, MeasureSettings, TipMeasurement, ViewMeasurements};
+pub use mouse::{MouseConfig, MouseMapping, MousePhases, MouseReport, MouseState, Phase, analyse};
+pub use solve::Stabiliser;
+pub use tracker::{CameraUse, Config, DigitEyes, Factory, FrameReport, Variant, variants};

@@ -1,0 +1,595 @@
+//! The DigitEyes tracker behind `track_api::Tracker`, its configuration, and the variants the
+//! harness registers.
+//!
+//! One frame (section 5): starting from the previous estimate, the local trackers measure every
+//! link and tip in every used camera ([`crate::measure`]), then Gauss-Newton with the diagonal
+//! stabiliser fits the state to those measurements ([`crate::solve`]). With
+//! `measurement_passes > 1` the features are measured again at the refined state and the fit
+//! repeated (the paper measures once per frame; the default does too).
+//!
+//! Protocol: `InitProtocol::GroundTruthStart`, the paper's known start (section 2: the user
+//! places the hand in a known pose). The tracker never re-initialises itself: when too few
+//! features are found or the fit leaves large residuals it reports `lost = true` and carries on
+//! from its estimate (the paper has no recovery either). A step that produces an invalid state
+//! is discarded; `TrackError::Diverged` is returned only if even the held state cannot be
+//! evaluated.
+
+use crate::error::DigitEyesError;
+use crate::features::FeatureModel;
+use crate::measure::{Contrast, MeasureSettings, Measurer, ViewInput, ViewMeasurements};
+use crate::occlusion::OcclusionMap;
+use crate::residual::{ResidualContext, link_point_fractions};
+use crate::solve::{GaussNewton, SolveReport, SolveSettings, Stabiliser};
+use kinematics::{Camera, Model, Poses, Wrt};
+use std::sync::Arc;
+use track_api::{
+    Estimate, InitProtocol, Observation, TrackError, Tracker, TrackerInfo, TrackerInit,
+};
+use vision::profile::Polarity;
+
+/// The paper, as reports name it.
+pub const PAPER: &str = "Rehg & Kanade 1993, DigitEyes";
+/// The bodies DigitEyes is set up and tested for.
+pub const BODIES: [&str; 2] = ["hand27", "mouse_hand"];
+
+/// Which of the harness's cameras a variant uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CameraUse {
+    /// Every camera, residuals concatenated (section 5.3).
+    All,
+    /// The first camera only.
+    First,
+}
+
+/// Everything that can be tuned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Which cameras to use.
+    pub cameras: CameraUse,
+    /// Palm-rotation parameterisation of the Gauss-Newton step: the paper's raw quaternion
+    /// ([`Wrt::Raw`]) or a tangent-space rotation vector ([`Wrt::Tangent`]).
+    pub wrt: Wrt,
+    /// Gauss-Newton steps per measurement pass.
+    pub iterations: u32,
+    /// Stop a pass early when no step component exceeds this (rad, m, quaternion units).
+    pub step_tolerance: f64,
+    /// Measure-then-fit passes per frame.
+    pub measurement_passes: u32,
+    /// The local trackers' parameters (search window, slices, rays, gradient threshold).
+    pub measure: MeasureSettings,
+    /// Expected contrast of the body against its surroundings.
+    pub contrast: Contrast,
+    /// Skip slices whose predicted edge is self-occluded (analytic, see
+    /// [`crate::occlusion`]).
+    pub self_occlusion: bool,
+    /// The diagonal stabiliser `S` of eq. 5.
+    pub stabiliser: Stabiliser,
+    /// Points along each link axis where link residuals are taken (2: its two ends).
+    pub link_residual_points: usize,
+    /// Below this share of predicted features measured, the frame is reported lost.
+    pub lost_min_found_fraction: f64,
+    /// Above this RMS residual (px) after the fit, the frame is reported lost.
+    pub lost_max_rms_px: f64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            cameras: CameraUse::All,
+            wrt: Wrt::Raw,
+            iterations: 6,
+            step_tolerance: 1e-7,
+            measurement_passes: 1,
+            measure: MeasureSettings::default(),
+            contrast: Contrast::Auto,
+            self_occlusion: true,
+            stabiliser: Stabiliser::default(),
+            link_residual_points: 2,
+            lost_min_found_fraction: 0.3,
+            lost_max_rms_px: 3.0,
+        }
+    }
+}
+
+impl Config {
+    /// Checks every value.
+    pub fn validate(&self) -> Result<(), DigitEyesError> {
+        let bad = |field, value: String, fix| Err(DigitEyesError::Config { field, value, fix });
+        let m = &self.measure;
+        if !(m.search_window_px.is_finite() && m.search_window_px >= 1.0) {
+            return bad(
+                "search_window_px",
+                m.search_window_px.to_string(),
+                "use at least 1 px",
+            );
+        }
+        if m.slices_per_link < 2 {
+            return bad(
+                "slices_per_link",
+                m.slices_per_link.to_string(),
+                "a line needs at least 2 slices",
+            );
+        }
+        if m.tip_rays < 2 {
+            return bad(
+                "tip_rays",
+                m.tip_rays.to_string(),
+                "a tip needs at least 2 rays",
+            );
+        }
+        if !(m.min_gradient.is_finite() && m.min_gradient >= 0.0) {
+            return bad(
+                "min_gradient",
+                m.min_gradient.to_string(),
+                "use a non-negative grey-level slope",
+            );
+        }
+        if !(m.line_outlier_px.is_finite() && m.line_outlier_px > 0.0) {
+            return bad(
+                "line_outlier_px",
+                m.line_outlier_px.to_string(),
+                "use a positive distance in pixels",
+            );
+        }
+        if self.iterations == 0 || self.measurement_passes == 0 {
+            return bad(
+                "iterations / measurement_passes",
+                format!("{} / {}", self.iterations, self.measurement_passes),
+                "both must be at least 1",
+            );
+        }
+        let s = &self.stabiliser;
+        if ![s.angle, s.translation, s.quaternion, s.rotation]
+            .iter()
+            .all(|v| v.is_finite() && *v > 0.0)
+        {
+            return bad(
+                "stabiliser",
+                format!("{s:?}"),
+                "every diagonal entry of S must be positive (it makes J^T J + S invertible)",
+            );
+        }
+        if self.link_residual_points < 2 {
+            return bad(
+                "link_residual_points",
+                self.link_residual_points.to_string(),
+                "use at least 2 points per link axis",
+            );
+        }
+        Ok(())
+    }
+
+    /// The parameters as name = value strings, for reports.
+    pub fn parameters(&self) -> Vec<(String, String)> {
+        let m = &self.measure;
+        let s = &self.stabiliser;
+        [
+            ("cameras", format!("{:?}", self.cameras).to_lowercase()),
+            (
+                "rotation_parameterisation",
+                match self.wrt {
+                    Wrt::Raw => "raw quaternion (eq. 10)".to_string(),
+                    Wrt::Tangent => "tangent rotation vector".to_string(),
+                },
+            ),
+            ("iterations", self.iterations.to_string()),
+            ("measurement_passes", self.measurement_passes.to_string()),
+            ("search_window_px", m.search_window_px.to_string()),
+            ("slices_per_link", m.slices_per_link.to_string()),
+            ("tip_rays", m.tip_rays.to_string()),
+            ("min_gradient_per_px", m.min_gradient.to_string()),
+            ("line_outlier_px", m.line_outlier_px.to_string()),
+            ("contrast", self.contrast.name().to_string()),
+            ("self_occlusion", if self.self_occlusion { "analytic" } else { "ignored" }.to_string()),
+            (
+                "stabiliser_S",
+                format!(
+                    "angle {} px^2/rad^2, translation {} px^2/m^2, quaternion {} px^2, rotation {} px^2/rad^2",
+                    s.angle, s.translation, s.quaternion, s.rotation
+                ),
+            ),
+            ("link_residual_points", self.link_residual_points.to_string()),
+            ("lost_below_found_fraction", self.lost_min_found_fraction.to_string()),
+            ("lost_above_rms_px", self.lost_max_rms_px.to_string()),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
+    }
+}
+
+/// What the tracker did on the last frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameReport {
+    /// The last pass's Gauss-Newton report.
+    pub solve: SolveReport,
+    /// Gauss-Newton steps over all passes.
+    pub iterations: u32,
+    /// Features predicted in view, over the used cameras (last pass).
+    pub predicted: usize,
+    /// Features measured (last pass).
+    pub measured: usize,
+    /// Whether the frame was reported lost.
+    pub lost: bool,
+}
+
+impl FrameReport {
+    /// Share of predicted features that were measured.
+    pub fn found_fraction(&self) -> f64 {
+        if self.predicted == 0 {
+            0.0
+        } else {
+            self.measured as f64 / self.predicted as f64
+        }
+    }
+}
+
+/// Per-sequence state, created by `init`.
+struct Run {
+    model: Arc<Model>,
+    features: FeatureModel,
+    cameras: Vec<Arc<Camera>>,
+    /// Per used camera, the outward edge polarity (None until learned for `Contrast::Auto`).
+    polarity: Vec<Option<Polarity>>,
+    link_points: Vec<f64>,
+    q: Vec<f64>,
+    /// The estimate at the start of the frame, restored if the frame fails.
+    held: Vec<f64>,
+    predicted_poses: Poses,
+    occlusion: OcclusionMap,
+    measurer: Measurer,
+    measurements: Vec<ViewMeasurements>,
+    solver: GaussNewton,
+    last: FrameReport,
+}
+
+/// The DigitEyes tracker.
+pub struct DigitEyes {
+    id: String,
+    config: Config,
+    run: Option<Run>,
+}
+
+impl DigitEyes {
+    /// A tracker with this id and configuration.
+    pub fn new(id: impl Into<String>, config: Config) -> Result<Self, DigitEyesError> {
+        config.validate()?;
+        Ok(Self {
+            id: id.into(),
+            config,
+            run: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The current estimate (after `init`).
+    pub fn state(&self) -> Option<&[f64]> {
+        self.run.as_ref().map(|r| r.q.as_slice())
+    }
+
+    /// The features measured on the last frame, per used camera (for overlays).
+    pub fn measurements(&self) -> &[ViewMeasurements] {
+        self.run.as_ref().map_or(&[], |r| r.measurements.as_slice())
+    }
+
+    /// The feature model (after `init`).
+    pub fn features(&self) -> Option<&FeatureModel> {
+        self.run.as_ref().map(|r| &r.features)
+    }
+
+    /// The report of the last frame.
+    pub fn last_report(&self) -> Option<FrameReport> {
+        self.run.as_ref().map(|r| r.last)
+    }
+
+    /// Sets up for a sequence (the fallible part of [`Tracker::init`]).
+    pub fn start(&mut self, init: &TrackerInit) -> Result<(), DigitEyesError> {
+        let model = Arc::clone(&init.model);
+        let features = FeatureModel::of_model(&model)?;
+        let cameras: Vec<Arc<Camera>> = match self.config.cameras {
+            CameraUse::All => init.cameras.clone(),
+            CameraUse::First => init.cameras.iter().take(1).cloned().collect(),
+        };
+        if cameras.is_empty() {
+            return Err(DigitEyesError::NoCamera {
+                detail: "TrackerInit::cameras is empty".into(),
+            });
+        }
+        let mut q = init
+            .initial_state
+            .clone()
+            .ok_or(DigitEyesError::MissingInitialState)?;
+        let state_error = |source| DigitEyesError::State {
+            model: model.name().to_string(),
+            source,
+        };
+        model.layout().validate(&q).map_err(state_error)?;
+        model.layout().project(&mut q);
+        let fixed = match self.config.contrast {
+            Contrast::Auto => None,
+            c => Some(c.outward_polarity()),
+        };
+        self.run = Some(Run {
+            polarity: vec![fixed; cameras.len()],
+            link_points: link_point_fractions(self.config.link_residual_points),
+            predicted_poses: Poses::for_model(&model),
+            occlusion: OcclusionMap::new(&model),
+            measurer: Measurer::default(),
+            measurements: vec![ViewMeasurements::for_features(&features); cameras.len()],
+            solver: GaussNewton::new(&model),
+            last: FrameReport::default(),
+            model,
+            features,
+            cameras,
+            held: q.clone(),
+            q,
+        });
+        Ok(())
+    }
+
+    /// Tracks one frame (the fallible part of [`Tracker::track`]).
+    pub fn step(&mut self, observation: &Observation) -> Result<Estimate, TrackError> {
+        let config = self.config;
+        let run = self
+            .run
+            .as_mut()
+            .ok_or_else(|| TrackError::Other("DigitEyes: track() called before init()".into()))?;
+        run.check(observation)
+            .map_err(|e| TrackError::Unsupported(e.to_string()))?;
+        run.held.clone_from(&run.q);
+        let mut report = FrameReport::default();
+        let mut failed = false;
+        for _ in 0..config.measurement_passes {
+            if run.measure_all(observation, &config).is_err() {
+                failed = true;
+                break;
+            }
+            match run.fit(&config) {
+                Ok(solve) => {
+                    report.iterations += solve.iterations;
+                    report.solve = solve;
+                }
+                Err(_) => {
+                    failed = true;
+                    break;
+                }
+            }
+        }
+        if failed || !run.q.iter().all(|v| v.is_finite()) {
+            run.q.clone_from(&run.held);
+            if run
+                .model
+                .forward_into(&run.q, &mut run.predicted_poses)
+                .is_err()
+            {
+                return Err(TrackError::Diverged(format!(
+                    "DigitEyes: frame {}: the held estimate is not a valid state",
+                    observation.frame
+                )));
+            }
+        }
+        report.predicted = run.measurements.iter().map(|m| m.predicted()).sum();
+        report.measured = run.measurements.iter().map(|m| m.measured()).sum();
+        let rms = report.solve.rms_px();
+        report.lost = failed
+            || report.predicted == 0
+            || report.found_fraction() < config.lost_min_found_fraction
+            || rms > config.lost_max_rms_px;
+        run.last = report;
+        let confidence = if report.lost {
+            0.0
+        } else {
+            report.found_fraction() * (-(rms / config.lost_max_rms_px).powi(2)).exp()
+        };
+        Ok(Estimate {
+            state: Some(run.q.clone()),
+            targets: Vec::new(),
+            confidence,
+            lost: report.lost,
+            iterations: report.iterations,
+        })
+    }
+}
+
+impl Run {
+    fn check(&self, observation: &Observation) -> Result<(), DigitEyesError> {
+        let mismatch = |detail: String| DigitEyesError::ObservationMismatch {
+            frame: observation.frame,
+            detail,
+        };
+        if observation.views.len() < self.cameras.len() {
+            return Err(mismatch(format!(
+                "{} views but DigitEyes was initialised with {} cameras; pass one view per camera",
+                observation.views.len(),
+                self.cameras.len()
+            )));
+        }
+        for (k, (view, camera)) in observation.views.iter().zip(&self.cameras).enumerate() {
+            let (w, h) = camera.size();
+            if view.grey.size() != (w as usize, h as usize) {
+                return Err(mismatch(format!(
+                    "view {k}: grey image is {}x{} but camera \"{}\" is {w}x{h}",
+                    view.grey.width(),
+                    view.grey.height(),
+                    camera.name()
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Measures every feature in every used camera at the current estimate.
+    fn measure_all(
+        &mut self,
+        observation: &Observation,
+        config: &Config,
+    ) -> Result<(), kinematics::StateError> {
+        self.model
+            .forward_into(&self.q, &mut self.predicted_poses)?;
+        for (k, camera) in self.cameras.iter().enumerate() {
+            let occlusion = if config.self_occlusion {
+                self.occlusion.place(camera, &self.predicted_poses);
+                Some(&self.occlusion)
+            } else {
+                None
+            };
+            let view = ViewInput {
+                camera,
+                grey: &observation.views[k].grey,
+                occlusion,
+            };
+            let polarity = match self.polarity[k] {
+                Some(p) => p,
+                None => {
+                    // Contrast::Auto on the first frame: search for either sign at the known
+                    // start and keep the majority sign of the edges found.
+                    self.measurer.measure(
+                        &view,
+                        &self.features,
+                        &self.predicted_poses,
+                        &config.measure,
+                        Polarity::Either,
+                        &mut self.measurements[k],
+                    );
+                    let learned = majority_polarity(&self.measurements[k]);
+                    self.polarity[k] = Some(learned);
+                    learned
+                }
+            };
+            self.measurer.measure(
+                &view,
+                &self.features,
+                &self.predicted_poses,
+                &config.measure,
+                polarity,
+                &mut self.measurements[k],
+            );
+        }
+        Ok(())
+    }
+
+    /// Gauss-Newton on the current measurements from the current estimate.
+    fn fit(&mut self, config: &Config) -> Result<SolveReport, kinematics::StateError> {
+        let ctx = ResidualContext {
+            model: &self.model,
+            features: &self.features,
+            cameras: &self.cameras,
+            measurements: &self.measurements,
+            link_points: &self.link_points,
+            wrt: config.wrt,
+        };
+        let settings = SolveSettings {
+            wrt: config.wrt,
+            iterations: config.iterations,
+            step_tolerance: config.step_tolerance,
+            stabiliser: config.stabiliser,
+        };
+        self.solver.run(&ctx, &settings, &mut self.q)
+    }
+}
+
+/// The outward polarity most edges had ([`Polarity::Falling`]: the body is brighter).
+fn majority_polarity(measured: &ViewMeasurements) -> Polarity {
+    let darker = measured.edges.iter().filter(|e| e.gradient > 0.0).count();
+    if 2 * darker > measured.edges.len() {
+        Polarity::Rising
+    } else {
+        Polarity::Falling
+    }
+}
+
+impl Tracker for DigitEyes {
+    fn info(&self) -> TrackerInfo {
+        TrackerInfo {
+            id: self.id.clone(),
+            paper: PAPER.to_string(),
+            bodies: BODIES.iter().map(|b| b.to_string()).collect(),
+            init: InitProtocol::GroundTruthStart,
+            reference: false,
+            parameters: self.config.parameters(),
+        }
+    }
+
+    fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
+        self.start(init)
+            .map_err(|e| TrackError::Unsupported(e.to_string()))
+    }
+
+    fn track(&mut self, observation: &Observation) -> Result<Estimate, TrackError> {
+        self.step(observation)
+    }
+}
+
+/// A registered variant: its id and configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variant {
+    /// Tracker id.
+    pub id: &'static str,
+    /// What it changes, for documentation.
+    pub summary: &'static str,
+    /// Its configuration.
+    pub config: Config,
+}
+
+/// The variants the harness compares, in a stable order:
+///
+/// * `digiteyes`: the paper's method with every camera (default configuration);
+/// * `digiteyes_1cam`: the same with the first camera only (one versus two cameras);
+/// * `digiteyes_tangent`: the palm rotation stepped in the tangent space instead of the raw
+///   quaternion (a comparison the paper does not make).
+pub fn variant_list() -> Vec<Variant> {
+    let base = Config::default();
+    vec![
+        Variant {
+            id: "digiteyes",
+            summary: "all cameras, raw-quaternion Gauss-Newton",
+            config: base,
+        },
+        Variant {
+            id: "digiteyes_1cam",
+            summary: "first camera only",
+            config: Config {
+                cameras: CameraUse::First,
+                ..base
+            },
+        },
+        Variant {
+            id: "digiteyes_tangent",
+            summary: "all cameras, tangent-space rotation step",
+            config: Config {
+                wrt: Wrt::Tangent,
+                ..base
+            },
+        },
+    ]
+}
+
+/// A factory that makes a fresh tracker.
+pub type Factory = Box<dyn Fn() -> Box<dyn Tracker> + Send + Sync>;
+
+/// One factory per variant of [`variant_list`], for the registry crate:
+///
+/// ```
+/// let trackers: Vec<Box<dyn track_api::Tracker>> =
+///     digiteyes::variants().iter().map(|make| make()).collect();
+/// assert_eq!(trackers[0].info().id, "digiteyes");
+/// ```
+pub fn variants() -> Vec<Factory> {
+    variant_list()
+        .into_iter()
+        .map(|v| {
+            let factory: Factory = Box::new(move || {
+                Box::new(DigitEyes {
+                    id: v.id.to_string(),
+                    config: v.config,
+                    run: None,
+                }) as Box<dyn Tracker>
+            });
+            factory
+        })
+        .collect()
+}
