@@ -1,5 +1,6 @@
 //! Loads every scenario named on the command line (or every `scenarios/*.toml`), which
-//! validates, simulates and checks it, and prints a summary or the error.
+//! validates, simulates and checks it, and prints a summary or the error (suite files and
+//! hidden files are skipped).
 
 use std::path::PathBuf;
 
@@ -11,6 +12,10 @@ fn main() {
             .map(|rd| {
                 rd.filter_map(|e| e.ok().map(|e| e.path()))
                     .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+                    .filter(|p| {
+                        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+                        !name.starts_with('.') && !name.ends_with("-suite.toml")
+                    })
                     .collect()
             })
             .unwrap_or_default();

@@ -122,6 +122,19 @@ fn dome(r: f64, z0: f64) -> Vec<Point3<f64>> {
     points
 }
 
+/// The floor as a solid: a 100 m square slab 1 m thick whose top is the floor plane. (A
+/// parry half-space would do, but parry 0.31's `contact` gives wrong depths when the
+/// half-space is the second shape, so a box keeps every query symmetric.)
+pub(crate) fn floor_slab(z: f64) -> (SharedShape, Pose) {
+    (
+        SharedShape::cuboid(FLOOR_HALF_SIDE_M as f32, FLOOR_HALF_SIDE_M as f32, 0.5),
+        kinematics::pose::translation(Vector3::new(0.0, 0.0, z - 0.5)),
+    )
+}
+
+/// Half the side of the floor slab (m).
+const FLOOR_HALF_SIDE_M: f64 = 50.0;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,6 +157,22 @@ mod tests {
         let extent = aabb.maxs - aabb.mins;
         assert!((extent.z - 0.1).abs() < 1e-6, "{extent:?}");
         assert!((extent.x - 0.02).abs() < 1e-6, "{extent:?}");
+    }
+
+    #[test]
+    fn contacts_do_not_depend_on_argument_order() {
+        let (cyl, fix) = parry_shape(&ShapeKind::Cylinder { radius: 0.09, length: 0.11 }).expect("primitive");
+        let link = kinematics::pose::translation(Vector3::new(0.0, 0.0, 0.045)) * fix;
+        let (floor, floor_pose) = floor_slab(0.0);
+        let depth = |p1: &Pose, g1: &SharedShape, p2: &Pose, g2: &SharedShape| {
+            parry3d::query::contact(&to_glam(p1), g1.as_ref(), &to_glam(p2), g2.as_ref(), 0.0)
+                .ok()
+                .flatten()
+                .map(|c| c.dist)
+        };
+        let a = depth(&link, &cyl, &floor_pose, &floor).expect("touching");
+        let b = depth(&floor_pose, &floor, &link, &cyl).expect("touching");
+        assert!((a + 0.01).abs() < 1e-5 && (b + 0.01).abs() < 1e-5, "{a} {b}");
     }
 
     #[test]

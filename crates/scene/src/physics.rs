@@ -6,10 +6,10 @@
 //! and rapier3d is built with `enhanced-determinism`: the same scenario gives the same
 //! trajectories bit for bit, on any thread count and platform. Path objects are kinematic
 //! bodies (they push dropped objects, nothing pushes them); static objects, the table (a
-//! box) and the floor (a half-space) are fixed. The body itself does not take part: a
+//! box) and the floor (a slab) are fixed. The body itself does not take part: a
 //! dropped object that would land on it is refused by the plausibility check.
 
-use crate::collision::{from_glam, parry_shape, to_glam, vec3};
+use crate::collision::{floor_slab, from_glam, parry_shape, to_glam, vec3};
 use crate::error::ScenarioError;
 use crate::scenario::{ObjectMotion, ObjectSpec, Scenario};
 use kinematics::{Pose, ShapeKind};
@@ -129,11 +129,10 @@ fn add_environment(world: &mut PhysicsWorld, scenario: &Scenario) {
         world.insert_collider(collider, None);
     }
     if let Some(floor) = &scenario.floor {
-        let collider = ColliderBuilder::new(rapier3d::prelude::SharedShape::halfspace(
-            vec3(&Vector3::z()),
-        ))
-        .translation(vec3(&Vector3::new(0.0, 0.0, floor.z)))
-        .friction(0.7);
+        let (slab, world_from_slab) = floor_slab(floor.z);
+        let collider = ColliderBuilder::new(slab)
+            .position(to_glam(&world_from_slab))
+            .friction(0.7);
         world.insert_collider(collider, None);
     }
 }

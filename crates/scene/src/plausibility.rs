@@ -14,12 +14,11 @@
 //! primitive link shapes are approximations of real fingers). A violation is refused with
 //! the frame, the two shapes and the penetration depth.
 
-use crate::collision::{parry_shape, to_glam};
+use crate::collision::{floor_slab, parry_shape, to_glam};
 use crate::error::{Collider, ScenarioError};
 use crate::scenario::Scenario;
 use crate::truth::SceneSequence;
 use kinematics::{LinkId, Model, Pose};
-use nalgebra::Vector3;
 use parry3d::shape::SharedShape;
 
 /// What the check looked at.
@@ -259,12 +258,13 @@ fn environment_pieces(scenario: &Scenario) -> Vec<Piece> {
         });
     }
     if let Some(floor) = &scenario.floor {
+        let (shape, world_from_slab) = floor_slab(floor.z);
         out.push(Piece {
             owner: Collider::Floor,
             link: None,
             radius: f64::INFINITY,
-            shape: SharedShape::halfspace(crate::collision::vec3(&Vector3::z())),
-            owner_from_parry: kinematics::pose::translation(Vector3::new(0.0, 0.0, floor.z)),
+            shape,
+            owner_from_parry: world_from_slab,
         });
     }
     out

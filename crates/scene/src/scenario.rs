@@ -263,6 +263,19 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// Validates and simulates a scenario file *without* the plausibility check, returning the
+    /// simulated sequence too: for authoring tools that show why a motion is refused. Use
+    /// [`Scenario::load`] for anything that renders or scores.
+    pub fn parse_unchecked(path: &Path) -> Result<(Scenario, SceneSequence), ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let scenario = crate::validate::validate(path, &text)?;
+        let sequence = crate::simulate::simulate(&scenario)?;
+        Ok((scenario, sequence))
+    }
+
     /// The same scenario with another frame count (the motion is defined in time: fewer
     /// frames cut it short, more frames hold its end), simulated and checked again.
     pub fn with_frames(&self, frames: usize) -> Result<Scenario, ScenarioError> {
