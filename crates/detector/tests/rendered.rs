@@ -89,7 +89,7 @@ fn measured_occlusion_agrees_with_visibility() {
         }
     }
     assert!(
-        visible >= 5 && visible < 22,
+        (5..22).contains(&visible),
         "{visible} of 22 keypoints visible"
     );
 }
@@ -127,16 +127,15 @@ fn noise_free_detections_sit_on_the_truth_with_observed_depth() {
         let (x, y) = (k.pixel[0].round() as usize, k.pixel[1].round() as usize);
         let reading = *observed.at(x, y);
         assert_eq!(k.depth_m, (reading > 0.0).then_some(f64::from(reading)));
-        if t.view.visible && t.occluded_fraction == 0.0 {
-            if let Some(z) = k.depth_m {
-                // the reading is the surface at the keypoint plus the 3 cm bias, not the truth
-                assert!(
-                    (z - t.view.depth_m - 0.03).abs() < 0.015,
-                    "{z} vs {}",
-                    t.view.depth_m
-                );
-                checked += 1;
-            }
+        let clear = t.view.visible && t.occluded_fraction == 0.0;
+        if let (true, Some(z)) = (clear, k.depth_m) {
+            // the reading is the surface at the keypoint plus the 3 cm bias, not the truth
+            assert!(
+                (z - t.view.depth_m - 0.03).abs() < 0.015,
+                "{z} vs {}",
+                t.view.depth_m
+            );
+            checked += 1;
         }
     }
     assert!(checked >= 3, "{checked} clear keypoints with a return");

@@ -45,8 +45,8 @@ fn pixel_noise_has_the_configured_sigma() {
         assert_eq!(d.keypoints[0].len(), 22, "no dropout was asked for");
         for k in &d.keypoints[0] {
             let t = truth.cameras[0].keypoints[k.keypoint].view.pixel;
-            for axis in 0..2 {
-                let e = k.pixel[axis] - t[axis];
+            for (measured, truth) in k.pixel.iter().zip(t) {
+                let e = measured - truth;
                 sum += e;
                 sum_sq += e * e;
                 n += 1.0;

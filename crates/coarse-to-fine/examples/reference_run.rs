@@ -1,0 +1,161 @@
+//! Tracks the renderer's reference KUKA scene (static, noise-free) from a perturbed sampled
+//! start with both variants and prints, per frame, the palm and joint errors, the stage, the
+//! cues, the edge counts and the wall time. It shows convergence and cost, not accuracy under
+//! noise (the harness measures that on the KUKA scenarios).
+//!
+//! `RAYON_NUM_THREADS=1 cargo run --release -p coarse-to-fine --example reference_run`
+//!
+//! Environment knobs: `SEED` (default 1) for the sampled start, `SCALE` for
+//! `render_scale`, `VISIBLE_ONLY=1` to detect only the visible keypoints (hidden ones then
+//! score 0.3 and are rejected, as with the simulated detector's defaults).
+
+use coarse_to_fine::CoarseToFine;
+use render::reference::ReferenceScene;
+use render::{RenderOptions, Renderer};
+use std::f64::consts::{PI, TAU};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+use track_api::{
+    Detections, JointDistributions, KeypointDetection, Observation, Tracker, TrackerInit, View,
+};
+
+/// Offsets of the sampled start from the true state (rad).
+const OFFSETS: [f64; 14] = [
+    0.12, -0.1, 0.15, 0.1, -0.12, 0.1, 0.15, 0.1, -0.1, 0.1, 0.1, -0.1, 0.1, 0.1,
+];
+
+fn env<T: std::str::FromStr>(name: &str) -> Option<T> {
+    std::env::var(name).ok().and_then(|s| s.parse().ok())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    let reference = ReferenceScene::kuka(&robots)?;
+    let model = Arc::new(reference.model.clone());
+    let geometry = reference.scene_at(&reference.state)?;
+    let (w, h) = reference.camera.size();
+    let mut renderer = Renderer::new(w as usize, h as usize);
+    let frame = renderer.render(
+        &reference.camera,
+        &geometry,
+        &reference.lighting,
+        &RenderOptions::ALL,
+    );
+    let view = View {
+        camera: Arc::new(reference.camera.clone()),
+        depth: Arc::new(frame.depth.clone()),
+        colour: Arc::new(frame.colour.clone()),
+        grey: Arc::new(vision::convert::rgb_to_gray(&frame.colour)),
+    };
+    let truth = reference.state.clone();
+    let poses = model.forward(&truth)?;
+    let world: Vec<_> = model
+        .keypoints()
+        .iter()
+        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
+        .collect();
+    let visible_only = std::env::var_os("VISIBLE_ONLY").is_some();
+    let keypoints: Vec<KeypointDetection> =
+        render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
+            .into_iter()
+            .enumerate()
+            .filter(|(_, v)| v.in_image)
+            .map(|(k, v)| KeypointDetection {
+                keypoint: k,
+                pixel: v.pixel,
+                score: if v.visible || !visible_only {
+                    0.95
+                } else {
+                    0.3
+                },
+                depth_m: view
+                    .depth
+                    .get(v.pixel[0].round() as i64, v.pixel[1].round() as i64)
+                    .copied()
+                    .filter(|d| *d > 0.0)
+                    .map(f64::from),
+            })
+            .collect();
+    let start: Vec<f64> = truth.iter().zip(OFFSETS).map(|(q, o)| q + o).collect();
+    let distributions = JointDistributions {
+        params: model
+            .layout()
+            .params()
+            .iter()
+            .map(|p| p.name.clone())
+            .collect(),
+        lower: -PI,
+        upper: PI,
+        scores: start
+            .iter()
+            .map(|&x| {
+                let b = (((x + PI).rem_euclid(TAU)) / TAU * 60.0) as usize;
+                (0..60).map(|i| if i == b { 1.0 } else { 0.0 }).collect()
+            })
+            .collect(),
+    };
+    let palm = model.link_id("sdh2_palm_link")?;
+    let palm_true = poses.world_from_link(palm).translation.vector;
+    for variant in coarse_to_fine::variants() {
+        let mut params = variant.params.clone();
+        if let Some(scale) = env("SCALE") {
+            params.render_scale = scale;
+        }
+        let mut tracker = CoarseToFine::new(variant.id, params);
+        tracker.init(&TrackerInit {
+            model: Arc::clone(&model),
+            cameras: vec![Arc::clone(&view.camera)],
+            initial_state: None,
+            frame_rate_hz: 30.0,
+            seed: env("SEED").unwrap_or(1),
+        })?;
+        let mut times = Vec::new();
+        for f in 0..30 {
+            let observation = Observation {
+                frame: f,
+                time_s: f as f64 / 30.0,
+                views: vec![view.clone()],
+                detections: Some(Arc::new(Detections {
+                    detector: "perfect detections (test input)".into(),
+                    keypoints: vec![keypoints.clone()],
+                    joint_distributions: Some(distributions.clone()),
+                })),
+            };
+            let t0 = Instant::now();
+            let estimate = tracker.track(&observation)?;
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            times.push(ms);
+            let q = estimate.state.clone().unwrap_or_default();
+            let palm_err = model
+                .forward(&q)
+                .map(|p| (p.world_from_link(palm).translation.vector - palm_true).norm())
+                .unwrap_or(f64::NAN);
+            let joint_err = q
+                .iter()
+                .zip(&truth)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let r = tracker.last_frame();
+            println!(
+                "{:18} frame {f:2}: palm {:6.2} mm, max joint error {:.4} rad, keypoint error {:.2} mm, {:?}, {} links on edges, {} edge tasks, lost {}, {ms:.2} ms",
+                variant.id,
+                palm_err * 1e3,
+                joint_err,
+                r.keypoint_error_m.unwrap_or(f64::NAN) * 1e3,
+                r.stage,
+                r.links_on_edges,
+                r.edge_tasks,
+                estimate.lost,
+            );
+        }
+        times.sort_by(f64::total_cmp);
+        println!(
+            "{}: wall time per frame median {:.2} ms, p95 {:.2} ms",
+            variant.id,
+            times[times.len() / 2],
+            times[(times.len() * 95) / 100]
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,415 @@
+//! Edge correspondences (Rauch et al. sec. III-E.2).
+//!
+//! * [`ObservedEdges`]: Canny edges of the observed colour image (as grey levels) and their
+//!   exact distance transform with nearest-edge indices (`vision::canny`,
+//!   `vision::distance`), computed once per frame over the region the body can reach. An
+//!   edge pixel's position is refined to sub-pixel precision by a parabola through the
+//!   smoothed gradient magnitudes across the edge.
+//! * [`ModelEdges`]: the model edge pixels of a hypothesis render. A body pixel is an edge
+//!   pixel when one of its 4-neighbours is background (the silhouette); with
+//!   `occluding_contours`, also when it is farther by more than `depth_step_m` (a link in
+//!   front of another); with `label_edges`, also when the neighbour is another link behind it
+//!   (a link boundary). Each
+//!   carries its link, its 3-D surface point (back-projected render depth) and an outward 2-D
+//!   normal: the normal of the principal axis of the link's edge pixels within
+//!   [`NORMAL_RADIUS_PX`] region pixels (a local line fit of the contour); where that fit is
+//!   ill-conditioned (corners, specks: about 5 % of the pixels), the Sobel gradient of the
+//!   link's mask. The mask gradient also fixes the sign (pointing out of the link).
+//!
+//!   Why not the rendered surface normals: at a smooth contour the camera-frame normal `n`
+//!   gives the image normal exactly as `(n_x / f_x, n_y / f_y)` (the tangent plane contains
+//!   the ray), but measured on the reference KUKA scene rendered at the true state (pairs
+//!   within 2 px of their observed edge) that formula agreed with the observed Canny normals
+//!   to a median of 7 degrees (90th percentile 35), the line fit to 2.5 degrees (90th
+//!   percentile 13), with or without the rendered normal as the fallback; and rendering
+//!   normals makes the hypothesis render about 40 % slower. So the hypothesis is rendered as
+//!   depth and labels only.
+//! * [`EdgeAssociation`]: each model edge pixel is paired with the nearest observed edge pixel
+//!   if their normals agree within `edge_normal_tolerance_deg` as undirected lines (edge
+//!   polarity depends on the background). The pair becomes a P2L task whose line of sight
+//!   starts at the camera (depth readings at silhouettes mix foreground and background) and
+//!   passes through the observed sub-pixel edge moved inwards by the model pixel's distance
+//!   to its own contour (half a model pixel, `scale / 2` full pixels, along the outward
+//!   normal): model point and line then refer to the same place, so a perfect hypothesis has
+//!   no systematic pull. The pair is rejected when `|d_v| > edge_reject_m`.
+
+use crate::hypothesis::Region;
+use nalgebra::Point3;
+use render::{LINK_LABEL_BASE, OBJECT_LABEL_BASE};
+use vision::canny::{Canny, CannyParams, EdgeMap};
+use vision::distance::DistanceTransform;
+use vision::{DepthImage, GrayF32, Image, LabelImage, Rect};
+
+/// Radius (region pixels) of the neighbourhood whose edge pixels fit the local contour line.
+pub const NORMAL_RADIUS_PX: i64 = 3;
+
+/// The line fit is used when it has this many pixels and its principal variance is at least
+/// this many times the other.
+const FIT_MIN_PIXELS: usize = 4;
+const FIT_MIN_ANISOTROPY: f64 = 4.0;
+
+/// An observed edge pixel, refined.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObservedEdge {
+    /// Sub-pixel position (full image x, y).
+    pub position: [f64; 2],
+    /// Edge normal (radians, from dark to bright).
+    pub normal_rad: f32,
+}
+
+/// Canny edges and their distance transform over a rectangle of the observed image.
+pub struct ObservedEdges {
+    canny: Canny,
+    edges: EdgeMap,
+    distance: DistanceTransform,
+    crop: GrayF32,
+    rect: Rect,
+}
+
+impl ObservedEdges {
+    /// An empty set of edges.
+    pub fn new(params: CannyParams) -> Self {
+        Self {
+            canny: Canny::new(params),
+            edges: EdgeMap::new(),
+            distance: DistanceTransform::new(),
+            crop: GrayF32::new(0, 0, 0.0),
+            rect: Rect::new(0, 0, 0, 0),
+        }
+    }
+
+    /// Detects edges of `grey` inside `rect` (clipped to the image).
+    pub fn detect(&mut self, grey: &GrayF32, rect: Rect) {
+        let rect = rect.clipped(grey.width(), grey.height());
+        self.rect = rect;
+        self.crop.reset(rect.width, rect.height, 0.0);
+        for y in 0..rect.height {
+            self.crop
+                .row_mut(y)
+                .copy_from_slice(&grey.row(rect.y + y)[rect.x..rect.x + rect.width]);
+        }
+        self.canny.detect_into(&self.crop, &mut self.edges);
+        self.distance.compute_into(self.edges.mask());
+    }
+
+    /// Number of edge pixels.
+    pub fn len(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Whether no edge was found.
+    pub fn is_empty(&self) -> bool {
+        self.edges.is_empty()
+    }
+
+    /// The rectangle the edges were detected in.
+    pub fn rect(&self) -> Rect {
+        self.rect
+    }
+
+    /// The nearest observed edge of full-image pixel (x, y), refined to sub-pixel position;
+    /// `None` outside the rectangle or without edges.
+    pub fn nearest(&self, x: i64, y: i64) -> Option<ObservedEdge> {
+        let (cx, cy) = (x - self.rect.x as i64, y - self.rect.y as i64);
+        if cx < 0 || cy < 0 || cx >= self.rect.width as i64 || cy >= self.rect.height as i64 {
+            return None;
+        }
+        let (ex, ey) = self.distance.nearest_at(cx as usize, cy as usize)?;
+        let normal_rad = self.edges.normal_at(ex, ey)?;
+        let [sx, sy] = self.subpixel(ex, ey, normal_rad);
+        Some(ObservedEdge {
+            position: [sx + self.rect.x as f64, sy + self.rect.y as f64],
+            normal_rad,
+        })
+    }
+
+    /// The edge position of crop pixel (x, y): the vertex of the parabola through the
+    /// gradient magnitudes at the pixel and its two neighbours along the normal quantised to
+    /// 45 degrees (as Canny's suppression uses), at most half a step away.
+    fn subpixel(&self, x: usize, y: usize, normal_rad: f32) -> [f64; 2] {
+        let sector = (normal_rad / std::f32::consts::FRAC_PI_4).round() as i64;
+        let (dx, dy) = match sector.rem_euclid(4) {
+            0 => (1, 0),
+            1 => (1, 1),
+            2 => (0, 1),
+            _ => (-1, 1),
+        };
+        let g = self.canny.gradients();
+        let magnitude = |x: i64, y: i64| {
+            let inside = x >= 0 && y >= 0 && (x as usize) < g.size().0 && (y as usize) < g.size().1;
+            inside.then(|| f64::from(g.magnitude_at(x as usize, y as usize)))
+        };
+        let (xi, yi) = (x as i64, y as i64);
+        let centre = [x as f64, y as f64];
+        let (Some(m0), Some(minus), Some(plus)) = (
+            magnitude(xi, yi),
+            magnitude(xi - dx, yi - dy),
+            magnitude(xi + dx, yi + dy),
+        ) else {
+            return centre;
+        };
+        let curvature = minus - 2.0 * m0 + plus;
+        if curvature >= 0.0 {
+            return centre;
+        }
+        let offset = (0.5 * (minus - plus) / curvature).clamp(-0.5, 0.5);
+        [
+            centre[0] + offset * dx as f64,
+            centre[1] + offset * dy as f64,
+        ]
+    }
+}
+
+/// One model edge pixel of a hypothesis render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelEdgePixel {
+    /// Full-resolution pixel centre (x, y).
+    pub pixel: [f64; 2],
+    /// The surface point, camera frame (m).
+    pub point_camera: Point3<f64>,
+    /// The link it belongs to.
+    pub link: usize,
+    /// Its outward 2-D edge normal, radians (`atan2(n_y, n_x)` in pixel axes).
+    pub normal_rad: f32,
+    /// Distance from the pixel centre to the contour along the normal (full pixels).
+    pub contour_offset_px: f64,
+}
+
+/// What makes a model edge pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeExtraction {
+    /// Whether occluding contours inside the body (a link in front of another) count, not
+    /// only the silhouette against the background.
+    pub occluding_contours: bool,
+    /// Minimum depth step of an occluding contour (m).
+    pub depth_step_m: f64,
+    /// Whether link boundaries count.
+    pub label_edges: bool,
+    /// Keep every `stride`-th edge pixel.
+    pub stride: usize,
+}
+
+/// The model edge pixels of one render, with reusable buffers.
+pub struct ModelEdges {
+    /// Edge pixels found (region x, y, link), before the stride.
+    found: Vec<(usize, usize, usize)>,
+    /// 1 + index into `found` at every edge pixel, 0 elsewhere.
+    index: Image<u32>,
+    /// The extracted edge pixels.
+    pixels: Vec<ModelEdgePixel>,
+}
+
+impl Default for ModelEdges {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl ModelEdges {
+    /// No edges yet.
+    pub fn new() -> Self {
+        Self {
+            found: Vec::new(),
+            index: Image::new(0, 0, 0),
+            pixels: Vec::new(),
+        }
+    }
+
+    /// The edge pixels of the last extraction.
+    pub fn pixels(&self) -> &[ModelEdgePixel] {
+        &self.pixels
+    }
+
+    /// Extracts the model edge pixels of a hypothesis render (`depth`, `labels`) over
+    /// `region`.
+    pub fn extract(
+        &mut self,
+        depth: &DepthImage,
+        labels: &LabelImage,
+        region: &Region,
+        rules: &EdgeExtraction,
+    ) {
+        self.pixels.clear();
+        self.found.clear();
+        let (w, h) = depth.size();
+        if labels.size() != (w, h) {
+            return;
+        }
+        self.index.reset(w, h, 0);
+        let (d, l) = (depth.as_slice(), labels.as_slice());
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if is_body(l[i], d[i]) && is_edge(d, l, w, h, x, y, rules) {
+                    self.found.push((x, y, usize::from(l[i] - LINK_LABEL_BASE)));
+                    *self.index.at_mut(x, y) = self.found.len() as u32;
+                }
+            }
+        }
+        let stride = rules.stride.max(1);
+        for &(x, y, link) in self.found.iter().step_by(stride) {
+            let point_camera =
+                region
+                    .camera
+                    .backproject(x as f64, y as f64, f64::from(d[y * w + x]));
+            let outward = mask_gradient_normal(labels, x, y);
+            let normal = self.fitted_normal(x, y, link).unwrap_or(outward);
+            // point the normal out of the link
+            let normal_rad = if (normal - outward).cos() < 0.0 {
+                normal + std::f32::consts::PI
+            } else {
+                normal
+            };
+            self.pixels.push(ModelEdgePixel {
+                pixel: region.full_pixel(x, y),
+                point_camera,
+                link,
+                normal_rad,
+                contour_offset_px: contour_offset_px(normal_rad, region.scale),
+            });
+        }
+    }
+
+    /// The normal (radians, either sign) of the principal axis of `link`'s edge pixels near
+    /// (x, y), when the fit is well conditioned.
+    fn fitted_normal(&self, x: usize, y: usize, link: usize) -> Option<f32> {
+        let r = NORMAL_RADIUS_PX;
+        let (mut n, mut sx, mut sy, mut sxx, mut sxy, mut syy) = (0usize, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if dx * dx + dy * dy > r * r {
+                    continue;
+                }
+                let Some(&k) = self.index.get(x as i64 + dx, y as i64 + dy) else {
+                    continue;
+                };
+                if k == 0 || self.found[k as usize - 1].2 != link {
+                    continue;
+                }
+                let (fx, fy) = (dx as f64, dy as f64);
+                n += 1;
+                sx += fx;
+                sy += fy;
+                sxx += fx * fx;
+                sxy += fx * fy;
+                syy += fy * fy;
+            }
+        }
+        if n < FIT_MIN_PIXELS {
+            return None;
+        }
+        let nf = n as f64;
+        let (mx, my) = (sx / nf, sy / nf);
+        let (cxx, cxy, cyy) = (sxx / nf - mx * mx, sxy / nf - mx * my, syy / nf - my * my);
+        let half_trace = 0.5 * (cxx + cyy);
+        let spread = (0.25 * (cxx - cyy).powi(2) + cxy * cxy).sqrt();
+        let (major, minor) = (half_trace + spread, half_trace - spread);
+        if major < FIT_MIN_ANISOTROPY * minor.max(0.0) || major <= 0.0 {
+            return None;
+        }
+        let tangent = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
+        Some((tangent + std::f64::consts::FRAC_PI_2) as f32)
+    }
+}
+
+/// The mean distance along the normal from an edge pixel's centre to the contour, in full
+/// pixels, for pixels of side `scale`: an edge pixel has a 4-neighbour outside, so for a
+/// straight contour at normal angle theta its centre lies uniformly within `scale / (|cos| +
+/// |sin|)` of the contour (`scale` for axis-aligned contours, `scale / sqrt 2` for diagonal
+/// ones), on average half of that.
+pub fn contour_offset_px(normal_rad: f32, scale: usize) -> f64 {
+    let (s, c) = f64::from(normal_rad).sin_cos();
+    0.5 * scale as f64 / (s.abs() + c.abs())
+}
+
+/// Whether a pixel with this label and depth shows a body link.
+#[inline]
+fn is_body(label: u16, depth_m: f32) -> bool {
+    (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&label) && depth_m > 0.0
+}
+
+/// Whether body pixel (x, y) lies on a silhouette, an occluding contour or (optionally) a link
+/// boundary; neighbours outside the region do not count.
+#[inline]
+fn is_edge(
+    depth: &[f32],
+    labels: &[u16],
+    w: usize,
+    h: usize,
+    x: usize,
+    y: usize,
+    rules: &EdgeExtraction,
+) -> bool {
+    let i = y * w + x;
+    let d = depth[i];
+    let breaks = |n: usize| {
+        let dn = depth[n];
+        !is_body(labels[n], dn)
+            || (rules.occluding_contours && f64::from(dn) > f64::from(d) + rules.depth_step_m)
+            || (rules.label_edges && labels[n] != labels[i] && dn > d)
+    };
+    (x > 0 && breaks(i - 1))
+        || (x + 1 < w && breaks(i + 1))
+        || (y > 0 && breaks(i - w))
+        || (y + 1 < h && breaks(i + w))
+}
+
+/// The Sobel gradient direction of the indicator "same label as (x, y)", pointing outwards.
+fn mask_gradient_normal(labels: &LabelImage, x: usize, y: usize) -> f32 {
+    let own = *labels.at(x, y);
+    let inside = |dx: i64, dy: i64| -> f32 {
+        let l = labels.get(x as i64 + dx, y as i64 + dy).copied();
+        if l == Some(own) { 1.0 } else { 0.0 }
+    };
+    let gx = (inside(1, -1) + 2.0 * inside(1, 0) + inside(1, 1))
+        - (inside(-1, -1) + 2.0 * inside(-1, 0) + inside(-1, 1));
+    let gy = (inside(-1, 1) + 2.0 * inside(0, 1) + inside(1, 1))
+        - (inside(-1, -1) + 2.0 * inside(0, -1) + inside(1, -1));
+    (-gy).atan2(-gx)
+}
+
+/// Pairing rules for model and observed edges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeAssociation {
+    /// Largest angle between the two normals as undirected lines (radians).
+    pub normal_tolerance_rad: f32,
+}
+
+impl EdgeAssociation {
+    /// The image point (full-image x, y) whose line of sight pairs with `model`: the
+    /// paired observed sub-pixel edge moved inwards by the model's contour offset; `None`
+    /// when the nearest observed edge's normal disagrees.
+    pub fn pair(&self, observed: &ObservedEdges, model: &ModelEdgePixel) -> Option<[f64; 2]> {
+        let (x, y) = (model.pixel[0].round() as i64, model.pixel[1].round() as i64);
+        let edge = observed.nearest(x, y)?;
+        if vision::canny::line_angle_between(edge.normal_rad, model.normal_rad)
+            >= self.normal_tolerance_rad
+        {
+            return None;
+        }
+        let (s, c) = f64::from(model.normal_rad).sin_cos();
+        Some([
+            edge.position[0] - model.contour_offset_px * c,
+            edge.position[1] - model.contour_offset_px * s,
+        ])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mask_normal_points_out_of_the_link() {
+        // link label 5 fills x < 4
+        let labels = vision::LabelImage::from_fn(8, 8, |x, _| if x < 4 { 5 } else { 0 });
+        let a = mask_gradient_normal(&labels, 3, 4);
+        assert!(a.abs() < 1e-6, "outward normal along +x, got {a}");
+        let labels = vision::LabelImage::from_fn(8, 8, |_, y| if y >= 4 { 5 } else { 0 });
+        let a = mask_gradient_normal(&labels, 3, 4);
+        assert!(
+            (a + std::f32::consts::FRAC_PI_2).abs() < 1e-6,
+            "outward normal along -y, got {a}"
+        );
+    }
+}

@@ -1,0 +1,159 @@
+//! The tracker's parameters. Defaults follow Rauch et al. (2019) where the paper gives a
+//! value; the others are artrack's choices, documented with their reason.
+
+use vision::canny::CannyParams;
+
+/// Every tunable of the coarse-to-fine tracker.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    /// Global edge weight `w_e` (eqs. 7-8): 0 = keypoints only, 1 = keypoints + edges.
+    pub edge_weight: f64,
+    /// Optimiser iterations per frame. Paper: 10.
+    pub iterations: u32,
+    /// Configurations sampled for the initialisation. Paper: 50.
+    pub init_samples: usize,
+    /// Keypoint detections scoring below this are rejected. Paper: 0.5.
+    pub min_keypoint_score: f64,
+    /// Model and observed edge normals must agree within this (degrees). Paper: 8.
+    pub edge_normal_tolerance_deg: f64,
+    /// Edge tasks with `|d_v|` above this are rejected (m). Paper: 0.05.
+    pub edge_reject_m: f64,
+    /// A link uses edges once all its keypoint distances are below this (m). Paper: 0.02.
+    pub link_switch_m: f64,
+    /// Arm-and-palm tracking switches to the full state below this upper-link keypoint
+    /// error (m). Paper: 0.02.
+    pub full_state_enter_m: f64,
+    /// ... and back to arm-and-palm above this (m). Paper: 0.03.
+    pub full_state_leave_m: f64,
+    /// Damping `lambda` of the pseudo-inverse `(J^T J + lambda^2 I)^-1 J^T` (m): a joint
+    /// whose motion moves the averaged link tasks by much less than `lambda` per radian is
+    /// barely moved. artrack's choice: 0.01 m (the paper's pseudo-inverse is undamped).
+    pub damping_m: f64,
+    /// Largest change of any joint in one iteration (rad); a larger step is scaled down as a
+    /// whole. artrack's choice: 0.3 rad, against overshoot from far-off samples.
+    pub max_step_rad: f64,
+    /// The link whose subtree is the hand: its descendants are the finger links (always on
+    /// keypoints, tracked only in the full stage); it and its ancestors are the upper links.
+    pub palm_link: String,
+    /// Render the hypothesis at 1 / `render_scale` of the camera resolution (1 = full). The
+    /// hypothesis is always rendered only over the image region the body can cover. Default
+    /// 1: on the reference KUKA scene at the true state, half resolution biased the per-link
+    /// edge tasks by 0.5 to 2 mm (against at most 0.4 mm at full resolution) and the
+    /// keypoint + edge variant drifted to a 17 mm palm error over 30 frames of a static,
+    /// noise-free scene (1.2 mm at full resolution); it saves about a quarter of the render
+    /// time only, the triangle setup being the larger share.
+    pub render_scale: usize,
+    /// Margin around the body's projected bounding spheres for the render and edge region
+    /// (px).
+    pub roi_margin_px: usize,
+    /// Use every `edge_stride`-th model edge pixel (row-major order of the render).
+    pub edge_stride: usize,
+    /// Also take label boundaries between links at a similar depth as model edges (not only
+    /// silhouettes and depth steps). Off by default: the LWR4's orange and grey parts differ
+    /// little in grey level, so those boundaries rarely have an observed Canny edge.
+    pub label_edges: bool,
+    /// Also take occluding contours inside the body (a link in front of another, a step of
+    /// more than `depth_step_m`) as model edges, not only the silhouette against the
+    /// background. Off by default: on the reference KUKA scene at the true state, the edge
+    /// tasks of links with such contours (elbow, forearm) were biased by 3 mm on average
+    /// (orange in front of orange gives weak or shading-shifted colour edges), against at
+    /// most 0.3 mm for the arm links with silhouettes only.
+    pub occluding_contours: bool,
+    /// A depth step larger than this between neighbouring model pixels is an occluding
+    /// contour (m).
+    pub depth_step_m: f64,
+    /// A keypoint's depth reading is trusted only if its 3 x 3 neighbourhood in the observed
+    /// depth image has returns within this of it (m); otherwise the line of sight starts at
+    /// the camera (at depth discontinuities a reading may belong to the background).
+    pub keypoint_depth_discontinuity_m: f64,
+    /// The frame is reported lost when the mean keypoint P2L distance after the iterations is
+    /// above this (m).
+    pub lost_keypoint_error_m: f64,
+    /// ... or when fewer keypoint detections than this were accepted.
+    pub min_keypoints: usize,
+    /// Canny parameters for the observed colour image (grey levels in [0, 1]).
+    pub canny: CannyParams,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            edge_weight: 1.0,
+            iterations: 10,
+            init_samples: 50,
+            min_keypoint_score: 0.5,
+            edge_normal_tolerance_deg: 8.0,
+            edge_reject_m: 0.05,
+            link_switch_m: 0.02,
+            full_state_enter_m: 0.02,
+            full_state_leave_m: 0.03,
+            damping_m: 0.01,
+            max_step_rad: 0.3,
+            palm_link: "sdh2_palm_link".to_string(),
+            render_scale: 1,
+            roi_margin_px: 24,
+            edge_stride: 1,
+            label_edges: false,
+            occluding_contours: false,
+            depth_step_m: 0.02,
+            keypoint_depth_discontinuity_m: 0.03,
+            lost_keypoint_error_m: 0.05,
+            min_keypoints: 4,
+            canny: CannyParams::default(),
+        }
+    }
+}
+
+impl Params {
+    /// The parameters as `name = value` strings, for `TrackerInfo::parameters`.
+    pub fn report(&self) -> Vec<(String, String)> {
+        let c = &self.canny;
+        [
+            ("w_e", self.edge_weight.to_string()),
+            ("iterations", self.iterations.to_string()),
+            ("init_samples", self.init_samples.to_string()),
+            ("min_keypoint_score", self.min_keypoint_score.to_string()),
+            (
+                "edge_normal_tolerance_deg",
+                self.edge_normal_tolerance_deg.to_string(),
+            ),
+            ("edge_reject_m", self.edge_reject_m.to_string()),
+            ("link_switch_m", self.link_switch_m.to_string()),
+            ("full_state_enter_m", self.full_state_enter_m.to_string()),
+            ("full_state_leave_m", self.full_state_leave_m.to_string()),
+            ("damping_m", self.damping_m.to_string()),
+            ("max_step_rad", self.max_step_rad.to_string()),
+            ("palm_link", self.palm_link.clone()),
+            ("render_scale", self.render_scale.to_string()),
+            ("roi_margin_px", self.roi_margin_px.to_string()),
+            ("edge_stride", self.edge_stride.to_string()),
+            ("label_edges", self.label_edges.to_string()),
+            ("occluding_contours", self.occluding_contours.to_string()),
+            ("depth_step_m", self.depth_step_m.to_string()),
+            (
+                "keypoint_depth_discontinuity_m",
+                self.keypoint_depth_discontinuity_m.to_string(),
+            ),
+            (
+                "lost_keypoint_error_m",
+                self.lost_keypoint_error_m.to_string(),
+            ),
+            ("min_keypoints", self.min_keypoints.to_string()),
+            (
+                "canny",
+                format!(
+                    "sigma {} px, thresholds {} / {}",
+                    c.sigma_px, c.low_threshold, c.high_threshold
+                ),
+            ),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
+    }
+
+    /// Whether the edge objective is on at all.
+    pub fn uses_edges(&self) -> bool {
+        self.edge_weight > 0.0
+    }
+}

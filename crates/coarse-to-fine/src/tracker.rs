@@ -1,0 +1,473 @@
+//! The coarse-to-fine tracker: `track_api::Tracker` for the KUKA LWR4 + SDH2.
+//!
+//! Per frame (Rauch et al. sec. III-G):
+//!
+//! 1. accept the frame's keypoint detections ([`crate::keypoints`]);
+//! 2. on the first frame with detections, sample `init_samples` states from the joint
+//!    distributions ([`crate::sampling`], stream `coarse_to_fine/initial_samples` of the
+//!    harness's seed, so every variant with the same seed starts from the same samples) and
+//!    keep the one with the smallest keypoint objective (the mean `|d_v|` over all accepted
+//!    detections; it does not depend on `w_e`, so `coarse_to_fine_kp` and `coarse_to_fine`
+//!    select the same start);
+//! 3. when edges are on and some link uses them, detect the observed edges once over the
+//!    region the body can reach ([`crate::edges`]);
+//! 4. `iterations` times: forward kinematics; keypoint tasks of the links on keypoints; if
+//!    needed, render the hypothesis ([`crate::hypothesis`]), extract and pair its edges, and
+//!    add the edge tasks of the links on edges; one damped Gauss-Newton step on the active
+//!    columns ([`crate::objective`]), projected into the joint limits;
+//! 5. from the keypoint distances at the final state, update the per-link cues and the stage
+//!    ([`crate::switching`]), and decide `lost` and the confidence.
+//!
+//! The camera pose is known and never optimised. Warm start: each frame starts from the
+//! previous frame's estimate.
+//!
+//! `lost` is set when the mean keypoint distance after the iterations exceeds
+//! `lost_keypoint_error_m`, when fewer than `min_keypoints` detections were accepted, or when a
+//! step produced a non-finite state (the step is then undone). The confidence is the share of
+//! accepted keypoints within `link_switch_m` of their line of sight. The state returned is
+//! always finite; before the first initialisation it is `None`.
+
+use crate::edges::{EdgeAssociation, EdgeExtraction, ModelEdges, ObservedEdges};
+use crate::hypothesis::HypothesisRenderer;
+use crate::keypoints::{KeypointObservation, accepted_keypoints, keypoint_objective};
+use crate::objective::{LinkWeights, Objective};
+use crate::p2l::LineOfSight;
+use crate::params::Params;
+use crate::sampling::sample_states;
+use crate::switching::{Cue, LinkDistances, LinkRoles, Stage, Switching};
+use kinematics::{LinkId, Model, Poses};
+use seeded::Stream;
+use std::sync::Arc;
+use track_api::{
+    Estimate, InitProtocol, Observation, TrackError, Tracker, TrackerInfo, TrackerInit, View,
+};
+
+/// The body model this tracker is written for.
+pub const MODEL_NAME: &str = "kuka_lwr4_sdh2";
+
+/// Margin (px) around the projected bounding spheres when rendering a hypothesis; the
+/// bounds are conservative already, this only absorbs rounding.
+const RENDER_MARGIN_PX: usize = 2;
+
+/// Diagnostics of the last frame, for tests, examples and reports.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameReport {
+    /// Accepted keypoint detections.
+    pub keypoints_accepted: usize,
+    /// Edge tasks in the last iteration.
+    pub edge_tasks: usize,
+    /// Model edge pixels in the last iteration (all cameras).
+    pub model_edge_pixels: usize,
+    /// Observed edge pixels (all cameras).
+    pub observed_edge_pixels: usize,
+    /// Hypothesis renders this frame.
+    pub renders: usize,
+    /// Mean keypoint distance at the final state (m).
+    pub keypoint_error_m: Option<f64>,
+    /// The keypoint objective of the selected initial sample, on the frame it was selected.
+    pub init_objective_m: Option<f64>,
+    /// The stage the frame was tracked in.
+    pub stage: Option<Stage>,
+    /// Links on edges during the frame.
+    pub links_on_edges: usize,
+}
+
+/// Per-camera working state.
+struct CameraWork {
+    hypothesis: HypothesisRenderer,
+    observed: ObservedEdges,
+    model_edges: ModelEdges,
+}
+
+/// Everything that lives between `init` and the end of the sequence.
+struct Run {
+    model: Arc<Model>,
+    roles: LinkRoles,
+    seed: u64,
+    state: Option<Vec<f64>>,
+    switching: Switching,
+    objective: Objective,
+    poses: Poses,
+    cameras: Vec<CameraWork>,
+}
+
+/// The tracker. Make it with [`CoarseToFine::new`] or take a registered variant from
+/// [`crate::variants`].
+pub struct CoarseToFine {
+    id: String,
+    params: Params,
+    run: Option<Run>,
+    report: FrameReport,
+}
+
+impl CoarseToFine {
+    /// A tracker called `id` with `params`.
+    pub fn new(id: impl Into<String>, params: Params) -> Self {
+        Self {
+            id: id.into(),
+            params,
+            run: None,
+            report: FrameReport::default(),
+        }
+    }
+
+    /// Its parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Diagnostics of the last tracked frame.
+    pub fn last_frame(&self) -> &FrameReport {
+        &self.report
+    }
+
+    /// The per-link cues and stage in effect for the next frame (`None` before `init`).
+    pub fn switching(&self) -> Option<&Switching> {
+        self.run.as_ref().map(|r| &r.switching)
+    }
+}
+
+impl Tracker for CoarseToFine {
+    fn info(&self) -> TrackerInfo {
+        TrackerInfo {
+            id: self.id.clone(),
+            paper: "Rauch et al. 2019, coarse-to-fine robot tracking (keypoint + edge P2L, sampled initialisation)".to_string(),
+            bodies: vec![MODEL_NAME.to_string()],
+            init: InitProtocol::SelfInitialised,
+            reference: false,
+            parameters: self.params.report(),
+        }
+    }
+
+    fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
+        let model = Arc::clone(&init.model);
+        if model.name() != MODEL_NAME {
+            return Err(TrackError::Unsupported(format!(
+                "{} tracks the `{MODEL_NAME}` model only, not `{}`",
+                self.id,
+                model.name()
+            )));
+        }
+        let palm = model.link_id(&self.params.palm_link).map_err(|e| {
+            TrackError::Unsupported(format!("palm_link `{}`: {e}", self.params.palm_link))
+        })?;
+        if init.cameras.is_empty() {
+            return Err(TrackError::Unsupported(format!(
+                "{} needs at least one camera",
+                self.id
+            )));
+        }
+        let links = model.links().len();
+        let columns = model.layout().tangent_len();
+        let cameras = init
+            .cameras
+            .iter()
+            .map(|_| CameraWork {
+                hypothesis: HypothesisRenderer::new(&model),
+                observed: ObservedEdges::new(self.params.canny),
+                model_edges: ModelEdges::new(),
+            })
+            .collect();
+        self.run = Some(Run {
+            roles: LinkRoles::new(&model, palm),
+            seed: init.seed,
+            state: None,
+            switching: Switching::new(links),
+            objective: Objective::new(links, columns),
+            poses: Poses::for_model(&model),
+            cameras,
+            model,
+        });
+        self.report = FrameReport::default();
+        Ok(())
+    }
+
+    fn track(&mut self, observation: &Observation) -> Result<Estimate, TrackError> {
+        let run = self
+            .run
+            .as_mut()
+            .ok_or_else(|| TrackError::Other(format!("{}: track called before init", self.id)))?;
+        if observation.views.len() != run.cameras.len() {
+            return Err(TrackError::Unsupported(format!(
+                "{}: {} views but {} cameras at init",
+                self.id,
+                observation.views.len(),
+                run.cameras.len()
+            )));
+        }
+        let params = &self.params;
+        let detections = observation.detections.as_deref();
+        let keypoints = accepted_keypoints(&run.model, &observation.views, detections, params);
+        let mut report = FrameReport {
+            keypoints_accepted: keypoints.len(),
+            ..FrameReport::default()
+        };
+        if run.state.is_none() {
+            let Some(distributions) = detections.and_then(|d| d.joint_distributions.as_ref())
+            else {
+                return Err(TrackError::Unsupported(format!(
+                    "{} initialises from joint-position distributions, but frame {} has none (use a detector that provides them)",
+                    self.id, observation.frame
+                )));
+            };
+            let mut rng = Stream::new(run.seed, "coarse_to_fine/initial_samples");
+            let base = run.model.layout().neutral();
+            let samples = sample_states(
+                distributions,
+                run.model.layout(),
+                &base,
+                params.init_samples,
+                &mut rng,
+            )
+            .map_err(|e| TrackError::Other(format!("{}: {e}", self.id)))?;
+            match select_sample(&run.model, samples, &keypoints, &mut run.poses) {
+                Some((q, objective)) => {
+                    run.state = Some(q);
+                    report.init_objective_m = Some(objective);
+                }
+                None => {
+                    self.report = report;
+                    return Ok(Estimate {
+                        lost: true,
+                        ..Estimate::default()
+                    });
+                }
+            }
+        }
+        let Some(mut q) = run.state.clone() else {
+            return Err(TrackError::Other(format!(
+                "{}: no state after initialisation",
+                self.id
+            )));
+        };
+        report.stage = Some(run.switching.stage());
+        report.links_on_edges = run.switching.links_on_edges();
+        let frame = FrameWork {
+            params,
+            model: &run.model,
+            roles: &run.roles,
+            switching: &run.switching,
+            keypoints: &keypoints,
+            views: &observation.views,
+        };
+        let edges_wanted = frame.edges_wanted();
+        if edges_wanted {
+            run.model
+                .forward_into(&q, &mut run.poses)
+                .map_err(|e| TrackError::Diverged(format!("{}: {e}", self.id)))?;
+            for (work, view) in run.cameras.iter_mut().zip(&observation.views) {
+                let rect = work
+                    .hypothesis
+                    .bounds(&view.camera, &run.poses, params.roi_margin_px)
+                    .unwrap_or(vision::Rect::new(0, 0, 0, 0));
+                work.observed.detect(&view.grey, rect);
+                report.observed_edge_pixels += work.observed.len();
+            }
+        }
+        let mut iterations = 0;
+        let mut diverged = false;
+        for _ in 0..params.iterations {
+            if run.model.forward_into(&q, &mut run.poses).is_err() {
+                diverged = true;
+                break;
+            }
+            run.objective.clear();
+            frame.add_keypoint_tasks(&mut run.objective, &run.poses);
+            if edges_wanted {
+                frame.add_edge_tasks(
+                    &mut run.objective,
+                    &run.poses,
+                    &mut run.cameras,
+                    &mut report,
+                );
+            }
+            let stage = run.switching.stage();
+            let active = run.roles.active_columns(stage);
+            let Some(delta) = run.objective.step(
+                |l| {
+                    LinkWeights::of(
+                        run.switching.cue(l),
+                        params.edge_weight,
+                        run.roles.tracked(l, stage),
+                    )
+                },
+                &active,
+                params.damping_m,
+                params.max_step_rad,
+            ) else {
+                break;
+            };
+            let mut next = run.model.layout().integrate(&q, delta.as_slice(), 1.0);
+            run.model.layout().project(&mut next);
+            if !next.iter().all(|v| v.is_finite()) {
+                diverged = true;
+                break;
+            }
+            q = next;
+            iterations += 1;
+        }
+        if run.model.forward_into(&q, &mut run.poses).is_err() {
+            diverged = true;
+        }
+        let distances = link_distances(&run.model, &run.poses, &keypoints);
+        let (error, confidence) = summary(&keypoints, &run.poses, params.link_switch_m);
+        run.switching.update(&run.roles, &distances, params);
+        report.keypoint_error_m = error;
+        let lost = diverged
+            || keypoints.len() < params.min_keypoints
+            || error.is_none_or(|e| e > params.lost_keypoint_error_m);
+        run.state = Some(q.clone());
+        self.report = report;
+        Ok(Estimate {
+            state: Some(q),
+            targets: Vec::new(),
+            confidence,
+            lost,
+            iterations,
+        })
+    }
+}
+
+/// The sample with the smallest keypoint objective and that objective; `None` without
+/// keypoints or samples.
+fn select_sample(
+    model: &Model,
+    samples: Vec<Vec<f64>>,
+    keypoints: &[KeypointObservation],
+    poses: &mut Poses,
+) -> Option<(Vec<f64>, f64)> {
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    for q in samples {
+        if model.forward_into(&q, poses).is_err() {
+            continue;
+        }
+        let objective = keypoint_objective(keypoints, poses)?;
+        if best.as_ref().is_none_or(|(_, b)| objective < *b) {
+            best = Some((q, objective));
+        }
+    }
+    best
+}
+
+/// Per-link keypoint distances at `poses`.
+fn link_distances(
+    model: &Model,
+    poses: &Poses,
+    keypoints: &[KeypointObservation],
+) -> Vec<LinkDistances> {
+    let mut out = vec![LinkDistances::default(); model.links().len()];
+    for k in keypoints {
+        if let Some(d) = out.get_mut(k.link.0) {
+            d.add(k.distance_m(poses));
+        }
+    }
+    out
+}
+
+/// The mean keypoint distance and the share within `near_m`.
+fn summary(keypoints: &[KeypointObservation], poses: &Poses, near_m: f64) -> (Option<f64>, f64) {
+    let error = keypoint_objective(keypoints, poses).filter(|e| e.is_finite());
+    let near = keypoints
+        .iter()
+        .filter(|k| k.distance_m(poses) < near_m)
+        .count();
+    let confidence = if keypoints.is_empty() {
+        0.0
+    } else {
+        near as f64 / keypoints.len() as f64
+    };
+    (error, confidence)
+}
+
+/// The read-only inputs of one frame's iterations.
+struct FrameWork<'a> {
+    params: &'a Params,
+    model: &'a Model,
+    roles: &'a LinkRoles,
+    switching: &'a Switching,
+    keypoints: &'a [KeypointObservation],
+    views: &'a [View],
+}
+
+impl FrameWork<'_> {
+    /// Whether any link tracked in the current stage uses edges.
+    fn edges_wanted(&self) -> bool {
+        let stage = self.switching.stage();
+        self.params.uses_edges()
+            && (0..self.model.links().len())
+                .any(|l| self.switching.cue(l) == Cue::Edges && self.roles.tracked(l, stage))
+    }
+
+    /// Whether `link`'s tasks of `cue` count now.
+    fn uses(&self, link: usize, cue: Cue) -> bool {
+        self.switching.cue(link) == cue && self.roles.tracked(link, self.switching.stage())
+    }
+
+    fn add_keypoint_tasks(&self, objective: &mut Objective, poses: &Poses) {
+        for k in self.keypoints {
+            if self.uses(k.link.0, Cue::Keypoints) {
+                let p = k.model_point(poses);
+                objective.add(Cue::Keypoints, self.model, poses, k.link, &p, &k.line);
+            }
+        }
+    }
+
+    fn add_edge_tasks(
+        &self,
+        objective: &mut Objective,
+        poses: &Poses,
+        cameras: &mut [CameraWork],
+        report: &mut FrameReport,
+    ) {
+        let rules = EdgeExtraction {
+            occluding_contours: self.params.occluding_contours,
+            depth_step_m: self.params.depth_step_m,
+            label_edges: self.params.label_edges,
+            stride: self.params.edge_stride,
+        };
+        let association = EdgeAssociation {
+            normal_tolerance_rad: self.params.edge_normal_tolerance_deg.to_radians() as f32,
+        };
+        report.edge_tasks = 0;
+        report.model_edge_pixels = 0;
+        for (work, view) in cameras.iter_mut().zip(self.views) {
+            let camera = &view.camera;
+            let Some(rect) = work.hypothesis.bounds(camera, poses, RENDER_MARGIN_PX) else {
+                continue;
+            };
+            let Some(region) = HypothesisRenderer::region(camera, rect, self.params.render_scale)
+            else {
+                continue;
+            };
+            let (depth, labels) = work.hypothesis.render(self.model, poses, &region);
+            report.renders += 1;
+            work.model_edges.extract(depth, labels, &region, &rules);
+            report.model_edge_pixels += work.model_edges.pixels().len();
+            let world_from_camera = camera.world_from_camera();
+            for edge in work.model_edges.pixels() {
+                if !self.uses(edge.link, Cue::Edges) {
+                    continue;
+                }
+                let Some([ox, oy]) = association.pair(&work.observed, edge) else {
+                    continue;
+                };
+                let line = LineOfSight::of_pixel(camera, ox, oy, None);
+                let p = world_from_camera * edge.point_camera;
+                let task = line.task(&p);
+                if task.d_v.norm() > self.params.edge_reject_m {
+                    continue;
+                }
+                objective.add_task(
+                    Cue::Edges,
+                    self.model,
+                    poses,
+                    LinkId(edge.link),
+                    &p,
+                    &line,
+                    &task,
+                );
+                report.edge_tasks += 1;
+            }
+        }
+    }
+}

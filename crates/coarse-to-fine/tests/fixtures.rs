@@ -1,0 +1,147 @@
+//! Shared fixtures: the reference KUKA scene rendered noise-free, perfect detections of it,
+//! and narrow joint distributions around a chosen state.
+
+use kinematics::Model;
+use render::reference::ReferenceScene;
+use render::{RenderOptions, Renderer};
+use std::f64::consts::{PI, TAU};
+use std::sync::{Arc, OnceLock};
+use track_api::{
+    Detections, JointDistributions, KeypointDetection, Observation, TrackerInit, View,
+};
+use vision::convert::rgb_to_gray;
+
+/// The reference scene (rendered once per test binary).
+pub struct Scene {
+    pub reference: ReferenceScene,
+    pub model: Arc<Model>,
+    pub view: View,
+    /// Perfect keypoint detections: every keypoint in the image; visible ones score 0.95,
+    /// hidden ones 0.3 (rejected by the tracker); depth read from the rendered depth.
+    pub keypoints: Vec<KeypointDetection>,
+}
+
+pub fn scene() -> &'static Scene {
+    static SCENE: OnceLock<Scene> = OnceLock::new();
+    SCENE.get_or_init(|| {
+        let reference = ReferenceScene::kuka(&kinematics::testing::robots_dir())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let geometry = reference
+            .scene_at(&reference.state)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (w, h) = reference.camera.size();
+        let mut renderer = Renderer::new(w as usize, h as usize);
+        let frame = renderer.render(
+            &reference.camera,
+            &geometry,
+            &reference.lighting,
+            &RenderOptions::ALL,
+        );
+        let view = View {
+            camera: Arc::new(reference.camera.clone()),
+            depth: Arc::new(frame.depth.clone()),
+            colour: Arc::new(frame.colour.clone()),
+            grey: Arc::new(rgb_to_gray(&frame.colour)),
+        };
+        let model = Arc::new(reference.model.clone());
+        let keypoints = perfect_keypoints(&model, &reference.state, &view);
+        Scene {
+            reference,
+            model,
+            view,
+            keypoints,
+        }
+    })
+}
+
+/// Detections at the true projections of `state`'s keypoints, with the depth image's readings.
+pub fn perfect_keypoints(model: &Model, state: &[f64], view: &View) -> Vec<KeypointDetection> {
+    let poses = model.forward(state).unwrap_or_else(|e| panic!("{e}"));
+    let world: Vec<_> = model
+        .keypoints()
+        .iter()
+        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
+        .collect();
+    render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
+        .into_iter()
+        .enumerate()
+        .filter(|(_, v)| v.in_image)
+        .map(|(k, v)| KeypointDetection {
+            keypoint: k,
+            pixel: v.pixel,
+            score: if v.visible { 0.95 } else { 0.3 },
+            depth_m: view
+                .depth
+                .get(v.pixel[0].round() as i64, v.pixel[1].round() as i64)
+                .copied()
+                .filter(|d| *d > 0.0)
+                .map(f64::from),
+        })
+        .collect()
+}
+
+/// Distributions with all mass in the 60-bin bin holding each value of `centre` (so samples
+/// land within 6 degrees of it).
+pub fn single_bin_distributions(model: &Model, centre: &[f64]) -> JointDistributions {
+    let bins = 60;
+    let params: Vec<String> = model
+        .layout()
+        .params()
+        .iter()
+        .map(|p| p.name.clone())
+        .collect();
+    let scores = centre
+        .iter()
+        .map(|&x| {
+            let b = (((x + PI).rem_euclid(TAU)) / TAU * bins as f64) as usize;
+            (0..bins)
+                .map(|i| if i == b.min(bins - 1) { 1.0 } else { 0.0 })
+                .collect()
+        })
+        .collect();
+    JointDistributions {
+        params,
+        lower: -PI,
+        upper: PI,
+        scores,
+    }
+}
+
+pub fn observation(
+    frame: usize,
+    view: &View,
+    keypoints: Vec<KeypointDetection>,
+    joints: Option<JointDistributions>,
+) -> Observation {
+    Observation {
+        frame,
+        time_s: frame as f64 / 30.0,
+        views: vec![view.clone()],
+        detections: Some(Arc::new(Detections {
+            detector: "perfect test detections".to_string(),
+            keypoints: vec![keypoints],
+            joint_distributions: joints,
+        })),
+    }
+}
+
+pub fn tracker_init(model: &Arc<Model>, view: &View, seed: u64) -> TrackerInit {
+    TrackerInit {
+        model: Arc::clone(model),
+        cameras: vec![Arc::clone(&view.camera)],
+        initial_state: None,
+        frame_rate_hz: 30.0,
+        seed,
+    }
+}
+
+/// World distance between the palm link origins of two states (m).
+pub fn palm_error_m(model: &Model, a: &[f64], b: &[f64]) -> f64 {
+    let palm = model
+        .link_id("sdh2_palm_link")
+        .unwrap_or_else(|e| panic!("{e}"));
+    let pa = model.forward(a).unwrap_or_else(|e| panic!("{e}"));
+    let pb = model.forward(b).unwrap_or_else(|e| panic!("{e}"));
+    (pa.world_from_link(palm).translation.vector - pb.world_from_link(palm).translation.vector)
+        .norm()
+}

@@ -1,0 +1,7 @@
+//! Integration tests of the coarse-to-fine tracker (one binary; see the modules).
+
+mod convergence;
+mod fixtures;
+mod p2l_gradient;
+mod protocol;
+mod sampling_statistics;
