@@ -57,7 +57,9 @@ fn main() {
                 cam.camera.name(),
                 t.body.visible_px,
                 t.body.unoccluded_px,
-                t.body.occlusion_ratio().map(|r| (r * 100.0).round() / 100.0),
+                t.body
+                    .occlusion_ratio()
+                    .map(|r| (r * 100.0).round() / 100.0),
                 t.keypoints.iter().filter(|k| k.visible).count(),
                 t.keypoints.len()
             );

@@ -10,12 +10,22 @@ fn main() {
     match scene::Scenario::parse_unchecked(std::path::Path::new(&path)) {
         Ok((scenario, sequence)) => {
             let layout = scenario.model().layout();
-            for truth in sequence.frames.iter().filter(|f| frames.is_empty() || frames.contains(&f.frame)) {
+            for truth in sequence
+                .frames
+                .iter()
+                .filter(|f| frames.is_empty() || frames.contains(&f.frame))
+            {
                 let values: Vec<String> = layout
                     .params()
                     .iter()
                     .zip(&truth.state)
-                    .map(|(p, v)| if p.kind.is_angle() { format!("{}={:.1}", p.name, v.to_degrees()) } else { format!("{}={:.4}", p.name, v) })
+                    .map(|(p, v)| {
+                        if p.kind.is_angle() {
+                            format!("{}={:.1}", p.name, v.to_degrees())
+                        } else {
+                            format!("{}={:.4}", p.name, v)
+                        }
+                    })
                     .collect();
                 println!("frame {}: {}", truth.frame, values.join(" "));
             }

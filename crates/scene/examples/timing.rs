@@ -52,17 +52,38 @@ fn main() {
     );
     let spec = &scenario.cameras()[0];
     let g = assets.geometry(&frames[0]);
-    let frame = renderer.render(&spec.camera, &g, assets.lighting(), &RenderOptions::ALL).clone();
+    let frame = renderer
+        .render(&spec.camera, &g, assets.lighting(), &RenderOptions::ALL)
+        .clone();
     let t = Instant::now();
     let mut colour = frame.colour.clone();
-    render::apply_colour(&spec.colour, &mut colour, &mut seeded::Stream::new(1, "timing"));
+    render::apply_colour(
+        &spec.colour,
+        &mut colour,
+        &mut seeded::Stream::new(1, "timing"),
+    );
     let mut depth = frame.depth.clone();
-    render::apply_depth(&spec.depth, &mut depth, &frame.normals, &spec.camera, &mut seeded::Stream::new(1, "timing"));
-    println!("sensor models: {:.2} ms per view", t.elapsed().as_secs_f64() * 1e3);
+    render::apply_depth(
+        &spec.depth,
+        &mut depth,
+        &frame.normals,
+        &spec.camera,
+        &mut seeded::Stream::new(1, "timing"),
+    );
+    println!(
+        "sensor models: {:.2} ms per view",
+        t.elapsed().as_secs_f64() * 1e3
+    );
     let t = Instant::now();
-    let settings = scene::RenderSettings { threads: Some(1), ..Default::default() };
+    let settings = scene::RenderSettings {
+        threads: Some(1),
+        ..Default::default()
+    };
     if let Err(e) = scene::render_sequence(&scenario, &settings) {
         eprintln!("{e}");
     }
-    println!("render_sequence at 1 thread: {:.1} ms per view", t.elapsed().as_secs_f64() * 1e3 / views as f64);
+    println!(
+        "render_sequence at 1 thread: {:.1} ms per view",
+        t.elapsed().as_secs_f64() * 1e3 / views as f64
+    );
 }

@@ -52,7 +52,11 @@ pub struct DatasetSummary {
 }
 
 /// Writes `rendered` (from `scenario`) into `dir`, which must not exist or be empty.
-pub fn write_dataset(dir: impl AsRef<Path>, scenario: &Scenario, rendered: &RenderedSequence) -> Result<DatasetSummary, DatasetError> {
+pub fn write_dataset(
+    dir: impl AsRef<Path>,
+    scenario: &Scenario,
+    rendered: &RenderedSequence,
+) -> Result<DatasetSummary, DatasetError> {
     let dir = dir.as_ref();
     check_shape(scenario, rendered)?;
     prepare_dir(dir)?;
@@ -60,7 +64,11 @@ pub fn write_dataset(dir: impl AsRef<Path>, scenario: &Scenario, rendered: &Rend
     for c in 0..cameras {
         for sub in ["rgb", "depth", "mask_visib"] {
             let path = scene_dir(dir, c).join(sub);
-            std::fs::create_dir_all(&path).map_err(|source| DatasetError::Io { path: path.clone(), source, frames_written: 0 })?;
+            std::fs::create_dir_all(&path).map_err(|source| DatasetError::Io {
+                path: path.clone(),
+                source,
+                frames_written: 0,
+            })?;
         }
     }
     // Images, frame by frame in parallel; each frame's result says whether all its files made it.
@@ -68,20 +76,38 @@ pub fn write_dataset(dir: impl AsRef<Path>, scenario: &Scenario, rendered: &Rend
         .into_par_iter()
         .map(|f| write_frame_images(dir, scenario, rendered, f))
         .collect();
-    let complete: Vec<usize> = results.iter().enumerate().filter(|(_, r)| r.is_ok()).map(|(f, _)| f).collect();
+    let complete: Vec<usize> = results
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_ok())
+        .map(|(f, _)| f)
+        .collect();
     let mut files: usize = results.iter().filter_map(|r| r.as_ref().ok()).sum();
     // The JSON files cover the complete frames, even when another frame failed.
-    files += write_json_files(dir, scenario, rendered, &complete).map_err(|e| with_frames(e, complete.len()))?;
+    files += write_json_files(dir, scenario, rendered, &complete)
+        .map_err(|e| with_frames(e, complete.len()))?;
     if let Some(Err(e)) = results.into_iter().find(|r| r.is_err()) {
         return Err(with_frames(e, complete.len()));
     }
-    Ok(DatasetSummary { dir: dir.to_path_buf(), frames: rendered.frames.len(), cameras, files })
+    Ok(DatasetSummary {
+        dir: dir.to_path_buf(),
+        frames: rendered.frames.len(),
+        cameras,
+        files,
+    })
 }
 
 fn with_frames(e: DatasetError, n: usize) -> DatasetError {
     match e {
-        DatasetError::Io { path, source, .. } => DatasetError::Io { path, source, frames_written: n },
-        DatasetError::Png { source, .. } => DatasetError::Png { source, frames_written: n },
+        DatasetError::Io { path, source, .. } => DatasetError::Io {
+            path,
+            source,
+            frames_written: n,
+        },
+        DatasetError::Png { source, .. } => DatasetError::Png {
+            source,
+            frames_written: n,
+        },
         other => other,
     }
 }
@@ -92,25 +118,42 @@ fn check_shape(scenario: &Scenario, rendered: &RenderedSequence) -> Result<(), D
     let consistent = rendered.frames.len() == scenario.frames()
         && rendered.truth.frames.len() == rendered.frames.len()
         && rendered.frames.iter().all(|f| f.views.len() == cameras)
-        && rendered.truth.frames.iter().all(|f| f.cameras.len() == cameras);
+        && rendered
+            .truth
+            .frames
+            .iter()
+            .all(|f| f.cameras.len() == cameras);
     if consistent {
         Ok(())
     } else {
-        Err(DatasetError::Mismatch { got: rendered.frames.len(), got_cameras, expected: scenario.frames(), expected_cameras: cameras })
+        Err(DatasetError::Mismatch {
+            got: rendered.frames.len(),
+            got_cameras,
+            expected: scenario.frames(),
+            expected_cameras: cameras,
+        })
     }
 }
 
 /// Creates `dir`, refusing one that holds anything.
 fn prepare_dir(dir: &Path) -> Result<(), DatasetError> {
-    let io = |source| DatasetError::Io { path: dir.to_path_buf(), source, frames_written: 0 };
+    let io = |source| DatasetError::Io {
+        path: dir.to_path_buf(),
+        source,
+        frames_written: 0,
+    };
     match std::fs::read_dir(dir) {
         Ok(mut entries) => {
             if entries.next().is_some() {
-                return Err(DatasetError::NotEmpty { dir: dir.to_path_buf() });
+                return Err(DatasetError::NotEmpty {
+                    dir: dir.to_path_buf(),
+                });
             }
             Ok(())
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => std::fs::create_dir_all(dir).map_err(io),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            std::fs::create_dir_all(dir).map_err(io)
+        }
         Err(e) => Err(io(e)),
     }
 }
@@ -121,32 +164,64 @@ pub fn scene_dir(dir: &Path, camera: usize) -> PathBuf {
 }
 
 /// Writes `bytes` to `path` atomically (temporary file, then rename).
-fn write_atomic(path: &Path, write: impl FnOnce(&Path) -> Result<(), DatasetError>) -> Result<(), DatasetError> {
+fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), DatasetError>,
+) -> Result<(), DatasetError> {
     let tmp = path.with_extension("partial");
     write(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(|source| DatasetError::Io { path: path.to_path_buf(), source, frames_written: 0 })
+    std::fs::rename(&tmp, path).map_err(|source| DatasetError::Io {
+        path: path.to_path_buf(),
+        source,
+        frames_written: 0,
+    })
 }
 
 fn png<T: vision::io::PngPixel>(path: &Path, image: &Image<T>) -> Result<(), DatasetError> {
-    write_atomic(path, |tmp| vision::io::write_png(tmp, image).map_err(|source| DatasetError::Png { source, frames_written: 0 }))
+    write_atomic(path, |tmp| {
+        vision::io::write_png(tmp, image).map_err(|source| DatasetError::Png {
+            source,
+            frames_written: 0,
+        })
+    })
 }
 
 fn text(path: &Path, contents: &str) -> Result<(), DatasetError> {
-    write_atomic(path, |tmp| std::fs::write(tmp, contents).map_err(|source| DatasetError::Io { path: tmp.to_path_buf(), source, frames_written: 0 }))
+    write_atomic(path, |tmp| {
+        std::fs::write(tmp, contents).map_err(|source| DatasetError::Io {
+            path: tmp.to_path_buf(),
+            source,
+            frames_written: 0,
+        })
+    })
 }
 
 /// rgb, depth and masks of frame `f` for every camera; returns the number of files.
-fn write_frame_images(dir: &Path, scenario: &Scenario, rendered: &RenderedSequence, f: usize) -> Result<usize, DatasetError> {
+fn write_frame_images(
+    dir: &Path,
+    scenario: &Scenario,
+    rendered: &RenderedSequence,
+    f: usize,
+) -> Result<usize, DatasetError> {
     let mut files = 0;
     for (c, view) in rendered.frames[f].views.iter().enumerate() {
         let scene = scene_dir(dir, c);
-        png(&scene.join("rgb").join(format!("{f:06}.png")), &*view.colour)?;
+        png(
+            &scene.join("rgb").join(format!("{f:06}.png")),
+            &*view.colour,
+        )?;
         let millimetres = depth_millimetres(&view.depth);
-        png(&scene.join("depth").join(format!("{f:06}.png")), &millimetres)?;
+        png(
+            &scene.join("depth").join(format!("{f:06}.png")),
+            &millimetres,
+        )?;
         files += 2;
         for (m, mask) in masks(scenario, &view.labels).iter().enumerate() {
             let gray = mask.map(|&v| if v { 255u8 } else { 0 });
-            png(&scene.join("mask_visib").join(format!("{f:06}_{m:06}.png")), &gray)?;
+            png(
+                &scene.join("mask_visib").join(format!("{f:06}_{m:06}.png")),
+                &gray,
+            )?;
             files += 1;
         }
     }
@@ -157,7 +232,11 @@ fn write_frame_images(dir: &Path, scenario: &Scenario, rendered: &RenderedSequen
 fn depth_millimetres(depth: &vision::DepthImage) -> Image<u16> {
     depth.map(|&d| {
         let mm = (f64::from(d) * 1e3).round();
-        if mm.is_finite() && (1.0..=f64::from(u16::MAX)).contains(&mm) { mm as u16 } else { 0 }
+        if mm.is_finite() && (1.0..=f64::from(u16::MAX)).contains(&mm) {
+            mm as u16
+        } else {
+            0
+        }
     })
 }
 
@@ -174,7 +253,9 @@ fn masks(scenario: &Scenario, labels: &vision::LabelImage) -> Vec<Mask> {
 /// A rotation as BOP writes it: 9 numbers, row-major.
 fn rotation_rows(p: &Pose) -> Vec<f64> {
     let m = p.rotation.matrix();
-    (0..3).flat_map(|r| (0..3).map(move |c| m[(r, c)])).collect()
+    (0..3)
+        .flat_map(|r| (0..3).map(move |c| m[(r, c)]))
+        .collect()
 }
 
 #[derive(Serialize)]
@@ -189,7 +270,10 @@ struct PoseJson {
 impl PoseJson {
     fn of(p: &Pose) -> Self {
         let t = p.translation.vector;
-        Self { r: rotation_rows(p), t_m: [t.x, t.y, t.z] }
+        Self {
+            r: rotation_rows(p),
+            t_m: [t.x, t.y, t.z],
+        }
     }
 }
 
@@ -248,7 +332,12 @@ fn counts_json(c: &PixelCounts) -> Value {
 
 fn artrack_json(scenario: &Scenario, truth: &FrameTruth, camera: &CameraTruth) -> Value {
     let seq = scenario.sequence();
-    let state: serde_json::Map<String, Value> = seq.state_names.iter().cloned().zip(truth.state.iter().map(|&v| json!(v))).collect();
+    let state: serde_json::Map<String, Value> = seq
+        .state_names
+        .iter()
+        .cloned()
+        .zip(truth.state.iter().map(|&v| json!(v)))
+        .collect();
     let links: Vec<Value> = seq
         .link_names
         .iter()
@@ -292,7 +381,12 @@ fn artrack_json(scenario: &Scenario, truth: &FrameTruth, camera: &CameraTruth) -
 
 /// dataset_artrack.json and, per camera, scene_camera.json, scene_gt.json and
 /// scene_gt_artrack.json over the frames `complete`. Returns the number of files.
-fn write_json_files(dir: &Path, scenario: &Scenario, rendered: &RenderedSequence, complete: &[usize]) -> Result<usize, DatasetError> {
+fn write_json_files(
+    dir: &Path,
+    scenario: &Scenario,
+    rendered: &RenderedSequence,
+    complete: &[usize],
+) -> Result<usize, DatasetError> {
     let seq = &rendered.truth;
     let cameras: Vec<Value> = scenario
         .cameras()
@@ -324,14 +418,25 @@ fn write_json_files(dir: &Path, scenario: &Scenario, rendered: &RenderedSequence
         "object_obj_id_base": OBJECT_OBJ_ID_BASE,
         "cameras": cameras,
     });
-    let pretty = |v: &Value| serde_json::to_string_pretty(v).unwrap_or_else(|_| v.to_string()) + "\n";
+    let pretty =
+        |v: &Value| serde_json::to_string_pretty(v).unwrap_or_else(|_| v.to_string()) + "\n";
     text(&dir.join("dataset_artrack.json"), &pretty(&header))?;
     let mut files = 1;
     for (c, spec) in scenario.cameras().iter().enumerate() {
         let scene = scene_dir(dir, c);
         let camera = &spec.camera;
-        text(&scene.join("scene_camera.json"), &frame_map(complete.iter().map(|&f| (f, camera_json(camera)))))?;
-        text(&scene.join("scene_gt.json"), &frame_map(complete.iter().map(|&f| (f, gt_json(camera, &seq.frames[f])))))?;
+        text(
+            &scene.join("scene_camera.json"),
+            &frame_map(complete.iter().map(|&f| (f, camera_json(camera)))),
+        )?;
+        text(
+            &scene.join("scene_gt.json"),
+            &frame_map(
+                complete
+                    .iter()
+                    .map(|&f| (f, gt_json(camera, &seq.frames[f]))),
+            ),
+        )?;
         let artrack = frame_map(complete.iter().map(|&f| {
             let truth = &seq.frames[f];
             (f, artrack_json(scenario, truth, &truth.cameras[c]))

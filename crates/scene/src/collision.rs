@@ -161,7 +161,11 @@ mod tests {
 
     #[test]
     fn contacts_do_not_depend_on_argument_order() {
-        let (cyl, fix) = parry_shape(&ShapeKind::Cylinder { radius: 0.09, length: 0.11 }).expect("primitive");
+        let (cyl, fix) = parry_shape(&ShapeKind::Cylinder {
+            radius: 0.09,
+            length: 0.11,
+        })
+        .expect("primitive");
         let link = kinematics::pose::translation(Vector3::new(0.0, 0.0, 0.045)) * fix;
         let (floor, floor_pose) = floor_slab(0.0);
         let depth = |p1: &Pose, g1: &SharedShape, p2: &Pose, g2: &SharedShape| {
@@ -172,7 +176,10 @@ mod tests {
         };
         let a = depth(&link, &cyl, &floor_pose, &floor).expect("touching");
         let b = depth(&floor_pose, &floor, &link, &cyl).expect("touching");
-        assert!((a + 0.01).abs() < 1e-5 && (b + 0.01).abs() < 1e-5, "{a} {b}");
+        assert!(
+            (a + 0.01).abs() < 1e-5 && (b + 0.01).abs() < 1e-5,
+            "{a} {b}"
+        );
     }
 
     #[test]

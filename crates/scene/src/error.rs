@@ -250,7 +250,9 @@ pub enum DatasetError {
         frames: usize,
     },
     /// The rendered sequence does not belong to this scenario.
-    #[error("the rendered sequence has {got} frame(s) x {got_cameras} camera(s) but the scenario has {expected} x {expected_cameras}; render it from this scenario")]
+    #[error(
+        "the rendered sequence has {got} frame(s) x {got_cameras} camera(s) but the scenario has {expected} x {expected_cameras}; render it from this scenario"
+    )]
     Mismatch {
         /// Frames in the sequence.
         got: usize,

@@ -19,7 +19,10 @@ pub use scenario::Scenario;
 pub use schema::ObjectRole;
 pub use simulate::simulate;
 pub mod rendering;
-pub use rendering::{RenderSettings, RenderedFrame, RenderedSequence, RenderedView, SceneAssets, render_sequence, render_sequence_with_progress};
+pub use rendering::{
+    RenderSettings, RenderedFrame, RenderedSequence, RenderedView, SceneAssets, render_sequence,
+    render_sequence_with_progress,
+};
 pub mod bop;
 pub mod export;
 pub use bop::{DatasetSummary, write_dataset};

@@ -30,7 +30,13 @@ pub(crate) fn object_poses(scenario: &Scenario) -> Result<Vec<Vec<Pose>>, Scenar
     if !needs_physics {
         return Ok(times
             .iter()
-            .map(|&t| scenario.objects.iter().map(|o| kinematic_pose(o, t)).collect())
+            .map(|&t| {
+                scenario
+                    .objects
+                    .iter()
+                    .map(|o| kinematic_pose(o, t))
+                    .collect()
+            })
             .collect());
     }
     simulate_drops(scenario, &times)
@@ -53,7 +59,9 @@ enum Handle {
 
 fn simulate_drops(scenario: &Scenario, times: &[f64]) -> Result<Vec<Vec<Pose>>, ScenarioError> {
     let spec = &scenario.physics;
-    let steps_per_frame = (spec.steps_per_second / scenario.frame_rate_hz).ceil().max(1.0);
+    let steps_per_frame = (spec.steps_per_second / scenario.frame_rate_hz)
+        .ceil()
+        .max(1.0);
     let dt = 1.0 / (scenario.frame_rate_hz * steps_per_frame);
     let pre_roll_steps = (spec.pre_roll_s / dt).round() as u64;
     let start_t = -(pre_roll_steps as f64) * dt;
@@ -105,7 +113,12 @@ fn simulate_drops(scenario: &Scenario, times: &[f64]) -> Result<Vec<Vec<Pose>>, 
     Ok(out)
 }
 
-fn check_in_world(scenario: &Scenario, object: &ObjectSpec, frame: usize, pose: &Pose) -> Result<(), ScenarioError> {
+fn check_in_world(
+    scenario: &Scenario,
+    object: &ObjectSpec,
+    frame: usize,
+    pose: &Pose,
+) -> Result<(), ScenarioError> {
     let p = pose.translation.vector;
     if !(p.iter().all(|c| c.is_finite()) && p.norm() < WORLD_RADIUS_M) {
         return Err(ScenarioError::Physics {
@@ -137,7 +150,12 @@ fn add_environment(world: &mut PhysicsWorld, scenario: &Scenario) {
     }
 }
 
-fn add_object(world: &mut PhysicsWorld, object: &ObjectSpec, start_t: f64, scenario: &Scenario) -> Result<Handle, ScenarioError> {
+fn add_object(
+    world: &mut PhysicsWorld,
+    object: &ObjectSpec,
+    start_t: f64,
+    scenario: &Scenario,
+) -> Result<Handle, ScenarioError> {
     let (shape, shape_from_parry) = parry_shape(&object.shape).ok_or_else(|| ScenarioError::Physics {
         file: scenario.path.clone(),
         message: format!(

@@ -106,7 +106,13 @@ pub fn check_plausibility(
             .map(|p| truth.world_from_link[p.link.unwrap_or(0)] * p.owner_from_parry)
             .collect();
         for &(i, j) in &link_pairs {
-            if let Some(depth) = penetration(&links[i], &link_world[i], &links[j], &link_world[j], &mut queries) {
+            if let Some(depth) = penetration(
+                &links[i],
+                &link_world[i],
+                &links[j],
+                &link_world[j],
+                &mut queries,
+            ) {
                 if depth > tolerance {
                     return Err(fail(&links[i], &links[j], depth));
                 }
@@ -154,10 +160,15 @@ fn penetration(a: &Piece, wa: &Pose, b: &Piece, wb: &Pose, queries: &mut usize) 
         return None;
     }
     *queries += 1;
-    let contact =
-        parry3d::query::contact(&to_glam(wa), a.shape.as_ref(), &to_glam(wb), b.shape.as_ref(), 0.0)
-            .ok()
-            .flatten()?;
+    let contact = parry3d::query::contact(
+        &to_glam(wa),
+        a.shape.as_ref(),
+        &to_glam(wb),
+        b.shape.as_ref(),
+        0.0,
+    )
+    .ok()
+    .flatten()?;
     (contact.dist < 0.0).then(|| -f64::from(contact.dist))
 }
 

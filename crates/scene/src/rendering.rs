@@ -124,13 +124,28 @@ impl SceneAssets {
         let mut environment = Vec::new();
         if let Some(table) = scenario.table() {
             let (world_from_box, half) = table.world_from_box();
-            environment.push(box_instance(table_label(scenario), world_from_box, half, surface(&table.surface, "table"), tessellation));
+            environment.push(box_instance(
+                table_label(scenario),
+                world_from_box,
+                half,
+                surface(&table.surface, "table"),
+                tessellation,
+            ));
         }
         if let Some(floor) = scenario.floor() {
             let thickness = 0.01;
-            let world_from_box = Pose::from_parts(Translation3::new(0.0, 0.0, floor.z - thickness / 2.0), nalgebra::Rotation3::identity());
+            let world_from_box = Pose::from_parts(
+                Translation3::new(0.0, 0.0, floor.z - thickness / 2.0),
+                nalgebra::Rotation3::identity(),
+            );
             let half = Vector3::new(floor.size / 2.0, floor.size / 2.0, thickness / 2.0);
-            environment.push(box_instance(floor_label(scenario), world_from_box, half, surface(&floor.surface, "floor"), tessellation));
+            environment.push(box_instance(
+                floor_label(scenario),
+                world_from_box,
+                half,
+                surface(&floor.surface, "floor"),
+                tessellation,
+            ));
         }
         let bg = &scenario.background().surface;
         let background = match bg.texture {
@@ -153,7 +168,14 @@ impl SceneAssets {
                 .collect(),
             ambient: scenario.ambient().intensity as f32,
         };
-        Self { model, body, objects, environment, background, lighting }
+        Self {
+            model,
+            body,
+            objects,
+            environment,
+            background,
+            lighting,
+        }
     }
 
     /// The lights.
@@ -178,9 +200,16 @@ impl SceneAssets {
 
     /// The full scene at one frame: body, objects, table and floor.
     pub fn geometry(&self, truth: &FrameTruth) -> SceneGeometry {
-        let mut instances = Vec::with_capacity(self.body.shapes().len() + self.objects.len() + self.environment.len());
+        let mut instances = Vec::with_capacity(
+            self.body.shapes().len() + self.objects.len() + self.environment.len(),
+        );
         self.body_instances(truth, &mut instances);
-        for (k, ((mesh, surface, shadows), world_from_object)) in self.objects.iter().zip(&truth.world_from_object).enumerate() {
+        for (k, ((mesh, surface, shadows), world_from_object)) in self
+            .objects
+            .iter()
+            .zip(&truth.world_from_object)
+            .enumerate()
+        {
             instances.push(Instance {
                 label: object_label(k),
                 mesh: Arc::clone(mesh),
@@ -190,7 +219,10 @@ impl SceneAssets {
             });
         }
         instances.extend(self.environment.iter().cloned());
-        SceneGeometry { instances, background: self.background.clone() }
+        SceneGeometry {
+            instances,
+            background: self.background.clone(),
+        }
     }
 
     /// The model the body meshes belong to.
@@ -199,10 +231,19 @@ impl SceneAssets {
     }
 }
 
-fn box_instance(label: u16, world_from_box: Pose, half: Vector3<f64>, surface: Surface, tessellation: &Tessellation) -> Instance {
+fn box_instance(
+    label: u16,
+    world_from_box: Pose,
+    half: Vector3<f64>,
+    surface: Surface,
+    tessellation: &Tessellation,
+) -> Instance {
     Instance {
         label,
-        mesh: Arc::new(tessellate(&ShapeKind::Box { half_extents: half }, tessellation)),
+        mesh: Arc::new(tessellate(
+            &ShapeKind::Box { half_extents: half },
+            tessellation,
+        )),
         world_from_mesh: world_from_box,
         surface,
         casts_shadows: false,
@@ -223,13 +264,19 @@ fn surface(spec: &SurfaceSpec, name: &str) -> Surface {
     };
     let seed = Stream::new(0, &format!("texture/{name}")).next_u64();
     let cell = t.cell_m as f32;
-    let colours = t.colours_srgb.map(|[a, b]| [linear(a), linear(b)]).unwrap_or([[1.0; 3]; 2]);
+    let colours = t
+        .colours_srgb
+        .map(|[a, b]| [linear(a), linear(b)])
+        .unwrap_or([[1.0; 3]; 2]);
     let texture = match t.kind {
         TextureKind::Checker => Texture::checker(cell, colours),
         TextureKind::Noise => Texture::noise(cell, colours, seed),
         TextureKind::Wood => Texture::wood(cell, seed),
     };
-    Surface { albedo, texture: Some(Arc::new(texture)) }
+    Surface {
+        albedo,
+        texture: Some(Arc::new(texture)),
+    }
 }
 
 /// The name of the noise stream of one image.
@@ -238,7 +285,10 @@ pub fn noise_stream_name(scenario: &str, camera: &str, frame: usize, image: &str
 }
 
 /// Renders every frame of `scenario` from every camera (see the module docs).
-pub fn render_sequence(scenario: &Scenario, settings: &RenderSettings) -> Result<RenderedSequence, DatasetError> {
+pub fn render_sequence(
+    scenario: &Scenario,
+    settings: &RenderSettings,
+) -> Result<RenderedSequence, DatasetError> {
     render_sequence_with_progress(scenario, settings, &|_| {})
 }
 
@@ -256,24 +306,40 @@ pub fn render_sequence_with_progress(
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads.max(1))
                 .build()
-                .map_err(|e| DatasetError::Threads { threads, message: e.to_string() })?;
+                .map_err(|e| DatasetError::Threads {
+                    threads,
+                    message: e.to_string(),
+                })?;
             Ok(pool.install(run))
         }
     }
 }
 
-fn render_all(scenario: &Scenario, settings: &RenderSettings, progress: &(dyn Fn(usize) + Sync)) -> RenderedSequence {
+fn render_all(
+    scenario: &Scenario,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(usize) + Sync),
+) -> RenderedSequence {
     let assets = SceneAssets::new(scenario, &settings.tessellation);
     let sequence = scenario.sequence();
     let cameras = scenario.cameras().len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let items: Vec<(usize, usize)> = (0..sequence.frames.len()).flat_map(|f| (0..cameras).map(move |c| (f, c))).collect();
+    let items: Vec<(usize, usize)> = (0..sequence.frames.len())
+        .flat_map(|f| (0..cameras).map(move |c| (f, c)))
+        .collect();
     let results: Vec<(RenderedView, CameraTruth)> = items
         .par_iter()
         .map_init(
             || Renderer::new(1, 1),
             |renderer, &(f, c)| {
-                let out = render_view(scenario, &assets, &sequence.frames[f], c, renderer, settings);
+                let out = render_view(
+                    scenario,
+                    &assets,
+                    &sequence.frames[f],
+                    c,
+                    renderer,
+                    settings,
+                );
                 progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
                 out
             },
@@ -306,22 +372,48 @@ fn render_view(
     let spec = &scenario.cameras()[camera_index];
     let camera = &spec.camera;
     let geometry = assets.geometry(truth);
-    let options = RenderOptions { colour: true, shadows: true, normals: true, labels: true };
+    let options = RenderOptions {
+        colour: true,
+        shadows: true,
+        normals: true,
+        labels: true,
+    };
     let frame = renderer.render(camera, &geometry, assets.lighting(), &options);
     let mut depth = frame.depth.clone();
     let mut colour = frame.colour.clone();
     let labels = frame.labels.clone();
     let normals = frame.normals.clone();
-    let keypoints = keypoint_truth(scenario.model(), truth, camera, &depth, settings.keypoint_tolerance_m);
+    let keypoints = keypoint_truth(
+        scenario.model(),
+        truth,
+        camera,
+        &depth,
+        settings.keypoint_tolerance_m,
+    );
     let mut body_instances = Vec::new();
     assets.body_instances(truth, &mut body_instances);
     let (_, body_labels) = renderer.render_depth_labels(camera, &body_instances);
     let camera_truth = pixel_truth(scenario, &labels, body_labels, keypoints);
-    let stream = |image: &str| Stream::new(scenario.seed(), &noise_stream_name(scenario.name(), camera.name(), truth.frame, image));
-    render::apply_depth(&spec.depth, &mut depth, &normals, camera, &mut stream("depth"));
+    let stream = |image: &str| {
+        Stream::new(
+            scenario.seed(),
+            &noise_stream_name(scenario.name(), camera.name(), truth.frame, image),
+        )
+    };
+    render::apply_depth(
+        &spec.depth,
+        &mut depth,
+        &normals,
+        camera,
+        &mut stream("depth"),
+    );
     render::apply_colour(&spec.colour, &mut colour, &mut stream("colour"));
     (
-        RenderedView { depth: Arc::new(depth), colour: Arc::new(colour), labels: Arc::new(labels) },
+        RenderedView {
+            depth: Arc::new(depth),
+            colour: Arc::new(colour),
+            labels: Arc::new(labels),
+        },
         camera_truth,
     )
 }
@@ -335,7 +427,13 @@ fn render_view(
 /// than the keypoint. The keypoint is visible when it projects into the image and the scene's
 /// depth at its pixel is not nearer than its own depth minus `exit_m` minus `tolerance_m`:
 /// nothing but the material of its own joint hides it.
-fn keypoint_truth(model: &Model, truth: &FrameTruth, camera: &kinematics::Camera, depth: &DepthImage, tolerance_m: f64) -> Vec<KeypointTruth> {
+fn keypoint_truth(
+    model: &Model,
+    truth: &FrameTruth,
+    camera: &kinematics::Camera,
+    depth: &DepthImage,
+    tolerance_m: f64,
+) -> Vec<KeypointTruth> {
     let views = render::keypoint_views(camera, &truth.keypoints_world, depth, tolerance_m);
     views
         .into_iter()
@@ -344,14 +442,26 @@ fn keypoint_truth(model: &Model, truth: &FrameTruth, camera: &kinematics::Camera
         .map(|((k, p), keypoint)| {
             let visible = k.in_image && {
                 let towards_camera = match camera.projection() {
-                    kinematics::Projection::Pinhole => (camera.world_from_camera().translation.vector - p.coords).normalize(),
-                    kinematics::Projection::Orthographic => -(camera.world_from_camera().rotation * Vector3::z()),
+                    kinematics::Projection::Pinhole => {
+                        (camera.world_from_camera().translation.vector - p.coords).normalize()
+                    }
+                    kinematics::Projection::Orthographic => {
+                        -(camera.world_from_camera().rotation * Vector3::z())
+                    }
                 };
-                let exit_m = own_material_depth(model, truth, keypoint.link.0, p, &towards_camera, camera);
+                let exit_m =
+                    own_material_depth(model, truth, keypoint.link.0, p, &towards_camera, camera);
                 let (x, y) = (k.pixel[0].round() as i64, k.pixel[1].round() as i64);
-                depth.get(x, y).is_some_and(|&d| d <= 0.0 || f64::from(d) >= k.depth_m - exit_m - tolerance_m)
+                depth
+                    .get(x, y)
+                    .is_some_and(|&d| d <= 0.0 || f64::from(d) >= k.depth_m - exit_m - tolerance_m)
             };
-            KeypointTruth { pixel: k.pixel, depth_m: k.depth_m, in_image: k.in_image, visible }
+            KeypointTruth {
+                pixel: k.pixel,
+                depth_m: k.depth_m,
+                in_image: k.in_image,
+                visible,
+            }
         })
         .collect()
 }
@@ -364,13 +474,29 @@ const MARCH_MAX_M: f64 = 0.3;
 /// The z-depth (camera frame) by which the ray from `p` towards the camera stays inside the
 /// shapes of link `link` and its neighbours (parent and children, looking through links
 /// without shapes).
-fn own_material_depth(model: &Model, truth: &FrameTruth, link: usize, p: &nalgebra::Point3<f64>, towards_camera: &Vector3<f64>, camera: &kinematics::Camera) -> f64 {
+fn own_material_depth(
+    model: &Model,
+    truth: &FrameTruth,
+    link: usize,
+    p: &nalgebra::Point3<f64>,
+    towards_camera: &Vector3<f64>,
+    camera: &kinematics::Camera,
+) -> f64 {
     let shapes: Vec<(Pose, &ShapeKind)> = neighbourhood(model, link)
         .into_iter()
         .filter_map(|l| truth.world_from_link.get(l).map(|w| (l, w)))
-        .flat_map(|(l, w)| model.links()[l].visuals.iter().map(move |s| ((w * s.link_from_shape).inverse(), &s.kind)))
+        .flat_map(|(l, w)| {
+            model.links()[l]
+                .visuals
+                .iter()
+                .map(move |s| ((w * s.link_from_shape).inverse(), &s.kind))
+        })
         .collect();
-    let inside = |q: &nalgebra::Point3<f64>| shapes.iter().any(|(shape_from_world, kind)| kind.signed_distance(&(shape_from_world * q)) <= 0.0);
+    let inside = |q: &nalgebra::Point3<f64>| {
+        shapes
+            .iter()
+            .any(|(shape_from_world, kind)| kind.signed_distance(&(shape_from_world * q)) <= 0.0)
+    };
     let mut t = 0.0;
     while t < MARCH_MAX_M && inside(&(p + towards_camera * (t + MARCH_STEP_M))) {
         t += MARCH_STEP_M;
@@ -405,21 +531,36 @@ fn neighbourhood(model: &Model, link: usize) -> Vec<usize> {
 }
 
 /// Per-link and per-object pixel counts from the full-scene and body-only label images.
-fn pixel_truth(scenario: &Scenario, labels: &LabelImage, body_labels: &LabelImage, keypoints: Vec<KeypointTruth>) -> CameraTruth {
+fn pixel_truth(
+    scenario: &Scenario,
+    labels: &LabelImage,
+    body_labels: &LabelImage,
+    keypoints: Vec<KeypointTruth>,
+) -> CameraTruth {
     let link_count = scenario.model().links().len();
     let objects = scenario.objects().len();
     let mut links = vec![PixelCounts::default(); link_count];
     let mut object_visible_px = vec![0u32; objects];
     for (label, v) in render::stats::visibility(labels, body_labels) {
         if let Some(l) = link_of_label(label).filter(|&l| l < link_count) {
-            links[l] = PixelCounts { visible_px: v.visible, unoccluded_px: v.unoccluded };
+            links[l] = PixelCounts {
+                visible_px: v.visible,
+                unoccluded_px: v.unoccluded,
+            };
         } else if let Some(k) = (0..objects).find(|&k| object_label(k) == label) {
             object_visible_px[k] = v.visible;
         }
     }
-    let body = links.iter().fold(PixelCounts::default(), |acc, l| PixelCounts {
-        visible_px: acc.visible_px + l.visible_px,
-        unoccluded_px: acc.unoccluded_px + l.unoccluded_px,
-    });
-    CameraTruth { keypoints, links, body, object_visible_px }
+    let body = links
+        .iter()
+        .fold(PixelCounts::default(), |acc, l| PixelCounts {
+            visible_px: acc.visible_px + l.visible_px,
+            unoccluded_px: acc.unoccluded_px + l.unoccluded_px,
+        });
+    CameraTruth {
+        keypoints,
+        links,
+        body,
+        object_visible_px,
+    }
 }

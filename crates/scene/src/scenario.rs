@@ -11,8 +11,8 @@ use crate::schema::ObjectRole;
 use crate::trajectory::{RotationTrack, ScalarTrack};
 use crate::truth::SceneSequence;
 use kinematics::{Camera, Model, Pose, ShapeKind};
-use render::{ColourSensor, DepthSensor};
 use nalgebra::{Translation3, Vector3};
+use render::{ColourSensor, DepthSensor};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -284,10 +284,7 @@ impl Scenario {
                 at: crate::error::Location::file(&self.path),
                 field: "frames".into(),
                 value: frames.to_string(),
-                fix: format!(
-                    "give 1 to {} frames",
-                    crate::validate::MAX_FRAMES
-                ),
+                fix: format!("give 1 to {} frames", crate::validate::MAX_FRAMES),
             });
         }
         let mut s = self.clone();

@@ -39,11 +39,20 @@ pub fn simulate(scenario: &Scenario) -> Result<SceneSequence, ScenarioError> {
         scenario: scenario.name.clone(),
         frame_rate_hz: scenario.frame_rate_hz,
         seed: scenario.seed,
-        state_names: model.layout().params().iter().map(|p| p.name.clone()).collect(),
+        state_names: model
+            .layout()
+            .params()
+            .iter()
+            .map(|p| p.name.clone())
+            .collect(),
         link_names: model.links().iter().map(|l| l.name.clone()).collect(),
         keypoint_names: model.keypoints().iter().map(|k| k.name.clone()).collect(),
         object_names: scenario.objects.iter().map(|o| o.name.clone()).collect(),
-        camera_names: scenario.cameras.iter().map(|c| c.camera.name().to_string()).collect(),
+        camera_names: scenario
+            .cameras
+            .iter()
+            .map(|c| c.camera.name().to_string())
+            .collect(),
         frames,
     })
 }

@@ -125,9 +125,8 @@ impl ScalarTrack {
             Interpolation::CubicSpline => {
                 let (m0, m1) = (self.moments[i], self.moments[i + 1]);
                 let (a, b) = ((t1 - t) / h, (t - t0) / h);
-                let value = a * v0
-                    + b * v1
-                    + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
+                let value =
+                    a * v0 + b * v1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
                 let rate = (v1 - v0) / h - (3.0 * a * a - 1.0) * h / 6.0 * m0
                     + (3.0 * b * b - 1.0) * h / 6.0 * m1;
                 let acc = a * m0 + b * m1;
@@ -234,7 +233,10 @@ impl RotationTrack {
         let relative = match interpolation {
             Interpolation::MinimumJerk => None,
             Interpolation::CubicSpline => {
-                let first = quats.first().copied().unwrap_or_else(UnitQuaternion::identity);
+                let first = quats
+                    .first()
+                    .copied()
+                    .unwrap_or_else(UnitQuaternion::identity);
                 let mut phis = Vec::with_capacity(quats.len());
                 for (k, q) in quats.iter().enumerate() {
                     let rel = first.inverse() * q;
@@ -292,7 +294,11 @@ impl RotationTrack {
         }
         let i = segment_of(&self.times, t);
         let tau = (t - self.times[i]) / (self.times[i + 1] - self.times[i]);
-        slerp(&self.rotations[i], &self.rotations[i + 1], minimum_jerk(tau))
+        slerp(
+            &self.rotations[i],
+            &self.rotations[i + 1],
+            minimum_jerk(tau),
+        )
     }
 }
 

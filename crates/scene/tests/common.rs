@@ -1,0 +1,46 @@
+//! Helpers shared by the test modules.
+
+use scene::Scenario;
+use std::path::{Path, PathBuf};
+
+/// The crate's folder.
+pub fn manifest_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The repository's scenarios folder.
+pub fn scenarios_dir() -> PathBuf {
+    manifest_dir().join("../../scenarios")
+}
+
+/// A scenario from text, as if it were a file in `tests/` (models resolve through the
+/// repository's robots/ folder).
+pub fn scenario(text: &str) -> Result<Scenario, scene::ScenarioError> {
+    Scenario::from_toml(&manifest_dir().join("tests").join("inline.toml"), text)
+}
+
+/// A fresh, empty scratch folder under the target's tmp dir.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("artrack-scene-tests-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Every `*.toml` directly in `dir`, sorted.
+pub fn toml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    files.retain(|p| p.extension().is_some_and(|e| e == "toml"));
+    files.sort();
+    files
+}
+
+/// FNV-1a over bytes (stable across platforms), for determinism hashes.
+pub fn fnv1a(hash: &mut u64, bytes: &[u8]) {
+    for &b in bytes {
+        *hash ^= u64::from(b);
+        *hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+}

@@ -1,0 +1,9 @@
+//! Integration tests of the scene crate (one binary, one module per topic).
+
+mod bad_corpus;
+mod common;
+mod physics;
+mod plausibility;
+mod rendering;
+mod shipped;
+mod trajectories;

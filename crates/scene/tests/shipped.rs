@@ -1,0 +1,77 @@
+//! Every shipped scenario loads (which validates, simulates and checks it) and the default
+//! suite lists them all; sweep families are consistent.
+
+use crate::common::{scenarios_dir, toml_files};
+use scene::Scenario;
+
+fn shipped() -> Vec<std::path::PathBuf> {
+    toml_files(&scenarios_dir())
+        .into_iter()
+        .filter(|p| {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            !name.starts_with('.') && !name.ends_with("-suite.toml")
+        })
+        .collect()
+}
+
+#[test]
+fn every_shipped_scenario_loads_and_passes_the_plausibility_check() {
+    let files = shipped();
+    assert!(files.len() >= 16, "{} scenarios", files.len());
+    let mut names = std::collections::BTreeSet::new();
+    for path in &files {
+        let s = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            names.insert(s.name().to_string()),
+            "duplicate name {}",
+            s.name()
+        );
+        let file_stem = path.file_stem().and_then(|n| n.to_str()).unwrap_or("");
+        assert_eq!(s.name(), file_stem, "a scenario's name is its file name");
+        scene::check_plausibility(&s, s.sequence()).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+#[test]
+fn the_default_suite_lists_every_shipped_scenario() {
+    let text =
+        std::fs::read_to_string(scenarios_dir().join("default-suite.toml")).expect("suite file");
+    let suite: toml::Table = toml::from_str(&text).expect("valid TOML");
+    let listed: Vec<String> = suite["scenario"]
+        .as_array()
+        .expect("[[scenario]] list")
+        .iter()
+        .filter_map(|e| e.get("path").and_then(|p| p.as_str()).map(str::to_string))
+        .collect();
+    for path in shipped() {
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("")
+            .to_string();
+        assert!(listed.contains(&name), "{name} is not in the default suite");
+    }
+    for p in &listed {
+        assert!(scenarios_dir().join(p).is_file(), "{p} does not exist");
+    }
+}
+
+#[test]
+fn sweep_members_share_a_family_and_grow() {
+    let mut members: Vec<(String, String, f64)> = shipped()
+        .iter()
+        .filter_map(|p| Scenario::load(p).ok())
+        .filter_map(|s| {
+            s.sweep()
+                .map(|w| (w.name.clone(), w.parameter.clone(), w.value))
+        })
+        .collect();
+    assert!(members.len() >= 5, "{members:?}");
+    members.sort_by(|a, b| a.2.total_cmp(&b.2));
+    assert!(
+        members
+            .iter()
+            .all(|m| m.0 == members[0].0 && m.1 == members[0].1)
+    );
+    assert!(members.windows(2).all(|w| w[0].2 < w[1].2));
+}
