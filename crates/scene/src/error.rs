@@ -72,6 +72,29 @@ impl fmt::Display for Collider {
     }
 }
 
+/// Two shapes of a scenario inter-penetrate at some frame.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "{}: frame {frame} (t = {time_s:.3} s): {first} and {second} inter-penetrate by {depth_mm:.2} mm (allowed {tolerance_mm:.2} mm); change the motion or the object placement, or list the pair in plausibility.allowed_contacts if the contact is intended",
+    file.display()
+)]
+pub struct Penetration {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// Frame index.
+    pub frame: usize,
+    /// Time of the frame.
+    pub time_s: f64,
+    /// First shape.
+    pub first: Collider,
+    /// Second shape.
+    pub second: Collider,
+    /// Penetration depth (mm).
+    pub depth_mm: f64,
+    /// The tolerance in force (mm).
+    pub tolerance_mm: f64,
+}
+
 /// Why a scenario cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
@@ -111,7 +134,7 @@ pub enum ScenarioError {
         /// Where the model is named.
         at: Location,
         /// The loader's error.
-        source: kinematics::ModelError,
+        source: Box<kinematics::ModelError>,
     },
     /// A camera is impossible.
     #[error("{at}: {field}: {source}")]
@@ -121,7 +144,7 @@ pub enum ScenarioError {
         /// The camera's field path.
         field: String,
         /// The camera model's error.
-        source: kinematics::CameraError,
+        source: Box<kinematics::CameraError>,
     },
     /// A mesh file could not be used.
     #[error("{at}: {field}: {message}")]
@@ -155,26 +178,8 @@ pub enum ScenarioError {
         upper: f64,
     },
     /// Two shapes inter-penetrate at some frame.
-    #[error(
-        "{}: frame {frame} (t = {time_s:.3} s): {first} and {second} inter-penetrate by {depth_mm:.2} mm (allowed {tolerance_mm:.2} mm); change the motion or the object placement, or list the pair in plausibility.allowed_contacts if the contact is intended",
-        file.display()
-    )]
-    Penetration {
-        /// The scenario file.
-        file: PathBuf,
-        /// Frame index.
-        frame: usize,
-        /// Time of the frame.
-        time_s: f64,
-        /// First shape.
-        first: Collider,
-        /// Second shape.
-        second: Collider,
-        /// Penetration depth (mm).
-        depth_mm: f64,
-        /// The tolerance in force (mm).
-        tolerance_mm: f64,
-    },
+    #[error("{0}")]
+    Penetration(Box<Penetration>),
     /// A reach script's target cannot be reached.
     #[error(
         "{at}: motion.script[{script}] (reach): the target of link \"{link}\" is {miss_mm:.1} mm (position) / {miss_deg:.1} deg (orientation) away at best; move the target closer, drop target_rpy or allow more joints"

@@ -1,10 +1,42 @@
-//! Scenes for artrack (docs in progress).
+//! Scenes for artrack: scenario files, ground-truth motion and physics, physical plausibility,
+//! rendering of observation sequences with per-camera ground truth, and datasets on disk.
+//!
+//! The flow, and the functions the command line and the harness call:
+//!
+//! 1. [`Scenario::load`] reads a `scenarios/*.toml` file, validates every field (errors name
+//!    the file, line, column and field, and what a valid value is), builds the motion, runs
+//!    [`simulate()`] (forward kinematics of the motion, rapier3d for dropped objects) and
+//!    [`check_plausibility`] (parry3d: no inter-penetration, joint limits), and keeps the
+//!    simulated [`truth::SceneSequence`].
+//! 2. [`render_sequence`] renders every frame from every camera with the `render` crate and
+//!    applies the seeded sensor models: observed depth and colour in memory (shared with
+//!    trackers through `Arc`s), plus ground truth per camera (keypoint projections and
+//!    visibility, per-link visible and unoccluded pixel counts, occlusion ratios).
+//! 3. [`write_dataset`] writes a rendered sequence in the BOP layout extended with articulated
+//!    ground truth; [`export_gltf`] writes one frame as binary glTF.
+//!
+//! Ground truth lives in this crate only. Trackers depend on `track-api`, never on `scene`, so
+//! they cannot name a ground-truth type; the harness builds their observations from the
+//! rendered images.
+//!
+//! Modules: [`scenario`] (validated types), [`motion`] and [`trajectory`] (keyframes, scripts,
+//! interpolation), [`ik`] (reach targets), [`physics`] (objects), [`plausibility`],
+//! [`collision`] (the glam/parry boundary), [`simulate`](mod@simulate), [`truth`], [`rendering`], [`bop`],
+//! [`export`], [`error`].
+//!
+//! The scenario schema and the dataset format follow (they are `scenarios/README.md`).
+//!
+#![doc = include_str!("../../../scenarios/README.md")]
+
+pub mod bop;
 pub mod collision;
 pub mod error;
+pub mod export;
 pub mod ik;
 pub mod motion;
 pub mod physics;
 pub mod plausibility;
+pub mod rendering;
 pub mod scenario;
 mod schema;
 pub mod simulate;
@@ -13,17 +45,27 @@ pub mod trajectory;
 pub mod truth;
 mod validate;
 
-pub use error::{Collider, DatasetError, Location, ScenarioError};
+pub use bop::{DatasetSummary, write_dataset};
+pub use error::{Collider, DatasetError, Location, Penetration, ScenarioError};
+pub use export::export_gltf;
 pub use plausibility::{PlausibilityReport, check_plausibility};
-pub use scenario::Scenario;
-pub use schema::ObjectRole;
-pub use simulate::simulate;
-pub mod rendering;
 pub use rendering::{
     RenderSettings, RenderedFrame, RenderedSequence, RenderedView, SceneAssets, render_sequence,
     render_sequence_with_progress,
 };
-pub mod bop;
-pub mod export;
-pub use bop::{DatasetSummary, write_dataset};
-pub use export::export_gltf;
+pub use scenario::Scenario;
+pub use schema::ObjectRole;
+pub use simulate::simulate;
+
+/// A terminal progress bar for [`render_sequence_with_progress`] (feature `progress`).
+#[cfg(feature = "progress")]
+pub fn progress_bar(total: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total as u64);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} views ({eta} left)")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}

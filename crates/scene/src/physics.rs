@@ -78,16 +78,16 @@ fn simulate_drops(scenario: &Scenario, times: &[f64]) -> Result<Vec<Vec<Pose>>, 
     let mut out = Vec::with_capacity(times.len());
     let mut step: u64 = 0;
     let frame_steps = steps_per_frame as u64;
-    for frame in 0..times.len() {
+    for (frame, &time_s) in times.iter().enumerate() {
         // Step until the simulated time reaches this frame's time.
         let target_step = pre_roll_steps + frame as u64 * frame_steps;
         while step < target_step {
             let t_next = start_t + (step + 1) as f64 * dt;
             for (object, handle) in scenario.objects.iter().zip(&handles) {
-                if let (Handle::Path(h), ObjectMotion::Path(track)) = (handle, &object.motion) {
-                    if let Some(body) = world.bodies.get_mut(*h) {
-                        body.set_next_kinematic_position(to_glam(&track.pose_at(t_next)));
-                    }
+                if let (Handle::Path(h), ObjectMotion::Path(track)) = (handle, &object.motion)
+                    && let Some(body) = world.bodies.get_mut(*h)
+                {
+                    body.set_next_kinematic_position(to_glam(&track.pose_at(t_next)));
                 }
             }
             world.step();
@@ -96,7 +96,7 @@ fn simulate_drops(scenario: &Scenario, times: &[f64]) -> Result<Vec<Vec<Pose>>, 
         let mut poses = Vec::with_capacity(handles.len());
         for (object, handle) in scenario.objects.iter().zip(&handles) {
             let pose = match handle {
-                Handle::Fixed => kinematic_pose(object, times[frame]),
+                Handle::Fixed => kinematic_pose(object, time_s),
                 Handle::Path(h) | Handle::Dynamic(h) => {
                     let body = world.bodies.get(*h).ok_or_else(|| ScenarioError::Physics {
                         file: scenario.path.clone(),

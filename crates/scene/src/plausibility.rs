@@ -15,7 +15,7 @@
 //! the frame, the two shapes and the penetration depth.
 
 use crate::collision::{floor_slab, parry_shape, to_glam};
-use crate::error::{Collider, ScenarioError};
+use crate::error::{Collider, Penetration, ScenarioError};
 use crate::scenario::Scenario;
 use crate::truth::SceneSequence;
 use kinematics::{LinkId, Model, Pose};
@@ -81,14 +81,16 @@ pub fn check_plausibility(
         .collect();
     let mut queries = 0;
     for truth in &sequence.frames {
-        let fail = |first: &Piece, second: &Piece, depth_m: f64| ScenarioError::Penetration {
-            file: scenario.path.clone(),
-            frame: truth.frame,
-            time_s: truth.time_s,
-            first: first.owner.clone(),
-            second: second.owner.clone(),
-            depth_mm: depth_m * 1e3,
-            tolerance_mm: tolerance * 1e3,
+        let fail = |first: &Piece, second: &Piece, depth_m: f64| {
+            ScenarioError::Penetration(Box::new(Penetration {
+                file: scenario.path.clone(),
+                frame: truth.frame,
+                time_s: truth.time_s,
+                first: first.owner.clone(),
+                second: second.owner.clone(),
+                depth_mm: depth_m * 1e3,
+                tolerance_mm: tolerance * 1e3,
+            }))
         };
         if let Some(v) = model.layout().violations(&truth.state, 1e-9).first() {
             return Err(ScenarioError::JointLimit {
@@ -112,10 +114,9 @@ pub fn check_plausibility(
                 &links[j],
                 &link_world[j],
                 &mut queries,
-            ) {
-                if depth > tolerance {
-                    return Err(fail(&links[i], &links[j], depth));
-                }
+            ) && depth > tolerance
+            {
+                return Err(fail(&links[i], &links[j], depth));
             }
         }
         let object_world: Vec<Pose> = objects
@@ -132,10 +133,10 @@ pub fn check_plausibility(
                 if allowed(&piece.owner, &other.owner) {
                     continue;
                 }
-                if let Some(depth) = penetration(piece, world, other, other_world, &mut queries) {
-                    if depth > tolerance {
-                        return Err(fail(piece, other, depth));
-                    }
+                if let Some(depth) = penetration(piece, world, other, other_world, &mut queries)
+                    && depth > tolerance
+                {
+                    return Err(fail(piece, other, depth));
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! A validated scenario: the body, its motion, objects, environment, lights and cameras.
 //!
 //! [`Scenario::load`] reads a file, validates every field (see the SCHEMA section of the crate
-//! docs), simulates the ground truth ([`crate::simulate`]) and checks that it is physically
+//! docs), simulates the ground truth ([`crate::simulate()`]) and checks that it is physically
 //! plausible ([`crate::plausibility`]); only a scenario that passes all three is returned,
 //! with its simulated [`SceneSequence`] kept for rendering.
 
@@ -88,7 +88,7 @@ pub enum ObjectMotion {
     /// Never moves.
     Static(Pose),
     /// Follows waypoints (kinematic: it pushes dropped objects but nothing pushes it).
-    Path(PoseTrack),
+    Path(Box<PoseTrack>),
     /// Released at `initial` and simulated by rapier3d until it settles.
     Dropped {
         /// world_from_object at release.

@@ -148,7 +148,7 @@ impl<'a> SourceMap<'a> {
                 }
                 Seg::Index(i) => value
                     .and_then(|v| v.as_array())
-                    .and_then(|a| a.iter().nth(*i))
+                    .and_then(|a| a.get(*i))
                     .map(|item| (item.span().start, item.get_ref())),
             };
             match found {

@@ -4,7 +4,7 @@
 //! name them, let alone read them. The harness hands trackers observations built from the
 //! rendered images and keeps the truth for the scorer.
 //!
-//! [`crate::simulate`] fills the motion part (state, link and object poses, keypoints in the
+//! [`crate::simulate()`] fills the motion part (state, link and object poses, keypoints in the
 //! world); [`crate::render_sequence`] adds one [`CameraTruth`] per camera (keypoint
 //! projections and visibility, per-link visible and unoccluded pixel counts).
 

@@ -238,14 +238,14 @@ impl Validator<'_, '_> {
         if let Some(i) = objects
             .iter()
             .position(|o| matches!(o.motion, ObjectMotion::Dropped { .. }))
+            && table.is_none()
+            && floor.is_none()
         {
-            if table.is_none() && floor.is_none() {
-                return Err(self.invalid(
-                    &root().key("object").index(i).key("motion"),
-                    "\"dropped\"",
-                    "a dropped object needs something to land on: add a [table] or a [floor]",
-                ));
-            }
+            return Err(self.invalid(
+                &root().key("object").index(i).key("motion"),
+                "\"dropped\"",
+                "a dropped object needs something to land on: add a [table] or a [floor]",
+            ));
         }
         let background = self.background(f.background.as_ref())?;
         let lights = f
@@ -349,7 +349,7 @@ impl Validator<'_, '_> {
                     let model = kinematics::load_model(&candidate).map_err(|source| {
                         ScenarioError::Model {
                             at: self.at(&p),
-                            source,
+                            source: Box::new(source),
                         }
                     })?;
                     return Ok((model, candidate));
@@ -924,7 +924,7 @@ impl Validator<'_, '_> {
                     &o.pose,
                     "a path object is placed by its waypoints",
                 )?;
-                ObjectMotion::Path(self.waypoints(&p.key("waypoint"), &o.waypoints)?)
+                ObjectMotion::Path(Box::new(self.waypoints(&p.key("waypoint"), &o.waypoints)?))
             }
         };
         Ok(ObjectSpec {
@@ -1292,7 +1292,7 @@ impl Validator<'_, '_> {
         let camera_error = |source| ScenarioError::Camera {
             at: self.at(p),
             field: p.to_string(),
-            source,
+            source: Box::new(source),
         };
         let camera = match (&c.look_at, &c.pose) {
             (Some(_), Some(_)) => return Err(self.invalid(&p.key("pose"), "(given)", "give look_at or pose, not both")),

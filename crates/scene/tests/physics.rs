@@ -112,10 +112,7 @@ fn physics_is_deterministic() {
     }
     // the seed changes sensor noise only, never the physics
     let c = a.with_seed(99);
-    assert_eq!(
-        c.sequence().frames,
-        a.sequence().frames.iter().cloned().collect::<Vec<_>>()
-    );
+    assert_eq!(c.sequence().frames, a.sequence().frames.to_vec());
 }
 
 #[test]

@@ -44,18 +44,17 @@ state = { index_j1 = -8, middle_j1 = 8 }
 
 #[test]
 fn fingers_pressed_into_each_other_are_refused_with_frame_pair_and_depth() {
-    let e = scenario(&hand(SPREAD_INTO_EACH_OTHER, ""))
-        .err()
-        .expect("refused");
+    let e = scenario(&hand(SPREAD_INTO_EACH_OTHER, "")).expect_err("refused");
     match &e {
-        ScenarioError::Penetration {
-            frame,
-            first,
-            second,
-            depth_mm,
-            tolerance_mm,
-            ..
-        } => {
+        ScenarioError::Penetration(p) => {
+            let scene::Penetration {
+                frame,
+                first,
+                second,
+                depth_mm,
+                tolerance_mm,
+                ..
+            } = p.as_ref();
             let names = [first, second].map(|c| match c {
                 Collider::Link { link, .. } => link.clone(),
                 other => format!("{other}"),
@@ -76,16 +75,13 @@ fn fingers_pressed_into_each_other_are_refused_with_frame_pair_and_depth() {
 
 #[test]
 fn allowed_contacts_skip_a_pair() {
-    let e = scenario(&hand(SPREAD_INTO_EACH_OTHER, ""))
-        .err()
-        .expect("refused");
-    let ScenarioError::Penetration {
-        first: Collider::Link { link: a, .. },
-        second: Collider::Link { link: b, .. },
-        ..
-    } = e
+    let e = scenario(&hand(SPREAD_INTO_EACH_OTHER, "")).expect_err("refused");
+    let ScenarioError::Penetration(p) = e else {
+        panic!("expected a penetration");
+    };
+    let (Collider::Link { link: a, .. }, Collider::Link { link: b, .. }) = (&p.first, &p.second)
     else {
-        panic!("expected a link-link penetration");
+        panic!("expected a link-link penetration: {p}");
     };
     // Allow every index/middle pair that may touch; the motion then passes.
     let pairs: Vec<String> = ["index_link1", "index_link2", "index_link3"]
@@ -101,7 +97,9 @@ fn allowed_contacts_skip_a_pair() {
         pairs.join(", ")
     );
     assert!(
-        pairs.iter().any(|p| p.contains(&a) && p.contains(&b)),
+        pairs
+            .iter()
+            .any(|pair| pair.contains(a.as_str()) && pair.contains(b.as_str())),
         "{a} {b}"
     );
     scenario(&hand(SPREAD_INTO_EACH_OTHER, &extra)).expect("allowed pairs are not checked");
@@ -144,16 +142,16 @@ xyz = [0.2, 0.0, 0.3]
 t_s = 1.0
 xyz = [0.0, 0.0, 0.3]
 "#;
-    let e = scenario(&hand("", extra)).err().expect("refused");
-    let ScenarioError::Penetration {
+    let e = scenario(&hand("", extra)).expect_err("refused");
+    let ScenarioError::Penetration(p) = &e else {
+        panic!("expected a penetration, got {e}");
+    };
+    let scene::Penetration {
         frame,
         first,
         second,
         ..
-    } = &e
-    else {
-        panic!("expected a penetration, got {e}");
-    };
+    } = p.as_ref();
     assert!(
         matches!(second, Collider::Object { name } if name == "rod"),
         "{second}"
@@ -183,8 +181,7 @@ state = { index_j3 = 100 }
             .replace("frames = 11", "frames = 21")
             .replace("frame_rate_hz = 10.0", "frame_rate_hz = 20.0"),
     )
-    .err()
-    .expect("overshoots");
+    .expect_err("overshoots");
     match e {
         ScenarioError::JointLimit {
             param,
