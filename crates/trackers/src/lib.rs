@@ -19,7 +19,10 @@ impl TrackerFactory {
     /// A factory from a constructor.
     pub fn new(make: impl Fn() -> Box<dyn Tracker> + Send + Sync + 'static) -> Self {
         let info = make().info();
-        Self { info, make: Box::new(make) }
+        Self {
+            info,
+            make: Box::new(make),
+        }
     }
 
     /// A new, uninitialised tracker.
@@ -28,9 +31,37 @@ impl TrackerFactory {
     }
 }
 
-/// Every registered tracker variant, in a stable order.
+/// Every registered tracker variant, in a stable order: DigitEyes (Rehg & Kanade 1993), then
+/// the coarse-to-fine arm tracker (Rauch et al. 2019).
 pub fn registry() -> Vec<TrackerFactory> {
-    Vec::new()
+    let digiteyes = digiteyes::variants().into_iter().map(TrackerFactory::new);
+    let coarse_to_fine = coarse_to_fine::variants()
+        .into_iter()
+        .map(|v| TrackerFactory::new(move || v.make()));
+    digiteyes.chain(coarse_to_fine).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_are_unique_and_published_methods_are_not_references() {
+        let all = registry();
+        assert!(
+            all.len() >= 4,
+            "digiteyes and coarse-to-fine variants are registered"
+        );
+        let mut ids: Vec<&str> = all.iter().map(|f| f.info.id.as_str()).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), all.len(), "duplicate tracker ids");
+        assert!(
+            all.iter()
+                .all(|f| !f.info.reference && !f.info.bodies.is_empty())
+        );
+        assert!(find("coarse_to_fine").is_some_and(|f| f.make().info().id == "coarse_to_fine"));
+    }
 }
 
 /// The variant with this id.
