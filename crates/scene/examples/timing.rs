@@ -62,6 +62,8 @@ fn main() {
         &mut colour,
         &mut seeded::Stream::new(1, "timing"),
     );
+    let colour_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
     let mut depth = frame.depth.clone();
     render::apply_depth(
         &spec.depth,
@@ -71,7 +73,8 @@ fn main() {
         &mut seeded::Stream::new(1, "timing"),
     );
     println!(
-        "sensor models: {:.2} ms per view",
+        "sensor models per view: colour {:.2} ms, depth {:.2} ms",
+        colour_s * 1e3,
         t.elapsed().as_secs_f64() * 1e3
     );
     let t = Instant::now();

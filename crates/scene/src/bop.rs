@@ -163,18 +163,27 @@ pub fn scene_dir(dir: &Path, camera: usize) -> PathBuf {
     dir.join(format!("{camera:06}"))
 }
 
-/// Writes `bytes` to `path` atomically (temporary file, then rename).
+/// Writes `path` atomically: `write` fills `<path>.partial`, which is renamed into place
+/// on success and removed on failure.
 fn write_atomic(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), DatasetError>,
 ) -> Result<(), DatasetError> {
-    let tmp = path.with_extension("partial");
-    write(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(|source| DatasetError::Io {
-        path: path.to_path_buf(),
-        source,
-        frames_written: 0,
-    })
+    let name = path
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!("{name}.partial"));
+    let result = write(&tmp).and_then(|()| {
+        std::fs::rename(&tmp, path).map_err(|source| DatasetError::Io {
+            path: path.to_path_buf(),
+            source,
+            frames_written: 0,
+        })
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 fn png<T: vision::io::PngPixel>(path: &Path, image: &Image<T>) -> Result<(), DatasetError> {

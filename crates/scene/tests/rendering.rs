@@ -302,6 +302,31 @@ fn datasets_are_the_same_bytes_at_any_thread_count() {
 }
 
 #[test]
+fn a_frame_that_cannot_be_written_keeps_the_others() {
+    let s = scenario(&small_scene(false)).expect("valid scenario");
+    let mut r = render(&s, 2);
+    // An empty image cannot be a PNG: frame 2 of camera 0 fails, the rest must be kept.
+    r.frames[2].views[0].colour = std::sync::Arc::new(vision::Rgb8::new(0, 0, [0; 3]));
+    let dir = scratch("partial");
+    let e = scene::write_dataset(&dir, &s, &r).expect_err("frame 2 fails");
+    let message = e.to_string();
+    assert!(
+        message.contains("000002.png") && message.contains("3 frame(s) were written"),
+        "{message}"
+    );
+    let gt: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("000000/scene_gt_artrack.json")).expect("written"),
+    )
+    .expect("valid JSON");
+    let frames: Vec<&String> = gt.as_object().expect("object").keys().collect();
+    assert_eq!(frames, ["0", "1", "3"]);
+    assert!(dir.join("000000/rgb/000003.png").is_file());
+    assert!(!dir.join("000000/rgb/000002.png").exists());
+    assert!(!dir.join("000000/rgb/000002.png.partial").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_sequence_from_another_scenario_is_refused() {
     let s = scenario(&small_scene(false)).expect("valid scenario");
     let shorter = s.with_frames(2).expect("shorter");
@@ -335,4 +360,33 @@ fn gltf_export_writes_a_binary_gltf() {
         .unwrap_or_default();
     assert!(e.contains("frame 9 does not exist"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mesh_objects_and_orthographic_cameras_render() {
+    let text = small_scene(false)
+        .replace(
+            "[table]",
+            r#"[[object]]
+name = "wedge"
+role = "distractor"
+shape = { type = "mesh", path = "meshes/wedge.obj", scale = [2, 2, 2] }
+pose = { xyz = [0.05, -0.05, 0.2] }
+colour_srgb = [0.8, 0.3, 0.2]
+
+[table]"#,
+        )
+        .replace(
+            "name = \"side\"",
+            "name = \"side\"\nprojection = \"orthographic\"\npixels_per_m = 150",
+        )
+        .replace("horizontal_fov = 45\n", "");
+    let s = scenario(&text).expect("valid scenario");
+    let r = render(&s, 2);
+    let f = &r.truth.frames[0];
+    assert!(f.cameras[0].object_visible_px[0] > 0, "the wedge is seen");
+    assert!(
+        f.cameras[1].body.visible_px > 0,
+        "the orthographic camera sees the hand"
+    );
 }
