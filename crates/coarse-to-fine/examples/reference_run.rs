@@ -7,7 +7,8 @@
 //!
 //! Environment knobs: `SEED` (default 1) for the sampled start, `SCALE` for
 //! `render_scale`, `VISIBLE_ONLY=1` to detect only the visible keypoints (hidden ones then
-//! score 0.3 and are rejected, as with the simulated detector's defaults).
+//! score 0.3 and are rejected, as with the simulated detector's defaults), `FRAMES` (default
+//! 30), `VARIANT` to run one variant only, `QUIET=1` to print the summaries only.
 
 use coarse_to_fine::CoarseToFine;
 use render::reference::ReferenceScene;
@@ -97,7 +98,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let palm = model.link_id("sdh2_palm_link")?;
     let palm_true = poses.world_from_link(palm).translation.vector;
+    let only: Option<String> = env("VARIANT");
+    let quiet = std::env::var_os("QUIET").is_some();
     for variant in coarse_to_fine::variants() {
+        if only.as_ref().is_some_and(|id| id != variant.id) {
+            continue;
+        }
         let mut params = variant.params.clone();
         if let Some(scale) = env("SCALE") {
             params.render_scale = scale;
@@ -111,7 +117,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             seed: env("SEED").unwrap_or(1),
         })?;
         let mut times = Vec::new();
-        for f in 0..30 {
+        for f in 0..env("FRAMES").unwrap_or(30) {
             let observation = Observation {
                 frame: f,
                 time_s: f as f64 / 30.0,
@@ -137,6 +143,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
             let r = tracker.last_frame();
+            if quiet {
+                continue;
+            }
             println!(
                 "{:18} frame {f:2}: palm {:6.2} mm, max joint error {:.4} rad, keypoint error {:.2} mm, {:?}, {} links on edges, {} edge tasks, lost {}, {ms:.2} ms",
                 variant.id,

@@ -38,7 +38,7 @@ use nalgebra::Point3;
 use render::{LINK_LABEL_BASE, OBJECT_LABEL_BASE};
 use vision::canny::{Canny, CannyParams, EdgeMap};
 use vision::distance::DistanceTransform;
-use vision::{DepthImage, GrayF32, Image, LabelImage, Rect};
+use vision::{DepthImage, GrayF32, LabelImage, Rect};
 
 /// Radius (region pixels) of the neighbourhood whose edge pixels fit the local contour line.
 pub const NORMAL_RADIUS_PX: i64 = 3;
@@ -110,12 +110,17 @@ impl ObservedEdges {
     /// The nearest observed edge of full-image pixel (x, y), refined to sub-pixel position;
     /// `None` outside the rectangle or without edges.
     pub fn nearest(&self, x: i64, y: i64) -> Option<ObservedEdge> {
+        self.nearest_if(x, y, |_| true)
+    }
+
+    /// [`ObservedEdges::nearest`], refined only if `accept(normal)` holds (`None` otherwise).
+    pub fn nearest_if(&self, x: i64, y: i64, accept: impl Fn(f32) -> bool) -> Option<ObservedEdge> {
         let (cx, cy) = (x - self.rect.x as i64, y - self.rect.y as i64);
         if cx < 0 || cy < 0 || cx >= self.rect.width as i64 || cy >= self.rect.height as i64 {
             return None;
         }
         let (ex, ey) = self.distance.nearest_at(cx as usize, cy as usize)?;
-        let normal_rad = self.edges.normal_at(ex, ey)?;
+        let normal_rad = self.edges.normal_at(ex, ey).filter(|n| accept(*n))?;
         let [sx, sy] = self.subpixel(ex, ey, normal_rad);
         Some(ObservedEdge {
             position: [sx + self.rect.x as f64, sy + self.rect.y as f64],
@@ -191,10 +196,17 @@ pub struct EdgeExtraction {
 
 /// The model edge pixels of one render, with reusable buffers.
 pub struct ModelEdges {
+    /// Whether each region pixel shows a link.
+    body: Vec<bool>,
     /// Edge pixels found (region x, y, link), before the stride.
     found: Vec<(usize, usize, usize)>,
-    /// 1 + index into `found` at every edge pixel, 0 elsewhere.
-    index: Image<u32>,
+    /// 1 + link of every edge pixel, 0 elsewhere, on the region grid padded by
+    /// [`NORMAL_RADIUS_PX`] on every side (so the line fit needs no bounds checks).
+    edge_link: Vec<u16>,
+    /// Width of the padded grid.
+    padded_width: usize,
+    /// The line fit's neighbourhood: (dx, dy, offset in the padded grid).
+    disc: Vec<(i32, i32, isize)>,
     /// The extracted edge pixels.
     pixels: Vec<ModelEdgePixel>,
 }
@@ -209,8 +221,11 @@ impl ModelEdges {
     /// No edges yet.
     pub fn new() -> Self {
         Self {
+            body: Vec::new(),
             found: Vec::new(),
-            index: Image::new(0, 0, 0),
+            edge_link: Vec::new(),
+            padded_width: 0,
+            disc: Vec::new(),
             pixels: Vec::new(),
         }
     }
@@ -235,25 +250,31 @@ impl ModelEdges {
         if labels.size() != (w, h) {
             return;
         }
-        self.index.reset(w, h, 0);
         let (d, l) = (depth.as_slice(), labels.as_slice());
+        self.body.clear();
+        self.body
+            .extend(l.iter().zip(d).map(|(&label, &z)| is_body(label, z)));
+        self.prepare_grid(w, h);
+        let r = NORMAL_RADIUS_PX as usize;
         for y in 0..h {
             for x in 0..w {
                 let i = y * w + x;
-                if is_body(l[i], d[i]) && is_edge(d, l, w, h, x, y, rules) {
-                    self.found.push((x, y, usize::from(l[i] - LINK_LABEL_BASE)));
-                    *self.index.at_mut(x, y) = self.found.len() as u32;
+                if self.body[i] && self.is_edge(d, l, w, h, x, y, rules) {
+                    let link = usize::from(l[i] - LINK_LABEL_BASE);
+                    self.found.push((x, y, link));
+                    self.edge_link[(y + r) * self.padded_width + x + r] = l[i];
                 }
             }
         }
         let stride = rules.stride.max(1);
-        for &(x, y, link) in self.found.iter().step_by(stride) {
+        for k in (0..self.found.len()).step_by(stride) {
+            let (x, y, link) = self.found[k];
             let point_camera =
                 region
                     .camera
                     .backproject(x as f64, y as f64, f64::from(d[y * w + x]));
             let outward = mask_gradient_normal(labels, x, y);
-            let normal = self.fitted_normal(x, y, link).unwrap_or(outward);
+            let normal = self.fitted_normal(x, y).unwrap_or(outward);
             // point the normal out of the link
             let normal_rad = if (normal - outward).cos() < 0.0 {
                 normal + std::f32::consts::PI
@@ -270,41 +291,82 @@ impl ModelEdges {
         }
     }
 
-    /// The normal (radians, either sign) of the principal axis of `link`'s edge pixels near
-    /// (x, y), when the fit is well conditioned.
-    fn fitted_normal(&self, x: usize, y: usize, link: usize) -> Option<f32> {
+    /// Clears the padded edge grid for a `w` x `h` region and builds the fit's neighbourhood.
+    fn prepare_grid(&mut self, w: usize, h: usize) {
         let r = NORMAL_RADIUS_PX;
-        let (mut n, mut sx, mut sy, mut sxx, mut sxy, mut syy) = (0usize, 0.0, 0.0, 0.0, 0.0, 0.0);
+        self.padded_width = w + 2 * r as usize;
+        self.edge_link.clear();
+        self.edge_link
+            .resize(self.padded_width * (h + 2 * r as usize), 0);
+        let width = self.padded_width as isize;
+        self.disc.clear();
         for dy in -r..=r {
             for dx in -r..=r {
-                if dx * dx + dy * dy > r * r {
-                    continue;
+                if dx * dx + dy * dy <= r * r {
+                    self.disc
+                        .push((dx as i32, dy as i32, dy as isize * width + dx as isize));
                 }
-                let Some(&k) = self.index.get(x as i64 + dx, y as i64 + dy) else {
-                    continue;
-                };
-                if k == 0 || self.found[k as usize - 1].2 != link {
-                    continue;
-                }
-                let (fx, fy) = (dx as f64, dy as f64);
-                n += 1;
-                sx += fx;
-                sy += fy;
-                sxx += fx * fx;
-                sxy += fx * fy;
-                syy += fy * fy;
             }
         }
-        if n < FIT_MIN_PIXELS {
+    }
+
+    /// Whether body pixel (x, y) lies on a silhouette, an occluding contour or (optionally) a
+    /// link boundary; neighbours outside the region do not count.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn is_edge(
+        &self,
+        depth: &[f32],
+        labels: &[u16],
+        w: usize,
+        h: usize,
+        x: usize,
+        y: usize,
+        rules: &EdgeExtraction,
+    ) -> bool {
+        let i = y * w + x;
+        let breaks = |n: usize| {
+            !self.body[n]
+                || (rules.occluding_contours
+                    && f64::from(depth[n]) > f64::from(depth[i]) + rules.depth_step_m)
+                || (rules.label_edges && labels[n] != labels[i] && depth[n] > depth[i])
+        };
+        (x > 0 && breaks(i - 1))
+            || (x + 1 < w && breaks(i + 1))
+            || (y > 0 && breaks(i - w))
+            || (y + 1 < h && breaks(i + w))
+    }
+
+    /// The normal (radians, either sign) of the principal axis of the edge pixels of the same
+    /// link as (x, y) within [`NORMAL_RADIUS_PX`], when the fit is well conditioned.
+    fn fitted_normal(&self, x: usize, y: usize) -> Option<f32> {
+        let r = NORMAL_RADIUS_PX as usize;
+        let centre = (y + r) * self.padded_width + x + r;
+        let own = self.edge_link[centre];
+        let (mut n, mut sx, mut sy, mut sxx, mut sxy, mut syy) =
+            (0i32, 0i32, 0i32, 0i32, 0i32, 0i32);
+        for &(dx, dy, offset) in &self.disc {
+            if self.edge_link[centre.wrapping_add_signed(offset)] == own {
+                n += 1;
+                sx += dx;
+                sy += dy;
+                sxx += dx * dx;
+                sxy += dx * dy;
+                syy += dy * dy;
+            }
+        }
+        if (n as usize) < FIT_MIN_PIXELS {
             return None;
         }
-        let nf = n as f64;
-        let (mx, my) = (sx / nf, sy / nf);
-        let (cxx, cxy, cyy) = (sxx / nf - mx * mx, sxy / nf - mx * my, syy / nf - my * my);
+        let nf = f64::from(n);
+        let (mx, my) = (f64::from(sx) / nf, f64::from(sy) / nf);
+        let cxx = f64::from(sxx) / nf - mx * mx;
+        let cxy = f64::from(sxy) / nf - mx * my;
+        let cyy = f64::from(syy) / nf - my * my;
         let half_trace = 0.5 * (cxx + cyy);
         let spread = (0.25 * (cxx - cyy).powi(2) + cxy * cxy).sqrt();
         let (major, minor) = (half_trace + spread, half_trace - spread);
-        if major < FIT_MIN_ANISOTROPY * minor.max(0.0) || major <= 0.0 {
+        if major <= 0.0 || major < FIT_MIN_ANISOTROPY * minor.max(0.0) {
             return None;
         }
         let tangent = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
@@ -326,32 +388,6 @@ pub fn contour_offset_px(normal_rad: f32, scale: usize) -> f64 {
 #[inline]
 fn is_body(label: u16, depth_m: f32) -> bool {
     (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&label) && depth_m > 0.0
-}
-
-/// Whether body pixel (x, y) lies on a silhouette, an occluding contour or (optionally) a link
-/// boundary; neighbours outside the region do not count.
-#[inline]
-fn is_edge(
-    depth: &[f32],
-    labels: &[u16],
-    w: usize,
-    h: usize,
-    x: usize,
-    y: usize,
-    rules: &EdgeExtraction,
-) -> bool {
-    let i = y * w + x;
-    let d = depth[i];
-    let breaks = |n: usize| {
-        let dn = depth[n];
-        !is_body(labels[n], dn)
-            || (rules.occluding_contours && f64::from(dn) > f64::from(d) + rules.depth_step_m)
-            || (rules.label_edges && labels[n] != labels[i] && dn > d)
-    };
-    (x > 0 && breaks(i - 1))
-        || (x + 1 < w && breaks(i + 1))
-        || (y > 0 && breaks(i - w))
-        || (y + 1 < h && breaks(i + w))
 }
 
 /// The Sobel gradient direction of the indicator "same label as (x, y)", pointing outwards.

@@ -62,10 +62,10 @@ pub struct Params {
     /// A depth step larger than this between neighbouring model pixels is an occluding
     /// contour (m).
     pub depth_step_m: f64,
-    /// A keypoint's depth reading is trusted only if its 3 x 3 neighbourhood in the observed
-    /// depth image has returns within this of it (m); otherwise the line of sight starts at
-    /// the camera (at depth discontinuities a reading may belong to the background).
-    pub keypoint_depth_discontinuity_m: f64,
+    /// A keypoint's line of sight starts at the nearest depth return within this many pixels
+    /// of the detection (see [`crate::keypoints`] for why). Default 3 (twice the simulated
+    /// detector's pixel noise); 0 takes the detected pixel's own reading, as in the paper.
+    pub keypoint_depth_window_px: usize,
     /// The frame is reported lost when the mean keypoint P2L distance after the iterations is
     /// above this (m).
     pub lost_keypoint_error_m: f64,
@@ -96,7 +96,7 @@ impl Default for Params {
             label_edges: false,
             occluding_contours: false,
             depth_step_m: 0.02,
-            keypoint_depth_discontinuity_m: 0.03,
+            keypoint_depth_window_px: 3,
             lost_keypoint_error_m: 0.05,
             min_keypoints: 4,
             canny: CannyParams::default(),
@@ -131,8 +131,8 @@ impl Params {
             ("occluding_contours", self.occluding_contours.to_string()),
             ("depth_step_m", self.depth_step_m.to_string()),
             (
-                "keypoint_depth_discontinuity_m",
-                self.keypoint_depth_discontinuity_m.to_string(),
+                "keypoint_depth_window_px",
+                self.keypoint_depth_window_px.to_string(),
             ),
             (
                 "lost_keypoint_error_m",

@@ -1,18 +1,17 @@
 //! Simulated keypoint detections: what a heatmap maximum would report for each true keypoint.
 //!
-//! Per camera and model keypoint, with `f` the keypoint's occluded fraction and
-//! `x(f) = x_visible + f (x_occluded - x_visible)` (parameters in
-//! [`crate::params::KeypointParams`]):
+//! Per camera and model keypoint, with `x(f)` the parameter blended by the keypoint's occluded
+//! fractions as [`crate::params::KeypointParams`] describes (`x_visible` when unoccluded):
 //!
 //! 1. a keypoint that does not project into the image (behind the camera or outside it) is
 //!    never reported;
-//! 2. it is dropped with probability `dropout(f)`;
+//! 2. it is dropped with probability `dropout`;
 //! 3. otherwise, with probability `outlier_rate`, the report is an outlier: a pixel drawn
 //!    uniformly from the distractor objects' pixels (uniformly over the image when none is in
 //!    view), with a score uniform in `[outlier_score_min, outlier_score_max]`;
 //! 4. otherwise it is the true projection plus isotropic Gaussian noise of standard deviation
-//!    `pixel_sigma(f)` per axis (clamped into the image), with a score
-//!    `N(score(f), score_sigma)` clamped to [0, 1];
+//!    `pixel_sigma` per axis (clamped into the image), with a score `N(score, score_sigma)`
+//!    clamped to [0, 1];
 //! 5. the depth reading is the **observed** depth image at the reported pixel (rounded to
 //!    the nearest pixel centre), `None` where the sensor has no return: never the true depth.
 //!
@@ -90,9 +89,17 @@ pub fn detect_keypoint(
     if !truth.view.in_image || width == 0 || height == 0 {
         return None;
     }
-    let f = truth.occluded_fraction.clamp(0.0, 1.0);
-    let lerp = |visible: f64, occluded: f64| visible + f * (occluded - visible);
-    if draws.dropout < lerp(params.dropout_visible, params.dropout_occluded) {
+    let by_objects = truth.occluded_fraction.clamp(0.0, 1.0);
+    let by_body = truth.self_occluded_fraction.clamp(0.0, 1.0 - by_objects);
+    let blend = |visible: f64, occluded: f64, self_occluded: f64| {
+        (visible + by_objects * (occluded - visible) + by_body * (self_occluded - visible)).max(0.0)
+    };
+    let dropout = blend(
+        params.dropout_visible,
+        params.dropout_occluded,
+        params.dropout_self_occluded,
+    );
+    if draws.dropout < dropout {
         return None;
     }
     let (pixel, score) = if draws.outlier < params.outlier_rate {
@@ -101,13 +108,21 @@ pub fn detect_keypoint(
             + draws.outlier_score * (params.outlier_score_max - params.outlier_score_min);
         (pixel, score)
     } else {
-        let sigma = lerp(params.pixel_sigma_px, params.occluded_pixel_sigma_px);
+        let sigma = blend(
+            params.pixel_sigma_px,
+            params.occluded_pixel_sigma_px,
+            params.self_occluded_pixel_sigma_px,
+        );
         let [u, v] = truth.view.pixel;
         let pixel = [
             (u + sigma * draws.noise[0]).clamp(0.0, width as f64 - 1.0),
             (v + sigma * draws.noise[1]).clamp(0.0, height as f64 - 1.0),
         ];
-        let mean = lerp(params.score_visible, params.score_occluded);
+        let mean = blend(
+            params.score_visible,
+            params.score_occluded,
+            params.score_self_occluded,
+        );
         let score = (mean + params.score_sigma * draws.score_noise).clamp(0.0, 1.0);
         (pixel, score)
     };
@@ -157,6 +172,7 @@ mod tests {
                 visible: occluded_fraction < 0.5,
             },
             occluded_fraction,
+            self_occluded_fraction: 0.0,
         }
     }
 

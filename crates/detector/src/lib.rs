@@ -26,7 +26,7 @@ pub mod truth;
 
 pub use error::DetectorError;
 pub use params::{JointDistributionParams, KeypointParams, SimulatedDetectorParams};
-pub use truth::{CameraTruth, DetectorTruth, KeypointTruth, OcclusionProbe};
+pub use truth::{CameraTruth, DetectorTruth, KeypointTruth, Occlusion, OcclusionProbe};
 
 use kinematics::Model;
 use seeded::Stream;

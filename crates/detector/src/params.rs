@@ -26,9 +26,11 @@ pub struct SimulatedDetectorParams {
 
 /// How true keypoints become detections (see [`crate::keypoints`] for the exact model).
 ///
-/// Quantities that depend on occlusion are linear in the keypoint's occluded fraction `f` in
-/// [0, 1] ([`crate::KeypointTruth::occluded_fraction`]): `x(f) = x_visible + f (x_occluded -
-/// x_visible)`.
+/// Quantities that depend on occlusion are linear in the keypoint's two occluded fractions
+/// ([`crate::KeypointTruth`]), `f_o` by scene objects and `f_s` by the body itself:
+/// `x = x_visible + f_o (x_occluded - x_visible) + f_s (x_self_occluded - x_visible)`, clamped
+/// to its range. A keypoint hidden by the robot itself is easier for a detector trained on
+/// every projected keypoint than one hidden by an object: it keeps a usable score by default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct KeypointParams {
@@ -36,17 +38,24 @@ pub struct KeypointParams {
     /// (a heatmap peak of a 3 px Gaussian target, Rauch et al. sec. III-B, found to about half
     /// its width).
     pub pixel_sigma_px: f64,
-    /// Pixel noise of a fully occluded keypoint that is still reported (px). Default 6.
+    /// Pixel noise of a keypoint fully hidden by objects that is still reported (px).
+    /// Default 6.
     pub occluded_pixel_sigma_px: f64,
+    /// Pixel noise of a keypoint fully hidden by the body itself (px). Default 3.
+    pub self_occluded_pixel_sigma_px: f64,
     /// Probability of missing an unoccluded keypoint. Default 0.02.
     pub dropout_visible: f64,
-    /// Probability of missing a fully occluded keypoint. Default 0.8.
+    /// Probability of missing a keypoint fully hidden by objects. Default 0.8.
     pub dropout_occluded: f64,
+    /// Probability of missing a keypoint fully hidden by the body itself. Default 0.1.
+    pub dropout_self_occluded: f64,
     /// Mean score of an unoccluded keypoint. Default 0.9.
     pub score_visible: f64,
-    /// Mean score of a fully occluded keypoint. Default 0.3 (below the tracker's 0.5 cut, as a
-    /// heatmap guessing through an occluder peaks low).
+    /// Mean score of a keypoint fully hidden by objects. Default 0.3 (below the tracker's 0.5
+    /// cut, as a heatmap guessing through an occluder peaks low).
     pub score_occluded: f64,
+    /// Mean score of a keypoint fully hidden by the body itself. Default 0.7.
+    pub score_self_occluded: f64,
     /// Standard deviation of the score around its mean (clamped to [0, 1]). Default 0.08.
     pub score_sigma: f64,
     /// Probability that a reported keypoint is replaced by an outlier on a distractor object
@@ -63,10 +72,13 @@ impl Default for KeypointParams {
         Self {
             pixel_sigma_px: 1.5,
             occluded_pixel_sigma_px: 6.0,
+            self_occluded_pixel_sigma_px: 3.0,
             dropout_visible: 0.02,
             dropout_occluded: 0.8,
+            dropout_self_occluded: 0.1,
             score_visible: 0.9,
             score_occluded: 0.3,
+            score_self_occluded: 0.7,
             score_sigma: 0.08,
             outlier_rate: 0.02,
             outlier_score_min: 0.5,
@@ -178,9 +190,18 @@ impl KeypointParams {
             self.occluded_pixel_sigma_px,
         )?;
         unit("keypoints.dropout_visible", self.dropout_visible)?;
+        non_negative(
+            "keypoints.self_occluded_pixel_sigma_px",
+            self.self_occluded_pixel_sigma_px,
+        )?;
         unit("keypoints.dropout_occluded", self.dropout_occluded)?;
+        unit(
+            "keypoints.dropout_self_occluded",
+            self.dropout_self_occluded,
+        )?;
         unit("keypoints.score_visible", self.score_visible)?;
         unit("keypoints.score_occluded", self.score_occluded)?;
+        unit("keypoints.score_self_occluded", self.score_self_occluded)?;
         non_negative("keypoints.score_sigma", self.score_sigma)?;
         unit("keypoints.outlier_rate", self.outlier_rate)?;
         unit("keypoints.outlier_score_min", self.outlier_score_min)?;
@@ -241,8 +262,12 @@ impl SimulatedDetectorParams {
             String::new()
         };
         format!(
-            "simulated detector (not a CNN): true keypoints + {} px noise, dropout {} unoccluded to {} occluded, outliers {}{joints}",
-            k.pixel_sigma_px, k.dropout_visible, k.dropout_occluded, k.outlier_rate
+            "simulated detector (not a CNN): true keypoints + {} px noise, dropout {} unoccluded, {} hidden by objects, {} self-occluded, outliers {}{joints}",
+            k.pixel_sigma_px,
+            k.dropout_visible,
+            k.dropout_occluded,
+            k.dropout_self_occluded,
+            k.outlier_rate
         )
     }
 }

@@ -7,16 +7,19 @@
 //! **perfect** (noise-free) depth render of the full scene and its label image, through
 //! `render::stats::keypoint_views`.
 //!
-//! Occluded fraction of a keypoint ([`OcclusionProbe`]): the share of the pixels within
-//! `radius_px` of its true projection (inside the image) whose rendered depth is nearer than
-//! the keypoint by more than `tolerance_m`. A heatmap peak is built from a neighbourhood, so
-//! a keypoint half covered by an occluder's edge is half occluded; a keypoint on the far side
-//! of its own link (self-occlusion) counts as occluded too.
+//! Occluded fractions of a keypoint ([`OcclusionProbe`]): among the pixels within `radius_px`
+//! of its true projection (inside the image), the share whose rendered depth is nearer than
+//! the keypoint by more than `tolerance_m` and that show a scene object (occlusion) or the body
+//! itself (self-occlusion, e.g. a keypoint on the far side of its own link). A heatmap peak is
+//! built from a neighbourhood, so a keypoint half covered by an occluder's edge is half
+//! occluded. The two are kept apart because a detector trained on every projected keypoint,
+//! visible or not (Rauch et al. sec. III-B), can infer a self-occluded keypoint from the
+//! visible robot but not one hidden behind an object.
 
 use crate::error::DetectorError;
 use kinematics::{Camera, Model};
 use nalgebra::Point3;
-use render::KeypointView;
+use render::{KeypointView, LINK_LABEL_BASE, OBJECT_LABEL_BASE};
 use vision::{DepthImage, LabelImage};
 
 /// Ground truth of one frame, for simulated detectors.
@@ -44,8 +47,19 @@ pub struct CameraTruth {
 pub struct KeypointTruth {
     /// Projection, depth and visibility (from `render::keypoint_views`).
     pub view: KeypointView,
-    /// Occluded fraction in [0, 1] (see the module docs); 1 outside the image.
+    /// Fraction in [0, 1] hidden by scene objects (see the module docs); 1 outside the image.
     pub occluded_fraction: f64,
+    /// Fraction in [0, 1] hidden by the body itself; 0 outside the image.
+    pub self_occluded_fraction: f64,
+}
+
+/// The two occluded fractions of one keypoint.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Occlusion {
+    /// Hidden by scene objects.
+    pub by_objects: f64,
+    /// Hidden by the body itself.
+    pub by_body: f64,
 }
 
 /// How the occluded fraction of a keypoint is measured.
@@ -68,15 +82,24 @@ impl Default for OcclusionProbe {
 }
 
 impl OcclusionProbe {
-    /// The occluded fraction of a keypoint seen as `view` against the perfect scene depth.
-    pub fn occluded_fraction(&self, view: &KeypointView, scene_depth: &DepthImage) -> f64 {
+    /// The occluded fractions of a keypoint seen as `view` against the perfect depth and
+    /// labels of the full scene.
+    pub fn occlusion(
+        &self,
+        view: &KeypointView,
+        scene_depth: &DepthImage,
+        scene_labels: &LabelImage,
+    ) -> Occlusion {
         if !view.in_image {
-            return 1.0;
+            return Occlusion {
+                by_objects: 1.0,
+                by_body: 0.0,
+            };
         }
         let (cx, cy) = (view.pixel[0].round() as i64, view.pixel[1].round() as i64);
         let r = self.radius_px as i64;
         let limit_m = view.depth_m - self.tolerance_m;
-        let (mut inside, mut hidden) = (0u32, 0u32);
+        let (mut inside, mut by_objects, mut by_body) = (0u32, 0u32, 0u32);
         for dy in -r..=r {
             for dx in -r..=r {
                 if dx * dx + dy * dy > r * r {
@@ -87,34 +110,49 @@ impl OcclusionProbe {
                 };
                 inside += 1;
                 if d > 0.0 && f64::from(d) < limit_m {
-                    hidden += 1;
+                    let label = scene_labels.get(cx + dx, cy + dy).copied().unwrap_or(0);
+                    if (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&label) {
+                        by_body += 1;
+                    } else {
+                        by_objects += 1;
+                    }
                 }
             }
         }
         if inside == 0 {
-            1.0
-        } else {
-            f64::from(hidden) / f64::from(inside)
+            return Occlusion {
+                by_objects: 1.0,
+                by_body: 0.0,
+            };
+        }
+        Occlusion {
+            by_objects: f64::from(by_objects) / f64::from(inside),
+            by_body: f64::from(by_body) / f64::from(inside),
         }
     }
 }
 
 impl CameraTruth {
     /// Measures the keypoints `keypoints_world` (model order) in `camera` against the
-    /// perfect depth render of the full scene, `scene_depth`.
+    /// perfect depth and label render of the full scene.
     pub fn measure(
         camera: &Camera,
         keypoints_world: &[Point3<f64>],
         scene_depth: &DepthImage,
+        scene_labels: &LabelImage,
         probe: &OcclusionProbe,
         distractor_pixels: Vec<[u32; 2]>,
     ) -> Self {
         let keypoints =
             render::keypoint_views(camera, keypoints_world, scene_depth, probe.tolerance_m)
                 .into_iter()
-                .map(|view| KeypointTruth {
-                    occluded_fraction: probe.occluded_fraction(&view, scene_depth),
-                    view,
+                .map(|view| {
+                    let o = probe.occlusion(&view, scene_depth, scene_labels);
+                    KeypointTruth {
+                        view,
+                        occluded_fraction: o.by_objects,
+                        self_occluded_fraction: o.by_body,
+                    }
                 })
                 .collect();
         Self {
@@ -198,24 +236,25 @@ mod tests {
     }
 
     #[test]
-    fn occluded_fraction_counts_nearer_pixels_in_the_disc() {
-        // left half of the image holds a surface at 0.5 m, the right half one at 2 m
+    fn occluded_fractions_count_nearer_pixels_in_the_disc_by_what_they_show() {
+        // left half: an object (label 1000) at 0.5 m; right half: a body link (label 3) at 2 m
         let depth = DepthImage::from_fn(40, 40, |x, _| if x < 20 { 0.5 } else { 2.0 });
+        let labels = LabelImage::from_fn(40, 40, |x, _| if x < 20 { 1000 } else { 3 });
         let probe = OcclusionProbe::default();
-        let behind_everything = view_at(10.0, 20.0, 3.0);
-        assert_eq!(probe.occluded_fraction(&behind_everything, &depth), 1.0);
-        let in_front = view_at(10.0, 20.0, 0.4);
-        assert_eq!(probe.occluded_fraction(&in_front, &depth), 0.0);
-        // on the boundary, at 1 m: only the left part of the disc (x < 20) hides it
-        let on_edge = view_at(20.0, 20.0, 1.0);
-        let f = probe.occluded_fraction(&on_edge, &depth);
+        let behind_everything = probe.occlusion(&view_at(20.0, 20.0, 3.0), &depth, &labels);
         // the 29-pixel disc of radius 3 has 11 pixels with x < 20
-        assert!((f - 11.0 / 29.0).abs() < 1e-12, "{f}");
+        assert!((behind_everything.by_objects - 11.0 / 29.0).abs() < 1e-12);
+        assert!((behind_everything.by_body - 18.0 / 29.0).abs() < 1e-12);
+        let in_front = probe.occlusion(&view_at(10.0, 20.0, 0.4), &depth, &labels);
+        assert_eq!(in_front, Occlusion::default());
+        // at 1 m on the boundary: only the object part of the disc hides it
+        let on_edge = probe.occlusion(&view_at(20.0, 20.0, 1.0), &depth, &labels);
+        assert!((on_edge.by_objects - 11.0 / 29.0).abs() < 1e-12 && on_edge.by_body == 0.0);
         let outside = KeypointView {
             in_image: false,
-            ..on_edge
+            ..view_at(20.0, 20.0, 1.0)
         };
-        assert_eq!(probe.occluded_fraction(&outside, &depth), 1.0);
+        assert_eq!(probe.occlusion(&outside, &depth, &labels).by_objects, 1.0);
     }
 
     #[test]

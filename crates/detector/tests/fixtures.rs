@@ -43,11 +43,20 @@ pub fn view_with_depth(depth: DepthImage) -> View {
     }
 }
 
-/// A truth whose keypoints all sit in the image at pixels spread over a grid, with occluded
-/// fractions from `fraction(k)`.
+/// A truth whose keypoints all sit in the image at pixels spread over a grid, with fractions
+/// occluded by objects from `fraction(k)` and none self-occluded.
 pub fn grid_truth(
     model: &Model,
     fraction: impl Fn(usize) -> f64,
+    distractors: Vec<[u32; 2]>,
+) -> DetectorTruth {
+    grid_truth_with(model, |k| (fraction(k), 0.0), distractors)
+}
+
+/// [`grid_truth`] with (object, self) occluded fractions from `fractions(k)`.
+pub fn grid_truth_with(
+    model: &Model,
+    fractions: impl Fn(usize) -> (f64, f64),
     distractors: Vec<[u32; 2]>,
 ) -> DetectorTruth {
     let n = model.keypoints().len();
@@ -60,9 +69,10 @@ pub fn grid_truth(
                 ],
                 depth_m: 1.2,
                 in_image: true,
-                visible: fraction(k) < 0.5,
+                visible: fractions(k).0 + fractions(k).1 < 0.5,
             },
-            occluded_fraction: fraction(k),
+            occluded_fraction: fractions(k).0,
+            self_occluded_fraction: fractions(k).1,
         })
         .collect();
     DetectorTruth {

@@ -49,6 +49,7 @@ fn rendered() -> Rendered {
         &reference.camera,
         &keypoints_world,
         &frame.depth,
+        &frame.labels,
         &OcclusionProbe::default(),
         distractors,
     );
@@ -79,13 +80,16 @@ fn measured_occlusion_agrees_with_visibility() {
             k.view.in_image,
             "every reference keypoint projects into the image"
         );
-        assert!((0.0..=1.0).contains(&k.occluded_fraction));
+        let hidden = k.occluded_fraction + k.self_occluded_fraction;
+        assert!((0.0..=1.0 + 1e-12).contains(&hidden));
         if k.view.visible {
             visible += 1;
-            assert!(k.occluded_fraction < 1.0, "{k:?}");
+            assert!(hidden < 1.0, "{k:?}");
         } else {
             // the centre pixel itself hides it: at least one of the 29 disc pixels
-            assert!(k.occluded_fraction >= 1.0 / 29.0 - 1e-12, "{k:?}");
+            assert!(hidden >= 1.0 / 29.0 - 1e-12, "{k:?}");
+            // in the reference scene nothing stands between the camera and the robot
+            assert!(k.self_occluded_fraction > k.occluded_fraction, "{k:?}");
         }
     }
     assert!(
@@ -105,6 +109,8 @@ fn noise_free_detections_sit_on_the_truth_with_observed_depth() {
     params.keypoints.occluded_pixel_sigma_px = 0.0;
     params.keypoints.dropout_visible = 0.0;
     params.keypoints.dropout_occluded = 0.0;
+    params.keypoints.dropout_self_occluded = 0.0;
+    params.keypoints.self_occluded_pixel_sigma_px = 0.0;
     params.keypoints.outlier_rate = 0.0;
     let detector = SimulatedDetector::new(params).unwrap_or_else(|e| panic!("{e}"));
     let model = Arc::new(r.reference.model.clone());
@@ -127,7 +133,7 @@ fn noise_free_detections_sit_on_the_truth_with_observed_depth() {
         let (x, y) = (k.pixel[0].round() as usize, k.pixel[1].round() as usize);
         let reading = *observed.at(x, y);
         assert_eq!(k.depth_m, (reading > 0.0).then_some(f64::from(reading)));
-        let clear = t.view.visible && t.occluded_fraction == 0.0;
+        let clear = t.view.visible && t.occluded_fraction + t.self_occluded_fraction == 0.0;
         if let (true, Some(z)) = (clear, k.depth_m) {
             // the reading is the surface at the keypoint plus the 3 cm bias, not the truth
             assert!(

@@ -2,7 +2,7 @@
 //! a function of occlusion, outlier rate, scores, and the joint distributions' modes.
 //! Tolerances are about five standard errors of each estimate at the sample sizes used.
 
-use crate::fixtures::{constant_view, grid_truth, kuka};
+use crate::fixtures::{constant_view, grid_truth, grid_truth_with, kuka};
 use detector::{Detector, DetectorFrame, FrameKey, SimulatedDetector, SimulatedDetectorParams};
 use track_api::Detections;
 
@@ -65,30 +65,32 @@ fn pixel_noise_has_the_configured_sigma() {
 #[test]
 fn dropout_grows_linearly_with_occlusion() {
     let model = kuka();
-    let fractions = [0.0, 0.5, 1.0];
-    let truth = grid_truth(&model, |k| fractions[k % 3], Vec::new());
+    // (by objects, by the body) per group
+    let fractions = [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0), (0.0, 1.0)];
+    let truth = grid_truth_with(&model, |k| fractions[k % 4], Vec::new());
     let mut params = SimulatedDetectorParams::default();
     params.keypoints.dropout_visible = 0.05;
     params.keypoints.dropout_occluded = 0.85;
-    let frames = 600;
+    params.keypoints.dropout_self_occluded = 0.25;
+    let frames = 800;
     let detections = run(params, &truth, frames);
-    let mut reported = [0usize; 3];
-    let mut offered = [0usize; 3];
+    let mut reported = [0usize; 4];
+    let mut offered = [0usize; 4];
     for k in 0..22 {
-        offered[k % 3] += frames;
+        offered[k % 4] += frames;
     }
     for d in &detections {
         for k in &d.keypoints[0] {
-            reported[k.keypoint % 3] += 1;
+            reported[k.keypoint % 4] += 1;
         }
     }
-    for (i, f) in fractions.iter().enumerate() {
-        let expected = 0.05 + f * (0.85 - 0.05);
+    for (i, (objects, body)) in fractions.iter().enumerate() {
+        let expected = 0.05 + objects * (0.85 - 0.05) + body * (0.25 - 0.05);
         let measured = 1.0 - reported[i] as f64 / offered[i] as f64;
-        // about 4400 keypoints per group: standard error at most 0.0075
+        // about 4000 keypoints per group: standard error at most 0.008
         assert!(
-            (measured - expected).abs() < 0.035,
-            "occluded fraction {f}: dropout {measured}, expected {expected}"
+            (measured - expected).abs() < 0.04,
+            "occluded fractions ({objects}, {body}): dropout {measured}, expected {expected}"
         );
     }
 }

@@ -1,0 +1,241 @@
+//! Cost of the coarse-to-fine tracker (crates/coarse-to-fine) per 640 x 480 frame on the
+//! renderer's reference KUKA LWR4 + SDH2 scene, tracked in its steady state (converged, 9 links
+//! on edges): 10 iterations, each with forward kinematics, the keypoint tasks and, for the
+//! edge variant, one hypothesis render over the body's region, model edge extraction,
+//! pairing and the edge tasks, plus the per-frame Canny + distance transform.
+//!
+//! * `coarse_to_fine/frame_keypoints_only`: `coarse_to_fine_kp` (w_e = 0), no rendering.
+//! * `coarse_to_fine/frame_keypoints_edges`: `coarse_to_fine` (w_e = 1); target <= 15 ms on
+//!   one core (Rauch et al.: 0.37 s).
+//! * `coarse_to_fine/hypothesis_render`, `model_edges`, `observed_edges`: its parts.
+//!
+//! After the criterion output, the median and 95th percentile of the per-frame times are
+//! printed. Single-core figures:
+//! `RAYON_NUM_THREADS=1 cargo bench -p artrack-benches --bench coarse_to_fine`.
+
+use coarse_to_fine::edges::{EdgeExtraction, ModelEdges, ObservedEdges};
+use coarse_to_fine::hypothesis::HypothesisRenderer;
+use coarse_to_fine::{CoarseToFine, variants};
+use criterion::{Criterion, criterion_group, criterion_main};
+use render::reference::ReferenceScene;
+use render::{RenderOptions, Renderer};
+use std::f64::consts::{PI, TAU};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use track_api::{
+    Detections, JointDistributions, KeypointDetection, Observation, Tracker, TrackerInit, View,
+};
+
+/// The reference scene, its noise-free observation and perfect detections.
+struct Fixture {
+    reference: ReferenceScene,
+    observation: Observation,
+}
+
+fn fixture() -> Fixture {
+    let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    let reference = ReferenceScene::kuka(&robots)
+        .unwrap_or_else(|e| panic!("the reference scene must load: {e}"));
+    let geometry = reference
+        .scene_at(&reference.state)
+        .unwrap_or_else(|e| panic!("reference state: {e}"));
+    let (w, h) = reference.camera.size();
+    let mut renderer = Renderer::new(w as usize, h as usize);
+    let frame = renderer.render(
+        &reference.camera,
+        &geometry,
+        &reference.lighting,
+        &RenderOptions::ALL,
+    );
+    let view = View {
+        camera: Arc::new(reference.camera.clone()),
+        depth: Arc::new(frame.depth.clone()),
+        colour: Arc::new(frame.colour.clone()),
+        grey: Arc::new(vision::convert::rgb_to_gray(&frame.colour)),
+    };
+    let model = &reference.model;
+    let poses = model
+        .forward(&reference.state)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let world: Vec<_> = model
+        .keypoints()
+        .iter()
+        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
+        .collect();
+    let keypoints: Vec<KeypointDetection> =
+        render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
+            .into_iter()
+            .enumerate()
+            .filter(|(_, v)| v.in_image)
+            .map(|(k, v)| KeypointDetection {
+                keypoint: k,
+                pixel: v.pixel,
+                score: 0.95,
+                depth_m: view
+                    .depth
+                    .get(v.pixel[0].round() as i64, v.pixel[1].round() as i64)
+                    .copied()
+                    .filter(|d| *d > 0.0)
+                    .map(f64::from),
+            })
+            .collect();
+    // distributions peaked one bin away from the truth: a start about 0.1 rad off
+    let scores = reference
+        .state
+        .iter()
+        .map(|&x| {
+            let b = (((x + 0.1 + PI).rem_euclid(TAU)) / TAU * 60.0) as usize;
+            (0..60).map(|i| if i == b { 1.0 } else { 0.01 }).collect()
+        })
+        .collect();
+    let joint_distributions = Some(JointDistributions {
+        params: model
+            .layout()
+            .params()
+            .iter()
+            .map(|p| p.name.clone())
+            .collect(),
+        lower: -PI,
+        upper: PI,
+        scores,
+    });
+    let observation = Observation {
+        frame: 0,
+        time_s: 0.0,
+        views: vec![view],
+        detections: Some(Arc::new(Detections {
+            detector: "perfect detections (benchmark input)".into(),
+            keypoints: vec![keypoints],
+            joint_distributions,
+        })),
+    };
+    Fixture {
+        reference,
+        observation,
+    }
+}
+
+/// A tracker of variant `id`, initialised and run for 10 frames (steady state).
+fn warm_tracker(f: &Fixture, id: &str) -> CoarseToFine {
+    let params = variants()
+        .into_iter()
+        .find(|v| v.id == id)
+        .map(|v| v.params)
+        .unwrap_or_else(|| panic!("variant {id}"));
+    let mut tracker = CoarseToFine::new(id, params);
+    let init = TrackerInit {
+        model: Arc::new(f.reference.model.clone()),
+        cameras: vec![Arc::clone(&f.observation.views[0].camera)],
+        initial_state: None,
+        frame_rate_hz: 30.0,
+        seed: 1,
+    };
+    tracker.init(&init).unwrap_or_else(|e| panic!("{e}"));
+    for _ in 0..10 {
+        tracker
+            .track(&f.observation)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    tracker
+}
+
+/// Runs `f` once per criterion iteration, keeping every duration for the percentiles.
+fn timed(samples: &mut Vec<Duration>, iters: u64, mut f: impl FnMut()) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        let start = Instant::now();
+        f();
+        let d = start.elapsed();
+        samples.push(d);
+        total += d;
+    }
+    total
+}
+
+fn percentiles(name: &str, samples: &mut [Duration]) {
+    samples.sort();
+    let at = |p: f64| samples[((samples.len() - 1) as f64 * p) as usize].as_secs_f64() * 1e3;
+    println!(
+        "{name}: median {:.3} ms, p95 {:.3} ms over {} calls",
+        at(0.5),
+        at(0.95),
+        samples.len()
+    );
+}
+
+fn bench_frames(c: &mut Criterion) {
+    let f = fixture();
+    let mut group = c.benchmark_group("coarse_to_fine");
+    let mut summary = Vec::new();
+    for (name, id) in [
+        ("frame_keypoints_only", "coarse_to_fine_kp"),
+        ("frame_keypoints_edges", "coarse_to_fine"),
+    ] {
+        let mut tracker = warm_tracker(&f, id);
+        let mut samples = Vec::new();
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                timed(&mut samples, iters, || {
+                    let e = tracker
+                        .track(&f.observation)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    black_box(e.state);
+                })
+            })
+        });
+        let report = tracker.last_frame().clone();
+        summary.push((name, samples, report));
+    }
+
+    let model = &f.reference.model;
+    let camera = &f.reference.camera;
+    let poses = model
+        .forward(&f.reference.state)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut hypothesis = HypothesisRenderer::new(model);
+    let rect = hypothesis
+        .bounds(camera, &poses, 2)
+        .unwrap_or_else(|| panic!("the body is in view"));
+    let region = HypothesisRenderer::region(camera, rect, 1).unwrap_or_else(|| panic!("region"));
+    group.bench_function("hypothesis_render", |b| {
+        b.iter(|| black_box(hypothesis.render(model, &poses, &region).0.as_slice()[0]))
+    });
+    let (depth, labels) = {
+        let (d, l) = hypothesis.render(model, &poses, &region);
+        (d.clone(), l.clone())
+    };
+    let rules = EdgeExtraction {
+        occluding_contours: false,
+        depth_step_m: 0.02,
+        label_edges: false,
+        stride: 1,
+    };
+    let mut edges = ModelEdges::new();
+    group.bench_function("model_edges", |b| {
+        b.iter(|| {
+            edges.extract(&depth, &labels, &region, &rules);
+            black_box(edges.pixels().len())
+        })
+    });
+    let observed_rect = hypothesis
+        .bounds(camera, &poses, 24)
+        .unwrap_or_else(|| panic!("the body is in view"));
+    let mut observed = ObservedEdges::new(Default::default());
+    let grey = &f.observation.views[0].grey;
+    group.bench_function("observed_edges", |b| {
+        b.iter(|| {
+            observed.detect(grey, observed_rect);
+            black_box(observed.len())
+        })
+    });
+    group.finish();
+    for (name, mut samples, report) in summary {
+        percentiles(&format!("coarse_to_fine/{name}"), &mut samples);
+        println!("  last frame: {report:?}");
+    }
+}
+
+criterion_group!(benches, bench_frames);
+criterion_main!(benches);
