@@ -390,3 +390,12 @@ colour_srgb = [0.8, 0.3, 0.2]
         "the orthographic camera sees the hand"
     );
 }
+
+#[test]
+fn scenarios_and_rendered_sequences_can_be_shared_between_threads() {
+    fn shareable<T: Send + Sync>() {}
+    shareable::<Scenario>();
+    shareable::<RenderedSequence>();
+    shareable::<scene::ScenarioError>();
+    shareable::<scene::DatasetError>();
+}
