@@ -5,7 +5,8 @@
 //! `(u, v)` with the detector's pixel noise, isotropic `sigma_px`) and, for cameras whose depth
 //! noise is modelled, one row per such keypoint for its depth reading (the keypoint's z-depth
 //! with the axial noise `sigma_z(z)`; readings outside the sensor's range are left out). The
-//! reading is modelled at the keypoint itself: keypoints inside a link read the surface in
+//! reading's noise is the axial model combined with disparity quantisation (see
+//! [`DepthNoise`](crate::truth::DepthNoise)); it is modelled at the keypoint itself: keypoints inside a link read the surface in
 //! front of them, a constant offset that does not change the information. Noise is
 //! independent across rows, so the Fisher information over the tangent state at the true
 //! state is `I = sum_rows J_row^T J_row / sigma_row^2`, with `J = d(u, v) / d(X, Y, Z) *

@@ -66,7 +66,9 @@ pub enum DepthNoise {
     Unused,
     /// Axial noise `sigma_z = base_m + quadratic_per_m * (z - offset_m)^2` (Kinect v1, Nguyen,
     /// Izadi and Lovell 2012: 0.0012, 0.0019, 0.4), with readings only between `min_m` and
-    /// `max_m`.
+    /// `max_m`, plus the variance `step^2 / 12` of disparity quantisation whose depth step is
+    /// `quantisation_per_m * z^2` (Kinect v1: 1/8 px of disparity, 580 px focal length,
+    /// 0.075 m baseline: 0.125 / (580 * 0.075) per metre).
     Axial {
         /// Constant term (metres).
         base_m: f64,
@@ -78,6 +80,8 @@ pub enum DepthNoise {
         min_m: f64,
         /// Farthest depth with a reading (metres).
         max_m: f64,
+        /// Quantisation step over z^2 (1 / metre); 0 without quantisation.
+        quantisation_per_m: f64,
     },
 }
 
@@ -89,6 +93,7 @@ impl DepthNoise {
         offset_m: 0.4,
         min_m: 0.4,
         max_m: 4.0,
+        quantisation_per_m: 0.125 / (580.0 * 0.075),
     };
 
     /// The standard deviation of a reading at z-depth `z_m`, `None` when there is no reading.
@@ -101,8 +106,13 @@ impl DepthNoise {
                 offset_m,
                 min_m,
                 max_m,
+                quantisation_per_m,
             } => (z_m >= min_m && z_m <= max_m)
-                .then(|| base_m + quadratic_per_m * (z_m - offset_m).powi(2))
+                .then(|| {
+                    let axial = base_m + quadratic_per_m * (z_m - offset_m).powi(2);
+                    let step = quantisation_per_m * z_m * z_m;
+                    (axial * axial + step * step / 12.0).sqrt()
+                })
                 .filter(|s| *s > 0.0),
         }
     }
@@ -223,5 +233,22 @@ impl SequenceTruth {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kinect_sigma_combines_axial_noise_and_quantisation() {
+        let axial = 0.0012 + 0.0019 * 0.6f64.powi(2);
+        let step = 0.125 / (580.0 * 0.075);
+        let expected = (axial * axial + step * step / 12.0).sqrt();
+        let got = DepthNoise::KINECT_V1.sigma_m(1.0).unwrap_or(0.0);
+        assert!((got - expected).abs() < 1e-12, "{got} vs {expected}");
+        assert_eq!(DepthNoise::KINECT_V1.sigma_m(0.3), None);
+        assert_eq!(DepthNoise::KINECT_V1.sigma_m(4.5), None);
+        assert_eq!(DepthNoise::Unused.sigma_m(1.0), None);
     }
 }

@@ -11,6 +11,7 @@
 //! - the simulated keypoint detector (not a CNN) comes from the `detector` crate; the harness
 //!   builds its ground-truth input and hands its output to trackers inside observations.
 //! - [`sequence`]: a rendered sequence, observations kept apart from the truth.
+//! - [`scenes`]: the scene crate as a sequence source, and [`run_suite`] (`artrack run`).
 //! - [`overlay`]: overlay images for the report.
 //!
 //! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
@@ -19,11 +20,13 @@ pub mod error;
 pub mod overlay;
 pub mod registry;
 pub mod runner;
+pub mod scenes;
 pub mod sequence;
 pub mod suite;
 
 pub use error::HarnessError;
 pub use registry::{Entry, EntryKind, Registry};
 pub use runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with};
+pub use scenes::{SceneSource, run_suite};
 pub use sequence::{OverlayFrame, RenderedSequence};
 pub use suite::Suite;

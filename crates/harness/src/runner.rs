@@ -84,6 +84,9 @@ pub struct ScenarioInfo {
     pub model: String,
     /// Frames that will be rendered.
     pub frames: usize,
+    /// The scenario's own seed: a suite with `seeds = n` runs seeds `base_seed .. base_seed + n`
+    /// (so seed `base_seed` is the dataset `artrack generate` writes by default).
+    pub base_seed: u64,
     /// Trackers the suite restricts this scenario to.
     pub trackers: Option<Vec<String>>,
 }
@@ -129,6 +132,8 @@ struct PlannedRun<'r> {
 struct SequenceJob<'r> {
     scenario: usize,
     seed: u64,
+    /// The first seed of its scenario (overlays are drawn from it).
+    first_seed: bool,
     runs: Vec<PlannedRun<'r>>,
 }
 
@@ -257,7 +262,8 @@ fn plan<'r>(
     let mut jobs = Vec::new();
     let mut resumed = 0;
     for (index, scenario) in scenarios.iter().enumerate() {
-        for seed in 0..seeds {
+        for k in 0..seeds {
+            let seed = scenario.base_seed.wrapping_add(k);
             let mut runs = Vec::new();
             for &entry in trackers {
                 let allowed = scenario
@@ -282,6 +288,7 @@ fn plan<'r>(
                 jobs.push(SequenceJob {
                     scenario: index,
                     seed,
+                    first_seed: k == 0,
                     runs,
                 });
             }
@@ -382,7 +389,7 @@ fn run_job(job: &SequenceJob, source: &dyn SequenceSource, shared: &Shared) {
             return;
         }
     };
-    let overlay = shared.overlays_wanted && job.seed == 0;
+    let overlay = shared.overlays_wanted && job.first_seed;
     if overlay {
         shared.add_overlay_base(&sequence);
     }

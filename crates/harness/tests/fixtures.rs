@@ -67,6 +67,7 @@ impl SyntheticSource {
                     name: name.to_string(),
                     model: model.name().to_string(),
                     frames: *frames,
+                    base_seed: 0,
                     trackers: None,
                 })
                 .collect(),

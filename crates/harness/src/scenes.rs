@@ -1,0 +1,342 @@
+//! The scene crate as a [`SequenceSource`]: scenario files loaded once, each (scenario, seed)
+//! rendered by `scene::render_sequence`, and the two halves of the result kept apart.
+//!
+//! - What trackers see: per frame, one `track_api::View` per camera (the observed, noisy depth
+//!   and colour, and the colour as grey levels) plus the simulated detector's output, computed
+//!   here from the ground truth because the harness is the one room allowed to read it.
+//! - What the scorer knows: an [`eval::SequenceTruth`] converted from the scene's truth (state,
+//!   link poses, keypoints and their per-camera projections and visibility, the body's
+//!   occluded fraction over every camera, the noise model of the Cramér-Rao floor).
+//!
+//! The segmentation images are read for ground truth only (keypoint occlusion by objects,
+//! distractor pixels for the detector's outliers) and then dropped.
+
+use crate::error::HarnessError;
+use crate::registry::Registry;
+use crate::runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with};
+use crate::sequence::{OverlayFrame, RenderedSequence};
+use crate::suite::{BodySection, Suite};
+use detector::{Detector, DetectorFrame, DetectorTruth, FrameKey, SimulatedDetector};
+use eval::truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TruthFrame};
+use eval::{ScoreConfig, Scorer};
+use render::DepthSensor;
+use render::scene::OBJECT_LABEL_BASE;
+use scene::{ObjectRole, Scenario};
+use std::sync::Arc;
+use track_api::{Observation, View};
+use vision::LabelImage;
+
+/// Radius of the disc around a keypoint's projection over which occlusion by objects is
+/// measured for the detector (px), as `detector::OcclusionProbe`'s default.
+const OCCLUSION_DISC_PX: i64 = 3;
+
+/// Runs a suite file with the standard registry (baselines + `trackers::registry()`) on
+/// scenes rendered by the scene crate: the entry point behind `artrack run`.
+pub fn run_suite(options: &RunOptions) -> Result<SuiteOutcome, HarnessError> {
+    let suite = Suite::load(&options.suite)?;
+    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px);
+    let source = SceneSource::load(&suite, options.scenarios.as_deref(), options.frames)?;
+    run_suite_with(&suite, &registry, &source, options)
+}
+
+/// Scenarios of a suite, loaded and validated, rendered on demand.
+pub struct SceneSource {
+    scenarios: Vec<Scenario>,
+    infos: Vec<ScenarioInfo>,
+    bodies: Vec<BodySection>,
+    detector: SimulatedDetector,
+    score: ScoreConfig,
+}
+
+impl SceneSource {
+    /// Loads the suite's scenarios (only those named in `only`, when given), each cut to the
+    /// frame count the suite or `frames` asks for.
+    pub fn load(
+        suite: &Suite,
+        only: Option<&[String]>,
+        frames: Option<usize>,
+    ) -> Result<Self, HarnessError> {
+        let mut scenarios = Vec::new();
+        for entry in &suite.scenarios {
+            let scenario = Scenario::load(&entry.path)?;
+            let scenario = match suite.frames_of(entry, frames) {
+                Some(n) if n != scenario.frames() => scenario.with_frames(n)?,
+                _ => scenario,
+            };
+            scenarios.push((scenario, entry.trackers.clone()));
+        }
+        if let Some(only) = only {
+            for name in only {
+                if !scenarios.iter().any(|(s, _)| s.name() == name) {
+                    return Err(HarnessError::UnknownScenario {
+                        name: name.clone(),
+                        known: scenarios
+                            .iter()
+                            .map(|(s, _)| s.name().to_string())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    });
+                }
+            }
+            scenarios.retain(|(s, _)| only.iter().any(|n| n == s.name()));
+        }
+        let infos = scenarios
+            .iter()
+            .map(|(s, trackers)| ScenarioInfo {
+                name: s.name().to_string(),
+                model: s.model().name().to_string(),
+                frames: s.frames(),
+                base_seed: s.seed(),
+                trackers: trackers.clone(),
+            })
+            .collect();
+        let bodies = scenarios
+            .iter()
+            .map(|(s, _)| {
+                suite
+                    .bodies
+                    .get(s.model().name())
+                    .cloned()
+                    .unwrap_or(BodySection {
+                        palm_link: None,
+                        forearm_link: None,
+                    })
+            })
+            .collect();
+        Ok(Self {
+            scenarios: scenarios.into_iter().map(|(s, _)| s).collect(),
+            infos,
+            bodies,
+            detector: SimulatedDetector::new(suite.detector.clone())?,
+            score: suite.scoring.score_config(),
+        })
+    }
+
+    /// The loaded scenarios.
+    pub fn loaded(&self) -> &[Scenario] {
+        &self.scenarios
+    }
+}
+
+impl SequenceSource for SceneSource {
+    fn scenarios(&self) -> &[ScenarioInfo] {
+        &self.infos
+    }
+
+    fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError> {
+        let scenario = self.scenarios[index].with_seed(seed);
+        let rendered = scene::render_sequence(&scenario, &scene::RenderSettings::default())?;
+        let model = scenario.model().clone();
+        let cameras: Vec<_> = scenario
+            .cameras()
+            .iter()
+            .map(|c| c.camera.clone())
+            .collect();
+        let distractor = distractor_labels(&scenario);
+        let occluders = object_labels(&scenario);
+        let mut observations = Vec::with_capacity(rendered.frames.len());
+        let mut frames = Vec::with_capacity(rendered.frames.len());
+        for (truth, images) in rendered.truth.frames.iter().zip(&rendered.frames) {
+            let views: Vec<View> = cameras
+                .iter()
+                .zip(&images.views)
+                .map(|(camera, v)| View {
+                    camera: camera.clone(),
+                    depth: v.depth.clone(),
+                    colour: v.colour.clone(),
+                    grey: Arc::new(vision::convert::rgb_to_gray(&v.colour)),
+                })
+                .collect();
+            let detector_truth = DetectorTruth {
+                state: truth.state.clone(),
+                keypoints_world: truth.keypoints_world.clone(),
+                cameras: truth
+                    .cameras
+                    .iter()
+                    .zip(&images.views)
+                    .map(|(camera_truth, v)| detector::CameraTruth {
+                        keypoints: camera_truth
+                            .keypoints
+                            .iter()
+                            .map(|k| detector::KeypointTruth {
+                                view: render::KeypointView {
+                                    pixel: k.pixel,
+                                    depth_m: k.depth_m,
+                                    in_image: k.in_image,
+                                    visible: k.visible,
+                                },
+                                occluded_fraction: keypoint_occlusion(k, &v.labels, &occluders),
+                            })
+                            .collect(),
+                        distractor_pixels: detector::truth::distractor_pixels(&v.labels, |l| {
+                            distractor.contains(&l)
+                        }),
+                    })
+                    .collect(),
+            };
+            let detections = self.detector.detect(&DetectorFrame {
+                key: FrameKey {
+                    seed,
+                    scenario: scenario.name(),
+                    frame: truth.frame,
+                },
+                model: &model,
+                views: &views,
+                truth: Some(&detector_truth),
+            })?;
+            observations.push(Observation {
+                frame: truth.frame,
+                time_s: truth.time_s,
+                views,
+                detections: Some(Arc::new(detections)),
+            });
+            frames.push(truth_frame(truth));
+        }
+        let body = &self.bodies[index];
+        let link = |name: &Option<String>| name.as_deref().and_then(|n| model.link_id(n).ok());
+        let truth = SequenceTruth {
+            palm_link: link(&body.palm_link),
+            forearm_link: link(&body.forearm_link),
+            model: model.clone(),
+            cameras: cameras.clone(),
+            frame_rate_hz: scenario.frame_rate_hz(),
+            frames,
+            noise: observation_noise(&scenario, self.detector.params().keypoints.pixel_sigma_px),
+        };
+        let scorer = Scorer::new(Arc::new(truth), self.score.clone())?;
+        let middle = observations.len() / 2;
+        let overlay = observations
+            .get(middle)
+            .and_then(|o| o.views.first())
+            .map(|v| OverlayFrame {
+                frame: middle,
+                colour: v.colour.clone(),
+            });
+        Ok(RenderedSequence {
+            scenario: scenario.name().to_string(),
+            seed,
+            model,
+            cameras,
+            frame_rate_hz: scenario.frame_rate_hz(),
+            observations,
+            scorer: Arc::new(scorer),
+            detector_label: Some(self.detector.name()),
+            overlay,
+        })
+    }
+}
+
+/// The scorer's truth of one frame.
+fn truth_frame(truth: &scene::truth::FrameTruth) -> TruthFrame {
+    let (visible, unoccluded) = truth.cameras.iter().fold((0u64, 0u64), |(v, u), c| {
+        (
+            v + u64::from(c.body.visible_px),
+            u + u64::from(c.body.unoccluded_px),
+        )
+    });
+    let body_occluded_fraction = if unoccluded == 0 {
+        0.0
+    } else {
+        (1.0 - visible as f64 / unoccluded as f64).clamp(0.0, 1.0)
+    };
+    TruthFrame {
+        time_s: truth.time_s,
+        state: truth.state.clone(),
+        world_from_link: truth.world_from_link.clone(),
+        keypoints_world: truth.keypoints_world.clone(),
+        keypoints_px: truth
+            .cameras
+            .iter()
+            .map(|c| {
+                c.keypoints
+                    .iter()
+                    .map(|k| KeypointPx {
+                        pixel: (k.pixel[0].is_finite() && k.pixel[1].is_finite())
+                            .then_some(k.pixel),
+                        visible: k.visible,
+                    })
+                    .collect()
+            })
+            .collect(),
+        body_occluded_fraction,
+        targets: Vec::new(),
+    }
+}
+
+/// Labels of the scenario's objects (occluders and distractors).
+fn object_labels(scenario: &Scenario) -> Vec<u16> {
+    (0..scenario.objects().len())
+        .map(render::scene::object_label)
+        .collect()
+}
+
+/// Labels of the scenario's distractor objects.
+fn distractor_labels(scenario: &Scenario) -> Vec<u16> {
+    scenario
+        .objects()
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.role == ObjectRole::Distractor)
+        .map(|(k, _)| render::scene::object_label(k))
+        .collect()
+}
+
+/// The occluded fraction of a keypoint for the detector: 1 when it is hidden (by objects or
+/// by the body itself) or out of the image, else the share of the disc around its projection
+/// that shows a scene object (a heatmap near an occluder's edge is partly covered).
+fn keypoint_occlusion(
+    k: &scene::truth::KeypointTruth,
+    labels: &LabelImage,
+    objects: &[u16],
+) -> f64 {
+    if !(k.in_image && k.visible) {
+        return 1.0;
+    }
+    let (cx, cy) = (k.pixel[0].round() as i64, k.pixel[1].round() as i64);
+    let r = OCCLUSION_DISC_PX;
+    let (mut inside, mut covered) = (0u32, 0u32);
+    for dy in -r..=r {
+        for dx in -r..=r {
+            if dx * dx + dy * dy > r * r {
+                continue;
+            }
+            if let Some(&l) = labels.get(cx + dx, cy + dy) {
+                inside += 1;
+                covered += u32::from(l >= OBJECT_LABEL_BASE && objects.contains(&l));
+            }
+        }
+    }
+    if inside == 0 {
+        1.0
+    } else {
+        f64::from(covered) / f64::from(inside)
+    }
+}
+
+/// The Cramér-Rao floor's observation model of a scenario: the detector's pixel noise and
+/// each camera's depth model (a perfect depth sensor has no finite information and is left
+/// out; the floor then comes from the keypoints alone).
+fn observation_noise(scenario: &Scenario, pixel_sigma_px: f64) -> ObservationNoise {
+    ObservationNoise {
+        keypoint_sigma_px: Some(pixel_sigma_px),
+        depth: scenario
+            .cameras()
+            .iter()
+            .map(|c| match c.depth {
+                DepthSensor::Perfect => DepthNoise::Unused,
+                DepthSensor::KinectV1(p) => DepthNoise::Axial {
+                    base_m: p.axial_base_m,
+                    quadratic_per_m: p.axial_quadratic,
+                    offset_m: 0.4,
+                    min_m: p.min_range_m,
+                    max_m: p.max_range_m,
+                    quantisation_per_m: if p.disparity_step_px > 0.0 {
+                        p.disparity_step_px / (p.focal_px * p.baseline_m)
+                    } else {
+                        0.0
+                    },
+                },
+            })
+            .collect(),
+    }
+}
