@@ -105,10 +105,13 @@ impl Default for Params {
 }
 
 impl Params {
-    /// The parameters as `name = value` strings, for `TrackerInfo::parameters`.
+    /// The parameters as `name = value` strings, for `TrackerInfo::parameters`. The first,
+    /// `detector`, tells the harness that this tracker reads detector output (keypoints and
+    /// joint distributions), so that reports name the detector it was fed by.
     pub fn report(&self) -> Vec<(String, String)> {
         let c = &self.canny;
         [
+            ("detector", "keypoints + joint distributions".to_string()),
             ("w_e", self.edge_weight.to_string()),
             ("iterations", self.iterations.to_string()),
             ("init_samples", self.init_samples.to_string()),

@@ -34,6 +34,10 @@ fn variants_are_self_initialised_kuka_trackers_differing_in_w_e() {
         assert_eq!(info.init, InitProtocol::SelfInitialised);
         assert!(info.supports("kuka_lwr4_sdh2") && !info.reference);
         assert!(info.parameters.iter().any(|(k, _)| k == "w_e"));
+        assert!(
+            info.parameters.iter().any(|(k, _)| k == "detector"),
+            "the harness feeds it detections"
+        );
     }
 }
 

@@ -53,6 +53,59 @@ pub struct KeypointTruth {
     pub self_occluded_fraction: f64,
 }
 
+impl KeypointTruth {
+    /// The truth of a keypoint from its projection `view` (with the centre visibility of
+    /// `render::keypoint_views`) and the full scene's label image, for callers without a
+    /// perfect depth image: the object share is the share of the disc of `radius_px` around the
+    /// projection that shows an occluder (`is_occluder(label)`); a hidden keypoint whose
+    /// centre shows an occluder is fully hidden by objects, one whose centre shows the body is
+    /// hidden by the body for the rest of the disc. Without depth an occluder pixel behind the
+    /// keypoint also counts, so prefer [`CameraTruth::measure`] when the depth is at hand.
+    pub fn from_labels(
+        view: KeypointView,
+        labels: &LabelImage,
+        is_occluder: impl Fn(u16) -> bool,
+        radius_px: usize,
+    ) -> Self {
+        if !view.in_image {
+            return Self {
+                view,
+                occluded_fraction: 1.0,
+                self_occluded_fraction: 0.0,
+            };
+        }
+        let (cx, cy) = (view.pixel[0].round() as i64, view.pixel[1].round() as i64);
+        let r = radius_px as i64;
+        let (mut inside, mut covered) = (0u32, 0u32);
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if dx * dx + dy * dy <= r * r
+                    && let Some(&l) = labels.get(cx + dx, cy + dy)
+                {
+                    inside += 1;
+                    covered += u32::from(is_occluder(l));
+                }
+            }
+        }
+        let share = if inside == 0 {
+            1.0
+        } else {
+            f64::from(covered) / f64::from(inside)
+        };
+        let centre_occluded = labels.get(cx, cy).is_some_and(|&l| is_occluder(l));
+        let (occluded_fraction, self_occluded_fraction) = match (view.visible, centre_occluded) {
+            (true, _) => (share, 0.0),
+            (false, true) => (1.0, 0.0),
+            (false, false) => (share, 1.0 - share),
+        };
+        Self {
+            view,
+            occluded_fraction,
+            self_occluded_fraction,
+        }
+    }
+}
+
 /// The two occluded fractions of one keypoint.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Occlusion {
@@ -255,6 +308,37 @@ mod tests {
             ..view_at(20.0, 20.0, 1.0)
         };
         assert_eq!(probe.occlusion(&outside, &depth, &labels).by_objects, 1.0);
+    }
+
+    #[test]
+    fn label_based_truth_splits_object_and_self_occlusion() {
+        // an occluder (label 1000) covers x < 20, the body (label 3) the rest
+        let labels = LabelImage::from_fn(40, 40, |x, _| if x < 20 { 1000 } else { 3 });
+        let occluder = |l: u16| l >= 1000;
+        let hidden = |x: f64| KeypointView {
+            visible: false,
+            ..view_at(x, 20.0, 1.0)
+        };
+        let behind_object = KeypointTruth::from_labels(hidden(10.0), &labels, occluder, 3);
+        assert_eq!(
+            (
+                behind_object.occluded_fraction,
+                behind_object.self_occluded_fraction
+            ),
+            (1.0, 0.0)
+        );
+        let behind_body = KeypointTruth::from_labels(hidden(30.0), &labels, occluder, 3);
+        assert_eq!(
+            (
+                behind_body.occluded_fraction,
+                behind_body.self_occluded_fraction
+            ),
+            (0.0, 1.0)
+        );
+        // visible at the occluder's edge (centre on the body): 11 of the 29 disc pixels covered
+        let at_edge = KeypointTruth::from_labels(view_at(20.0, 20.0, 1.0), &labels, occluder, 3);
+        assert!((at_edge.occluded_fraction - 11.0 / 29.0).abs() < 1e-12);
+        assert_eq!(at_edge.self_occluded_fraction, 0.0);
     }
 
     #[test]
