@@ -256,12 +256,23 @@ impl ModelEdges {
             .extend(l.iter().zip(d).map(|(&label, &z)| is_body(label, z)));
         self.prepare_grid(w, h);
         let r = NORMAL_RADIUS_PX as usize;
+        let contours_only = !(rules.occluding_contours || rules.label_edges);
         for y in 0..h {
+            let row = &self.body[y * w..(y + 1) * w];
+            let up = (y > 0).then(|| &self.body[(y - 1) * w..y * w]);
+            let down = (y + 1 < h).then(|| &self.body[(y + 1) * w..(y + 2) * w]);
             for x in 0..w {
-                let i = y * w + x;
-                if self.body[i] && self.is_edge(d, l, w, h, x, y, rules) {
-                    let link = usize::from(l[i] - LINK_LABEL_BASE);
-                    self.found.push((x, y, link));
+                // silhouette: a body pixel with a 4-neighbour (inside the region) off the body
+                let silhouette = row[x]
+                    && ((x > 0 && !row[x - 1])
+                        || (x + 1 < w && !row[x + 1])
+                        || up.is_some_and(|u| !u[x])
+                        || down.is_some_and(|d| !d[x]));
+                let edge = silhouette
+                    || (!contours_only && row[x] && self.is_inner_edge(d, l, w, h, x, y, rules));
+                if edge {
+                    let i = y * w + x;
+                    self.found.push((x, y, usize::from(l[i] - LINK_LABEL_BASE)));
                     self.edge_link[(y + r) * self.padded_width + x + r] = l[i];
                 }
             }
@@ -310,11 +321,10 @@ impl ModelEdges {
         }
     }
 
-    /// Whether body pixel (x, y) lies on a silhouette, an occluding contour or (optionally) a
-    /// link boundary; neighbours outside the region do not count.
+    /// Whether body pixel (x, y) lies on an occluding contour or a link boundary inside the
+    /// body (as `rules` ask); neighbours outside the region do not count.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn is_edge(
+    fn is_inner_edge(
         &self,
         depth: &[f32],
         labels: &[u16],
@@ -326,10 +336,10 @@ impl ModelEdges {
     ) -> bool {
         let i = y * w + x;
         let breaks = |n: usize| {
-            !self.body[n]
-                || (rules.occluding_contours
+            self.body[n]
+                && ((rules.occluding_contours
                     && f64::from(depth[n]) > f64::from(depth[i]) + rules.depth_step_m)
-                || (rules.label_edges && labels[n] != labels[i] && depth[n] > depth[i])
+                    || (rules.label_edges && labels[n] != labels[i] && depth[n] > depth[i]))
         };
         (x > 0 && breaks(i - 1))
             || (x + 1 < w && breaks(i + 1))

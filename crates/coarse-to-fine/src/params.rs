@@ -40,8 +40,8 @@ pub struct Params {
     /// 1: on the reference KUKA scene at the true state, half resolution biased the per-link
     /// edge tasks by 0.5 to 2 mm (against at most 0.4 mm at full resolution) and the
     /// keypoint + edge variant drifted to a 17 mm palm error over 30 frames of a static,
-    /// noise-free scene (1.2 mm at full resolution); it saves about a quarter of the render
-    /// time only, the triangle setup being the larger share.
+    /// noise-free scene (1.2 mm at full resolution); it saves only a third to a half of the
+    /// render time (examples/edge_accuracy), the triangle setup being a fixed share.
     pub render_scale: usize,
     /// Margin around the body's projected bounding spheres for the render and edge region
     /// (px).
@@ -57,7 +57,8 @@ pub struct Params {
     /// background. Off by default: on the reference KUKA scene at the true state, the edge
     /// tasks of links with such contours (elbow, forearm) were biased by 3 mm on average
     /// (orange in front of orange gives weak or shading-shifted colour edges), against at
-    /// most 0.3 mm for the arm links with silhouettes only.
+    /// most 0.4 mm for the arm links and the palm with silhouettes only
+    /// (examples/edge_accuracy).
     pub occluding_contours: bool,
     /// A depth step larger than this between neighbouring model pixels is an occluding
     /// contour (m).
