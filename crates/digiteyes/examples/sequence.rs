@@ -5,6 +5,10 @@
 //! cargo run --release -p digiteyes --example sequence -- [hand|mouse] [frames] [pinhole|ortho] [noise_sigma] [variant]
 //! ```
 //!
+//! Environment overrides for experiments: `DIGITEYES_ITERATIONS`, `DIGITEYES_PASSES`,
+//! `DIGITEYES_WINDOW_PX`, `DIGITEYES_WINDOW_RADII`, `DIGITEYES_SLICES`, `DIGITEYES_S_ANGLE`, `DIGITEYES_WIDTH` (image width, 4:3); `DIGITEYES_DEBUG=1` lists
+//! the features not measured, `DIGITEYES_DUMP=dir` writes the first frame with the edges found.
+//!
 //! The hand sequence moves the palm and flexes the fingers slowly (section 6.2 style, no
 //! occlusion between fingers); the mouse sequence follows the paper's four phases (finger
 //! raise/lower, thumb button, base translation, all together) and prints the coupling report.
@@ -35,7 +39,27 @@ fn main() -> Result<(), Box<dyn Error>> {
         .find(|v| v.id == variant_id)
         .ok_or_else(|| format!("no variant {variant_id}"))?;
     let robots = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
-    let mut tracker = DigitEyes::new(variant.id, variant.config)?;
+    let mut config = variant.config;
+    let env = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
+    if let Some(v) = env("DIGITEYES_ITERATIONS") {
+        config.iterations = v as u32;
+    }
+    if let Some(v) = env("DIGITEYES_PASSES") {
+        config.measurement_passes = v as u32;
+    }
+    if let Some(v) = env("DIGITEYES_WINDOW_PX") {
+        config.measure.search_window_px = v;
+    }
+    if let Some(v) = env("DIGITEYES_WINDOW_RADII") {
+        config.measure.search_window_radii = v;
+    }
+    if let Some(v) = env("DIGITEYES_SLICES") {
+        config.measure.slices_per_link = v as usize;
+    }
+    if let Some(v) = env("DIGITEYES_S_ANGLE") {
+        config.stabiliser.angle = v;
+    }
+    let mut tracker = DigitEyes::new(variant.id, config)?;
     match body.as_str() {
         "mouse" => {
             let model = Arc::new(kinematics::load_model(robots.join("mouse_hand.dh.toml"))?);
@@ -62,6 +86,9 @@ fn main() -> Result<(), Box<dyn Error>> {
         _ => {
             let model = Arc::new(kinematics::load_model(robots.join("hand27.dh.toml"))?);
             let mut rig = hand27_rig(Arc::clone(&model), projection)?;
+            if let Some(width) = env("DIGITEYES_WIDTH") {
+                rig = rig.with_resolution(width as u32, (width * 0.75) as u32)?;
+            }
             if sigma > 0.0 {
                 rig.colour_noise = Some((sigma, 7));
             }

@@ -4,15 +4,19 @@
 //! **Links.** A link tracker samples the image in `slices_per_link` slices perpendicular to
 //! the projected axis, evenly spaced over the middle of the link (15 % to 85 % of its length,
 //! away from the joints where neighbouring links overlap). On each side of each slice it
-//! searches a window of `search_window_px` pixels beyond the predicted occluding edge (and up
-//! to the same distance, at most 75 % of the half-width, inside it) for the derivative peak of
-//! the expected sign nearest to the prediction (`vision::profile`). The slice's axis point is
+//! searches a window beyond the predicted occluding edge (and up to the same distance, at most
+//! 75 % of the half-width, inside it) for the derivative peak of the expected sign nearest to
+//! the prediction (`vision::profile`). The window is `search_window_px`, or
+//! `search_window_radii` projected radii if that is less. The slice's axis point is
 //! the prediction shifted by the mean displacement of the edges found: the midpoint rule when
 //! both sides are found, extrapolation by the projected radius when only one is (the predicted
-//! half-width is exact for both camera models, see [`crate::geometry`]). A total-least-squares
-//! line through two or more axis points is the measured link feature; while its farthest point
-//! is more than `line_outlier_px` off (and more than two remain), that point is dropped and the
-//! line refitted.
+//! half-width is exact for both camera models, see [`crate::geometry`]). A slice whose two
+//! edges measure a width more than `max_width_change` off the predicted one is dropped (its
+//! edges belong to different objects). A total-least-squares line through two or more axis
+//! points is the measured link feature; while its farthest point is more than
+//! `line_outlier_px` off (and more than two remain), that point is dropped and the line
+//! refitted. Links seen nearly end-on (`min_foreshortening`) or shorter than
+//! `min_link_length_px` are not measured: their outline is mostly end caps and neighbours.
 //!
 //! **Tips.** A tip tracker casts `tip_rays` rays from the predicted tip centre, fanned over
 //! ±60 degrees about the projected dome direction (all round when the finger points at the
@@ -32,9 +36,9 @@
 
 use crate::features::FeatureModel;
 use crate::geometry::{crossing, project, project_cylinder, sphere_outline_distance};
-use crate::occlusion::OcclusionMap;
+use crate::occlusion::{Candidates, OcclusionMap};
 use kinematics::{Camera, Poses};
-use nalgebra::{Matrix2, Point2, Point3, Vector2};
+use nalgebra::{Matrix2, Point2, Point3, Vector2, Vector3};
 use vision::GrayF32;
 use vision::profile::{PeakChoice, Polarity, Segment, derivative, find_peak, sample_segment};
 
@@ -98,8 +102,12 @@ pub enum Differences {
 /// Parameters of the local trackers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasureSettings {
-    /// How far beyond (and inside) a predicted edge the search reaches (px).
+    /// How far beyond (and inside) a predicted edge the search reaches, at most (px).
     pub search_window_px: f64,
+    /// ... and at most this many projected radii of the link or tip, so that small (distant)
+    /// fingers are not searched as far as their neighbours (a neighbour one finger width away
+    /// would otherwise be the "nearest feature").
+    pub search_window_radii: f64,
     /// Slices per link.
     pub slices_per_link: usize,
     /// Rays per tip.
@@ -110,6 +118,12 @@ pub struct MeasureSettings {
     pub line_outlier_px: f64,
     /// Links whose projected axis is shorter than this are not measured (px).
     pub min_link_length_px: f64,
+    /// Links seen more end-on than this are not measured: the sine of the angle between the
+    /// axis and the line of sight (their silhouette is then mostly end caps and neighbours).
+    pub min_foreshortening: f64,
+    /// A slice whose two edges measure a width that differs from the predicted one by more
+    /// than this fraction of it is dropped (the edges belong to different objects).
+    pub max_width_change: f64,
     /// How profiles are differentiated.
     pub differences: Differences,
 }
@@ -118,15 +132,30 @@ impl Default for MeasureSettings {
     fn default() -> Self {
         Self {
             search_window_px: 10.0,
+            search_window_radii: 1.5,
             slices_per_link: 6,
             tip_rays: 5,
             min_gradient: 0.02,
             line_outlier_px: 1.5,
             min_link_length_px: 6.0,
+            min_foreshortening: 0.4,
+            max_width_change: 0.35,
             differences: Differences::Forward,
         }
     }
 }
+
+impl MeasureSettings {
+    /// The search window (px) for an edge predicted `radius_px` from its axis or centre.
+    pub fn window_px(&self, radius_px: f64) -> f64 {
+        self.search_window_px
+            .min(self.search_window_radii * radius_px)
+            .max(MIN_WINDOW_PX)
+    }
+}
+
+/// The search window never shrinks below this (px).
+const MIN_WINDOW_PX: f64 = 2.0;
 
 /// A measured link feature: the image line `normal . p = offset_px`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -281,6 +310,7 @@ pub struct Measurer {
     profile: Vec<f32>,
     derivative: Vec<f32>,
     axis_points: Vec<Point2<f64>>,
+    candidates: Candidates,
 }
 
 /// One camera's inputs to a measurement pass.
@@ -362,10 +392,15 @@ impl Measurer {
     ) -> Option<LineMeasurement> {
         let (feature, link, radius) = id;
         let projected = project_cylinder(view.camera, start, end, radius)?;
-        if projected.length_px() < settings.min_link_length_px {
+        if projected.length_px() < settings.min_link_length_px
+            || foreshortening(view.camera, start, end) < settings.min_foreshortening
+        {
             return None;
         }
         out.counts.predicted_links += 1;
+        let reach = settings.search_window_px + 2.0 * OCCLUSION_PROBE_PX;
+        let corners = projected.edges_px.iter().flatten();
+        self.select_candidates(view, link, bounds_of(corners, reach));
         let direction = projected.direction();
         let normal = Vector2::new(-direction.y, direction.x);
         self.axis_points.clear();
@@ -376,9 +411,9 @@ impl Measurer {
             let Some(centre) = project(view.camera, &axis_point) else {
                 continue;
             };
-            let mut shift_sum = 0.0;
-            let mut found = 0;
-            for edge in &projected.edges_px {
+            // Per side: (sign along the normal, predicted distance, measured outward shift).
+            let mut sides = [None, None];
+            for (side, edge) in sides.iter_mut().zip(&projected.edges_px) {
                 let Some(s) = crossing(&centre, &normal, &edge[0], &edge[1]) else {
                     continue;
                 };
@@ -394,19 +429,15 @@ impl Measurer {
                 let hit = self.search_side(
                     view,
                     &search,
-                    (FeatureRef::Link(feature), link, axis_point.z),
+                    (FeatureRef::Link(feature), axis_point.z),
                     settings,
                     polarity,
                     out,
                 );
-                if let Some(measured_s) = hit {
-                    shift_sum += sign * (measured_s - s.abs());
-                    found += 1;
-                }
+                *side = hit.map(|measured_s| (sign, s.abs(), measured_s - s.abs()));
             }
-            if found > 0 {
-                self.axis_points
-                    .push(centre + normal * (shift_sum / f64::from(found)));
+            if let Some(shift) = axis_shift(&sides, settings.max_width_change) {
+                self.axis_points.push(centre + normal * shift);
             }
         }
         let line = fit_line(&mut self.axis_points, settings.line_outlier_px)?;
@@ -448,6 +479,8 @@ impl Measurer {
             return None;
         }
         out.counts.predicted_tips += 1;
+        let reach = radius_px * 1.5 + settings.search_window_px + 2.0 * OCCLUSION_PROBE_PX;
+        self.select_candidates(view, link, bounds_of(std::iter::once(&centre_px), reach));
         let rays = settings.tip_rays.max(2);
         // Fan about the dome direction, or all round when it is foreshortened to a point.
         let (base_angle, spread) = if axis.norm() > 0.3 * radius_px {
@@ -476,7 +509,7 @@ impl Measurer {
             let hit = self.search_side(
                 view,
                 &search,
-                (FeatureRef::Tip(feature), link, depth),
+                (FeatureRef::Tip(feature), depth),
                 settings,
                 polarity,
                 out,
@@ -491,7 +524,7 @@ impl Measurer {
             return None;
         }
         let displacement = normal_matrix.try_inverse()? * rhs;
-        if displacement.norm() > 2.0 * settings.search_window_px {
+        if displacement.norm() > 2.0 * settings.window_px(radius_px) {
             return None;
         }
         out.counts.measured_tips += 1;
@@ -503,28 +536,36 @@ impl Measurer {
 
     /// Searches one slice side or tip ray for the edge of `polarity` (outwards) nearest to
     /// its prediction, unless self-occlusion rules it out; returns the measured distance from
-    /// the search origin (px). `owner` = (feature, link index, fallback depth of the link).
+    /// the search origin (px). `owner` = (feature, fallback depth of its link); the occlusion
+    /// candidates must have been selected for the feature.
     fn search_side(
         &mut self,
         view: &ViewInput<'_>,
         search: &Search,
-        owner: (FeatureRef, usize, f64),
+        owner: (FeatureRef, f64),
         settings: &MeasureSettings,
         polarity: Polarity,
         out: &mut ViewMeasurements,
     ) -> Option<f64> {
-        let (feature, link, depth_m) = owner;
+        let (feature, depth_m) = owner;
         let predicted = search.predicted_s;
         if let Some(map) = view.occlusion {
             let inside = search.at((predicted - OCCLUSION_PROBE_PX).max(0.5 * predicted));
             let outside = search.at(predicted + OCCLUSION_PROBE_PX);
-            if !map.edge_is_clear(view.camera, inside.into(), outside.into(), link, depth_m) {
+            let clear = map.edge_is_clear(
+                view.camera,
+                &self.candidates,
+                inside.into(),
+                outside.into(),
+                depth_m,
+            );
+            if !clear {
                 out.counts.occluded += 1;
                 return None;
             }
         }
         out.counts.searches += 1;
-        let window = settings.search_window_px;
+        let window = settings.window_px(predicted);
         let inward = window.min(0.75 * predicted);
         let (s0, s1) = (predicted - inward, predicted + window);
         let samples = (s1 - s0).ceil() as usize + 1;
@@ -573,6 +614,56 @@ impl Measurer {
         });
         Some(measured)
     }
+}
+
+impl Measurer {
+    /// Selects the occlusion candidates for a feature of `link` inside `bounds_px`.
+    fn select_candidates(&mut self, view: &ViewInput<'_>, link: usize, bounds_px: [f64; 4]) {
+        if let Some(map) = view.occlusion {
+            map.candidates(link, bounds_px, &mut self.candidates);
+        }
+    }
+}
+
+/// How much of a link's length survives projection: the sine of the angle between its axis
+/// and the line of sight to its middle (1: across the view, 0: end-on).
+fn foreshortening(camera: &Camera, start: &Point3<f64>, end: &Point3<f64>) -> f64 {
+    let axis = (end - start).normalize();
+    let sight = match camera.projection() {
+        kinematics::Projection::Orthographic => Vector3::z(),
+        kinematics::Projection::Pinhole => nalgebra::center(start, end).coords.normalize(),
+    };
+    (axis - sight * axis.dot(&sight)).norm()
+}
+
+/// The slice's axis displacement along the normal (px) from the edges found on its two sides
+/// (sign along the normal, predicted distance, measured outward shift): the mean of the
+/// sides' displacements (the midpoint rule when both are found, extrapolation by the
+/// projected radius when one is). `None` when neither is found, or when both are but the
+/// width they measure differs from the predicted one by more than `max_width_change` of it
+/// (two different objects' edges).
+fn axis_shift(sides: &[Option<(f64, f64, f64)>; 2], max_width_change: f64) -> Option<f64> {
+    match sides {
+        [Some((s0, w0, d0)), Some((s1, w1, d1))] => {
+            ((d0 + d1).abs() <= max_width_change * (w0 + w1)).then(|| 0.5 * (s0 * d0 + s1 * d1))
+        }
+        [Some((s, _, d)), None] | [None, Some((s, _, d))] => Some(s * d),
+        [None, None] => None,
+    }
+}
+
+/// The pixel box around `points`, grown by `margin` px.
+fn bounds_of<'a>(points: impl Iterator<Item = &'a Point2<f64>>, margin: f64) -> [f64; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in points {
+        b = [b[0].min(p.x), b[1].min(p.y), b[2].max(p.x), b[3].max(p.y)];
+    }
+    [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin]
 }
 
 /// Total-least-squares line through `points` (at least two, spanning at least 2 px). While

@@ -143,56 +143,71 @@ impl OcclusionMap {
         }
     }
 
-    /// The nearest depth (m) at which the line of sight through pixel `(u, v)` enters a solid
-    /// of a link other than `exclude_link`; `None` if it hits none.
-    pub fn nearest_other(
-        &self,
-        camera: &Camera,
-        u: f64,
-        v: f64,
-        exclude_link: usize,
-    ) -> Option<f64> {
+    /// Collects into `out` the solids that can matter for a feature of `link` whose slices all
+    /// lie inside the pixel box `bounds_px` (u_min, v_min, u_max, v_max): the link's own
+    /// solids, and the other links' solids whose pixel bounds overlap the box.
+    pub fn candidates(&self, link: usize, bounds_px: [f64; 4], out: &mut Candidates) {
+        out.own.clear();
+        out.others.clear();
+        for (i, p) in self.placed.iter().enumerate() {
+            if p.link == link {
+                out.own.push(i);
+            } else if p.bounds_px.is_none_or(|b| overlaps(&b, &bounds_px)) {
+                out.others.push(i);
+            }
+        }
+    }
+
+    /// The nearest depth (m) at which the line of sight through `(u, v)` enters one of the
+    /// solids `indices`; `None` if it hits none.
+    fn nearest(&self, camera: &Camera, indices: &[usize], u: f64, v: f64) -> Option<f64> {
         let (o, d) = camera.ray_in_camera(u, v);
-        self.placed
+        indices
             .iter()
-            .filter(|p| p.link != exclude_link && inside_bounds(p.bounds_px, u, v))
+            .map(|&i| &self.placed[i])
+            .filter(|p| inside_bounds(p.bounds_px, u, v))
             .filter_map(|p| entry_depth(&p.solid, &o, &d))
             .reduce(f64::min)
     }
 
-    /// The nearest depth (m) at which the line of sight through `(u, v)` enters a solid of
-    /// `link`; `None` if it hits none.
-    pub fn depth_of_link(&self, camera: &Camera, u: f64, v: f64, link: usize) -> Option<f64> {
-        let (o, d) = camera.ray_in_camera(u, v);
-        self.placed
-            .iter()
-            .filter(|p| p.link == link)
-            .filter_map(|p| entry_depth(&p.solid, &o, &d))
-            .reduce(f64::min)
-    }
-
-    /// Whether `link`'s edge is visible between pixel `inside` (just inside its predicted
+    /// Whether a feature's edge is visible between pixel `inside` (just inside its predicted
     /// edge) and `outside` (just beyond it): no solid of another link is nearer than the
-    /// link's own surface at `inside` on either line of sight (module docs).
-    /// `fallback_depth_m` is used as the link's depth if the line of sight through `inside`
-    /// misses the link itself.
+    /// feature's own link at `inside` on either line of sight (module docs). `candidates`
+    /// come from [`OcclusionMap::candidates`] for the feature's link and a box containing
+    /// both pixels; `fallback_depth_m` is the link's depth if the line of sight through
+    /// `inside` misses the link itself.
     pub fn edge_is_clear(
         &self,
         camera: &Camera,
+        candidates: &Candidates,
         inside: [f64; 2],
         outside: [f64; 2],
-        link: usize,
         fallback_depth_m: f64,
     ) -> bool {
+        if candidates.others.is_empty() {
+            return true;
+        }
         let own = self
-            .depth_of_link(camera, inside[0], inside[1], link)
+            .nearest(camera, &candidates.own, inside[0], inside[1])
             .unwrap_or(fallback_depth_m);
         let in_front = |p: [f64; 2]| {
-            self.nearest_other(camera, p[0], p[1], link)
+            self.nearest(camera, &candidates.others, p[0], p[1])
                 .is_some_and(|t| t < own - DEPTH_MARGIN_M)
         };
         !in_front(inside) && !in_front(outside)
     }
+}
+
+/// The solids one feature's occlusion tests look at (see [`OcclusionMap::candidates`]).
+#[derive(Clone, Debug, Default)]
+pub struct Candidates {
+    own: Vec<usize>,
+    others: Vec<usize>,
+}
+
+#[inline]
+fn overlaps(a: &[f64; 4], b: &[f64; 4]) -> bool {
+    a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
 }
 
 fn local_solids(kind: &ShapeKind, link_from_shape: &Pose) -> Vec<LocalSolid> {

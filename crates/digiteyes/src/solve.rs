@@ -116,12 +116,13 @@ impl RowSink for NormalEquations {
     fn row(&mut self, columns: &[usize], jacobian: &[f64], value: f64) {
         self.cost += value * value;
         self.rows += 1;
+        let n = self.n;
         for (k, &a) in columns.iter().enumerate() {
             let ja = jacobian[a];
             self.jtr[a] += ja * value;
-            let base = a * self.n;
+            let row = &mut self.jtj[a * n..(a + 1) * n];
             for &b in &columns[..=k] {
-                self.jtj[base + b] += ja * jacobian[b];
+                row[b] += ja * jacobian[b];
             }
         }
     }
@@ -154,34 +155,33 @@ pub fn solve_damped(
 /// in place. `false` if a pivot is not positive.
 fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
-        let mut d = a[j * n + j];
+        let (done, rest) = a.split_at_mut(j * n);
+        let row_j = &mut rest[..n];
+        // Row j: l_jk for k < j from the rows above, then the pivot.
         for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+            let row_k = &done[k * n..k * n + k];
+            let s = row_j[k] - dot(&row_j[..k], row_k);
+            row_j[k] = s / done[k * n + k];
         }
+        let d = row_j[j] - dot(&row_j[..j], &row_j[..j]);
         if d.is_nan() || d <= 0.0 {
             return false;
         }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
+        row_j[j] = d.sqrt();
     }
     true
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Solves `L L^T x = b` in place for the factor from [`cholesky_in_place`].
 fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
+        let row = &l[i * n..i * n + i + 1];
+        b[i] = (b[i] - dot(&row[..i], &b[..i])) / row[i];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
@@ -225,6 +225,8 @@ pub struct SolveSettings {
     pub iterations: u32,
     /// Stop when no component of a step exceeds this (radians, metres, quaternion units).
     pub step_tolerance: f64,
+    /// Stop when a step lowers the sum of squared residuals by less than this fraction.
+    pub cost_tolerance: f64,
     /// The diagonal stabiliser.
     pub stabiliser: Stabiliser,
 }
@@ -236,6 +238,7 @@ pub struct GaussNewton {
     diagonal: Vec<f64>,
     work: Vec<f64>,
     step: Vec<f64>,
+    previous: Vec<f64>,
     poses: Poses,
     buffers: ResidualBuffers,
 }
@@ -249,6 +252,7 @@ impl GaussNewton {
             diagonal: Vec::with_capacity(n),
             work: Vec::with_capacity(n * n),
             step: Vec::with_capacity(n),
+            previous: Vec::with_capacity(n),
             poses: Poses::for_model(model),
             buffers: ResidualBuffers::new(n),
         }
@@ -267,7 +271,9 @@ impl GaussNewton {
     }
 
     /// Runs up to `settings.iterations` steps of eq. 5 from `q` (updated in place, always
-    /// feasible). On a non-finite step `q` keeps its last valid value.
+    /// feasible). It stops early when the step or the relative decrease of the cost falls
+    /// below the tolerances, and undoes a step that raised the cost (then stops): the returned
+    /// state is never worse than the start.
     pub fn run(
         &mut self,
         ctx: &ResidualContext<'_>,
@@ -290,12 +296,21 @@ impl GaussNewton {
                 break;
             }
             let largest = self.step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            self.previous.clear();
+            self.previous.extend_from_slice(q);
             apply_step(layout, ctx.wrt, q, &self.step);
             report.iterations += 1;
             self.evaluate(ctx, q)?;
+            let cost = self.normal.cost();
+            if cost > report.final_cost {
+                // The linearisation overshot: keep the better state and stop.
+                q.copy_from_slice(&self.previous);
+                break;
+            }
+            let gain = (report.final_cost - cost) / report.final_cost.max(f64::MIN_POSITIVE);
             report.rows = self.normal.rows();
-            report.final_cost = self.normal.cost();
-            if largest < settings.step_tolerance {
+            report.final_cost = cost;
+            if largest < settings.step_tolerance || gain < settings.cost_tolerance {
                 break;
             }
         }

@@ -113,6 +113,32 @@ impl SyntheticRig {
         })
     }
 
+    /// The same rig with every camera's image resized to `width x height` (same field of
+    /// view: focal lengths and principal point scaled with the width and height).
+    pub fn with_resolution(mut self, width: u32, height: u32) -> Result<Self, CameraError> {
+        self.cameras = self
+            .cameras
+            .iter()
+            .map(|c| {
+                let k = c.intrinsics();
+                let (sx, sy) = (
+                    width as f64 / k.width as f64,
+                    height as f64 / k.height as f64,
+                );
+                let scaled = Intrinsics {
+                    fx: k.fx * sx,
+                    fy: k.fy * sy,
+                    cx: (k.cx + 0.5) * sx - 0.5,
+                    cy: (k.cy + 0.5) * sy - 0.5,
+                    width,
+                    height,
+                };
+                Camera::new(c.name(), scaled, c.projection(), *c.world_from_camera()).map(Arc::new)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(self)
+    }
+
     /// What the harness would hand the tracker: this rig's model and cameras and the start
     /// state `initial_state`.
     pub fn tracker_init(&self, initial_state: &[f64], frame_rate_hz: f64) -> TrackerInit {

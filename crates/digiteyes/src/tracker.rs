@@ -53,6 +53,8 @@ pub struct Config {
     pub iterations: u32,
     /// Stop a pass early when no step component exceeds this (rad, m, quaternion units).
     pub step_tolerance: f64,
+    /// Stop a pass early when a step lowers the squared residual by less than this fraction.
+    pub cost_tolerance: f64,
     /// Measure-then-fit passes per frame.
     pub measurement_passes: u32,
     /// The local trackers' parameters (search window, slices, rays, gradient threshold).
@@ -77,8 +79,9 @@ impl Default for Config {
         Self {
             cameras: CameraUse::All,
             wrt: Wrt::Raw,
-            iterations: 6,
-            step_tolerance: 1e-7,
+            iterations: 4,
+            step_tolerance: 1e-5,
+            cost_tolerance: 1e-3,
             measurement_passes: 1,
             measure: MeasureSettings::default(),
             contrast: Contrast::Auto,
@@ -175,10 +178,14 @@ impl Config {
             ("iterations", self.iterations.to_string()),
             ("measurement_passes", self.measurement_passes.to_string()),
             ("search_window_px", m.search_window_px.to_string()),
+            ("search_window_radii", m.search_window_radii.to_string()),
             ("slices_per_link", m.slices_per_link.to_string()),
             ("tip_rays", m.tip_rays.to_string()),
             ("min_gradient_per_px", m.min_gradient.to_string()),
             ("line_outlier_px", m.line_outlier_px.to_string()),
+            ("min_foreshortening", m.min_foreshortening.to_string()),
+            ("max_width_change", m.max_width_change.to_string()),
+            ("differences", format!("{:?}", m.differences).to_lowercase()),
             ("contrast", self.contrast.name().to_string()),
             ("self_occlusion", if self.self_occlusion { "analytic" } else { "ignored" }.to_string()),
             (
@@ -486,6 +493,7 @@ impl Run {
             wrt: config.wrt,
             iterations: config.iterations,
             step_tolerance: config.step_tolerance,
+            cost_tolerance: config.cost_tolerance,
             stabiliser: config.stabiliser,
         };
         self.solver.run(&ctx, &settings, &mut self.q)

@@ -12,6 +12,7 @@ fn settings(wrt: Wrt, iterations: u32) -> SolveSettings {
         wrt,
         iterations,
         step_tolerance: 0.0,
+        cost_tolerance: 0.0,
         stabiliser: Stabiliser::default(),
     }
 }
