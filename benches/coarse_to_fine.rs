@@ -5,8 +5,11 @@
 //! pairing and the edge tasks, plus the per-frame Canny + distance transform.
 //!
 //! * `coarse_to_fine/frame_keypoints_only`: `coarse_to_fine_kp` (w_e = 0), no rendering.
-//! * `coarse_to_fine/frame_keypoints_edges`: `coarse_to_fine` (w_e = 1); target <= 15 ms on
-//!   one core (Rauch et al.: 0.37 s).
+//! * `coarse_to_fine/frame_keypoints_edges`: `coarse_to_fine` (w_e = 1), one hypothesis render
+//!   per iteration; target <= 15 ms on one core (Rauch et al.: 0.37 s).
+//! * `coarse_to_fine/frame_keypoints_edges_rerender_0.25px`: the same with `rerender_px =
+//!   0.25` (re-render only when the model edges moved by more than a quarter pixel; here, in
+//!   the steady state of a static scene, hardly ever).
 //! * `coarse_to_fine/hypothesis_render`, `model_edges`, `observed_edges`: its parts.
 //!
 //! After the criterion output, the median and 95th percentile of the per-frame times are
@@ -117,13 +120,15 @@ fn fixture() -> Fixture {
     }
 }
 
-/// A tracker of variant `id`, initialised and run for 10 frames (steady state).
-fn warm_tracker(f: &Fixture, id: &str) -> CoarseToFine {
-    let params = variants()
+/// A tracker of variant `id` with `rerender_px`, initialised and run for 10 frames (steady
+/// state).
+fn warm_tracker(f: &Fixture, id: &str, rerender_px: f64) -> CoarseToFine {
+    let mut params = variants()
         .into_iter()
         .find(|v| v.id == id)
         .map(|v| v.params)
         .unwrap_or_else(|| panic!("variant {id}"));
+    params.rerender_px = rerender_px;
     let mut tracker = CoarseToFine::new(id, params);
     let init = TrackerInit {
         model: Arc::new(f.reference.model.clone()),
@@ -169,11 +174,17 @@ fn bench_frames(c: &mut Criterion) {
     let f = fixture();
     let mut group = c.benchmark_group("coarse_to_fine");
     let mut summary = Vec::new();
-    for (name, id) in [
-        ("frame_keypoints_only", "coarse_to_fine_kp"),
-        ("frame_keypoints_edges", "coarse_to_fine"),
-    ] {
-        let mut tracker = warm_tracker(&f, id);
+    let runs = [
+        ("frame_keypoints_only", "coarse_to_fine_kp", 0.0),
+        ("frame_keypoints_edges", "coarse_to_fine", 0.0),
+        (
+            "frame_keypoints_edges_rerender_0.25px",
+            "coarse_to_fine",
+            0.25,
+        ),
+    ];
+    for (name, id, rerender_px) in runs {
+        let mut tracker = warm_tracker(&f, id, rerender_px);
         let mut samples = Vec::new();
         group.bench_function(name, |b| {
             b.iter_custom(|iters| {
@@ -215,7 +226,7 @@ fn bench_frames(c: &mut Criterion) {
     let mut edges = ModelEdges::new();
     group.bench_function("model_edges", |b| {
         b.iter(|| {
-            edges.extract(&depth, &labels, &region, &rules);
+            edges.extract(&depth, &labels, &region, &poses, &rules);
             black_box(edges.pixels().len())
         })
     });

@@ -75,7 +75,9 @@ fn report(
         stride: 1,
     };
     let mut edges = ModelEdges::new();
-    let extract_ms = time_ms(20, || edges.extract(&depth, &labels, &region, &rules));
+    let extract_ms = time_ms(20, || {
+        edges.extract(&depth, &labels, &region, poses, &rules)
+    });
     // the same region rendered with normals, for the rendered-normal formula
     let mut instances = Vec::new();
     render::BodyMeshes::new(model, &render::Tessellation::default()).instances(

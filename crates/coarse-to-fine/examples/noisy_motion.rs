@@ -10,7 +10,8 @@
 //! for developing the tracker.
 //!
 //! `RAYON_NUM_THREADS=1 cargo run --release -p coarse-to-fine --example noisy_motion`
-//! (`FRAMES`, default 90; `SEED`, default 1)
+//! (`FRAMES`, default 90; `SEED`, default 1; `VARIANT`; `DEPTH_WINDOW` and `RERENDER_PX` override
+//! those parameters; `VERBOSE=1` and `PALM=1` print per-frame errors)
 
 use coarse_to_fine::CoarseToFine;
 use render::reference::ReferenceScene;
@@ -190,6 +191,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut params = variant.params.clone();
         if let Some(window) = env("DEPTH_WINDOW") {
             params.keypoint_depth_window_px = window;
+        }
+        if let Some(px) = env("RERENDER_PX") {
+            params.rerender_px = px;
         }
         let mut tracker = CoarseToFine::new(variant.id, params);
         tracker.init(&TrackerInit {

@@ -34,6 +34,7 @@
 //!   no systematic pull. The pair is rejected when `|d_v| > edge_reject_m`.
 
 use crate::hypothesis::Region;
+use kinematics::{Camera, Pose, Poses};
 use nalgebra::Point3;
 use render::{LINK_LABEL_BASE, OBJECT_LABEL_BASE};
 use vision::canny::{Canny, CannyParams, EdgeMap};
@@ -168,10 +169,14 @@ impl ObservedEdges {
 /// One model edge pixel of a hypothesis render.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelEdgePixel {
-    /// Full-resolution pixel centre (x, y).
+    /// Full-resolution pixel centre (x, y) where it is now (see [`ModelEdges::follow`]).
     pub pixel: [f64; 2],
-    /// The surface point, camera frame (m).
+    /// The surface point, camera frame (m), where it is now.
     pub point_camera: Point3<f64>,
+    /// The surface point in its link's frame (m).
+    pub point_in_link: Point3<f64>,
+    /// The pixel it was rendered at.
+    pub rendered_pixel: [f64; 2],
     /// The link it belongs to.
     pub link: usize,
     /// Its outward 2-D edge normal, radians (`atan2(n_y, n_x)` in pixel axes).
@@ -236,14 +241,20 @@ impl ModelEdges {
     }
 
     /// Extracts the model edge pixels of a hypothesis render (`depth`, `labels`) over
-    /// `region`.
+    /// `region`, rendered at `poses`.
     pub fn extract(
         &mut self,
         depth: &DepthImage,
         labels: &LabelImage,
         region: &Region,
+        poses: &Poses,
         rules: &EdgeExtraction,
     ) {
+        let camera_to_link: Vec<Pose> = poses
+            .all()
+            .iter()
+            .map(|world_from_link| world_from_link.inverse() * region.camera.world_from_camera())
+            .collect();
         self.pixels.clear();
         self.found.clear();
         let (w, h) = depth.size();
@@ -292,14 +303,45 @@ impl ModelEdges {
             } else {
                 normal
             };
+            let Some(link_from_camera) = camera_to_link.get(link) else {
+                continue;
+            };
+            let pixel = region.full_pixel(x, y);
             self.pixels.push(ModelEdgePixel {
-                pixel: region.full_pixel(x, y),
+                pixel,
                 point_camera,
+                point_in_link: link_from_camera * point_camera,
+                rendered_pixel: pixel,
                 link,
                 normal_rad,
                 contour_offset_px: contour_offset_px(normal_rad, region.scale),
             });
         }
+    }
+
+    /// Moves every edge pixel rigidly with its link to `poses` (its surface point re-projected
+    /// into `camera`), and returns the largest distance (px) of any from where it was
+    /// rendered; infinite without edge pixels or when one falls behind the camera. For small
+    /// motions this is what a new render would give, up to the contour sliding on the surface.
+    pub fn follow(&mut self, camera: &Camera, poses: &Poses) -> f64 {
+        if self.pixels.is_empty() {
+            return f64::INFINITY;
+        }
+        let mut moved = 0.0f64;
+        for p in &mut self.pixels {
+            let Some(world_from_link) = poses.all().get(p.link) else {
+                return f64::INFINITY;
+            };
+            let point_camera = camera.point_in_camera(&(world_from_link * p.point_in_link));
+            if point_camera.z <= 1e-3 {
+                return f64::INFINITY;
+            }
+            let pixel = camera.project_camera_point(&point_camera);
+            p.point_camera = point_camera;
+            p.pixel = [pixel.x, pixel.y];
+            moved = moved.max((pixel.x - p.rendered_pixel[0]).hypot(pixel.y - p.rendered_pixel[1]));
+        }
+        moved
     }
 
     /// Clears the padded edge grid for a `w` x `h` region and builds the fit's neighbourhood.

@@ -43,6 +43,10 @@ pub struct Params {
     /// noise-free scene (1.2 mm at full resolution); it saves only a third to a half of the
     /// render time (examples/edge_accuracy), the triangle setup being a fixed share.
     pub render_scale: usize,
+    /// Re-render the hypothesis only when the model edge pixels of the last render, moved
+    /// rigidly with their links to the current state, have moved by more than this (px);
+    /// otherwise pair the moved ones. 0 renders every iteration, as the paper does.
+    pub rerender_px: f64,
     /// Margin around the body's projected bounding spheres for the render and edge region
     /// (px).
     pub roi_margin_px: usize,
@@ -92,6 +96,7 @@ impl Default for Params {
             max_step_rad: 0.3,
             palm_link: "sdh2_palm_link".to_string(),
             render_scale: 1,
+            rerender_px: 0.0,
             roi_margin_px: 24,
             edge_stride: 1,
             label_edges: false,
@@ -129,6 +134,7 @@ impl Params {
             ("max_step_rad", self.max_step_rad.to_string()),
             ("palm_link", self.palm_link.clone()),
             ("render_scale", self.render_scale.to_string()),
+            ("rerender_px", self.rerender_px.to_string()),
             ("roi_margin_px", self.roi_margin_px.to_string()),
             ("edge_stride", self.edge_stride.to_string()),
             ("label_edges", self.label_edges.to_string()),

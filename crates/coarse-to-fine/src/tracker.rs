@@ -12,9 +12,11 @@
 //! 3. when edges are on and some link uses them, detect the observed edges once over the
 //!    region the body can reach ([`crate::edges`]);
 //! 4. `iterations` times: forward kinematics; keypoint tasks of the links on keypoints; if
-//!    needed, render the hypothesis ([`crate::hypothesis`]), extract and pair its edges, and
-//!    add the edge tasks of the links on edges; one damped Gauss-Newton step on the active
-//!    columns ([`crate::objective`]), projected into the joint limits;
+//!    needed, render the hypothesis ([`crate::hypothesis`]) and extract its edges (or, with
+//!    `rerender_px > 0`, move the last render's edges with their links while they moved less
+//!    than that), pair them and add the edge tasks of the links on edges; one damped
+//!    Gauss-Newton step on the active columns ([`crate::objective`]), projected into the
+//!    joint limits;
 //! 5. from the keypoint distances at the final state, update the per-link cues and the stage
 //!    ([`crate::switching`]), and decide `lost` and the confidence.
 //!
@@ -432,16 +434,22 @@ impl FrameWork<'_> {
         report.model_edge_pixels = 0;
         for (work, view) in cameras.iter_mut().zip(self.views) {
             let camera = &view.camera;
-            let Some(rect) = work.hypothesis.bounds(camera, poses, RENDER_MARGIN_PX) else {
-                continue;
-            };
-            let Some(region) = HypothesisRenderer::region(camera, rect, self.params.render_scale)
-            else {
-                continue;
-            };
-            let (depth, labels) = work.hypothesis.render(self.model, poses, &region);
-            report.renders += 1;
-            work.model_edges.extract(depth, labels, &region, &rules);
+            let rerender = self.params.rerender_px;
+            let reuse = rerender > 0.0 && work.model_edges.follow(camera, poses) <= rerender;
+            if !reuse {
+                let Some(rect) = work.hypothesis.bounds(camera, poses, RENDER_MARGIN_PX) else {
+                    continue;
+                };
+                let Some(region) =
+                    HypothesisRenderer::region(camera, rect, self.params.render_scale)
+                else {
+                    continue;
+                };
+                let (depth, labels) = work.hypothesis.render(self.model, poses, &region);
+                report.renders += 1;
+                work.model_edges
+                    .extract(depth, labels, &region, poses, &rules);
+            }
             report.model_edge_pixels += work.model_edges.pixels().len();
             let world_from_camera = camera.world_from_camera();
             for edge in work.model_edges.pixels() {

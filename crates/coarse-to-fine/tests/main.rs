@@ -2,6 +2,7 @@
 
 mod convergence;
 mod fixtures;
+mod model_edges;
 mod p2l_gradient;
 mod protocol;
 mod sampling_statistics;
