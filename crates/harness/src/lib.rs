@@ -13,9 +13,11 @@
 //! - [`sequence`]: a rendered sequence, observations kept apart from the truth.
 //! - [`scenes`]: the scene crate as a sequence source, and [`run_suite`] (`artrack run`).
 //! - [`overlay`]: overlay images for the report.
+//! - [`byo`]: [`score_dataset`] scores estimates made outside artrack (format in ESTIMATES.md).
 //!
 //! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
 pub mod baselines;
+pub mod byo;
 pub mod error;
 pub mod overlay;
 pub mod registry;
@@ -24,6 +26,7 @@ pub mod scenes;
 pub mod sequence;
 pub mod suite;
 
+pub use byo::{ScoreDatasetOptions, ScoredDataset, score_dataset};
 pub use error::HarnessError;
 pub use registry::{Entry, EntryKind, Registry};
 pub use runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with};

@@ -20,15 +20,9 @@ use detector::{Detector, DetectorFrame, DetectorTruth, FrameKey, SimulatedDetect
 use eval::truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TruthFrame};
 use eval::{ScoreConfig, Scorer};
 use render::DepthSensor;
-use render::scene::OBJECT_LABEL_BASE;
 use scene::{ObjectRole, Scenario};
 use std::sync::Arc;
 use track_api::{Observation, View};
-use vision::LabelImage;
-
-/// Radius of the disc around a keypoint's projection over which occlusion by objects is
-/// measured for the detector (px), as `detector::OcclusionProbe`'s default.
-const OCCLUSION_DISC_PX: i64 = 3;
 
 /// Runs a suite file with the standard registry (baselines + `trackers::registry()`) on
 /// scenes rendered by the scene crate: the entry point behind `artrack run`.
@@ -158,14 +152,19 @@ impl SequenceSource for SceneSource {
                         keypoints: camera_truth
                             .keypoints
                             .iter()
-                            .map(|k| detector::KeypointTruth {
-                                view: render::KeypointView {
+                            .map(|k| {
+                                let view = render::KeypointView {
                                     pixel: k.pixel,
                                     depth_m: k.depth_m,
                                     in_image: k.in_image,
                                     visible: k.visible,
-                                },
-                                occluded_fraction: keypoint_occlusion(k, &v.labels, &occluders),
+                                };
+                                detector::KeypointTruth::from_labels(
+                                    view,
+                                    &v.labels,
+                                    |l| occluders.contains(&l),
+                                    detector::OcclusionProbe::default().radius_px,
+                                )
                             })
                             .collect(),
                         distractor_pixels: detector::truth::distractor_pixels(&v.labels, |l| {
@@ -279,38 +278,6 @@ fn distractor_labels(scenario: &Scenario) -> Vec<u16> {
         .filter(|(_, o)| o.role == ObjectRole::Distractor)
         .map(|(k, _)| render::scene::object_label(k))
         .collect()
-}
-
-/// The occluded fraction of a keypoint for the detector: 1 when it is hidden (by objects or
-/// by the body itself) or out of the image, else the share of the disc around its projection
-/// that shows a scene object (a heatmap near an occluder's edge is partly covered).
-fn keypoint_occlusion(
-    k: &scene::truth::KeypointTruth,
-    labels: &LabelImage,
-    objects: &[u16],
-) -> f64 {
-    if !(k.in_image && k.visible) {
-        return 1.0;
-    }
-    let (cx, cy) = (k.pixel[0].round() as i64, k.pixel[1].round() as i64);
-    let r = OCCLUSION_DISC_PX;
-    let (mut inside, mut covered) = (0u32, 0u32);
-    for dy in -r..=r {
-        for dx in -r..=r {
-            if dx * dx + dy * dy > r * r {
-                continue;
-            }
-            if let Some(&l) = labels.get(cx + dx, cy + dy) {
-                inside += 1;
-                covered += u32::from(l >= OBJECT_LABEL_BASE && objects.contains(&l));
-            }
-        }
-    }
-    if inside == 0 {
-        1.0
-    } else {
-        f64::from(covered) / f64::from(inside)
-    }
 }
 
 /// The Cramér-Rao floor's observation model of a scenario: the detector's pixel noise and

@@ -330,6 +330,21 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_suite_and_tolerances_parse() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let suite = Suite::load(&root.join("../../scenarios/default-suite.toml"));
+        let suite = suite.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(suite.name, "default");
+        assert!(
+            suite.scenarios.iter().all(|s| s.path.is_file()),
+            "{:?}",
+            suite.scenarios
+        );
+        let tolerances = eval::Tolerances::load(&root.join("tolerances.toml"));
+        assert!(tolerances.is_ok_and(|t| t.metrics.contains_key("palm_err_cm_mean")));
+    }
+
+    #[test]
     fn mistakes_are_refused_with_the_field() {
         let cases = [
             ("[[scenario]]\npath = \"a.toml\"\nfrmes = 3\n", "frmes"),

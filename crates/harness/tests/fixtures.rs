@@ -143,6 +143,7 @@ impl SequenceSource for SyntheticSource {
                                     visible: kp.visible,
                                 },
                                 occluded_fraction: if kp.visible { 0.0 } else { 1.0 },
+                                self_occluded_fraction: 0.0,
                             })
                             .collect(),
                         distractor_pixels: Vec::new(),

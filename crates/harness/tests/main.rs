@@ -3,4 +3,5 @@
 mod fixtures;
 
 mod baselines;
+mod byo;
 mod runner;
