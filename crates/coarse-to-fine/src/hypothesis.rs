@@ -4,8 +4,8 @@
 //! renderer's fast path without shading; [`crate::edges`] says why normals are not needed).
 //! Two savings, both exact in geometry:
 //!
-//! * **Region of interest**: only the image rectangle covered by the links' bounding spheres
-//!   (projected conservatively, plus a margin) is rendered, through a camera whose principal
+//! * **Region of interest**: only the image rectangle covered by the projected corners of the
+//!   visual shapes' bounding boxes (plus a margin) is rendered, through a camera whose principal
 //!   point is shifted into the rectangle: its pixels are exactly the full camera's pixels.
 //! * **Scale**: with `scale` s > 1 the region is rendered at 1/s resolution (focal lengths
 //!   divided by s): region pixel (x', y') is centred on full-resolution pixel
@@ -17,8 +17,8 @@ use nalgebra::Point3;
 use render::{BodyMeshes, Instance, Renderer, Tessellation};
 use vision::{DepthImage, LabelImage, Rect};
 
-/// Depth below which a bounding sphere counts as touching the camera (m): the whole image is
-/// then rendered.
+/// Depth below which a bounding box corner counts as touching the camera (m): the whole image
+/// is then rendered.
 const NEAR_M: f64 = 0.05;
 
 /// The rendered region and the camera that renders it.
@@ -45,18 +45,41 @@ impl Region {
     }
 }
 
-/// A link's bounding sphere (link frame).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct LinkSphere {
+/// The corners of a visual shape's bounding box, in its link's frame.
+#[derive(Clone, Debug, PartialEq)]
+struct ShapeBox {
     link: usize,
-    centre_in_link: Point3<f64>,
-    radius_m: f64,
+    corners_in_link: [Point3<f64>; 8],
+}
+
+impl ShapeBox {
+    /// The box of `mesh` (axis-aligned in the mesh frame) placed on its link.
+    fn of(link: usize, mesh: &render::RenderMesh, link_from_mesh: &Pose) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in &mesh.positions {
+            for k in 0..3 {
+                lo[k] = lo[k].min(f64::from(p[k]));
+                hi[k] = hi[k].max(f64::from(p[k]));
+            }
+        }
+        if !lo[0].is_finite() {
+            (lo, hi) = ([0.0; 3], [0.0; 3]);
+        }
+        let corners_in_link = std::array::from_fn(|i| {
+            let pick = |k: usize| if i >> k & 1 == 0 { lo[k] } else { hi[k] };
+            link_from_mesh * Point3::new(pick(0), pick(1), pick(2))
+        });
+        Self {
+            link,
+            corners_in_link,
+        }
+    }
 }
 
 /// Renders hypotheses of one model; keep one per camera (it reuses its buffers).
 pub struct HypothesisRenderer {
     body: BodyMeshes,
-    spheres: Vec<LinkSphere>,
+    boxes: Vec<ShapeBox>,
     renderer: Renderer,
     instances: Vec<Instance>,
 }
@@ -66,57 +89,49 @@ impl HypothesisRenderer {
     /// scenes are rendered with).
     pub fn new(model: &Model) -> Self {
         let body = BodyMeshes::new(model, &Tessellation::default());
-        let spheres = body
+        let boxes = body
             .shapes()
             .iter()
-            .map(|s| {
-                let (c, r) = s.mesh.bounding_sphere();
-                let centre = Point3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]));
-                LinkSphere {
-                    link: s.link,
-                    centre_in_link: s.link_from_mesh * centre,
-                    radius_m: f64::from(r),
-                }
-            })
+            .map(|s| ShapeBox::of(s.link, &s.mesh, &s.link_from_mesh))
             .collect();
         Self {
             body,
-            spheres,
+            boxes,
             renderer: Renderer::new(1, 1),
             instances: Vec::new(),
         }
     }
 
-    /// The full-resolution rectangle that the body at `poses` can cover in `camera`, grown by
-    /// `margin_px` and clipped to the image; `None` when no link is in front of the camera
-    /// inside the image.
+    /// The full-resolution rectangle that the body at `poses` can cover in `camera`: the
+    /// projected corners of every visual shape's bounding box (their convex hull contains the
+    /// shape's projection), grown by `margin_px` and clipped to the image; the whole image when
+    /// a box reaches behind the camera's near plane; `None` when nothing is in view.
     pub fn bounds(&self, camera: &Camera, poses: &Poses, margin_px: usize) -> Option<Rect> {
         let k = camera.intrinsics();
         let (w, h) = (f64::from(k.width), f64::from(k.height));
         let full = Rect::new(0, 0, k.width as usize, k.height as usize);
+        if camera.projection() == Projection::Orthographic {
+            return Some(full);
+        }
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for s in &self.spheres {
-            let Some(world_from_link) = poses.all().get(s.link) else {
+        for b in &self.boxes {
+            let Some(world_from_link) = poses.all().get(b.link) else {
                 continue;
             };
-            let c = camera.point_in_camera(&(world_from_link * s.centre_in_link));
-            if camera.projection() == Projection::Orthographic {
-                return Some(full);
-            }
-            if c.z + s.radius_m <= NEAR_M {
+            let corners = b
+                .corners_in_link
+                .map(|c| camera.point_in_camera(&(world_from_link * c)));
+            if corners.iter().all(|c| c.z <= NEAR_M) {
                 continue; // entirely behind the camera
             }
-            if c.z - s.radius_m <= NEAR_M {
+            if corners.iter().any(|c| c.z <= NEAR_M) {
                 return Some(full);
             }
-            let near = c.z - s.radius_m;
-            let (u, v) = (k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy);
-            // a conservative half-extent: the sphere seen at its nearest depth, plus the
-            // shift of its projection between depths c.z and near
-            let ru = k.fx * (s.radius_m + c.x.abs() * s.radius_m / c.z) / near;
-            let rv = k.fy * (s.radius_m + c.y.abs() * s.radius_m / c.z) / near;
-            lo = [lo[0].min(u - ru), lo[1].min(v - rv)];
-            hi = [hi[0].max(u + ru), hi[1].max(v + rv)];
+            for c in corners {
+                let (u, v) = (k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy);
+                lo = [lo[0].min(u), lo[1].min(v)];
+                hi = [hi[0].max(u), hi[1].max(v)];
+            }
         }
         let m = margin_px as f64;
         let x0 = (lo[0] - m).floor().max(0.0);

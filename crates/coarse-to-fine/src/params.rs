@@ -47,7 +47,7 @@ pub struct Params {
     /// rigidly with their links to the current state, have moved by more than this (px);
     /// otherwise pair the moved ones. 0 renders every iteration, as the paper does.
     pub rerender_px: f64,
-    /// Margin around the body's projected bounding spheres for the render and edge region
+    /// Margin around the body's projected bounding boxes for the observed edge region
     /// (px).
     pub roi_margin_px: usize,
     /// Use every `edge_stride`-th model edge pixel (row-major order of the render).

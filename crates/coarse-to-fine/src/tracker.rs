@@ -47,7 +47,7 @@ use track_api::{
 /// The body model this tracker is written for.
 pub const MODEL_NAME: &str = "kuka_lwr4_sdh2";
 
-/// Margin (px) around the projected bounding spheres when rendering a hypothesis; the
+/// Margin (px) around the projected bounding boxes when rendering a hypothesis; the
 /// bounds are conservative already, this only absorbs rounding.
 const RENDER_MARGIN_PX: usize = 2;
 

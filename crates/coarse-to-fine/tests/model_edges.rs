@@ -113,3 +113,36 @@ fn followed_edges_agree_with_a_fresh_render_after_a_small_motion() {
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(still.follow(&s.view.camera, &poses) < 1e-9);
 }
+
+#[test]
+fn the_render_region_contains_every_body_pixel() {
+    let s = scene();
+    let model = &s.model;
+    let camera = &s.view.camera;
+    let mut hypothesis = HypothesisRenderer::new(model);
+    let (w, h) = camera.size();
+    let full = vision::Rect::new(0, 0, w as usize, h as usize);
+    let whole = HypothesisRenderer::region(camera, full, 1).unwrap_or_else(|| panic!("region"));
+    for (i, offset) in [0.0, 0.3, -0.4].into_iter().enumerate() {
+        let mut q = s.reference.state.clone();
+        q[i] += offset;
+        let poses = model.forward(&q).unwrap_or_else(|e| panic!("{e}"));
+        let rect = hypothesis
+            .bounds(camera, &poses, 0)
+            .unwrap_or_else(|| panic!("in view"));
+        assert!(
+            rect.width * rect.height < full.width * full.height / 2,
+            "{rect:?} is not a region of interest"
+        );
+        let (depth, _) = hypothesis.render(model, &poses, &whole);
+        for y in 0..depth.height() {
+            for x in 0..depth.width() {
+                if *depth.at(x, y) > 0.0 {
+                    let inside = (rect.x..rect.x + rect.width).contains(&x)
+                        && (rect.y..rect.y + rect.height).contains(&y);
+                    assert!(inside, "body pixel ({x}, {y}) outside {rect:?}");
+                }
+            }
+        }
+    }
+}
