@@ -6,7 +6,9 @@
      (-0.03811, 0, 0.0745) m from the palm, proximal links 0.0865 m, distal links 0.068 m.
      Link frame i (i = 1..7) is DH frame i-1 turned by q_i about its z axis, so joint i+1 carries
      the fixed tail Tz(d_i) Rx(alpha_i) of DH row i in its <origin>. Geometry is primitive and of
-     realistic size; it is not KUKA's or Schunk's CAD. 18 links, 15 revolute joints (one mimic),
+     realistic size; it is not KUKA's or Schunk's CAD. The forearm and flange cylinders stop short of
+     the wrist centre, which the wrist ball covers, so that bending joint 6 never makes links 5 and 7
+     intersect. 18 links, 15 revolute joints (one mimic),
      22 keypoints, as in Rauch et al. 2019. -->
 <robot name="kuka_lwr4_sdh2">
   <material name="kuka_orange"><color rgba="0.93 0.42 0.05 1"/></material>
@@ -45,7 +47,7 @@
     <inertial><origin xyz="0 -0.1 0"/><mass value="2.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <link name="lwr_arm_5_link">
-    <visual><origin xyz="0 0 0.2925" rpy="0 0 0"/><geometry><cylinder radius="0.064" length="0.195"/></geometry><material name="kuka_orange"/></visual>
+    <visual><origin xyz="0 0 0.2625" rpy="0 0 0"/><geometry><cylinder radius="0.064" length="0.135"/></geometry><material name="kuka_orange"/></visual>
     <keypoint name="forearm" xyz="0.064 0 0.29"/>
     <inertial><origin xyz="0 0 0.29"/><mass value="1.7"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
@@ -55,7 +57,7 @@
     <inertial><origin xyz="0 0 0"/><mass value="1.6"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <link name="lwr_arm_7_link">
-    <visual><origin xyz="0 0 0.039" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.078"/></geometry><material name="kuka_grey"/></visual>
+    <visual><origin xyz="0 0 0.054" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.048"/></geometry><material name="kuka_grey"/></visual>
     <keypoint name="flange" xyz="0.045 0 0.05"/>
     <inertial><origin xyz="0 0 0.04"/><mass value="0.3"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
   </link>
