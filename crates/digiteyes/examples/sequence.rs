@@ -6,8 +6,10 @@
 //! ```
 //!
 //! Environment overrides for experiments: `DIGITEYES_ITERATIONS`, `DIGITEYES_PASSES`,
-//! `DIGITEYES_WINDOW_PX`, `DIGITEYES_WINDOW_RADII`, `DIGITEYES_SLICES`, `DIGITEYES_S_ANGLE`, `DIGITEYES_WIDTH` (image width, 4:3); `DIGITEYES_DEBUG=1` lists
-//! the features not measured, `DIGITEYES_DUMP=dir` writes the first frame with the edges found.
+//! `DIGITEYES_WINDOW_PX`, `DIGITEYES_WINDOW_RADII`, `DIGITEYES_SLICES`, `DIGITEYES_S_ANGLE`, `DIGITEYES_MIN_GRADIENT`, `DIGITEYES_WIDTH` (image width, 4:3); `DIGITEYES_OCCLUDER=1` sweeps a board
+//! between the cameras and the hand; `DIGITEYES_DEBUG=1` lists
+//! the features not measured, `DIGITEYES_DUMP=dir` writes the first frame (or
+//! `DIGITEYES_DUMP_FRAME`) with the edges found.
 //!
 //! The hand sequence moves the palm and flexes the fingers slowly (section 6.2 style, no
 //! occlusion between fingers); the mouse sequence follows the paper's four phases (finger
@@ -55,6 +57,9 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     if let Some(v) = env("DIGITEYES_SLICES") {
         config.measure.slices_per_link = v as usize;
+    }
+    if let Some(v) = env("DIGITEYES_MIN_GRADIENT") {
+        config.measure.min_gradient = v as f32;
     }
     if let Some(v) = env("DIGITEYES_S_ANGLE") {
         config.stabiliser.angle = v;
@@ -114,6 +119,9 @@ fn run(
     let mut times = Vec::new();
     let mut estimates = Vec::new();
     for (f, truth) in truths.iter().enumerate() {
+        if std::env::var("DIGITEYES_OCCLUDER").is_ok() {
+            rig.objects = vec![occluder(f as f64 / truths.len() as f64)];
+        }
         let observation = rig.observe(f, f as f64 / 15.0, truth)?;
         let t0 = Instant::now();
         let estimate = tracker.track(&observation)?;
@@ -132,7 +140,13 @@ fn run(
         if std::env::var("DIGITEYES_DEBUG").is_ok() {
             print_missing(tracker);
         }
-        if let (Ok(dir), 0) = (std::env::var("DIGITEYES_DUMP"), f) {
+        let dump_frame = std::env::var("DIGITEYES_DUMP_FRAME")
+            .ok()
+            .and_then(|v| v.parse().ok());
+        if let (Ok(dir), true) = (
+            std::env::var("DIGITEYES_DUMP"),
+            f == dump_frame.unwrap_or(0),
+        ) {
             dump(&dir, &observation, tracker)?;
         }
         estimates.push(q);
@@ -145,6 +159,22 @@ fn run(
         pick(0.95)
     );
     Ok(estimates)
+}
+
+/// A dark board (3 mm x 8 cm x 30 cm) standing between the cameras and the hand, swept across
+/// the view from -25 cm to +25 cm in y over the sequence (`progress` from 0 to 1).
+fn occluder(progress: f64) -> render::Instance {
+    let board = kinematics::ShapeKind::Box {
+        half_extents: nalgebra::Vector3::new(0.0015, 0.04, 0.15),
+    };
+    let y = -0.25 + 0.5 * progress;
+    render::Instance {
+        label: render::scene::object_label(0),
+        mesh: Arc::new(render::tessellate(&board, &render::Tessellation::default())),
+        world_from_mesh: kinematics::pose::translation(nalgebra::Vector3::new(0.25, y, 0.1)),
+        surface: render::Surface::plain([0.05, 0.12, 0.35]),
+        casts_shadows: true,
+    }
 }
 
 /// Writes each camera's colour image with the edges found marked in green.

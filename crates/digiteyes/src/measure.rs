@@ -29,8 +29,8 @@
 //! frame at the known start ([`Contrast::Auto`]).
 //!
 //! **Self-occlusion.** With [`OcclusionMap`] given, slice sides and tip rays whose predicted
-//! edge is hidden by, or lies against, another link in the predicted configuration are
-//! skipped (see [`crate::occlusion`]).
+//! edge is covered, just inside or just outside, by a nearer solid of another link in the
+//! predicted configuration are skipped (see [`crate::occlusion`]).
 //!
 //! Nothing allocates once the buffers have grown to the largest slice.
 
@@ -135,7 +135,7 @@ impl Default for MeasureSettings {
             search_window_radii: 1.5,
             slices_per_link: 6,
             tip_rays: 5,
-            min_gradient: 0.02,
+            min_gradient: 0.05,
             line_outlier_px: 1.5,
             min_link_length_px: 6.0,
             min_foreshortening: 0.4,

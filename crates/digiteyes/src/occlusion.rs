@@ -12,11 +12,21 @@
 //!
 //! In either case the slice side is skipped. A solid *behind* the link (the palm under a
 //! finger, a neighbouring finger at the same depth) does not hide the link's occluding contour,
-//! whose shading rim still gives an edge of the expected sign, so such sides are searched. Solids are the model's visual shapes: cylinders,
-//! capsules and capped cylinders as finite cylinders (plus their spherical caps), hemispheres
-//! as whole spheres (the missing half is inside the phalanx it closes), boxes exactly, spheres
-//! exactly, meshes by their bounding sphere (conservative). Each solid carries a pixel bounding
-//! box so that most rays reject most solids with four comparisons.
+//! whose shading rim still gives an edge of the expected sign, so such sides are searched.
+//! (This is a choice: a stricter rule that also skips edges against any other link of the body
+//! left most fingers of a spread hand with only their outer edges.)
+//!
+//! Solids are the model's visual shapes: cylinders, capsules and capped cylinders as finite
+//! cylinders (plus their spherical caps), hemispheres as whole spheres (the missing half is
+//! inside the phalanx it closes), boxes exactly, spheres exactly, meshes by their bounding
+//! sphere (conservative). Each solid carries a pixel bounding box, and each feature first
+//! selects the solids whose boxes overlap its own ([`OcclusionMap::candidates`]), so that a
+//! line of sight is tested against a handful of solids only.
+//!
+//! Rendering the hypothesis (`render::raster::Renderer::render_depth_labels`) would answer the
+//! same questions, but a depth-and-label render of the hand costs about 2.4 ms for two
+//! 640 x 480 views on one core (measured with the render crate), more than twice the whole
+//! DigitEyes frame budget of 1 ms; the analytic test costs a few microseconds per feature.
 //!
 //! Rays are camera-frame lines of sight `o + t d` with `d.z = 1` (from
 //! `kinematics::Camera::ray_in_camera`), so the ray parameter `t` is the z-depth.
