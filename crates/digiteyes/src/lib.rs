@@ -31,6 +31,25 @@
 //! }
 //! ```
 //!
+//! # What the method needs
+//!
+//! DigitEyes is a local method: every feature is searched for near its prediction and the
+//! nearest edge of the expected sign is taken as the right one (section 2). It therefore needs
+//! what the paper's experiments had, and loses track (reported as `lost`, never as NaN) when
+//! they are missing:
+//!
+//! * image motion between frames below about one projected finger radius (the search window
+//!   is capped at 1.5 radii: a neighbouring finger lies one width away);
+//! * the fingers in view, not curled behind the palm or seen end-on;
+//! * a background of consistent contrast with the skin (a dark or plain table, not a texture
+//!   as bright as the hand);
+//! * two or more cameras for the 27-DOF hand (one camera leaves depth along its line of sight
+//!   poorly constrained).
+//!
+//! `cargo run --release -p digiteyes --example sequence -- hand 300` measures accuracy and
+//! time per frame on [`synthetic::hand27_rig`] (see the example's docs for noise, occluder,
+//! resolution and parameter overrides), `... -- mouse 500` the 3D-mouse coupling report.
+//!
 //! This crate depends on kinematics, vision, track-api and render (for test images only) and
 //! never on the scene crate.
 
