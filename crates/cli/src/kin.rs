@@ -426,7 +426,7 @@ fn robots_dir() -> Result<PathBuf> {
     bail!("no robots/ folder here; run from the repository root or name the models")
 }
 
-fn shipped_models() -> Result<Vec<PathBuf>> {
+pub fn shipped_models() -> Result<Vec<PathBuf>> {
     let dir = robots_dir()?;
     let mut models: Vec<PathBuf> = std::fs::read_dir(&dir)
         .with_context(|| format!("reading {}", dir.display()))?

@@ -13,6 +13,9 @@ macro_rules! outln {
 }
 
 mod kin;
+mod progress;
+mod scenes;
+mod suite;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,8 +23,8 @@ use std::process::ExitCode;
 /// Articulated-tracker benchmark: reproducible synthetic scenes of hands and a KUKA LWR4 +
 /// SDH2 arm, the trackers of four published families run on one harness, and one set of scores.
 ///
-/// Start with `artrack kin info robots/hand27.dh.toml` to see a model, or `artrack kin check
-/// --all` to verify every shipped model's Jacobians.
+/// Start with `artrack list` to see what is here, `artrack run` to run the default suite (results
+/// in results/latest/), or `artrack kin info robots/hand27.dh.toml` to look at a model.
 #[derive(Parser)]
 #[command(name = "artrack", version, about, long_about, propagate_version = true)]
 struct Cli {
@@ -34,6 +37,20 @@ enum Command {
     /// Kinematics tools: inspect models, forward kinematics, Jacobians, finite-difference checks.
     #[command(subcommand)]
     Kin(kin::KinCommand),
+    /// Render a scenario and write it as a dataset (BOP layout plus joint states, link poses,
+    /// keypoints and occlusion ratios).
+    Generate(scenes::GenerateArgs),
+    /// Write one frame of a scenario as binary glTF 2.0 (.glb), viewable in any glTF viewer.
+    ExportGltf(scenes::ExportArgs),
+    /// Run every tracker on every scenario of a suite (default: the built-in default suite)
+    /// and write results.json, a per-frame CSV, report.md and report.html.
+    Run(suite::RunArgs),
+    /// List the suite's scenarios, the registered trackers and the shipped models.
+    List(suite::ListArgs),
+    /// Score estimates produced outside artrack on a dataset written by `artrack generate`.
+    Score(suite::ScoreArgs),
+    /// Compare results with a baseline; exits non-zero on a regression beyond tolerance.
+    Compare(suite::CompareArgs),
 }
 
 /// Writes `text` to standard output. A reader that went away (broken pipe) is not an error
@@ -50,6 +67,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Kin(cmd) => kin::run(cmd),
+        Command::Generate(args) => scenes::generate(args),
+        Command::ExportGltf(args) => scenes::export(args),
+        Command::Run(args) => suite::run(args),
+        Command::List(args) => suite::list(args),
+        Command::Score(args) => suite::score(args),
+        Command::Compare(args) => suite::compare(args),
     };
     match result {
         Ok(code) => code,

@@ -2,3 +2,4 @@
 //! giving one clear message and a non-zero exit, never a panic.
 
 mod kin;
+mod suite;

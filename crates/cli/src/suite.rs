@@ -1,0 +1,222 @@
+//! `artrack run`, `artrack list`, `artrack score` and `artrack compare`: the benchmark suite,
+//! what it contains, bring-your-own-tracker scoring, and regression checks against a baseline.
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use harness::{Registry, RunOptions, Suite, run_suite};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The suite `artrack run` uses when none is named.
+const DEFAULT_SUITE: &str = "scenarios/default-suite.toml";
+
+/// `artrack run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// Suite file.
+    #[arg(long, default_value = DEFAULT_SUITE)]
+    suite: PathBuf,
+    /// Only these trackers (ids, comma separated; see `artrack list`).
+    #[arg(long, value_delimiter = ',')]
+    trackers: Option<Vec<String>>,
+    /// Only these scenarios (names, comma separated).
+    #[arg(long, value_delimiter = ',')]
+    scenarios: Option<Vec<String>>,
+    /// Frames per scenario (default: the suite's).
+    #[arg(long)]
+    frames: Option<usize>,
+    /// Seeds per scenario (default: the suite's).
+    #[arg(long)]
+    seeds: Option<u64>,
+    /// Worker threads (default: every core). Results do not depend on it, timings aside.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Results directory (results.json, per-frame CSV, report.md, report.html).
+    #[arg(long, default_value = "results/latest")]
+    out: PathBuf,
+    /// Keep the runs already in --out and run only the missing ones.
+    #[arg(long)]
+    resume: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// `artrack list`.
+#[derive(Args)]
+pub struct ListArgs {
+    /// Suite file whose scenarios are listed.
+    #[arg(long, default_value = DEFAULT_SUITE)]
+    suite: PathBuf,
+}
+
+/// `artrack score`.
+#[derive(Args)]
+pub struct ScoreArgs {
+    /// A dataset written by `artrack generate`.
+    dataset: PathBuf,
+    /// Estimates produced outside artrack (format: crates/harness/ESTIMATES.md).
+    estimates: PathBuf,
+    /// Write results.json, the per-frame CSV and a report here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The body model, if the one the dataset names cannot be found.
+    #[arg(long)]
+    model: Option<PathBuf>,
+}
+
+/// `artrack compare`.
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The baseline results.json (e.g. results/baseline.json).
+    baseline: PathBuf,
+    /// The results to check (e.g. results/latest/results.json).
+    results: PathBuf,
+    /// Per-metric tolerances (TOML; default: every metric at the built-in tolerance).
+    #[arg(long)]
+    tolerances: Option<PathBuf>,
+    /// Also write the scores of RESULTS as benchmark-dashboard JSON to this file.
+    #[arg(long)]
+    dashboard: Option<PathBuf>,
+}
+
+pub fn run(args: RunArgs) -> Result<ExitCode> {
+    let options = RunOptions {
+        suite: args.suite,
+        trackers: args.trackers,
+        scenarios: args.scenarios,
+        frames: args.frames,
+        seeds: args.seeds,
+        threads: args.threads,
+        out: args.out,
+        resume: args.resume,
+        progress: !args.quiet,
+    };
+    let outcome = run_suite(&options)?;
+    outln!(
+        "{} runs done ({} failed, {} kept from an earlier run) in {:.1} s; results in {}",
+        outcome.runs_executed,
+        outcome.runs_failed,
+        outcome.runs_resumed,
+        outcome.elapsed_s,
+        outcome.out.display()
+    );
+    for run in &outcome.results.runs {
+        let main = run
+            .metrics
+            .main_error()
+            .map_or("-".to_string(), |(name, v)| format!("{name} {v:.3}"));
+        let ms = run
+            .metrics
+            .ms_per_frame_median
+            .map_or("-".to_string(), |v| format!("{v:.2}"));
+        let status = match &run.reason {
+            Some(reason) => format!("FAILED: {reason}"),
+            None => main,
+        };
+        outln!(
+            "  {:<30} {:<20} seed {:<3} {status}  ms/frame {ms}",
+            run.scenario,
+            run.tracker,
+            run.seed
+        );
+    }
+    for file in &outcome.files {
+        outln!("wrote {}", file.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn list(args: ListArgs) -> Result<ExitCode> {
+    let suite = Suite::load(&args.suite)?;
+    outln!("scenarios in {} ({}):", suite.name, args.suite.display());
+    for s in &suite.scenarios {
+        outln!("  {}", s.path.display());
+    }
+    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px);
+    outln!("\ntrackers:");
+    for e in registry.entries() {
+        let info = &e.info;
+        let tags = [
+            info.reference.then_some("reference baseline"),
+            Some(info.init.label()),
+            e.uses_detector().then_some("reads the simulated detector"),
+        ];
+        let tags: Vec<&str> = tags.into_iter().flatten().collect();
+        let bodies = if info.bodies.is_empty() {
+            "any".to_string()
+        } else {
+            info.bodies.join(", ")
+        };
+        outln!(
+            "  {:<20} {}\n  {:<20} bodies: {bodies}; {}",
+            info.id,
+            info.paper,
+            "",
+            tags.join(", ")
+        );
+    }
+    outln!("\nmodels:");
+    for m in crate::kin::shipped_models()? {
+        outln!("  {}", m.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn score(args: ScoreArgs) -> Result<ExitCode> {
+    let options = harness::ScoreDatasetOptions {
+        model: args.model,
+        out: args.out.clone(),
+        ..Default::default()
+    };
+    let scored = harness::score_dataset(&args.dataset, &args.estimates, &options)?;
+    let record = &scored.record;
+    outln!(
+        "{} on {} (seed {}): {} frames",
+        record.tracker,
+        record.scenario,
+        record.seed,
+        record.frames
+    );
+    let metrics = serde_json::to_value(&record.metrics)?;
+    if let Some(map) = metrics.as_object() {
+        for (name, value) in map.iter().filter(|(_, v)| v.is_number()) {
+            outln!("  {name:<24} {value}");
+        }
+    }
+    if let Some(out) = &args.out {
+        outln!("wrote {}", out.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn read(path: &Path) -> Result<eval::ResultsFile> {
+    eval::read_results(path).with_context(|| format!("reading {}", path.display()))
+}
+
+pub fn compare(args: CompareArgs) -> Result<ExitCode> {
+    let baseline = read(&args.baseline)?;
+    let results = read(&args.results)?;
+    let tolerances = match &args.tolerances {
+        Some(path) => eval::Tolerances::load(path)?,
+        None => eval::Tolerances::default(),
+    };
+    if baseline.runs.is_empty() {
+        bail!(
+            "{} holds no runs; regenerate it with `artrack run --out ...`",
+            args.baseline.display()
+        );
+    }
+    let comparison = eval::compare(&baseline, &results, &tolerances);
+    outln!("{comparison}");
+    if let Some(path) = &args.dashboard {
+        for file in eval::write_dashboard(path, &results)? {
+            outln!("wrote {}", file.display());
+        }
+    }
+    if comparison.regressed() {
+        outln!("regression beyond tolerance");
+        return Ok(ExitCode::FAILURE);
+    }
+    Ok(ExitCode::SUCCESS)
+}

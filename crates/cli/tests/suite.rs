@@ -1,0 +1,252 @@
+//! `artrack generate`, `export-gltf`, `run`, `score`, `compare` end to end on small inputs.
+
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn artrack(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_artrack"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .expect("artrack runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = artrack(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).to_string()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("artrack-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+#[test]
+fn generate_writes_a_bop_dataset_that_score_reads_back() {
+    let dir = temp("generate");
+    let out = ok(&[
+        "generate",
+        "scenarios/mouse_hand_3d_mouse.toml",
+        "--out",
+        s(&dir),
+        "--frames",
+        "4",
+        "--seed",
+        "3",
+    ]);
+    assert!(out.contains("4 frames x 1 cameras"), "{out}");
+    let scene = dir.join("000000");
+    for f in [
+        "scene_camera.json",
+        "scene_gt.json",
+        "rgb/000000.png",
+        "depth/000003.png",
+    ] {
+        assert!(scene.join(f).exists(), "{f} missing");
+    }
+    // Score the ground truth itself, written as external estimates: zero joint error.
+    let header: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("dataset_artrack.json")).expect("header"))
+            .expect("json");
+    assert_eq!(header["seed"], 3);
+    let gt: Value =
+        serde_json::from_slice(&std::fs::read(scene.join("scene_gt_artrack.json")).expect("gt"))
+            .expect("json");
+    let frames: Vec<Value> = (0..4)
+        .map(|f| json!({"frame": f, "state": gt[f.to_string()]["state"].clone()}))
+        .collect();
+    let estimates = dir.join("estimates.json");
+    std::fs::write(
+        &estimates,
+        json!({"format": "artrack-estimates/1", "tracker": "truth_as_estimate", "frames": frames})
+            .to_string(),
+    )
+    .expect("write");
+    let out = ok(&["score", s(&dir), s(&estimates)]);
+    let line = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("joint_err_deg_mean"))
+        .expect("joint error reported");
+    let value: f64 = line
+        .split_whitespace()
+        .nth(1)
+        .expect("value")
+        .parse()
+        .expect("number");
+    assert!(value.abs() < 1e-6, "{out}");
+    let again = artrack(&[
+        "generate",
+        "scenarios/mouse_hand_3d_mouse.toml",
+        "--out",
+        s(&dir),
+    ]);
+    assert!(
+        !again.status.success(),
+        "a non-empty output folder is refused"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn export_gltf_writes_a_glb() {
+    let dir = temp("gltf");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("scene.glb");
+    ok(&[
+        "export-gltf",
+        "scenarios/kuka_grasp_box.toml",
+        "--frame",
+        "3",
+        "--out",
+        s(&file),
+    ]);
+    let bytes = std::fs::read(&file).expect("glb written");
+    assert_eq!(&bytes[..4], b"glTF");
+    let e = artrack(&[
+        "export-gltf",
+        "scenarios/kuka_grasp_box.toml",
+        "--frame",
+        "100000",
+        "--out",
+        s(&file),
+    ]);
+    assert!(!e.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn run_then_compare_against_itself_and_a_worse_copy() {
+    let dir = temp("run");
+    let out = ok(&[
+        "run",
+        "--scenarios",
+        "mouse_hand_3d_mouse",
+        "--trackers",
+        "frozen,oracle",
+        "--frames",
+        "6",
+        "--out",
+        s(&dir),
+        "--quiet",
+    ]);
+    assert!(out.contains("2 runs done (0 failed"), "{out}");
+    let results = dir.join("results.json");
+    let doc: Value =
+        serde_json::from_slice(&std::fs::read(&results).expect("results.json")).expect("json");
+    assert_eq!(doc["runs"].as_array().expect("runs").len(), 2);
+    for run in doc["runs"].as_array().expect("runs") {
+        assert_eq!(run["status"], "ok");
+        assert!(run["metrics"]["joint_err_deg_mean"].is_number());
+    }
+    for f in ["report.md", "report.html", "frames.csv"] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    ok(&["compare", s(&results), s(&results)]);
+    // A baseline where the oracle was twice as good: the current results regress.
+    let mut better = doc.clone();
+    for run in better["runs"].as_array_mut().expect("runs") {
+        if run["tracker"] == "oracle" {
+            let m = &mut run["metrics"]["joint_err_deg_mean"];
+            *m = json!(m.as_f64().expect("number") * 0.5);
+        }
+    }
+    let baseline = dir.join("baseline.json");
+    std::fs::write(&baseline, better.to_string()).expect("write");
+    let dashboard = dir.join("dashboard.json");
+    let out = artrack(&[
+        "compare",
+        s(&baseline),
+        s(&results),
+        "--dashboard",
+        s(&dashboard),
+    ]);
+    assert!(
+        !out.status.success(),
+        "a regression exits non-zero: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("joint_err_deg_mean"));
+    let dash: Value =
+        serde_json::from_slice(&std::fs::read(&dashboard).expect("dashboard")).expect("json");
+    assert!(dash.as_array().is_some_and(|a| {
+        a.iter()
+            .all(|e| e["name"].is_string() && e["unit"].is_string())
+    }));
+    // --resume keeps both runs and runs nothing new.
+    let out = ok(&[
+        "run",
+        "--scenarios",
+        "mouse_hand_3d_mouse",
+        "--trackers",
+        "frozen,oracle",
+        "--frames",
+        "6",
+        "--out",
+        s(&dir),
+        "--quiet",
+        "--resume",
+    ]);
+    assert!(out.contains("0 runs done (0 failed, 2 kept"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn list_names_scenarios_trackers_and_models() {
+    let out = ok(&["list"]);
+    for needle in [
+        "kuka_grasp_box",
+        "digiteyes",
+        "coarse_to_fine",
+        "oracle",
+        "reference baseline",
+        "hand27.dh.toml",
+    ] {
+        assert!(out.contains(needle), "{needle} missing from:\n{out}");
+    }
+}
+
+#[test]
+fn bad_suite_and_scenario_input_is_one_clear_message() {
+    let out = artrack(&[
+        "run",
+        "--suite",
+        "scenarios/nope.toml",
+        "--out",
+        "/tmp/never",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("nope.toml") && !err.contains("panicked"),
+        "{err}"
+    );
+    let out = artrack(&[
+        "run",
+        "--trackers",
+        "no_such_tracker",
+        "--out",
+        "/tmp/never",
+        "--quiet",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no_such_tracker"));
+    let out = artrack(&["generate", "robots/hand27.dh.toml", "--out", "/tmp/never"]);
+    assert!(!out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}
