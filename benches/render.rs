@@ -10,12 +10,19 @@
 //! * `render/hypothesis_depth`: depth of the body alone, the path model-based trackers use to
 //!   render hypotheses; target >= 500 frames/s on one core.
 //! * `render/hypothesis_depth_labels`: the same plus link labels.
+//! * `sensor/colour_noise`: `render::apply_colour` (read plus shot noise) on the reference
+//!   frame's colour image; target <= 3 ms on one core.
+//! * `sensor/kinect_depth`: `render::apply_depth` with the default Kinect-v1 model on the
+//!   reference frame's depth and normals; target <= 4 ms on one core.
 //!
 //! Single-core figures: `RAYON_NUM_THREADS=1 cargo bench -p artrack-benches --bench render`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use render::reference::ReferenceScene;
-use render::{Background, RenderOptions, Renderer};
+use render::{
+    Background, ColourSensor, DepthSensor, KinectV1Params, RenderOptions, Renderer, apply_colour,
+    apply_depth,
+};
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -102,5 +109,56 @@ fn bench_render(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_render);
+fn bench_sensors(c: &mut Criterion) {
+    let reference = reference();
+    let scene = match reference.scene_at(&reference.state) {
+        Ok(s) => s,
+        Err(e) => panic!("the reference state must be valid: {e}"),
+    };
+    let (w, h) = reference.camera.size();
+    let mut renderer = Renderer::new(w as usize, h as usize);
+    let frame = renderer
+        .render(
+            &reference.camera,
+            &scene,
+            &reference.lighting,
+            &RenderOptions::ALL,
+        )
+        .clone();
+    let mut group = c.benchmark_group("sensor");
+    let colour_sensor = ColourSensor::Noisy {
+        sigma: 2.0,
+        shot: 0.05,
+    };
+    let mut colour = frame.colour.clone();
+    group.bench_function("colour_noise", |b| {
+        b.iter(|| {
+            colour
+                .as_mut_slice()
+                .copy_from_slice(frame.colour.as_slice());
+            let mut rng = seeded::Stream::new(1, "bench/colour");
+            apply_colour(&colour_sensor, &mut colour, &mut rng);
+            black_box(colour.as_slice()[0])
+        })
+    });
+    let depth_sensor = DepthSensor::KinectV1(KinectV1Params::default());
+    let mut depth = frame.depth.clone();
+    group.bench_function("kinect_depth", |b| {
+        b.iter(|| {
+            depth.as_mut_slice().copy_from_slice(frame.depth.as_slice());
+            let mut rng = seeded::Stream::new(1, "bench/depth");
+            apply_depth(
+                &depth_sensor,
+                &mut depth,
+                &frame.normals,
+                &reference.camera,
+                &mut rng,
+            );
+            black_box(depth.as_slice()[0])
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_render, bench_sensors);
 criterion_main!(benches);

@@ -1,6 +1,8 @@
 //! Renders one path of the reference scene many times, for profiling (`perf stat`, `perf
-//! record`): `render_loop full|moving|untextured|untextured_noshadow|labels_only|depth|depth_labels
-//! [frames]` (`moving` turns the camera a little every frame, defeating the still-camera caches)..
+//! record`, `valgrind --tool=callgrind`): `render_loop
+//! full|moving|untextured|untextured_noshadow|labels_only|depth|depth_labels|colour_noise|kinect_depth
+//! [frames]` (`moving` turns the camera a little every frame, defeating the still-camera caches;
+//! `colour_noise` and `kinect_depth` render once and apply that sensor model every frame).
 
 use render::reference::ReferenceScene;
 use render::{Background, RenderOptions, Renderer};
@@ -30,9 +32,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         colour: mode != "labels_only",
         ..RenderOptions::ALL
     };
-    let start = std::time::Instant::now();
+    if mode == "colour_noise" || mode == "kinect_depth" {
+        return sensor_loop(&mode, frames, &r, &scene, &mut renderer);
+    }
+    let mut timer = FrameTimer::new(frames);
     let mut checksum = 0.0f64;
     for frame in 0..frames {
+        timer.start();
         let camera = if mode == "moving" {
             let angle = 1e-5 * (frame + 1) as f64;
             let rotation =
@@ -59,8 +65,85 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         };
         checksum += f64::from(depth.as_slice()[640 * 240 + 320]);
+        timer.stop();
     }
-    let ms = start.elapsed().as_secs_f64() * 1e3 / frames as f64;
-    println!("{mode}: {ms:.3} ms per frame (wall clock), checksum {checksum:.3}");
+    timer.report(mode.as_str(), checksum);
     Ok(())
+}
+
+/// Applies one sensor model to the same perfect frame `frames` times.
+fn sensor_loop(
+    mode: &str,
+    frames: usize,
+    r: &ReferenceScene,
+    scene: &render::SceneGeometry,
+    renderer: &mut Renderer,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let frame = renderer
+        .render(&r.camera, scene, &r.lighting, &RenderOptions::ALL)
+        .clone();
+    let (mut depth, mut colour) = (frame.depth.clone(), frame.colour.clone());
+    let kinect = render::DepthSensor::KinectV1(render::KinectV1Params::default());
+    let noisy = render::ColourSensor::Noisy {
+        sigma: 2.0,
+        shot: 0.05,
+    };
+    let mut timer = FrameTimer::new(frames);
+    let mut checksum = 0.0f64;
+    for i in 0..frames {
+        timer.start();
+        let mut rng = seeded::Stream::new(i as u64, mode);
+        if mode == "kinect_depth" {
+            depth.copy_from(&frame.depth);
+            render::apply_depth(&kinect, &mut depth, &frame.normals, &r.camera, &mut rng);
+            checksum += f64::from(depth.as_slice()[640 * 240 + 320]);
+        } else {
+            colour.copy_from(&frame.colour);
+            render::apply_colour(&noisy, &mut colour, &mut rng);
+            checksum += f64::from(colour.as_slice()[640 * 240 + 320][0]);
+        }
+        timer.stop();
+    }
+    timer.report(mode, checksum);
+    Ok(())
+}
+
+/// Wall-clock time of every frame. On a shared machine the mean mixes in other processes'
+/// time; the minimum and the lower quartile show what a frame costs on a core of its own.
+struct FrameTimer {
+    started: std::time::Instant,
+    frame_ms: Vec<f64>,
+}
+
+impl FrameTimer {
+    fn new(frames: usize) -> Self {
+        Self {
+            started: std::time::Instant::now(),
+            frame_ms: Vec::with_capacity(frames),
+        }
+    }
+
+    fn start(&mut self) {
+        self.started = std::time::Instant::now();
+    }
+
+    fn stop(&mut self) {
+        self.frame_ms
+            .push(self.started.elapsed().as_secs_f64() * 1e3);
+    }
+
+    fn report(mut self, mode: &str, checksum: f64) {
+        self.frame_ms.sort_by(f64::total_cmp);
+        let n = self.frame_ms.len().max(1);
+        let at = |q: f64| self.frame_ms.get(((n - 1) as f64 * q) as usize).copied();
+        let mean = self.frame_ms.iter().sum::<f64>() / n as f64;
+        let (min, quartile, median) = (at(0.0), at(0.25), at(0.5));
+        println!(
+            "{mode}: ms per frame (wall clock): min {:.3}, lower quartile {:.3}, median {:.3}, \
+             mean {mean:.3}; checksum {checksum:.3}",
+            min.unwrap_or(f64::NAN),
+            quartile.unwrap_or(f64::NAN),
+            median.unwrap_or(f64::NAN),
+        );
+    }
 }

@@ -1,9 +1,11 @@
 //! Rendering and sensor noise give the same bytes at any thread count.
 
 use render::reference::ReferenceScene;
-use render::{DepthSensor, KinectV1Params, RenderOptions, Renderer, apply_depth};
+use render::{
+    ColourSensor, DepthSensor, KinectV1Params, RenderOptions, Renderer, apply_colour, apply_depth,
+};
 
-/// FNV-1a over the bytes of every buffer of a frame plus the noisy depth.
+/// FNV-1a over the bytes of every buffer of a frame plus the noisy depth and colour.
 fn frame_hash(threads: usize) -> u64 {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -25,6 +27,15 @@ fn frame_hash(threads: usize) -> u64 {
             &r.camera,
             &mut rng,
         );
+        let mut noisy_colour = frame.colour.clone();
+        apply_colour(
+            &ColourSensor::Noisy {
+                sigma: 2.0,
+                shot: 0.05,
+            },
+            &mut noisy_colour,
+            &mut seeded::Stream::new(42, "colour"),
+        );
         let mut body = Vec::new();
         r.body_instances(&r.state, &mut body).expect("valid");
         let hypothesis = renderer.render_depth(&r.camera, &body).clone();
@@ -44,7 +55,12 @@ fn frame_hash(threads: usize) -> u64 {
         {
             eat(&d.to_le_bytes());
         }
-        for c in frame.colour.as_slice() {
+        for c in frame
+            .colour
+            .as_slice()
+            .iter()
+            .chain(noisy_colour.as_slice())
+        {
             eat(c);
         }
         for l in frame.labels.as_slice() {
@@ -60,6 +76,8 @@ fn frame_hash(threads: usize) -> u64 {
 }
 
 #[test]
-fn buffers_are_bit_identical_at_one_and_two_threads() {
-    assert_eq!(frame_hash(1), frame_hash(2));
+fn buffers_are_bit_identical_at_one_two_and_three_threads() {
+    let one = frame_hash(1);
+    assert_eq!(one, frame_hash(2));
+    assert_eq!(one, frame_hash(3));
 }

@@ -203,6 +203,62 @@ fn perfect_sensors_change_nothing() {
 }
 
 #[test]
+fn colour_noise_is_uncorrelated_between_neighbouring_pixels_and_rows() {
+    let (w, h) = (200, 150);
+    let mut colour = Rgb8::new(w, h, [128; 3]);
+    let mut rng = seeded::Stream::new(6, "colour/correlation");
+    apply_colour(
+        &ColourSensor::Noisy {
+            sigma: 3.0,
+            shot: 0.0,
+        },
+        &mut colour,
+        &mut rng,
+    );
+    let noise = |x: usize, y: usize, c: usize| f64::from(colour.at(x, y)[c]) - 128.0;
+    // Correlation of the noise with the pixel to the right, the pixel below and the next
+    // channel; with n pairs the standard error is about 1 / sqrt(n).
+    let correlation = |dx: usize, dy: usize, dc: usize| {
+        let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+        for y in 0..h - dy {
+            for x in 0..w - dx {
+                for c in 0..3 - dc {
+                    let (a, b) = (noise(x, y, c), noise(x + dx, y + dy, c + dc));
+                    sxy += a * b;
+                    sxx += a * a;
+                    syy += b * b;
+                }
+            }
+        }
+        sxy / (sxx * syy).sqrt()
+    };
+    for (dx, dy, dc) in [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 2, 0)] {
+        let r = correlation(dx, dy, dc);
+        assert!(
+            r.abs() < 0.02,
+            "correlation {r} at offset ({dx}, {dy}, channel {dc})"
+        );
+    }
+}
+
+#[test]
+fn kinect_noise_depends_only_on_the_stream_and_the_images() {
+    // The model keeps scratch buffers per thread: an image of another size in between must
+    // not change the next result.
+    let noisy = |z: f64, width: u32, seed: u64| {
+        let (mut depth, normals, camera) = wall_at(z, width, width * 3 / 4);
+        let mut rng = seeded::Stream::new(seed, "wall");
+        let sensor = DepthSensor::KinectV1(KinectV1Params::default());
+        apply_depth(&sensor, &mut depth, &normals, &camera, &mut rng);
+        depth
+    };
+    let first = noisy(1.2, 160, 8);
+    let _ = noisy(2.0, 320, 9);
+    assert_eq!(noisy(1.2, 160, 8), first);
+    assert_ne!(noisy(1.2, 160, 10), first);
+}
+
+#[test]
 fn colour_noise_has_the_requested_sigma() {
     let mut colour = Rgb8::new(100, 100, [128; 3]);
     let mut rng = seeded::Stream::new(5, "colour");

@@ -63,6 +63,13 @@ impl Stream {
         self.rng.next_u64()
     }
 
+    /// Fills `dest` with uniform random bytes, far faster per byte than [`Self::next_u64`]
+    /// (no per-word call): for samplers that draw many variates at a time. The bytes are
+    /// those of the next `dest.len() / 8` words of `next_u64`, little-endian.
+    pub fn fill_bytes(&mut self, dest: &mut [u8]) {
+        self.rng.fill_bytes(dest);
+    }
+
     /// Uniform in [0, 1) with 53 bits of precision.
     pub fn uniform(&mut self) -> f64 {
         (self.rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
@@ -136,6 +143,22 @@ mod tests {
         let _ = parent.child("c").next_u64();
         let mut parent = parent;
         assert_eq!(parent.next_u64(), copy.next_u64());
+    }
+
+    #[test]
+    fn fill_bytes_continues_the_word_sequence() {
+        let mut words = Stream::new(4, "fill");
+        let mut bytes = words.clone();
+        // Odd offsets into the generator's blocks, and lengths across block boundaries.
+        for len in [8usize, 24, 256, 520, 8] {
+            let mut buf = vec![0u8; len];
+            bytes.fill_bytes(&mut buf);
+            for chunk in buf.chunks_exact(8) {
+                let expected = words.next_u64().to_le_bytes();
+                assert_eq!(chunk, expected.as_slice());
+            }
+        }
+        assert_eq!(words.next_u64(), bytes.next_u64());
     }
 
     #[test]

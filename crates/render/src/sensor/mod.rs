@@ -38,10 +38,25 @@
 //! 8-bit levels: variance `sigma^2 + shot * level` (read noise plus a shot-noise term that
 //! grows with the signal), rounded and clamped to 0..=255.
 //!
-//! All randomness comes from the caller's `seeded::Stream`, drawn in row-major order, so the
-//! result depends only on the stream and the images.
+//! # Randomness and speed
+//!
+//! All randomness comes from the caller's `seeded::Stream`: each model draws one 64-bit key
+//! from it, and image row y then draws from its own stream, named `"kinect/row"` or
+//! `"colour/row"` under the seed `key + y`. Rows are processed in parallel (rayon) and the result
+//! depends only on the stream and the images, never on the thread count. Normal variates
+//! come from [`NormalSampler`], an exact ziggurat sampler that takes 32 random bits per
+//! variate in most cases (see [`normal`]); pixels without a return draw nothing. The
+//! per-pixel incidence needs `acos`, which is evaluated with a polynomial accurate to 2e-8
+//! rad (Abramowitz and Stegun 4.4.46).
+
+mod colour_noise;
+mod kinect;
+pub mod normal;
+
+pub use normal::NormalSampler;
 
 use kinematics::Camera;
+use rayon::prelude::*;
 use seeded::Stream;
 use std::f64::consts::FRAC_PI_2;
 use vision::{DepthImage, NormalImage, Rgb8};
@@ -105,28 +120,83 @@ impl Default for KinectV1Params {
 impl KinectV1Params {
     /// Axial standard deviation (m) at depth `z_m` and incidence angle `theta` (radians).
     pub fn axial_sigma_m(&self, z_m: f64, theta: f64) -> f64 {
-        let theta = theta.clamp(0.0, FRAC_PI_2 - 1e-3);
-        let angle = theta * theta / (FRAC_PI_2 - theta).powi(2);
-        self.axial_base_m
-            + self.axial_quadratic * (z_m - 0.4).powi(2)
-            + self.axial_angle / z_m.max(1e-3).sqrt() * angle
+        self.axial_sigma_at(z_m, angle_term(theta))
     }
 
     /// Lateral standard deviation in the physical sensor's pixels at incidence `theta`.
     pub fn lateral_sigma_px(&self, theta: f64) -> f64 {
-        let theta = theta.clamp(0.0, FRAC_PI_2 - 1e-3);
-        self.lateral_base_px + self.lateral_angle_px * theta / (FRAC_PI_2 - theta)
+        self.lateral_sigma_at(angle_term(theta))
+    }
+
+    /// [`Self::axial_sigma_m`] from the angle term `g = theta / (pi/2 - theta)` (see
+    /// [`angle_term`]).
+    #[inline]
+    fn axial_sigma_at(&self, z_m: f64, g: f64) -> f64 {
+        let dz = z_m - 0.4;
+        self.axial_base_m
+            + self.axial_quadratic * dz * dz
+            + self.axial_angle / z_m.max(1e-3).sqrt() * (g * g)
+    }
+
+    /// [`Self::lateral_sigma_px`] from the angle term `g`.
+    #[inline]
+    fn lateral_sigma_at(&self, g: f64) -> f64 {
+        self.lateral_base_px + self.lateral_angle_px * g
     }
 
     /// The depth (m) after disparity quantisation (unchanged when the step is 0).
+    #[inline]
     pub fn quantise(&self, z_m: f64) -> f64 {
         if self.disparity_step_px <= 0.0 || z_m <= 0.0 {
             return z_m;
         }
-        let fb = self.focal_px * self.baseline_m;
-        let steps = (fb / z_m / self.disparity_step_px).round().max(1.0);
-        fb / (steps * self.disparity_step_px)
+        let steps = round_nearest(self.disparity_steps_per_inverse_m() / z_m).max(1.0);
+        self.depth_of_disparity_steps(steps)
     }
+
+    /// `focal_px * baseline_m / disparity_step_px`: the disparity in steps is this over z.
+    #[inline]
+    fn disparity_steps_per_inverse_m(&self) -> f64 {
+        self.focal_px * self.baseline_m / self.disparity_step_px
+    }
+
+    /// The depth (m) at a disparity of `steps` quantisation steps.
+    #[inline]
+    fn depth_of_disparity_steps(&self, steps: f64) -> f64 {
+        self.focal_px * self.baseline_m / (steps * self.disparity_step_px)
+    }
+}
+
+/// The angle term `g = theta / (pi/2 - theta)` shared by the lateral (`g`) and axial (`g^2`)
+/// noise, with `theta` clamped to `[0, pi/2 - 1e-3]` so that it stays finite.
+#[inline]
+fn angle_term(theta: f64) -> f64 {
+    let theta = theta.clamp(0.0, FRAC_PI_2 - 1e-3);
+    theta / (FRAC_PI_2 - theta)
+}
+
+/// 1.5 * 2^52: for |v| < 2^51, `v + ROUNDING_BIAS` lies in [2^52, 2^53), where the unit in
+/// the last place is 1, so the addition itself rounds v to an integer (halves to even) and
+/// the low mantissa bits hold that integer.
+const ROUNDING_BIAS: f64 = 6_755_399_441_055_744.0;
+
+/// `v` rounded to the nearest integer (halves to even), for |v| < 2^51 (larger values come
+/// back unchanged or off by the rounding of the sum). Two additions, where `f64::round` is a
+/// library call on x86-64 without SSE 4.1.
+#[inline]
+fn round_nearest(v: f64) -> f64 {
+    (v + ROUNDING_BIAS) - ROUNDING_BIAS
+}
+
+/// `v` rounded to the nearest integer (halves to even) as an `i32`, with `v` clamped to
+/// +-2^30 first (NaN gives 0). Cheaper than a saturating float to integer cast.
+#[inline]
+fn round_to_i32(v: f64) -> i32 {
+    const LIMIT: f64 = (1u32 << 30) as f64;
+    let v = if v > LIMIT { LIMIT } else { v };
+    let v = if v < -LIMIT { -LIMIT } else { v };
+    // The low 32 mantissa bits of the biased sum are the rounded value in two's complement.
+    (v + ROUNDING_BIAS).to_bits() as u32 as i32
 }
 
 /// A depth camera model.
@@ -157,7 +227,8 @@ pub enum ColourSensor {
 /// Applies a depth model in place. `normals` (unit camera-frame normals of the same render)
 /// gives incidence angles; `camera` the intrinsics and lines of sight. When `normals` is not
 /// the size of `depth` (normals were not rendered) every incidence is taken as 0, which turns
-/// off the grazing-angle dropouts and the angle terms of the noise.
+/// off the grazing-angle dropouts and the angle terms of the noise. Draws one 64-bit key from
+/// `rng` (see the module docs), whatever the sensor but `Perfect`.
 pub fn apply_depth(
     sensor: &DepthSensor,
     depth: &mut DepthImage,
@@ -167,128 +238,43 @@ pub fn apply_depth(
 ) {
     match sensor {
         DepthSensor::Perfect => {}
-        DepthSensor::KinectV1(params) => kinect_v1(params, depth, normals, camera, rng),
+        DepthSensor::KinectV1(params) => kinect::apply(params, depth, normals, camera, rng),
     }
 }
 
-/// Applies a colour model in place.
+/// Applies a colour model in place. Draws one 64-bit key from `rng` for a noisy sensor (see
+/// the module docs).
 pub fn apply_colour(sensor: &ColourSensor, colour: &mut Rgb8, rng: &mut Stream) {
-    let ColourSensor::Noisy { sigma, shot } = *sensor else {
-        return;
-    };
-    let (sigma, shot) = (f64::from(sigma.max(0.0)), f64::from(shot.max(0.0)));
-    for px in colour.as_mut_slice() {
-        for c in px.iter_mut() {
-            let level = f64::from(*c);
-            let sd = (sigma * sigma + shot * level).sqrt();
-            *c = rng.gaussian(level, sd).round().clamp(0.0, 255.0) as u8;
-        }
+    if let ColourSensor::Noisy { sigma, shot } = *sensor {
+        colour_noise::apply(sigma, shot, colour, rng);
     }
 }
 
-fn kinect_v1(
-    p: &KinectV1Params,
-    depth: &mut DepthImage,
-    normals: &NormalImage,
-    camera: &Camera,
+/// Runs `draw(y, row, sampler)` on every row of the row-major image `pixels` (rows of
+/// `width` values), rows in parallel, row y drawing from its own stream: the stream named
+/// `"{image}/row"` under the seed `key + y`, where `key` is one 64-bit word drawn from `rng`
+/// (`seeded` mixes the seed through a hash, so neighbouring seeds give independent streams).
+/// The result is the same bytes whatever the number of threads and whichever thread draws
+/// which row.
+fn for_each_row_with_noise<T: Send>(
+    pixels: &mut [T],
+    width: usize,
     rng: &mut Stream,
+    image: &str,
+    draw: impl Fn(usize, &mut [T], &mut NormalSampler) + Sync,
 ) {
-    let (w, h) = depth.size();
-    let k = camera.intrinsics();
-    let has_normals = normals.size() == (w, h);
-    let truth = depth.clone();
-    let incidence = |x: usize, y: usize| -> f64 {
-        if !has_normals {
-            return 0.0;
-        }
-        let n = normals.at(x, y);
-        let (_, ray) = camera.ray_in_camera(x as f64, y as f64);
-        let ray = ray.normalize();
-        let cos = (f64::from(n[0]) * ray.x + f64::from(n[1]) * ray.y + f64::from(n[2]) * ray.z)
-            .abs()
-            .min(1.0);
-        cos.acos()
-    };
-    let valid = valid_returns(p, &truth, k.fx, &incidence);
-    let px_scale = k.fx / p.focal_px;
-    for y in 0..h {
-        for x in 0..w {
-            let out = depth.at_mut(x, y);
-            if !valid.at(x, y).to_owned() {
-                *out = 0.0;
-                continue;
-            }
-            if p.discontinuity_dropout > 0.0
-                && at_discontinuity(&truth, x, y, p.discontinuity_fraction)
-                && rng.bernoulli(p.discontinuity_dropout)
-            {
-                *out = 0.0;
-                continue;
-            }
-            let theta = incidence(x, y);
-            let sigma_l = p.lateral_sigma_px(theta) * px_scale;
-            let sx = (x as f64 + rng.gaussian(0.0, sigma_l)).round() as i64;
-            let sy = (y as f64 + rng.gaussian(0.0, sigma_l)).round() as i64;
-            let (sx, sy) = if valid.get(sx, sy).copied().unwrap_or(false) {
-                (sx as usize, sy as usize)
-            } else {
-                (x, y)
-            };
-            let z = f64::from(*truth.at(sx, sy));
-            let theta = if (sx, sy) == (x, y) {
-                theta
-            } else {
-                incidence(sx, sy)
-            };
-            let noisy = rng.gaussian(z, p.axial_sigma_m(z, theta));
-            *out = p.quantise(noisy) as f32;
-        }
+    let key = rng.next_u64();
+    if width == 0 {
+        return;
     }
-}
-
-/// Pixels with a return after range, grazing-angle and projector-shadow tests.
-fn valid_returns(
-    p: &KinectV1Params,
-    truth: &DepthImage,
-    fx: f64,
-    incidence: &impl Fn(usize, usize) -> f64,
-) -> vision::Mask {
-    let (w, h) = truth.size();
-    let mut valid = vision::Mask::from_fn(w, h, |x, y| {
-        let z = f64::from(*truth.at(x, y));
-        z > 0.0
-            && (p.min_range_m..=p.max_range_m).contains(&z)
-            && incidence(x, y) <= p.max_incidence_rad
-    });
-    if p.projector_shadow && p.baseline_m > 0.0 {
-        let fb = fx * p.baseline_m;
-        for y in 0..h {
-            let mut min_up = f64::INFINITY;
-            for x in (0..w).rev() {
-                let z = f64::from(*truth.at(x, y));
-                if z <= 0.0 {
-                    continue;
-                }
-                let up = x as f64 - fb / z;
-                if up >= min_up {
-                    *valid.at_mut(x, y) = false;
-                } else {
-                    min_up = up;
-                }
-            }
-        }
-    }
-    valid
-}
-
-fn at_discontinuity(depth: &DepthImage, x: usize, y: usize, fraction: f64) -> bool {
-    let z = f64::from(*depth.at(x, y));
-    let (x, y) = (x as i64, y as i64);
-    [(-1, 0), (1, 0), (0, -1), (0, 1)].iter().any(|(dx, dy)| {
-        depth
-            .get(x + dx, y + dy)
-            .is_some_and(|&n| n <= 0.0 || (f64::from(n) - z).abs() > fraction * z)
-    })
+    let name = format!("{image}/row");
+    pixels
+        .par_chunks_mut(width)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let mut sampler = NormalSampler::new(Stream::new(key.wrapping_add(y as u64), &name));
+            draw(y, row, &mut sampler);
+        });
 }
 
 #[cfg(test)]
@@ -302,6 +288,20 @@ mod tests {
         assert!((p.axial_sigma_m(2.4, 0.0) - (0.0012 + 0.0019 * 4.0)).abs() < 1e-12);
         assert!(p.axial_sigma_m(1.0, 1.3) > p.axial_sigma_m(1.0, 0.5));
         assert!((p.lateral_sigma_px(0.0) - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rounding_by_bias_matches_round_away_from_halves() {
+        for k in -2000..=2000 {
+            let v = f64::from(k) * 0.37 + 0.013;
+            assert_eq!(round_nearest(v), v.round(), "{v}");
+            assert_eq!(round_to_i32(v), v.round() as i32, "{v}");
+        }
+        assert_eq!(round_nearest(2.5), 2.0);
+        assert_eq!(round_nearest(-3.5), -4.0);
+        assert_eq!(round_to_i32(f64::NAN), 0);
+        assert_eq!(round_to_i32(1e300), 1 << 30);
+        assert_eq!(round_to_i32(-1e300), -(1 << 30));
     }
 
     #[test]
