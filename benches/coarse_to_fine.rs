@@ -234,10 +234,10 @@ fn bench_frames(c: &mut Criterion) {
         .bounds(camera, &poses, 24)
         .unwrap_or_else(|| panic!("the body is in view"));
     let mut observed = ObservedEdges::new(Default::default());
-    let grey = &f.observation.views[0].grey;
+    let colour = &f.observation.views[0].colour;
     group.bench_function("observed_edges", |b| {
         b.iter(|| {
-            observed.detect(grey, observed_rect);
+            observed.detect(colour, observed_rect);
             black_box(observed.len())
         })
     });

@@ -169,7 +169,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &reference.lighting,
         &RenderOptions::ALL,
     );
-    let grey = vision::convert::rgb_to_gray(&frame.colour);
+    let colour = frame.colour.clone();
     let model = &reference.model;
     let poses = model.forward(&reference.state)?;
     let camera = &reference.camera;
@@ -178,11 +178,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .bounds(camera, &poses, 24)
         .ok_or("the body is not in view")?;
     let mut observed = ObservedEdges::new(Default::default());
-    let roi_ms = time_ms(10, || observed.detect(&grey, rect));
+    let roi_ms = time_ms(10, || observed.detect(&colour, rect));
     let full_ms = time_ms(10, || {
-        observed.detect(&grey, vision::Rect::new(0, 0, w as usize, h as usize))
+        observed.detect(&colour, vision::Rect::new(0, 0, w as usize, h as usize))
     });
-    observed.detect(&grey, rect);
+    observed.detect(&colour, rect);
     println!(
         "observed Canny + distance transform: {roi_ms:.2} ms over the {}x{} body region, {full_ms:.2} ms over the full image; {} edge pixels in the region",
         rect.width,

@@ -3,14 +3,14 @@
 //! noisy colour from the renderer's sensor models, keypoint detections made here the way the
 //! simulated detector makes them with its defaults (true projections + 1.5 px noise and score
 //! 0.9 for visible keypoints; 3 px and 0.7 for hidden ones, which in this scene only the robot
-//! itself hides; depth read from the noisy depth image) and joint
+//! itself hides; 2 % outliers anywhere in the image; depth read from the noisy depth image) and joint
 //! distributions with sigma 0.1 rad around the truth plus a half-turn mode of 0.5 on the roll
 //! joints. Prints the mean palm and forearm (`lwr_arm_4_link`) errors and the time per frame
 //! of both variants. The harness's runs on the scenarios are the reference results; this is
 //! for developing the tracker.
 //!
 //! `RAYON_NUM_THREADS=1 cargo run --release -p coarse-to-fine --example noisy_motion`
-//! (`FRAMES`, default 90; `SEED`, default 1; `VARIANT`; `DEPTH_WINDOW` and `RERENDER_PX` override
+//! (`FRAMES`, default 90; `SEED`, default 1; `OUTLIERS`, default 0.02; `VARIANT`; `DEPTH_WINDOW` and `RERENDER_PX` override
 //! those parameters; `VERBOSE=1` and `PALM=1` print per-frame errors)
 
 use coarse_to_fine::CoarseToFine;
@@ -93,6 +93,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Arc::new(reference.model.clone());
     let frames: usize = env("FRAMES").unwrap_or(90);
     let seed: u64 = env("SEED").unwrap_or(1);
+    let outlier_rate: f64 = env("OUTLIERS").unwrap_or(0.02);
     let (w, h) = reference.camera.size();
     let mut renderer = Renderer::new(w as usize, h as usize);
     let camera = Arc::new(reference.camera.clone());
@@ -141,10 +142,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .filter(|(_, v)| v.in_image)
             .map(|(k, v)| {
                 let (sigma, score) = if v.visible { (1.5, 0.9) } else { (3.0, 0.7) };
-                let pixel = [
+                let mut pixel = [
                     rng.gaussian(v.pixel[0], sigma),
                     rng.gaussian(v.pixel[1], sigma),
                 ];
+                // the simulated detector's default outlier rate, anywhere in the image
+                if rng.bernoulli(outlier_rate) {
+                    pixel = [
+                        rng.uniform_in(0.0, w as f64 - 1.0),
+                        rng.uniform_in(0.0, h as f64 - 1.0),
+                    ];
+                }
                 let depth_m = depth
                     .get(pixel[0].round() as i64, pixel[1].round() as i64)
                     .copied()

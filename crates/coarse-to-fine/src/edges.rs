@@ -1,6 +1,7 @@
 //! Edge correspondences (Rauch et al. sec. III-E.2).
 //!
-//! * [`ObservedEdges`]: Canny edges of the observed colour image (as grey levels) and their
+//! * [`ObservedEdges`]: Canny edges of the observed colour image (on [`edge_intensity`],
+//!   which keeps the edges between saturated and grey surfaces) and their
 //!   exact distance transform with nearest-edge indices (`vision::canny`,
 //!   `vision::distance`), computed once per frame over the region the body can reach. An
 //!   edge pixel's position is refined to sub-pixel precision by a parabola through the
@@ -39,7 +40,7 @@ use nalgebra::Point3;
 use render::{LINK_LABEL_BASE, OBJECT_LABEL_BASE};
 use vision::canny::{Canny, CannyParams, EdgeMap};
 use vision::distance::DistanceTransform;
-use vision::{DepthImage, GrayF32, LabelImage, Rect};
+use vision::{DepthImage, GrayF32, LabelImage, Rect, Rgb8};
 
 /// Radius (region pixels) of the neighbourhood whose edge pixels fit the local contour line.
 pub const NORMAL_RADIUS_PX: i64 = 3;
@@ -48,6 +49,21 @@ pub const NORMAL_RADIUS_PX: i64 = 3;
 /// this many times the other.
 const FIT_MIN_PIXELS: usize = 4;
 const FIT_MIN_ANISOTROPY: f64 = 4.0;
+
+/// The scalar image Canny runs on: `max(luma, chroma)` of the 8-bit sRGB colour, both in
+/// [0, 1] (luma: Rec. 601 on the encoded values, as `vision::convert::gray_of`; chroma: the
+/// largest minus the smallest channel). Grey levels alone lose the edges between saturated
+/// and grey surfaces of similar brightness: the LWR4's orange links against a grey wall have
+/// nearly the luma of the wall (in the KUKA scenarios Canny on luma found almost none of the
+/// arm's silhouette), while their chroma differs by about 0.8. Where chroma is low the image
+/// is the grey image, so grey-on-grey edges are kept as they are.
+pub fn edge_intensity(rgb: [u8; 3]) -> f32 {
+    let luma = vision::convert::gray_of(rgb);
+    let max = rgb.iter().copied().max().unwrap_or(0);
+    let min = rgb.iter().copied().min().unwrap_or(0);
+    let chroma = f32::from(max - min) / 255.0;
+    luma.max(chroma)
+}
 
 /// An observed edge pixel, refined.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,15 +95,17 @@ impl ObservedEdges {
         }
     }
 
-    /// Detects edges of `grey` inside `rect` (clipped to the image).
-    pub fn detect(&mut self, grey: &GrayF32, rect: Rect) {
-        let rect = rect.clipped(grey.width(), grey.height());
+    /// Detects edges of the colour image `colour` inside `rect` (clipped to the image), on its
+    /// [`edge_intensity`].
+    pub fn detect(&mut self, colour: &Rgb8, rect: Rect) {
+        let rect = rect.clipped(colour.width(), colour.height());
         self.rect = rect;
         self.crop.reset(rect.width, rect.height, 0.0);
         for y in 0..rect.height {
-            self.crop
-                .row_mut(y)
-                .copy_from_slice(&grey.row(rect.y + y)[rect.x..rect.x + rect.width]);
+            let source = &colour.row(rect.y + y)[rect.x..rect.x + rect.width];
+            for (out, &rgb) in self.crop.row_mut(y).iter_mut().zip(source) {
+                *out = edge_intensity(rgb);
+            }
         }
         self.canny.detect_into(&self.crop, &mut self.edges);
         self.distance.compute_into(self.edges.mask());

@@ -113,21 +113,89 @@ pub fn nearest_depth_around(depth: &DepthImage, pixel: [f64; 2], radius_px: usiz
     returns.get(returns.len() / 2).map(|&d| f64::from(d))
 }
 
-/// The keypoint objective of the initialisation: the mean `|d_v|` of `observations` at
-/// `poses` (m); `None` without observations.
-pub fn keypoint_objective(observations: &[KeypointObservation], poses: &Poses) -> Option<f64> {
-    (!observations.is_empty()).then(|| {
-        observations
+/// The outlier gate on keypoint tasks (artrack's addition; the paper rejects keypoints by
+/// score only): a task is an outlier when its `|d_v|` exceeds `max(floor_m, factor * median)`,
+/// the median taken over the frame's accepted keypoints at the current state. A detector's
+/// outliers (the simulated one puts 2 % on distractors by default) are decimetres off while
+/// the inliers are within centimetres, and a link averages its few keypoint tasks, so one
+/// outlier would otherwise move it by a decimetre (examples/noisy_motion, 2 % outliers: mean
+/// palm errors of 3 and 10 cm without the gate). Relative to the median, the gate opens when
+/// the whole estimate is off (initialisation, recovery).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeypointGate {
+    /// Smallest threshold (m).
+    pub floor_m: f64,
+    /// Threshold in medians.
+    pub factor: f64,
+}
+
+impl KeypointGate {
+    /// The threshold (m) for these distances (m); infinite without any.
+    pub fn threshold(&self, distances_m: &[f64]) -> f64 {
+        let mut sorted: Vec<f64> = distances_m
             .iter()
-            .map(|o| o.distance_m(poses))
-            .sum::<f64>()
-            / observations.len() as f64
-    })
+            .copied()
+            .filter(|d| d.is_finite())
+            .collect();
+        if sorted.is_empty() {
+            return f64::INFINITY;
+        }
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+        };
+        self.floor_m.max(self.factor * median)
+    }
+
+    /// `|d_v|` of every observation at `poses`, `None` for the outliers.
+    pub fn inlier_distances(
+        &self,
+        observations: &[KeypointObservation],
+        poses: &Poses,
+    ) -> Vec<Option<f64>> {
+        let distances: Vec<f64> = observations.iter().map(|o| o.distance_m(poses)).collect();
+        let threshold = self.threshold(&distances);
+        distances
+            .into_iter()
+            .map(|d| (d <= threshold).then_some(d))
+            .collect()
+    }
+}
+
+/// The keypoint objective of the initialisation (the paper's "smallest average Euclidean
+/// distance between the 3D keypoints and their corresponding line of sight"): the mean
+/// `|d_v|` of the inliers of `observations` at `poses` (m); `None` without observations.
+pub fn keypoint_objective(
+    observations: &[KeypointObservation],
+    poses: &Poses,
+    gate: &KeypointGate,
+) -> Option<f64> {
+    let inliers: Vec<f64> = gate
+        .inlier_distances(observations, poses)
+        .into_iter()
+        .flatten()
+        .collect();
+    (!inliers.is_empty()).then(|| inliers.iter().sum::<f64>() / inliers.len() as f64)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_gate_follows_the_median_above_its_floor() {
+        let gate = KeypointGate {
+            floor_m: 0.05,
+            factor: 3.0,
+        };
+        assert_eq!(gate.threshold(&[0.01, 0.02, 0.01, 0.5]), 0.05);
+        assert!((gate.threshold(&[0.1, 0.2, 0.3]) - 0.6).abs() < 1e-12);
+        assert!((gate.threshold(&[0.1, 0.2, 0.3, 0.4]) - 0.75).abs() < 1e-12);
+        assert_eq!(gate.threshold(&[]), f64::INFINITY);
+    }
 
     #[test]
     fn the_start_is_the_nearest_return_around_the_pixel() {

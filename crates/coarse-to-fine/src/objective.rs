@@ -13,6 +13,12 @@
 //! / |l|^2) J_kin` points against the model point's motion; `lambda` damps the
 //! pseudo-inverse. The step is scaled down as a whole if any joint would move by more than
 //! `max_step_rad`.
+//!
+//! With a temporal prior of weight `mu` (artrack's addition, [`Prior`]) the step also pays
+//! `mu^2 |q + delta - q_0|^2` for leaving the frame's warm start `q_0`:
+//! `delta = -(J^T J + (lambda^2 + mu^2) I)^-1 (J^T phi + mu^2 (q - q_0))`. Directions the
+//! frame's tasks hardly observe then stay where the previous frame left them instead of
+//! wandering over the iterations.
 
 use crate::p2l::{LineOfSight, P2lTask};
 use crate::switching::Cue;
@@ -49,6 +55,15 @@ pub struct Objective {
     edge: Vec<TaskSum>,
     point_jacobian: Matrix3xX<f64>,
     columns: usize,
+}
+
+/// A temporal prior: the current offset from the frame's warm start and its weight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prior<'a> {
+    /// `q - q_0` in the tangent space (one entry per column).
+    pub offset: &'a [f64],
+    /// Weight `mu` (m: a joint offset of 1 rad costs like a task residual of `mu`).
+    pub weight_m: f64,
 }
 
 /// How each link's averaged tasks are weighted.
@@ -157,13 +172,14 @@ impl Objective {
     }
 
     /// The damped Gauss-Newton step over the columns with `active[c] = true` (tangent
-    /// space; zero on the others), with link weights from `weights(link)`. `None` when no
-    /// task carries weight or the system cannot be solved.
+    /// space; zero on the others), with link weights from `weights(link)` and an optional
+    /// temporal prior. `None` when no task carries weight or the system cannot be solved.
     pub fn step(
         &self,
         weights: impl Fn(usize) -> LinkWeights,
         active: &[bool],
         damping_m: f64,
+        prior: Option<Prior>,
         max_step_rad: f64,
     ) -> Option<DVector<f64>> {
         let columns: Vec<usize> = (0..self.columns)
@@ -207,6 +223,13 @@ impl Objective {
         for k in 0..n {
             normal[(k, k)] += damping_m * damping_m;
         }
+        if let Some(p) = prior {
+            let mu2 = p.weight_m * p.weight_m;
+            for (k, &c) in columns.iter().enumerate() {
+                normal[(k, k)] += mu2;
+                gradient[k] += mu2 * p.offset.get(c).copied().unwrap_or(0.0);
+            }
+        }
         let solved = normal.cholesky()?.solve(&(-gradient));
         if !solved.iter().all(|v| v.is_finite()) {
             return None;
@@ -228,6 +251,42 @@ impl Objective {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_prior_pulls_unobserved_joints_back_to_the_warm_start() {
+        let model = kinematics::testing::shipped_model("kuka_lwr4_sdh2.urdf");
+        let q = model.layout().neutral();
+        let poses = model.forward(&q).unwrap_or_else(|e| panic!("{e}"));
+        let link = LinkId(1); // moved by lwr_a1_joint only
+        let p = poses.point_in_world(link, &Point3::new(0.07, 0.0, 0.2));
+        // a line of sight passing 1 cm beside the point, along world z
+        let line = LineOfSight {
+            start: p + Vector3::new(0.0, 0.01, 0.5),
+            direction: Vector3::z(),
+        };
+        let mut objective = Objective::new(model.links().len(), model.layout().tangent_len());
+        objective.add(Cue::Keypoints, &model, &poses, link, &p, &line);
+        let active = vec![true; model.layout().tangent_len()];
+        let weights = |_| LinkWeights::of(Cue::Keypoints, 0.0, true);
+        let mut offset = vec![0.0; active.len()];
+        offset[3] = 0.1; // lwr_a4_joint moved away from the warm start, unobserved here
+        let (lambda, mu) = (0.01, 0.03);
+        let prior = Prior {
+            offset: &offset,
+            weight_m: mu,
+        };
+        let step = objective
+            .step(weights, &active, lambda, Some(prior), 10.0)
+            .unwrap_or_else(|| panic!("a step"));
+        let expected = -0.1 * mu * mu / (lambda * lambda + mu * mu);
+        assert!((step[3] - expected).abs() < 1e-12, "{}", step[3]);
+        // the observed joint still moves the point towards the line
+        assert!(step[0].abs() > 1e-3);
+        let without = objective
+            .step(weights, &active, lambda, None, 10.0)
+            .unwrap_or_else(|| panic!("a step"));
+        assert_eq!(without[3], 0.0);
+    }
 
     #[test]
     fn weights_follow_the_cue_and_the_stage() {

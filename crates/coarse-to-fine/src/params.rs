@@ -29,6 +29,14 @@ pub struct Params {
     /// whose motion moves the averaged link tasks by much less than `lambda` per radian is
     /// barely moved. artrack's choice: 0.01 m (the paper's pseudo-inverse is undamped).
     pub damping_m: f64,
+    /// Weight `mu` of the temporal prior towards the frame's warm start (m; 0 turns it off;
+    /// [`crate::objective::Prior`]). artrack's addition: with edges, links whose silhouettes
+    /// hardly constrain their joints (the wrist sphere, the short flange) chattered by 0.2 to
+    /// 0.3 rad per iteration and the palm error of the keypoint + edge variant on the four
+    /// KUKA scenarios (harness, seed of each scenario) was 1.4 to 1.7 cm without the prior and
+    /// 0.8 to 1.8 cm with 0.03 m; keypoints only, 0.55 to 1.3 cm without and 0.56 to 0.67 cm
+    /// with it. Default 0.03.
+    pub temporal_prior_m: f64,
     /// Largest change of any joint in one iteration (rad); a larger step is scaled down as a
     /// whole. artrack's choice: 0.3 rad, against overshoot from far-off samples.
     pub max_step_rad: f64,
@@ -71,8 +79,14 @@ pub struct Params {
     /// of the detection (see [`crate::keypoints`] for why). Default 3 (twice the simulated
     /// detector's pixel noise); 0 takes the detected pixel's own reading, as in the paper.
     pub keypoint_depth_window_px: usize,
-    /// The frame is reported lost when the mean keypoint P2L distance after the iterations is
-    /// above this (m).
+    /// Keypoint tasks farther than `max(keypoint_gate_m, keypoint_gate_factor * median)` are
+    /// outliers and left out ([`crate::keypoints::KeypointGate`]; artrack's addition).
+    /// Default 0.05 m (the paper's edge rejection distance).
+    pub keypoint_gate_m: f64,
+    /// See `keypoint_gate_m`. Default 3.
+    pub keypoint_gate_factor: f64,
+    /// The frame is reported lost when the median keypoint P2L distance after the iterations
+    /// is above this (m).
     pub lost_keypoint_error_m: f64,
     /// ... or when fewer keypoint detections than this were accepted.
     pub min_keypoints: usize,
@@ -93,6 +107,7 @@ impl Default for Params {
             full_state_enter_m: 0.02,
             full_state_leave_m: 0.03,
             damping_m: 0.01,
+            temporal_prior_m: 0.03,
             max_step_rad: 0.3,
             palm_link: "sdh2_palm_link".to_string(),
             render_scale: 1,
@@ -103,6 +118,8 @@ impl Default for Params {
             occluding_contours: false,
             depth_step_m: 0.02,
             keypoint_depth_window_px: 3,
+            keypoint_gate_m: 0.05,
+            keypoint_gate_factor: 3.0,
             lost_keypoint_error_m: 0.05,
             min_keypoints: 4,
             canny: CannyParams::default(),
@@ -131,6 +148,7 @@ impl Params {
             ("full_state_enter_m", self.full_state_enter_m.to_string()),
             ("full_state_leave_m", self.full_state_leave_m.to_string()),
             ("damping_m", self.damping_m.to_string()),
+            ("temporal_prior_m", self.temporal_prior_m.to_string()),
             ("max_step_rad", self.max_step_rad.to_string()),
             ("palm_link", self.palm_link.clone()),
             ("render_scale", self.render_scale.to_string()),
@@ -160,6 +178,14 @@ impl Params {
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect()
+    }
+
+    /// The keypoint outlier gate.
+    pub fn keypoint_gate(&self) -> crate::keypoints::KeypointGate {
+        crate::keypoints::KeypointGate {
+            floor_m: self.keypoint_gate_m,
+            factor: self.keypoint_gate_factor,
+        }
     }
 
     /// Whether the edge objective is on at all.

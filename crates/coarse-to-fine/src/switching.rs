@@ -14,7 +14,8 @@
 //!     `full_state_enter_m` (2 cm), back when it rises above `full_state_leave_m` (3 cm).
 //!
 //! Both decisions are taken once per frame, after its iterations, from that frame's keypoint
-//! distances at the final state, and apply from the next frame on.
+//! distances at the final state (every accepted keypoint, those the outlier gate left out of
+//! the tasks included), and apply from the next frame on.
 
 use crate::params::Params;
 use kinematics::{LinkId, Model, ParamKind};

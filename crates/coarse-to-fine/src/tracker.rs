@@ -2,7 +2,8 @@
 //!
 //! Per frame (Rauch et al. sec. III-G):
 //!
-//! 1. accept the frame's keypoint detections ([`crate::keypoints`]);
+//! 1. accept the frame's keypoint detections ([`crate::keypoints`]); at every use, tasks beyond
+//!    the outlier gate ([`crate::keypoints::KeypointGate`]) are left out;
 //! 2. on the first frame with detections, sample `init_samples` states from the joint
 //!    distributions ([`crate::sampling`], stream `coarse_to_fine/initial_samples` of the
 //!    harness's seed, so every variant with the same seed starts from the same samples) and
@@ -15,15 +16,15 @@
 //!    needed, render the hypothesis ([`crate::hypothesis`]) and extract its edges (or, with
 //!    `rerender_px > 0`, move the last render's edges with their links while they moved less
 //!    than that), pair them and add the edge tasks of the links on edges; one damped
-//!    Gauss-Newton step on the active columns ([`crate::objective`]), projected into the
-//!    joint limits;
+//!    Gauss-Newton step on the active columns ([`crate::objective`], with the temporal prior
+//!    towards the frame's warm start), projected into the joint limits;
 //! 5. from the keypoint distances at the final state, update the per-link cues and the stage
 //!    ([`crate::switching`]), and decide `lost` and the confidence.
 //!
 //! The camera pose is known and never optimised. Warm start: each frame starts from the
 //! previous frame's estimate.
 //!
-//! `lost` is set when the mean keypoint distance after the iterations exceeds
+//! `lost` is set when the median keypoint distance after the iterations exceeds
 //! `lost_keypoint_error_m`, when fewer than `min_keypoints` detections were accepted, or when a
 //! step produced a non-finite state (the step is then undone). The confidence is the share of
 //! accepted keypoints within `link_switch_m` of their line of sight. The state returned is
@@ -31,8 +32,8 @@
 
 use crate::edges::{EdgeAssociation, EdgeExtraction, ModelEdges, ObservedEdges};
 use crate::hypothesis::HypothesisRenderer;
-use crate::keypoints::{KeypointObservation, accepted_keypoints, keypoint_objective};
-use crate::objective::{LinkWeights, Objective};
+use crate::keypoints::{KeypointGate, KeypointObservation, accepted_keypoints, keypoint_objective};
+use crate::objective::{LinkWeights, Objective, Prior};
 use crate::p2l::LineOfSight;
 use crate::params::Params;
 use crate::sampling::sample_states;
@@ -64,7 +65,7 @@ pub struct FrameReport {
     pub observed_edge_pixels: usize,
     /// Hypothesis renders this frame.
     pub renders: usize,
-    /// Mean keypoint distance at the final state (m).
+    /// Median keypoint distance at the final state (m).
     pub keypoint_error_m: Option<f64>,
     /// The keypoint objective of the selected initial sample, on the frame it was selected.
     pub init_objective_m: Option<f64>,
@@ -222,7 +223,13 @@ impl Tracker for CoarseToFine {
                 &mut rng,
             )
             .map_err(|e| TrackError::Other(format!("{}: {e}", self.id)))?;
-            match select_sample(&run.model, samples, &keypoints, &mut run.poses) {
+            match select_sample(
+                &run.model,
+                samples,
+                &keypoints,
+                &params.keypoint_gate(),
+                &mut run.poses,
+            ) {
                 Some((q, objective)) => {
                     run.state = Some(q);
                     report.init_objective_m = Some(objective);
@@ -262,12 +269,13 @@ impl Tracker for CoarseToFine {
                     .hypothesis
                     .bounds(&view.camera, &run.poses, params.roi_margin_px)
                     .unwrap_or(vision::Rect::new(0, 0, 0, 0));
-                work.observed.detect(&view.grey, rect);
+                work.observed.detect(&view.colour, rect);
                 report.observed_edge_pixels += work.observed.len();
             }
         }
         let mut iterations = 0;
         let mut diverged = false;
+        let warm_start = q.clone();
         for _ in 0..params.iterations {
             if run.model.forward_into(&q, &mut run.poses).is_err() {
                 diverged = true;
@@ -285,6 +293,11 @@ impl Tracker for CoarseToFine {
             }
             let stage = run.switching.stage();
             let active = run.roles.active_columns(stage);
+            let offset = run.model.layout().difference(&warm_start, &q);
+            let prior = (params.temporal_prior_m > 0.0).then_some(Prior {
+                offset: &offset,
+                weight_m: params.temporal_prior_m,
+            });
             let Some(delta) = run.objective.step(
                 |l| {
                     LinkWeights::of(
@@ -295,6 +308,7 @@ impl Tracker for CoarseToFine {
                 },
                 &active,
                 params.damping_m,
+                prior,
                 params.max_step_rad,
             ) else {
                 break;
@@ -311,8 +325,9 @@ impl Tracker for CoarseToFine {
         if run.model.forward_into(&q, &mut run.poses).is_err() {
             diverged = true;
         }
-        let distances = link_distances(&run.model, &run.poses, &keypoints);
-        let (error, confidence) = summary(&keypoints, &run.poses, params.link_switch_m);
+        let raw: Vec<f64> = keypoints.iter().map(|k| k.distance_m(&run.poses)).collect();
+        let distances = link_distances(&run.model, &keypoints, &raw);
+        let (error, confidence) = summary(&raw, params.link_switch_m);
         run.switching.update(&run.roles, &distances, params);
         report.keypoint_error_m = error;
         let lost = diverged
@@ -336,6 +351,7 @@ fn select_sample(
     model: &Model,
     samples: Vec<Vec<f64>>,
     keypoints: &[KeypointObservation],
+    gate: &KeypointGate,
     poses: &mut Poses,
 ) -> Option<(Vec<f64>, f64)> {
     let mut best: Option<(Vec<f64>, f64)> = None;
@@ -343,7 +359,7 @@ fn select_sample(
         if model.forward_into(&q, poses).is_err() {
             continue;
         }
-        let objective = keypoint_objective(keypoints, poses)?;
+        let objective = keypoint_objective(keypoints, poses, gate)?;
         if best.as_ref().is_none_or(|(_, b)| objective < *b) {
             best = Some((q, objective));
         }
@@ -351,34 +367,40 @@ fn select_sample(
     best
 }
 
-/// Per-link keypoint distances at `poses`.
+/// Per-link keypoint distances (`distances_m[i]` of `keypoints[i]`), outliers included: a
+/// link whose keypoints all look like outliers is as likely off itself, and must not keep a
+/// cue for want of distances.
 fn link_distances(
     model: &Model,
-    poses: &Poses,
     keypoints: &[KeypointObservation],
+    distances_m: &[f64],
 ) -> Vec<LinkDistances> {
     let mut out = vec![LinkDistances::default(); model.links().len()];
-    for k in keypoints {
-        if let Some(d) = out.get_mut(k.link.0) {
-            d.add(k.distance_m(poses));
+    for (k, d) in keypoints.iter().zip(distances_m) {
+        if let Some(link) = out.get_mut(k.link.0) {
+            link.add(*d);
         }
     }
     out
 }
 
-/// The mean keypoint distance and the share within `near_m`.
-fn summary(keypoints: &[KeypointObservation], poses: &Poses, near_m: f64) -> (Option<f64>, f64) {
-    let error = keypoint_objective(keypoints, poses).filter(|e| e.is_finite());
-    let near = keypoints
+/// The median keypoint distance (robust to a detector's outliers, yet large when most of the
+/// body is off) and the share within `near_m`.
+fn summary(distances_m: &[f64], near_m: f64) -> (Option<f64>, f64) {
+    let mut sorted: Vec<f64> = distances_m
         .iter()
-        .filter(|k| k.distance_m(poses) < near_m)
-        .count();
-    let confidence = if keypoints.is_empty() {
+        .copied()
+        .filter(|d| d.is_finite())
+        .collect();
+    sorted.sort_by(f64::total_cmp);
+    let median = (!sorted.is_empty()).then(|| sorted[sorted.len() / 2]);
+    let near = sorted.iter().filter(|d| **d < near_m).count();
+    let confidence = if distances_m.is_empty() {
         0.0
     } else {
-        near as f64 / keypoints.len() as f64
+        near as f64 / distances_m.len() as f64
     };
-    (error, confidence)
+    (median, confidence)
 }
 
 /// The read-only inputs of one frame's iterations.
@@ -406,8 +428,12 @@ impl FrameWork<'_> {
     }
 
     fn add_keypoint_tasks(&self, objective: &mut Objective, poses: &Poses) {
-        for k in self.keypoints {
-            if self.uses(k.link.0, Cue::Keypoints) {
+        let inliers = self
+            .params
+            .keypoint_gate()
+            .inlier_distances(self.keypoints, poses);
+        for (k, inlier) in self.keypoints.iter().zip(inliers) {
+            if inlier.is_some() && self.uses(k.link.0, Cue::Keypoints) {
                 let p = k.model_point(poses);
                 objective.add(Cue::Keypoints, self.model, poses, k.link, &p, &k.line);
             }

@@ -5,7 +5,8 @@
 //! 0.1 to 0.15 rad on every joint; samples land within 6 degrees of that), so the sampled start
 //! is 0.05 to 0.2 rad off on every joint. Every in-image keypoint is detected (a heatmap
 //! predicts occluded keypoints too): with only the visible ones, the flange roll `lwr_a7` is
-//! not observable in this view.
+//! not observable in this view. The temporal prior (towards each frame's warm start) slows
+//! the approach of weakly observed joints (a finger tip seen edge-on), hence tens of frames.
 
 use crate::fixtures::{observation, palm_error_m, scene, single_bin_distributions, tracker_init};
 use coarse_to_fine::{CoarseToFine, Params, variants};
@@ -72,7 +73,7 @@ fn params_of(id: &str) -> Params {
 #[test]
 fn keypoints_only_converges_to_the_true_state() {
     let s = scene();
-    let (q, tracker) = track(params_of("coarse_to_fine_kp"), 4);
+    let (q, tracker) = track(params_of("coarse_to_fine_kp"), 30);
     let init = tracker.last_frame();
     assert_eq!(init.links_on_edges, 0, "w_e = 0 never switches to edges");
     assert!(max_joint_error(&q, &s.reference.state) < 2e-3, "{q:?}");
@@ -82,7 +83,7 @@ fn keypoints_only_converges_to_the_true_state() {
 #[test]
 fn keypoints_and_edges_converge_to_the_true_state() {
     let s = scene();
-    let (q, tracker) = track(params_of("coarse_to_fine"), 8);
+    let (q, tracker) = track(params_of("coarse_to_fine"), 16);
     let report = tracker.last_frame();
     assert!(
         report.links_on_edges >= 4,
