@@ -16,8 +16,9 @@
 //! the keypoint cannot be in front of whatever the pixel noise, so the one-sided constraint
 //! stays true; on a link's interior it is the surface itself, a few millimetres of curvature
 //! nearer. On a noisy moving sequence of the reference scene (examples/noisy_motion, Kinect-v1
-//! depth, 4 seeds) the keypoint-only palm error was 1.7 to 2.8 cm with the pixel's own reading
-//! and 1.1 to 1.4 cm with the nearest return of a 7 x 7 window.
+//! depth, 2 % outliers, 60 frames, seeds 1 to 4) the keypoint-only palm error was 0.97 to
+//! 1.09 cm with the pixel's own reading and 0.81 to 0.94 cm with the nearest surface of a
+//! 7 x 7 window (before the outlier gate existed, 1.7 to 2.8 against 1.1 to 1.4 cm).
 
 use crate::p2l::LineOfSight;
 use crate::params::Params;
@@ -118,9 +119,11 @@ pub fn nearest_depth_around(depth: &DepthImage, pixel: [f64; 2], radius_px: usiz
 /// the median taken over the frame's accepted keypoints at the current state. A detector's
 /// outliers (the simulated one puts 2 % on distractors by default) are decimetres off while
 /// the inliers are within centimetres, and a link averages its few keypoint tasks, so one
-/// outlier would otherwise move it by a decimetre (examples/noisy_motion, 2 % outliers: mean
-/// palm errors of 3 and 10 cm without the gate). Relative to the median, the gate opens when
-/// the whole estimate is off (initialisation, recovery).
+/// outlier would otherwise move it by a decimetre (examples/noisy_motion, 2 % outliers, seeds
+/// 1 and 2: mean palm errors of 3.0 and 10.1 cm without the gate, 0.8 and 0.9 cm with it).
+/// Relative to the median, the gate opens when the whole estimate is off (initialisation,
+/// recovery); it cannot tell a link that is off on its own from outliers, which is why the
+/// per-link switching and the lost decision look at every distance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KeypointGate {
     /// Smallest threshold (m).
