@@ -10,7 +10,9 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn model(name: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../robots")
+        .join(name);
     load_model(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -27,7 +29,8 @@ fn fk_lwr4(c: &mut Criterion) {
     c.bench_function("fk/lwr4 all links", |b| {
         b.iter(|| {
             i = (i + 1) % qs.len();
-            m.forward_into(black_box(&qs[i]), &mut poses).expect("valid state");
+            m.forward_into(black_box(&qs[i]), &mut poses)
+                .expect("valid state");
             black_box(&poses);
         })
     });
@@ -43,7 +46,8 @@ fn fk_palm_jacobian_lwr4_sdh2(c: &mut Criterion) {
     c.bench_function("fk+palm frame jacobian/lwr4+sdh2", |b| {
         b.iter(|| {
             i = (i + 1) % qs.len();
-            m.forward_into(black_box(&qs[i]), &mut poses).expect("valid state");
+            m.forward_into(black_box(&qs[i]), &mut poses)
+                .expect("valid state");
             m.frame_jacobian_into(&poses, palm, Wrt::Tangent, &mut jac);
             black_box(&jac);
         })
@@ -60,24 +64,36 @@ fn fk_all_frame_jacobians_hand27(c: &mut Criterion) {
     c.bench_function("fk+all link frame jacobians/hand27", |b| {
         b.iter(|| {
             i = (i + 1) % qs.len();
-            m.forward_into(black_box(&qs[i]), &mut poses).expect("valid state");
+            m.forward_into(black_box(&qs[i]), &mut poses)
+                .expect("valid state");
             m.update_link_jacobians(&poses, &mut all);
             black_box(&all);
         })
     });
     // The same result through the one-link-at-a-time dense API, for comparison.
-    let mut jacs: Vec<FrameJacobian> = (0..m.links().len()).map(|_| FrameJacobian::zeros(cols)).collect();
-    c.bench_function("fk+all link frame jacobians, one call per link/hand27", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            m.forward_into(black_box(&qs[i]), &mut poses).expect("valid state");
-            for (l, jac) in jacs.iter_mut().enumerate() {
-                m.frame_jacobian_into(&poses, LinkId(l), Wrt::Tangent, jac);
-            }
-            black_box(&jacs);
-        })
-    });
+    let mut jacs: Vec<FrameJacobian> = (0..m.links().len())
+        .map(|_| FrameJacobian::zeros(cols))
+        .collect();
+    c.bench_function(
+        "fk+all link frame jacobians, one call per link/hand27",
+        |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                m.forward_into(black_box(&qs[i]), &mut poses)
+                    .expect("valid state");
+                for (l, jac) in jacs.iter_mut().enumerate() {
+                    m.frame_jacobian_into(&poses, LinkId(l), Wrt::Tangent, jac);
+                }
+                black_box(&jacs);
+            })
+        },
+    );
 }
 
-criterion_group!(benches, fk_lwr4, fk_palm_jacobian_lwr4_sdh2, fk_all_frame_jacobians_hand27);
+criterion_group!(
+    benches,
+    fk_lwr4,
+    fk_palm_jacobian_lwr4_sdh2,
+    fk_all_frame_jacobians_hand27
+);
 criterion_main!(benches);

@@ -73,6 +73,19 @@ pub enum HarnessError {
         /// What is wrong, with the frame or field.
         message: String,
     },
+    /// A single tracker run (`track_scenario`) stopped: the tracker panicked, returned an error
+    /// or an invalid estimate, diverged, or does not support the body.
+    #[error("tracker `{tracker}` on scenario {scenario}, frame {frame}: {reason}")]
+    TrackerRun {
+        /// The scenario.
+        scenario: String,
+        /// The tracker id.
+        tracker: String,
+        /// The frame it stopped at.
+        frame: usize,
+        /// What happened.
+        reason: String,
+    },
     /// The thread pool could not be built.
     #[error("cannot start {threads} worker threads: {message}; try a smaller --threads")]
     ThreadPool {

@@ -13,6 +13,8 @@
 //! - [`sequence`]: a rendered sequence, observations kept apart from the truth.
 //! - [`scenes`]: the scene crate as a sequence source, and [`run_suite`] (`artrack run`).
 //! - [`overlay`]: overlay images for the report.
+//! - [`track`]: [`track_scenario`] runs one tracker over one scenario file and returns the
+//!   estimated and true states per frame (for analyses such as `artrack mouse`).
 //! - [`byo`]: [`score_dataset`] scores estimates made outside artrack (format in ESTIMATES.md).
 //!
 //! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
@@ -25,6 +27,7 @@ pub mod runner;
 pub mod scenes;
 pub mod sequence;
 pub mod suite;
+pub mod track;
 
 pub use byo::{ScoreDatasetOptions, ScoredDataset, score_dataset};
 pub use error::HarnessError;
@@ -33,3 +36,4 @@ pub use runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_sui
 pub use scenes::{SceneSource, run_suite};
 pub use sequence::{OverlayFrame, RenderedSequence};
 pub use suite::Suite;
+pub use track::{TrackedSequence, track_rendered, track_scenario};

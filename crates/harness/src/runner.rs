@@ -413,9 +413,9 @@ struct RunOutput {
 }
 
 /// Why a run stopped early.
-struct Failure {
-    frames_done: usize,
-    reason: String,
+pub(crate) struct Failure {
+    pub(crate) frames_done: usize,
+    pub(crate) reason: String,
 }
 
 fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> RunOutput {
@@ -518,7 +518,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Runs a `Tracker` over every frame, timing each `track` call.
-fn track_sequence(
+pub(crate) fn track_sequence(
     sequence: &RenderedSequence,
     make: &MakeTracker,
     info: &TrackerInfo,

@@ -5,3 +5,4 @@ mod fixtures;
 mod baselines;
 mod byo;
 mod runner;
+mod track;

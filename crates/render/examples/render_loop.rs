@@ -3,6 +3,8 @@
 //! full|moving|untextured|untextured_noshadow|labels_only|depth|depth_labels|colour_noise|kinect_depth
 //! [frames]` (`moving` turns the camera a little every frame, defeating the still-camera caches;
 //! `colour_noise` and `kinect_depth` render once and apply that sensor model every frame).
+//! `render_loop hash` prints an FNV-1a hash of every output of the full frame (all outputs,
+//! still and turned camera, untextured, body only), to check that a speed-up changed no bit.
 
 use render::reference::ReferenceScene;
 use render::{Background, RenderOptions, Renderer};
@@ -34,6 +36,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     if mode == "colour_noise" || mode == "kinect_depth" {
         return sensor_loop(&mode, frames, &r, &scene, &mut renderer);
+    }
+    if mode == "hash" {
+        return print_hashes(&r, &scene, &body, &mut renderer);
     }
     let mut timer = FrameTimer::new(frames);
     let mut checksum = 0.0f64;
@@ -145,5 +150,93 @@ impl FrameTimer {
             quartile.unwrap_or(f64::NAN),
             median.unwrap_or(f64::NAN),
         );
+    }
+}
+
+/// Hashes of the outputs of several render paths (see the module docs).
+fn print_hashes(
+    r: &ReferenceScene,
+    scene: &render::SceneGeometry,
+    body: &[render::Instance],
+    renderer: &mut Renderer,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let turned = kinematics::Camera::new(
+        "turned",
+        *r.camera.intrinsics(),
+        r.camera.projection(),
+        kinematics::pose::pose_from_parts(
+            r.camera.world_from_camera().translation.vector,
+            nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), 0.02)
+                * r.camera.world_from_camera().rotation,
+        ),
+    )?;
+    let mut untextured = scene.clone();
+    untextured.background = Background::Colour([0.5; 3]);
+    for inst in &mut untextured.instances {
+        inst.surface.texture = None;
+    }
+    let without_normals = RenderOptions {
+        normals: false,
+        ..RenderOptions::ALL
+    };
+    for (name, camera, scene, options) in [
+        ("full", &r.camera, scene, RenderOptions::ALL),
+        (
+            "full again (caches warm)",
+            &r.camera,
+            scene,
+            RenderOptions::ALL,
+        ),
+        ("without normals", &r.camera, scene, without_normals),
+        ("turned camera", &turned, scene, RenderOptions::ALL),
+        ("untextured", &r.camera, &untextured, RenderOptions::ALL),
+    ] {
+        let frame = renderer.render(camera, scene, &r.lighting, &options);
+        let mut hash = Fnv::default();
+        frame
+            .depth
+            .as_slice()
+            .iter()
+            .for_each(|v| hash.eat(&v.to_le_bytes()));
+        frame.colour.as_slice().iter().for_each(|v| hash.eat(v));
+        frame
+            .labels
+            .as_slice()
+            .iter()
+            .for_each(|v| hash.eat(&v.to_le_bytes()));
+        for n in frame.normals.as_slice() {
+            n.iter().for_each(|v| hash.eat(&v.to_le_bytes()));
+        }
+        println!("{name}: {:016x}", hash.0);
+    }
+    let (depth, labels) = renderer.render_depth_labels(&r.camera, body);
+    let mut hash = Fnv::default();
+    depth
+        .as_slice()
+        .iter()
+        .for_each(|v| hash.eat(&v.to_le_bytes()));
+    labels
+        .as_slice()
+        .iter()
+        .for_each(|v| hash.eat(&v.to_le_bytes()));
+    println!("body depth and labels: {:016x}", hash.0);
+    Ok(())
+}
+
+/// FNV-1a, 64 bits.
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn eat(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
     }
 }

@@ -20,20 +20,24 @@ static LINEAR_TO_SRGB8: LazyLock<Vec<u8>> = LazyLock::new(|| {
 /// The 8-bit sRGB code of a linear value (clamped to [0, 1]; NaN gives 0).
 #[inline]
 pub fn linear_to_srgb8(linear: f32) -> u8 {
-    let scaled = linear.clamp(0.0, 1.0) * (ENCODE_STEPS - 1) as f32 + 0.5;
-    // `as usize` maps NaN to 0 and the clamp keeps the index in range.
-    LINEAR_TO_SRGB8[(scaled as usize).min(ENCODE_STEPS - 1)]
+    LINEAR_TO_SRGB8[table_index(linear)]
+}
+
+/// The index of the encoding table entry nearest to `linear` clamped to [0, 1] (NaN gives 0).
+/// The clamps are selects and the cast goes through `i32` (the value is in range), which
+/// compile to a few instructions where `f32::clamp` and a float to `usize` cast need more.
+#[inline(always)]
+fn table_index(linear: f32) -> usize {
+    let v = if linear > 0.0 { linear } else { 0.0 };
+    let v = if v < 1.0 { v } else { 1.0 };
+    (v * (ENCODE_STEPS - 1) as f32 + 0.5) as i32 as usize
 }
 
 /// A linear-RGB colour as 8-bit sRGB.
 #[inline(always)]
 pub fn encode_rgb(linear: [f32; 3]) -> [u8; 3] {
     let table = &**LINEAR_TO_SRGB8;
-    let code = |v: f32| {
-        let scaled = v.clamp(0.0, 1.0) * (ENCODE_STEPS - 1) as f32 + 0.5;
-        table[(scaled as usize).min(ENCODE_STEPS - 1)]
-    };
-    [code(linear[0]), code(linear[1]), code(linear[2])]
+    linear.map(|v| table.get(table_index(v)).copied().unwrap_or(u8::MAX))
 }
 
 #[cfg(test)]

@@ -111,6 +111,8 @@ pub struct Renderer {
     shadow_triangles: TriangleSet,
     shadow_maps: Vec<ShadowMap>,
     instance_shades: Vec<InstanceShade>,
+    /// Label of every triangle id of the last frame (entry 0: the background).
+    label_of_id: Vec<u16>,
     background: BackgroundCache,
     albedo_cache: albedo_cache::AlbedoCache,
     shadow_map_size: usize,
@@ -129,6 +131,7 @@ impl Renderer {
             shadow_triangles: TriangleSet::default(),
             shadow_maps: Vec::new(),
             instance_shades: Vec::new(),
+            label_of_id: Vec::new(),
             background: BackgroundCache::default(),
             albedo_cache: albedo_cache::AlbedoCache::default(),
             shadow_map_size: DEFAULT_SHADOW_MAP_SIZE,
@@ -198,17 +201,25 @@ impl Renderer {
                     mesh_from_camera,
                 }),
         );
+        if options.labels {
+            labels_of_ids(
+                &mut self.label_of_id,
+                &self.triangles.instance,
+                &scene.instances,
+            );
+        }
         let (w, h) = (view.width, view.height);
         let frame = &mut self.frame;
-        frame.depth.reset(w, h, 0.0);
+        // The resolve pass writes every pixel of the requested outputs: no clearing needed.
+        frame.depth.resize(w, h, 0.0);
         if options.labels {
-            frame.labels.reset(w, h, 0);
+            frame.labels.resize(w, h, 0);
         }
         if options.normals {
-            frame.normals.reset(w, h, [0.0; 3]);
+            frame.normals.resize(w, h, [0.0; 3]);
         }
         if options.colour {
-            frame.colour.reset(w, h, [0; 3]);
+            frame.colour.resize(w, h, [0; 3]);
         }
         let inputs = ShadeInputs {
             view: &view,
@@ -216,6 +227,7 @@ impl Renderer {
             ids: &self.target.ids,
             tri_shading: &self.triangles.shading,
             tri_instance: &self.triangles.instance,
+            label_of_id: &self.label_of_id,
             instances: &self.instance_shades,
             lights: &lights,
             shadow_maps: &self.shadow_maps,
@@ -273,11 +285,14 @@ impl Renderer {
                     mesh_from_camera: Affine::of_pose(&Pose::identity()),
                 }));
         }
+        if labels {
+            labels_of_ids(&mut self.label_of_id, &self.triangles.instance, instances);
+        }
         let (w, h) = (view.width, view.height);
         let frame = &mut self.frame;
-        frame.depth.reset(w, h, 0.0);
+        frame.depth.resize(w, h, 0.0);
         if labels {
-            frame.labels.reset(w, h, 0);
+            frame.labels.resize(w, h, 0);
         }
         let inputs = ShadeInputs {
             view: &view,
@@ -285,6 +300,7 @@ impl Renderer {
             ids: &self.target.ids,
             tri_shading: &[],
             tri_instance: &self.triangles.instance,
+            label_of_id: &self.label_of_id,
             instances: &self.instance_shades,
             lights: &[],
             shadow_maps: &[],
@@ -352,6 +368,18 @@ impl Renderer {
         }
         lights
     }
+}
+
+/// Fills `label_of_id` with the label of every triangle id: entry 0 (no triangle) is the
+/// background, entry k the label of triangle k - 1's instance.
+fn labels_of_ids(label_of_id: &mut Vec<u16>, tri_instance: &[u32], instances: &[Instance]) {
+    label_of_id.clear();
+    label_of_id.push(crate::scene::BACKGROUND_LABEL);
+    label_of_id.extend(tri_instance.iter().map(|&k| {
+        instances
+            .get(k as usize)
+            .map_or(crate::scene::BACKGROUND_LABEL, |inst| inst.label)
+    }));
 }
 
 #[cfg(test)]

@@ -45,6 +45,8 @@ pub struct ShadeInputs<'a> {
     pub ids: &'a [u32],
     pub tri_shading: &'a [TriShading],
     pub tri_instance: &'a [u32],
+    /// The label of every triangle id (id 0, no triangle, is the background).
+    pub label_of_id: &'a [u16],
     pub instances: &'a [InstanceShade],
     pub lights: &'a [CameraLight],
     pub shadow_maps: &'a [ShadowMap],
@@ -128,11 +130,11 @@ fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
     }
     if let Some(labels) = out.labels.as_deref_mut() {
         for (l, &id) in labels.iter_mut().zip(ids) {
-            *l = if id == 0 {
-                BACKGROUND_LABEL
-            } else {
-                inp.instances[inp.tri_instance[id as usize - 1] as usize].label
-            };
+            *l = inp
+                .label_of_id
+                .get(id as usize)
+                .copied()
+                .unwrap_or(BACKGROUND_LABEL);
         }
     }
     let rows = RowRange { y0, rows, width: w };
@@ -168,20 +170,25 @@ fn shade_rows<const NORMALS: bool, const COLOUR: bool>(
     for r in 0..range.rows {
         let y = (range.y0 + r) as f32;
         let row = r * range.width;
+        // Background first, a whole row at a time; covered pixels overwrite it below.
+        if NORMALS {
+            normals[row..row + range.width].fill([0.0; 3]);
+        }
+        if COLOUR {
+            let colour_row = &mut colour[row..row + range.width];
+            match inp.background {
+                BackgroundPixels::Flat(c) => colour_row.fill(c),
+                BackgroundPixels::Image(pixels) => {
+                    let start = (range.y0 + r) * range.width;
+                    colour_row.copy_from_slice(&pixels[start..start + range.width]);
+                }
+            }
+        }
         for x in 0..range.width {
             let i = row + x;
             let id = ids[i];
             let xf = x as f32;
             if id == 0 {
-                if NORMALS {
-                    normals[i] = [0.0; 3];
-                }
-                if COLOUR {
-                    colour[i] = match inp.background {
-                        BackgroundPixels::Flat(c) => c,
-                        BackgroundPixels::Image(pixels) => pixels[(range.y0 + r) * range.width + x],
-                    };
-                }
                 continue;
             }
             let tri = id as usize - 1;

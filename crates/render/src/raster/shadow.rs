@@ -17,6 +17,23 @@ use nalgebra::{Matrix3, Point3, Rotation3, Vector3};
 /// Code of a texel no caster covers.
 const EMPTY_CODE: u16 = u16::MAX;
 
+/// The 16-bit code of depth key `key` (orthographic: `-z`): `(z - z0) * codes_per_m`
+/// truncated and clamped to `0..EMPTY_CODE`, or [`EMPTY_CODE`] for an empty texel. The
+/// clamps are selects (NaN gives 0) and the cast is from an `i32` in range, so that the loop
+/// over a map vectorises.
+#[inline(always)]
+fn depth_code(key: f32, z0: f32, codes_per_m: f32) -> u16 {
+    let scaled = (-key - z0) * codes_per_m;
+    let scaled = if scaled > 0.0 { scaled } else { 0.0 };
+    let top = f32::from(EMPTY_CODE - 1);
+    let scaled = if scaled < top { scaled } else { top };
+    if key == EMPTY_KEY {
+        EMPTY_CODE
+    } else {
+        scaled as i32 as u16
+    }
+}
+
 /// An orthographic depth map seen from a light.
 pub struct ShadowMap {
     view: View,
@@ -100,13 +117,7 @@ impl ShadowMap {
         let codes_per_m = f32::from(EMPTY_CODE - 1) / (z1 - z0).max(1e-6);
         let codes = keys
             .iter()
-            .map(|&k| {
-                if k == EMPTY_KEY {
-                    EMPTY_CODE
-                } else {
-                    ((-k - z0) * codes_per_m).clamp(0.0, f32::from(EMPTY_CODE - 1)) as u16
-                }
-            })
+            .map(|&k| depth_code(k, z0, codes_per_m))
             .collect();
         let view = frame.view.clone();
         let light_from_camera =
@@ -130,24 +141,51 @@ impl ShadowMap {
         let [u, v] = self.view.project(q);
         let (x0, y0) = (floor_i32(u), floor_i32(v));
         let (fx, fy) = (u - x0 as f32, v - y0 as f32);
-        let (w, h) = (self.view.width as i32, self.view.height as i32);
         // A texel shadows q when its caster's far side is nearer the light than q - bias.
+        // Empty texels (and those outside the map) hold EMPTY_CODE, which no threshold at or
+        // below it exceeds: with the threshold capped there, one compare per texel does.
         let threshold = (q[2] - self.bias_m - self.z0) * self.codes_per_m;
-        let lit = |x: i32, y: i32| -> f32 {
-            if x < 0 || y < 0 || x >= w || y >= h {
-                return 1.0;
-            }
-            let code = self.codes[y as usize * self.view.width + x as usize];
-            if code != EMPTY_CODE && f32::from(code) < threshold {
+        let cap = f32::from(EMPTY_CODE);
+        let threshold = if threshold > cap { cap } else { threshold };
+        let lit = |code: u16| {
+            if f32::from(code) < threshold {
                 0.0
             } else {
                 1.0
             }
         };
-        let (a, b) = (lit(x0, y0), lit(x0 + 1, y0));
-        let (c, d) = (lit(x0, y0 + 1), lit(x0 + 1, y0 + 1));
+        let [a, b, c, d] = self.texel_block(x0, y0).map(lit);
         let top = a + (b - a) * fx;
         let bottom = c + (d - c) * fx;
         top + (bottom - top) * fy
+    }
+
+    /// The codes of texels (x0, y0), (x0 + 1, y0), (x0, y0 + 1) and (x0 + 1, y0 + 1), with
+    /// [`EMPTY_CODE`] for those outside the map.
+    #[inline(always)]
+    fn texel_block(&self, x0: i32, y0: i32) -> [u16; 4] {
+        let (w, h) = (self.view.width, self.view.height);
+        if x0 >= 0 && y0 >= 0 && (x0 as usize) + 1 < w && (y0 as usize) + 1 < h {
+            let i = y0 as usize * w + x0 as usize;
+            if let (Some(top), Some(bottom)) =
+                (self.codes.get(i..i + 2), self.codes.get(i + w..i + w + 2))
+            {
+                return [top[0], top[1], bottom[0], bottom[1]];
+            }
+        }
+        let at = |x: i32, y: i32| {
+            let inside = x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h;
+            if inside {
+                self.codes[y as usize * w + x as usize]
+            } else {
+                EMPTY_CODE
+            }
+        };
+        [
+            at(x0, y0),
+            at(x0 + 1, y0),
+            at(x0, y0 + 1),
+            at(x0 + 1, y0 + 1),
+        ]
     }
 }
