@@ -340,7 +340,7 @@ mod tests {
             "{:?}",
             suite.scenarios
         );
-        let tolerances = eval::Tolerances::load(&root.join("tolerances.toml"));
+        let tolerances = eval::Tolerances::load(&root.join("../../results/tolerances.toml"));
         assert!(tolerances.is_ok_and(|t| t.metrics.contains_key("palm_err_cm_mean")));
     }
 

@@ -29,7 +29,7 @@ pub use view::NEAR_M;
 
 use crate::scene::{Instance, Lighting, SceneGeometry};
 use kernel::Target;
-use kinematics::{Camera, Pose};
+use kinematics::Camera;
 use setup::TriangleSet;
 use shade::{BackgroundCache, BackgroundPixels, CameraLight, InstanceShade, ShadeInputs};
 use shadow::ShadowMap;
@@ -190,7 +190,6 @@ impl Renderer {
                 .zip(mesh_from_camera)
                 .zip(cache_slots)
                 .map(|((inst, mesh_from_camera), cache)| InstanceShade {
-                    label: inst.label,
                     albedo: inst.surface.albedo,
                     texture: inst
                         .surface
@@ -274,17 +273,8 @@ impl Renderer {
             .build(&view, instances, |_| true, Cull::Back, false);
         self.target
             .draw(view.width, view.height, &self.triangles.tris, labels);
+        // No shading: labels come from the per-id table, nothing reads instance shades.
         self.instance_shades.clear();
-        if labels {
-            self.instance_shades
-                .extend(instances.iter().map(|inst| InstanceShade {
-                    label: inst.label,
-                    albedo: [0.0; 3],
-                    texture: None,
-                    cache: None,
-                    mesh_from_camera: Affine::of_pose(&Pose::identity()),
-                }));
-        }
         if labels {
             labels_of_ids(&mut self.label_of_id, &self.triangles.instance, instances);
         }

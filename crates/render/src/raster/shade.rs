@@ -19,7 +19,6 @@ use std::sync::{Arc, Weak};
 
 /// Per-instance data of the shading pass.
 pub struct InstanceShade {
-    pub label: u16,
     pub albedo: [f32; 3],
     pub texture: Option<TextureSampler>,
     /// Entry of the albedo cache, for textured instances.
