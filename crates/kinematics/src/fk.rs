@@ -39,10 +39,10 @@ pub(crate) struct Motion {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Fixed {
     Identity,
-    Translation(Vector3<f64>),
+    Translation(Offset),
     /// A translation followed by a rotation about coordinate axis `axis` (DH's `Rx(alpha)`).
     AxisRotation {
-        translation: Vector3<f64>,
+        translation: Offset,
         axis: usize,
         sin: f64,
         cos: f64,
@@ -80,12 +80,12 @@ impl Fixed {
             return if t == Vector3::zeros() {
                 Fixed::Identity
             } else {
-                Fixed::Translation(t)
+                Fixed::Translation(Offset::of(&t))
             };
         }
         match coordinate_axis_rotation(r) {
             Some((axis, sin, cos)) => Fixed::AxisRotation {
-                translation: t,
+                translation: Offset::of(&t),
                 axis,
                 sin,
                 cos,
@@ -99,14 +99,14 @@ impl Fixed {
     fn apply(&self, rotation: &mut Matrix3<f64>, translation: &mut Vector3<f64>) {
         match self {
             Fixed::Identity => {}
-            Fixed::Translation(t) => *translation += *rotation * t,
+            Fixed::Translation(t) => t.apply(rotation, translation),
             Fixed::AxisRotation {
                 translation: t,
                 axis,
                 sin,
                 cos,
             } => {
-                *translation += *rotation * t;
+                t.apply(rotation, translation);
                 rotate_columns_by(rotation, *axis, *sin, *cos);
             }
             Fixed::General(p) => {
@@ -165,14 +165,67 @@ fn rotate_columns(m: &mut Matrix3<f64>, axis: usize, angle: f64) {
 }
 
 /// Right-multiplies `m` by the rotation about coordinate axis `axis` with sine `s`, cosine `c`.
+/// `R_k` mixes the two columns other than `k`, its cyclic successors `(i, j)`; the dispatch
+/// makes them constants, so the update is six multiply-adds on fixed slots.
 #[inline(always)]
 fn rotate_columns_by(m: &mut Matrix3<f64>, axis: usize, s: f64, c: f64) {
-    // R_k mixes the two columns other than k: (i, j) = the cyclic successors of k.
-    let (i, j) = cyclic_pair(axis);
-    let ci = m.column(i).into_owned();
-    let cj = m.column(j).into_owned();
-    m.set_column(i, &(ci * c + cj * s));
-    m.set_column(j, &(cj * c - ci * s));
+    match axis {
+        0 => mix_columns::<1, 2>(m, s, c),
+        1 => mix_columns::<2, 0>(m, s, c),
+        _ => mix_columns::<0, 1>(m, s, c),
+    }
+}
+
+/// Columns `(I, J)` of `m` become `(c I + s J, c J - s I)`.
+#[inline(always)]
+fn mix_columns<const I: usize, const J: usize>(m: &mut Matrix3<f64>, s: f64, c: f64) {
+    let (ci, cj) = (
+        m.fixed_view::<3, 1>(0, I).into_owned(),
+        m.fixed_view::<3, 1>(0, J).into_owned(),
+    );
+    m.fixed_view_mut::<3, 1>(0, I).copy_from(&(ci * c + cj * s));
+    m.fixed_view_mut::<3, 1>(0, J).copy_from(&(cj * c - ci * s));
+}
+
+/// A fixed translation, stored by what it needs (DH offsets and URDF origins often lie along
+/// one coordinate axis of the frame they are given in).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Offset {
+    Zero,
+    /// `value` along coordinate axis `axis`.
+    Along {
+        axis: usize,
+        value: f64,
+    },
+    General(Vector3<f64>),
+}
+
+impl Offset {
+    fn of(t: &Vector3<f64>) -> Self {
+        let nonzero: Vec<usize> = (0..3).filter(|&k| t[k] != 0.0).collect();
+        match nonzero.as_slice() {
+            [] => Offset::Zero,
+            [k] => Offset::Along {
+                axis: *k,
+                value: t[*k],
+            },
+            _ => Offset::General(*t),
+        }
+    }
+
+    /// `translation += rotation * self`.
+    #[inline(always)]
+    fn apply(&self, rotation: &Matrix3<f64>, translation: &mut Vector3<f64>) {
+        match *self {
+            Offset::Zero => {}
+            Offset::Along { axis, value } => match axis {
+                0 => *translation += rotation.fixed_view::<3, 1>(0, 0) * value,
+                1 => *translation += rotation.fixed_view::<3, 1>(0, 1) * value,
+                _ => *translation += rotation.fixed_view::<3, 1>(0, 2) * value,
+            },
+            Offset::General(t) => *translation += rotation * t,
+        }
+    }
 }
 
 /// The base placement and the derivatives of its parameters.
