@@ -13,6 +13,7 @@ macro_rules! outln {
 }
 
 mod kin;
+mod mouse;
 mod progress;
 mod scenes;
 mod suite;
@@ -51,6 +52,10 @@ enum Command {
     Score(suite::ScoreArgs),
     /// Compare results with a baseline; exits non-zero on a regression beyond tolerance.
     Compare(suite::CompareArgs),
+    /// DigitEyes' 3D mouse: track the table-top hand of a scenario, map estimated and true
+    /// states to the mouse pole and report the coupling between its controlled degrees of
+    /// freedom over the four phases of the paper's sequence.
+    Mouse(mouse::MouseArgs),
 }
 
 /// Writes `text` to standard output. A reader that went away (broken pipe) is not an error
@@ -73,6 +78,7 @@ fn main() -> ExitCode {
         Command::List(args) => suite::list(args),
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
+        Command::Mouse(args) => mouse::run(args),
     };
     match result {
         Ok(code) => code,

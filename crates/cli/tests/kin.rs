@@ -8,7 +8,7 @@ fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn artrack(args: &[&str]) -> Output {
+pub(crate) fn artrack(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_artrack"))
         .args(args)
         .current_dir(repo())
@@ -16,7 +16,7 @@ fn artrack(args: &[&str]) -> Output {
         .expect("artrack runs")
 }
 
-fn ok_json(args: &[&str]) -> Value {
+pub(crate) fn ok_json(args: &[&str]) -> Value {
     let out = artrack(args);
     assert!(
         out.status.success(),
@@ -26,7 +26,7 @@ fn ok_json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
 
-fn failure(args: &[&str]) -> String {
+pub(crate) fn failure(args: &[&str]) -> String {
     let out = artrack(args);
     assert!(!out.status.success(), "{args:?} should fail");
     let err = String::from_utf8_lossy(&out.stderr).to_string();

@@ -2,4 +2,5 @@
 //! giving one clear message and a non-zero exit, never a panic.
 
 mod kin;
+mod mouse;
 mod suite;

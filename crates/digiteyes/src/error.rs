@@ -75,4 +75,14 @@ pub enum DigitEyesError {
         /// True frames.
         truth: usize,
     },
+    /// The phase boundaries of a 3D-mouse sequence are not increasing times inside it.
+    #[error(
+        "3D mouse phases: boundaries {boundaries_s:?} s must be three increasing times between 0 and the sequence length {length_s:.2} s (e.g. 2.6,4.6,6.6 for scenarios/mouse_hand_3d_mouse.toml)"
+    )]
+    MousePhases {
+        /// The boundaries given (s).
+        boundaries_s: Vec<f64>,
+        /// The sequence length (s).
+        length_s: f64,
+    },
 }

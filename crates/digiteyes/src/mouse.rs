@@ -219,6 +219,33 @@ impl MousePhases {
         }
     }
 
+    /// The boundaries between the four phases at `boundaries_s` seconds, for a sequence of
+    /// `frames` frames at `frame_rate_hz` (frame `f` is at `f / frame_rate_hz` s; a phase starts
+    /// at the first frame at or after its boundary). The shipped scenario
+    /// `mouse_hand_3d_mouse.toml` has its boundaries at 2.6, 4.6 and 6.6 s.
+    pub fn from_boundaries_s(
+        boundaries_s: &[f64],
+        frame_rate_hz: f64,
+        frames: usize,
+    ) -> Result<Self, DigitEyesError> {
+        let length_s = frames as f64 / frame_rate_hz;
+        let invalid = || DigitEyesError::MousePhases {
+            boundaries_s: boundaries_s.to_vec(),
+            length_s,
+        };
+        let &[a, b, c] = boundaries_s else {
+            return Err(invalid());
+        };
+        let increasing = 0.0 < a && a < b && b < c && c < length_s;
+        if !(increasing && frame_rate_hz > 0.0) {
+            return Err(invalid());
+        }
+        let frame = |t_s: f64| ((t_s * frame_rate_hz - 1e-9).ceil() as usize).min(frames);
+        Ok(Self {
+            bounds: [0, frame(a), frame(b), frame(c), frames],
+        })
+    }
+
     /// Frames of `phase`.
     pub fn frames(&self, phase: Phase) -> std::ops::Range<usize> {
         let k = phase as usize;
@@ -507,6 +534,19 @@ mod tests {
         let phases = MousePhases::paper(100);
         assert_eq!(phases.bounds, [0, 30, 40, 70, 100]);
         assert_eq!(MousePhases::paper(500).bounds, [0, 150, 200, 350, 500]);
+        let scenario = MousePhases::from_boundaries_s(&[2.6, 4.6, 6.6], 30.0, 270);
+        assert_eq!(scenario.expect("phases").bounds, [0, 78, 138, 198, 270]);
+        for bad in [
+            &[2.6, 2.0, 6.6][..],
+            &[2.6, 4.6],
+            &[2.6, 4.6, 9.5],
+            &[0.0, 1.0, 2.0],
+        ] {
+            assert!(
+                MousePhases::from_boundaries_s(bad, 30.0, 270).is_err(),
+                "{bad:?}"
+            );
+        }
         let still = MouseState {
             base_m: [0.0, 0.0],
             height_m: 0.02,
