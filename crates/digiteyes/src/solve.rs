@@ -5,7 +5,8 @@
 //! ```
 //!
 //! with `J` and `R` evaluated at `q_k` on the measurements of the current frame (they are
-//! measured once per pass at the previous estimate and stay fixed while the state iterates).
+//! measured once per pass, at the estimate the pass starts from, and stay fixed while the state
+//! iterates).
 //! After each step the state is projected back onto its feasible set: joint limits are
 //! clamped and the palm quaternion is renormalised (`kinematics::StateLayout::project`).
 //!

@@ -5,7 +5,13 @@
 //! link and tip in every used camera ([`crate::measure`]), then Gauss-Newton with the diagonal
 //! stabiliser fits the state to those measurements ([`crate::solve`]). With
 //! `measurement_passes > 1` the features are measured again at the refined state and the fit
-//! repeated (the paper measures once per frame; the default does too).
+//! repeated. The default is two passes, our choice (the paper's cycle measures once per frame):
+//! a single pass measures at the previous frame's estimate, and while a finger flexes towards
+//! the cameras its distal links foreshorten and drop out, the estimate lags, and the next
+//! frame's local trackers start too far off and lock onto a neighbouring finger's edge. The
+//! second pass searches again from the refined state, where the edges are within the window.
+//! On `hand27_two_cameras` (noise-free) this took the mean joint error from 3.1 to 0.6 degrees
+//! (the middle finger had drifted by 10 degrees) for 0.7 instead of 0.4 ms per frame.
 //!
 //! Protocol: `InitProtocol::GroundTruthStart`, the paper's known start (section 2: the user
 //! places the hand in a known pose). The tracker never re-initialises itself: when too few
@@ -82,7 +88,7 @@ impl Default for Config {
             iterations: 4,
             step_tolerance: 1e-5,
             cost_tolerance: 1e-3,
-            measurement_passes: 1,
+            measurement_passes: 2,
             measure: MeasureSettings::default(),
             contrast: Contrast::Auto,
             self_occlusion: true,
