@@ -51,6 +51,14 @@ pub struct Params {
     /// noise-free scene (1.2 mm at full resolution); it saves only a third to a half of the
     /// render time (examples/edge_accuracy), the triangle setup being a fixed share.
     pub render_scale: usize,
+    /// The first `coarse_iterations` of a frame render the hypothesis at 1 /
+    /// `coarse_render_scale` instead (a coarse-to-fine schedule within the frame: early
+    /// iterations move the state by more than the half-resolution bias described at
+    /// `render_scale`, the last ones remove it). artrack's choice, for speed; 0 iterations
+    /// (or a scale of 1) renders every iteration at `render_scale`, as the paper does.
+    pub coarse_iterations: u32,
+    /// See `coarse_iterations`.
+    pub coarse_render_scale: usize,
     /// Re-render the hypothesis only when the model edge pixels of the last render, moved
     /// rigidly with their links to the current state, have moved by more than this (px);
     /// otherwise pair the moved ones. 0 renders every iteration, as the paper does.
@@ -111,6 +119,8 @@ impl Default for Params {
             max_step_rad: 0.3,
             palm_link: "sdh2_palm_link".to_string(),
             render_scale: 1,
+            coarse_iterations: 0,
+            coarse_render_scale: 2,
             rerender_px: 0.0,
             roi_margin_px: 24,
             edge_stride: 1,
@@ -152,6 +162,8 @@ impl Params {
             ("max_step_rad", self.max_step_rad.to_string()),
             ("palm_link", self.palm_link.clone()),
             ("render_scale", self.render_scale.to_string()),
+            ("coarse_iterations", self.coarse_iterations.to_string()),
+            ("coarse_render_scale", self.coarse_render_scale.to_string()),
             ("rerender_px", self.rerender_px.to_string()),
             ("roi_margin_px", self.roi_margin_px.to_string()),
             ("edge_stride", self.edge_stride.to_string()),
@@ -188,8 +200,38 @@ impl Params {
         }
     }
 
+    /// The hypothesis render scale of iteration `iteration` (0-based) of a frame.
+    pub fn render_scale_at(&self, iteration: u32) -> usize {
+        if iteration < self.coarse_iterations {
+            self.coarse_render_scale.max(1)
+        } else {
+            self.render_scale.max(1)
+        }
+    }
+
     /// Whether the edge objective is on at all.
     pub fn uses_edges(&self) -> bool {
         self.edge_weight > 0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_coarse_iterations_come_first() {
+        let params = Params {
+            coarse_iterations: 2,
+            coarse_render_scale: 3,
+            ..Params::default()
+        };
+        let scales: Vec<usize> = (0..4).map(|i| params.render_scale_at(i)).collect();
+        assert_eq!(scales, [3, 3, 1, 1]);
+        let paper = Params {
+            coarse_iterations: 0,
+            ..params
+        };
+        assert!((0..10).all(|i| paper.render_scale_at(i) == 1));
     }
 }

@@ -13,7 +13,9 @@
 //! 3. when edges are on and some link uses them, detect the observed edges once over the
 //!    region the body can reach ([`crate::edges`]);
 //! 4. `iterations` times: forward kinematics; keypoint tasks of the links on keypoints; if
-//!    needed, render the hypothesis ([`crate::hypothesis`]) and extract its edges (or, with
+//!    needed, render the hypothesis ([`crate::hypothesis`]; the first `coarse_iterations` at
+//!    1 / `coarse_render_scale` resolution, the others at 1 / `render_scale`,
+//!    [`Params::render_scale_at`](crate::Params::render_scale_at)) and extract its edges (or, with
 //!    `rerender_px > 0`, move the last render's edges with their links while they moved less
 //!    than that), pair them and add the edge tasks of the links on edges; one damped
 //!    Gauss-Newton step on the active columns ([`crate::objective`], with the temporal prior
@@ -69,6 +71,9 @@ pub struct FrameReport {
     pub keypoint_error_m: Option<f64>,
     /// The keypoint objective of the selected initial sample, on the frame it was selected.
     pub init_objective_m: Option<f64>,
+    /// The selected initial sample (raw state, before the frame's iterations), on the frame
+    /// it was selected.
+    pub init_state: Option<Vec<f64>>,
     /// The stage the frame was tracked in.
     pub stage: Option<Stage>,
     /// Links on edges during the frame.
@@ -231,6 +236,7 @@ impl Tracker for CoarseToFine {
                 &mut run.poses,
             ) {
                 Some((q, objective)) => {
+                    report.init_state = Some(q.clone());
                     run.state = Some(q);
                     report.init_objective_m = Some(objective);
                 }
@@ -276,7 +282,7 @@ impl Tracker for CoarseToFine {
         let mut iterations = 0;
         let mut diverged = false;
         let warm_start = q.clone();
-        for _ in 0..params.iterations {
+        for iteration in 0..params.iterations {
             if run.model.forward_into(&q, &mut run.poses).is_err() {
                 diverged = true;
                 break;
@@ -287,6 +293,7 @@ impl Tracker for CoarseToFine {
                 frame.add_edge_tasks(
                     &mut run.objective,
                     &run.poses,
+                    params.render_scale_at(iteration),
                     &mut run.cameras,
                     &mut report,
                 );
@@ -444,6 +451,7 @@ impl FrameWork<'_> {
         &self,
         objective: &mut Objective,
         poses: &Poses,
+        render_scale: usize,
         cameras: &mut [CameraWork],
         report: &mut FrameReport,
     ) {
@@ -466,9 +474,7 @@ impl FrameWork<'_> {
                 let Some(rect) = work.hypothesis.bounds(camera, poses, RENDER_MARGIN_PX) else {
                     continue;
                 };
-                let Some(region) =
-                    HypothesisRenderer::region(camera, rect, self.params.render_scale)
-                else {
+                let Some(region) = HypothesisRenderer::region(camera, rect, render_scale) else {
                     continue;
                 };
                 let (depth, labels) = work.hypothesis.render(self.model, poses, &region);
