@@ -46,6 +46,27 @@
 //! * two or more cameras for the 27-DOF hand (one camera leaves depth along its line of sight
 //!   poorly constrained).
 //!
+//! # Measured on the harness
+//!
+//! `artrack run --trackers digiteyes,digiteyes_1cam,oracle,frozen --scenarios
+//! hand27_two_cameras,hand27_two_cameras_noisy,hand27_two_cameras_occluder,mouse_hand_3d_mouse
+//! --threads 1` (release build, one core of a shared 2-core machine; mean joint error, mean
+//! palm error, median / p95 time per frame):
+//!
+//! | scenario | `digiteyes` (two cameras) | `digiteyes_1cam` |
+//! |---|---|---|
+//! | `hand27_two_cameras` | 0.57 deg, 0.31 mm, 0.71 / 0.76 ms | 6.5 deg, 8.9 mm, 0.36 / 0.39 ms |
+//! | `hand27_two_cameras_noisy` | 0.58 deg, 0.33 mm, 0.74 / 0.78 ms | 11.2 deg, 107 mm, lost (palm > 5 cm) from frame 94 |
+//! | `hand27_two_cameras_occluder` | 0.75 deg, 0.44 mm, 0.71 / 0.75 ms | 17.5 deg, 82 mm, lost (palm > 5 cm) from frame 82 |
+//! | `mouse_hand_3d_mouse` (one camera) | 0.36 deg, 0.22 mm, 0.11 / 0.13 ms | the same |
+//!
+//! The occluder scenario's board crosses the first camera's view of the hand over frames
+//! 66-84 and the second's over 100-116, hiding up to 48 % of the hand's pixels of both views
+//! together. With two cameras the error rises to at most 6 degrees and 4 mm (frame 110) and
+//! the track recovers; with the first camera only, the track is flagged lost while the board
+//! covers the hand (frame 75), its palm is more than 5 cm off from frame 82, and it never
+//! recovers.
+//!
 //! `cargo run --release -p digiteyes --example sequence -- hand 300` measures accuracy and
 //! time per frame on [`synthetic::hand27_rig`] (see the example's docs for noise, occluder,
 //! resolution and parameter overrides), `... -- mouse 500` the 3D-mouse coupling report.
