@@ -268,6 +268,21 @@ impl ModelEdges {
         poses: &Poses,
         rules: &EdgeExtraction,
     ) {
+        self.extract_links(depth, labels, region, poses, rules, |_| true);
+    }
+
+    /// [`ModelEdges::extract`] keeping only the edge pixels of links with `wanted(link)`
+    /// (the others still occlude and bound the silhouettes, but get no normal, no 3-D point
+    /// and no pairing: the tracker skips the links that are not on edges).
+    pub fn extract_links(
+        &mut self,
+        depth: &DepthImage,
+        labels: &LabelImage,
+        region: &Region,
+        poses: &Poses,
+        rules: &EdgeExtraction,
+        wanted: impl Fn(usize) -> bool,
+    ) {
         let camera_to_link: Vec<Pose> = poses
             .all()
             .iter()
@@ -299,8 +314,8 @@ impl ModelEdges {
                         || down.is_some_and(|d| !d[x]));
                 let edge = silhouette
                     || (!contours_only && row[x] && self.is_inner_edge(d, l, w, h, x, y, rules));
-                if edge {
-                    let i = y * w + x;
+                let i = y * w + x;
+                if edge && wanted(usize::from(l[i] - LINK_LABEL_BASE)) {
                     self.found.push((x, y, usize::from(l[i] - LINK_LABEL_BASE)));
                     self.edge_link[(y + r) * self.padded_width + x + r] = l[i];
                 }

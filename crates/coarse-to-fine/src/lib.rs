@@ -22,12 +22,13 @@
 //! # Variants
 //!
 //! [`variants`] lists what the registry (crates/trackers) registers; both variants share
-//! every parameter but `w_e`, and with the same seed they start from the same sampled state:
+//! every parameter but `w_e` and `keypoint_weight_on_edges`, and with the same seed they start from the same sampled state:
 //!
-//! | id | `w_e` | objective |
-//! |---|---|---|
-//! | `coarse_to_fine_kp` | 0 | keypoints only |
-//! | `coarse_to_fine` | 1 | keypoints + edges |
+//! | id | `w_e` | `alpha_k` on edge links | objective |
+//! |---|---|---|---|
+//! | `coarse_to_fine_kp` | 0 | - | keypoints only |
+//! | `coarse_to_fine` | 1 | 0 (paper) | keypoints + edges, a link on edges uses edges only |
+//! | `coarse_to_fine_kpe` | 1 | 1 | keypoints + edges, a link on edges keeps its keypoints |
 //!
 //! ```
 //! for variant in coarse_to_fine::variants() {
@@ -67,16 +68,23 @@ impl Variant {
     }
 }
 
-/// The variants to register: keypoints only (`w_e = 0`) and keypoints + edges (`w_e = 1`).
+/// The variants to register: keypoints only (`w_e = 0`), keypoints + edges as in the paper
+/// (`w_e = 1`, a link on edges drops its keypoints) and keypoints + edges keeping the
+/// keypoints of links on edges (`alpha_k = 1` there, artrack's variant).
 pub fn variants() -> Vec<Variant> {
-    [("coarse_to_fine_kp", 0.0), ("coarse_to_fine", 1.0)]
-        .into_iter()
-        .map(|(id, edge_weight)| Variant {
-            id,
-            params: Params {
-                edge_weight,
-                ..Params::default()
-            },
-        })
-        .collect()
+    [
+        ("coarse_to_fine_kp", 0.0, 0.0),
+        ("coarse_to_fine", 1.0, 0.0),
+        ("coarse_to_fine_kpe", 1.0, 1.0),
+    ]
+    .into_iter()
+    .map(|(id, edge_weight, keypoint_weight_on_edges)| Variant {
+        id,
+        params: Params {
+            edge_weight,
+            keypoint_weight_on_edges,
+            ..Params::default()
+        },
+    })
+    .collect()
 }

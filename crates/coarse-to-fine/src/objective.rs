@@ -76,9 +76,11 @@ pub struct LinkWeights {
 }
 
 impl LinkWeights {
-    /// The paper's weights for a link on `cue` with global edge weight `w_e`; `tracked =
-    /// false` gives zero weights (links outside the current stage).
-    pub fn of(cue: Cue, edge_weight: f64, tracked: bool) -> Self {
+    /// The paper's weights for a link on `cue` with global edge weight `w_e`: `alpha_k = 1`
+    /// on keypoints, `alpha_e = 1` (times `w_e`) on edges and `alpha_k = keypoint_on_edges`
+    /// there (the paper: 0; see `Params::keypoint_weight_on_edges`); `tracked = false` gives
+    /// zero weights (links outside the current stage).
+    pub fn of(cue: Cue, edge_weight: f64, keypoint_on_edges: f64, tracked: bool) -> Self {
         match (tracked, cue) {
             (false, _) => Self {
                 keypoint: 0.0,
@@ -89,7 +91,7 @@ impl LinkWeights {
                 edge: 0.0,
             },
             (true, Cue::Edges) => Self {
-                keypoint: 0.0,
+                keypoint: keypoint_on_edges,
                 edge: edge_weight,
             },
         }
@@ -267,7 +269,7 @@ mod tests {
         let mut objective = Objective::new(model.links().len(), model.layout().tangent_len());
         objective.add(Cue::Keypoints, &model, &poses, link, &p, &line);
         let active = vec![true; model.layout().tangent_len()];
-        let weights = |_| LinkWeights::of(Cue::Keypoints, 0.0, true);
+        let weights = |_| LinkWeights::of(Cue::Keypoints, 0.0, 0.0, true);
         let mut offset = vec![0.0; active.len()];
         offset[3] = 0.1; // lwr_a4_joint moved away from the warm start, unobserved here
         let (lambda, mu) = (0.01, 0.03);
@@ -290,9 +292,15 @@ mod tests {
 
     #[test]
     fn weights_follow_the_cue_and_the_stage() {
-        assert_eq!(LinkWeights::of(Cue::Keypoints, 1.0, true).keypoint, 1.0);
-        assert_eq!(LinkWeights::of(Cue::Edges, 0.0, true).edge, 0.0);
-        assert_eq!(LinkWeights::of(Cue::Edges, 1.0, true).edge, 1.0);
-        assert_eq!(LinkWeights::of(Cue::Edges, 1.0, false).edge, 0.0);
+        assert_eq!(
+            LinkWeights::of(Cue::Keypoints, 1.0, 0.0, true).keypoint,
+            1.0
+        );
+        assert_eq!(LinkWeights::of(Cue::Edges, 0.0, 0.0, true).edge, 0.0);
+        assert_eq!(LinkWeights::of(Cue::Edges, 1.0, 0.0, true).edge, 1.0);
+        assert_eq!(LinkWeights::of(Cue::Edges, 1.0, 0.0, true).keypoint, 0.0);
+        assert_eq!(LinkWeights::of(Cue::Edges, 1.0, 0.5, true).keypoint, 0.5);
+        assert_eq!(LinkWeights::of(Cue::Edges, 1.0, 0.5, false).keypoint, 0.0);
+        assert_eq!(LinkWeights::of(Cue::Edges, 1.0, 0.0, false).edge, 0.0);
     }
 }

@@ -29,6 +29,9 @@ pub struct Params {
     /// whose motion moves the averaged link tasks by much less than `lambda` per radian is
     /// barely moved. artrack's choice: 0.01 m (the paper's pseudo-inverse is undamped).
     pub damping_m: f64,
+    /// `alpha_k` of a link on edges (its keypoint tasks then count beside its edge tasks).
+    /// Paper: 0 (a link on edges uses edges only). See the crate docs for what it changes.
+    pub keypoint_weight_on_edges: f64,
     /// Weight `mu` of the temporal prior towards the frame's warm start (m; 0 turns it off;
     /// [`crate::objective::Prior`]). artrack's addition: with edges, links whose silhouettes
     /// hardly constrain their joints (the wrist sphere, the short flange) chattered by 0.2 to
@@ -115,6 +118,7 @@ impl Default for Params {
             full_state_enter_m: 0.02,
             full_state_leave_m: 0.03,
             damping_m: 0.01,
+            keypoint_weight_on_edges: 0.0,
             temporal_prior_m: 0.03,
             max_step_rad: 0.3,
             palm_link: "sdh2_palm_link".to_string(),
@@ -158,6 +162,10 @@ impl Params {
             ("full_state_enter_m", self.full_state_enter_m.to_string()),
             ("full_state_leave_m", self.full_state_leave_m.to_string()),
             ("damping_m", self.damping_m.to_string()),
+            (
+                "keypoint_weight_on_edges",
+                self.keypoint_weight_on_edges.to_string(),
+            ),
             ("temporal_prior_m", self.temporal_prior_m.to_string()),
             ("max_step_rad", self.max_step_rad.to_string()),
             ("palm_link", self.palm_link.clone()),

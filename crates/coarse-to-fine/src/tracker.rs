@@ -310,6 +310,7 @@ impl Tracker for CoarseToFine {
                     LinkWeights::of(
                         run.switching.cue(l),
                         params.edge_weight,
+                        params.keypoint_weight_on_edges,
                         run.roles.tracked(l, stage),
                     )
                 },
@@ -440,7 +441,9 @@ impl FrameWork<'_> {
             .keypoint_gate()
             .inlier_distances(self.keypoints, poses);
         for (k, inlier) in self.keypoints.iter().zip(inliers) {
-            if inlier.is_some() && self.uses(k.link.0, Cue::Keypoints) {
+            let wanted = self.uses(k.link.0, Cue::Keypoints)
+                || (self.params.keypoint_weight_on_edges > 0.0 && self.uses(k.link.0, Cue::Edges));
+            if inlier.is_some() && wanted {
                 let p = k.model_point(poses);
                 objective.add(Cue::Keypoints, self.model, poses, k.link, &p, &k.line);
             }
@@ -480,7 +483,9 @@ impl FrameWork<'_> {
                 let (depth, labels) = work.hypothesis.render(self.model, poses, &region);
                 report.renders += 1;
                 work.model_edges
-                    .extract(depth, labels, &region, poses, &rules);
+                    .extract_links(depth, labels, &region, poses, &rules, |link| {
+                        self.uses(link, Cue::Edges)
+                    });
             }
             report.model_edge_pixels += work.model_edges.pixels().len();
             let world_from_camera = camera.world_from_camera();

@@ -82,8 +82,14 @@ fn keypoints_only_converges_to_the_true_state() {
 
 #[test]
 fn keypoints_and_edges_converge_to_the_true_state() {
+    for id in ["coarse_to_fine", "coarse_to_fine_kpe"] {
+        keypoints_and_edges_converge(id);
+    }
+}
+
+fn keypoints_and_edges_converge(id: &str) {
     let s = scene();
-    let (q, tracker) = track(params_of("coarse_to_fine"), 16);
+    let (q, tracker) = track(params_of(id), 16);
     let report = tracker.last_frame();
     assert!(
         report.links_on_edges >= 4,
@@ -96,6 +102,6 @@ fn keypoints_and_edges_converge_to_the_true_state() {
     // edge tasks carry about a pixel of quantisation: the fixed point is within millimetres
     let joint = max_joint_error(&q, &s.reference.state);
     let palm = palm_error_m(&s.model, &q, &s.reference.state);
-    assert!(joint < 0.04, "max joint error {joint} rad");
-    assert!(palm < 3e-3, "palm error {palm} m");
+    assert!(joint < 0.04, "{id}: max joint error {joint} rad");
+    assert!(palm < 3e-3, "{id}: palm error {palm} m");
 }

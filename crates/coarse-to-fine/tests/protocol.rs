@@ -17,16 +17,28 @@ fn by_id(id: &str) -> Box<dyn Tracker> {
 fn variants_are_self_initialised_kuka_trackers_differing_in_w_e() {
     let v = variants();
     let ids: Vec<_> = v.iter().map(|v| v.id).collect();
-    assert_eq!(ids, ["coarse_to_fine_kp", "coarse_to_fine"]);
+    assert_eq!(
+        ids,
+        ["coarse_to_fine_kp", "coarse_to_fine", "coarse_to_fine_kpe"]
+    );
     assert_eq!(v[0].params.edge_weight, 0.0);
     assert_eq!(v[1].params.edge_weight, 1.0);
+    assert_eq!(v[1].params.keypoint_weight_on_edges, 0.0, "the paper's");
     assert_eq!(
         coarse_to_fine::Params {
             edge_weight: 0.0,
             ..v[1].params.clone()
         },
         v[0].params,
-        "the variants differ in w_e only"
+        "the paper's variants differ in w_e only"
+    );
+    assert_eq!(
+        coarse_to_fine::Params {
+            keypoint_weight_on_edges: 0.0,
+            ..v[2].params.clone()
+        },
+        v[1].params,
+        "the third differs from the paper's in alpha_k on edge links only"
     );
     for variant in &v {
         let info = variant.make().info();
