@@ -18,7 +18,9 @@
 //! * `start palm`: the median palm error of the selected sample (cm);
 //! * `converged`: the share of sequences whose mean palm error over the last 5 frames is under
 //!   `CONVERGED_CM` (default 3, the behind-occlusion target);
-//! * `final palm`: the median of that mean (cm).
+//! * `final palm`: the median of that mean (cm);
+//!
+//! and then, per setting, the sequences that did not converge.
 //!
 //! `cargo run --release -p coarse-to-fine --example initialisation`
 //! (`SEEDS`, default 10 per scenario, seeds `base + 0 .. base + SEEDS - 1` of each scenario's
@@ -62,6 +64,8 @@ fn env<T: std::str::FromStr>(name: &str) -> Option<T> {
 
 /// One (scenario, seed, setting) outcome.
 struct Outcome {
+    /// Scenario and seed.
+    sequence: String,
     samples_ok: f64,
     start_ok: bool,
     start_palm_cm: f64,
@@ -167,6 +171,7 @@ fn run_setting(
     let start = start.unwrap_or_else(|| panic!("no frame tracked"));
     let tail = &palm_cm[palm_cm.len().saturating_sub(5)..];
     Outcome {
+        sequence: format!("{} seed {}", sequence.scenario, sequence.seed),
         samples_ok,
         start_ok: half_turns_right(model, &joints.half_turn_joints, &start, truth0),
         start_palm_cm: palm_error_cm(model, palm, &start, truth0),
@@ -221,6 +226,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             median(&mut start_palm),
             100.0 * share(&|o| o.final_palm_cm < converged_cm),
             median(&mut final_palm),
+        );
+    }
+    for ((confusion, swap), out) in SETTINGS.iter().zip(&outcomes) {
+        let failed: Vec<String> = out
+            .iter()
+            .filter(|o| o.final_palm_cm >= converged_cm)
+            .map(|o| format!("{} ({:.1} cm)", o.sequence, o.final_palm_cm))
+            .collect();
+        println!(
+            "not converged at ({confusion}, {swap}): {}",
+            if failed.is_empty() {
+                "none".to_string()
+            } else {
+                failed.join(", ")
+            }
         );
     }
     Ok(())

@@ -16,19 +16,72 @@
 //! | [`tracker`] | [`CoarseToFine`], the `track_api::Tracker` |
 //!
 //! The tracker sees only a `track_api::Observation` (observed depth and colour, the camera,
-//! detector outputs): this crate depends on neither `scene` nor `detector`. It renders its own
-//! hypotheses with `render`.
+//! detector outputs): the library depends on neither `scene` nor `detector` (only the
+//! `initialisation` example, an experiment that reads ground truth, uses them through the
+//! harness as dev-dependencies). It renders its own hypotheses with `render`.
 //!
 //! # Variants
 //!
-//! [`variants`] lists what the registry (crates/trackers) registers; both variants share
-//! every parameter but `w_e` and `keypoint_weight_on_edges`, and with the same seed they start from the same sampled state:
+//! [`variants`] lists what the registry (crates/trackers) registers; the variants share every
+//! parameter but `w_e` and `keypoint_weight_on_edges`, and with the same seed they start from
+//! the same sampled state:
 //!
 //! | id | `w_e` | `alpha_k` on edge links | objective |
 //! |---|---|---|---|
 //! | `coarse_to_fine_kp` | 0 | - | keypoints only |
 //! | `coarse_to_fine` | 1 | 0 (paper) | keypoints + edges, a link on edges uses edges only |
 //! | `coarse_to_fine_kpe` | 1 | 1 | keypoints + edges, a link on edges keeps its keypoints |
+//!
+//! # Results on the four KUKA scenarios
+//!
+//! `artrack run --trackers coarse_to_fine_kp,coarse_to_fine,coarse_to_fine_kpe,oracle
+//! --scenarios kuka_grasp_box,kuka_grasp_bottle,kuka_occluded_bottle,kuka_grasp_behind_occluder
+//! --threads 1` (release, 70 frames at 10 Hz, each scenario's own seed, Kinect-like depth,
+//! the **simulated** detector: true keypoints with 1.5 px noise, far better than the paper's
+//! CNN). Mean palm / forearm (`lwr_arm_5_link`) position error in cm; the paper's Figs. 6-9
+//! beside them (Rauch et al. report no forearm figure for the last sequence):
+//!
+//! | scenario | kp | kp + edges (paper's rule) | kp + edges (`_kpe`) | oracle | paper kp | paper kp + edges |
+//! |---|---|---|---|---|---|---|
+//! | grasp box | 0.59 / 0.48 | 1.64 / 0.94 | 0.55 / 0.45 | 0.16 / 0.23 | 3.7 / 5.0 | 2.7 / 3.1 |
+//! | grasp bottle | 0.67 / 0.42 | 1.45 / 1.28 | 0.74 / 0.42 | 0.16 / 0.21 | 3.1 / 2.7 | 2.5 / 2.3 |
+//! | occluded bottle | 0.59 / 0.44 | 0.95 / 0.66 | 0.53 / 0.43 | 0.18 / 0.19 | 2.6 / 3.1 | 2.8 / 2.1 |
+//! | grasp behind occluder | 0.56 / 0.39 | 0.89 / 0.42 | 0.42 / 0.32 | 0.18 / 0.21 | 4.3 / - | 4.5 / - |
+//!
+//! Time per frame on one core (10 iterations, each with its hypothesis render, the first 4 at
+//! half resolution; `Params::coarse_iterations`): median 11.6 to 12.9 ms, p95 12.3 to 13.8 ms
+//! (one run on a shared machine reached 21 ms at p95) for both edge variants; 0.12 to 0.14 ms
+//! for keypoints only. The paper: 0.37 s. Of an edge frame, about 46 % is the hypothesis
+//! render, 13 % the distance transform of the observed edges, 11 % Canny, 16 % the model edge
+//! extraction (normals by local line fits) and 7 % the pairing (perf, `kuka_grasp_box`).
+//!
+//! Where edges help and where they hurt. With the paper's rule a link on edges drops its
+//! keypoints, and an edge task (a line of sight through a silhouette pixel, started at the
+//! camera) says nothing about depth: the palm error of `coarse_to_fine` is mostly along the
+//! camera axis (grasp box: 1.54 cm depth against 0.46 cm lateral; keypoints only: 0.50 and
+//! 0.24), so the paper's rule loses to keypoints alone on all four scenarios. Keeping the
+//! keypoints of links on edges (`coarse_to_fine_kpe`) keeps the depth, and the edges then
+//! help a little where the silhouettes are clean (grasp box, occluded bottle) and most behind
+//! the occluder (palm 0.56 to 0.42 cm, depth error 0.49 to 0.33 cm), and hurt on the grasp
+//! bottle (0.67 to 0.74 cm; likely pairs with the bottle's own contours next to the hand,
+//! whose normals run parallel to the fingers'; not measured further). The simulated keypoints
+//! are so good that the keypoint-only variant already beats the targets (palm under 1.5 cm
+//! grasping, under 3 cm behind occlusion); note that our occlusions are mild (at most 8 to
+//! 11 % of the body hidden).
+//!
+//! # Initialisation
+//!
+//! `cargo run --release -p coarse-to-fine --example initialisation` (4 scenarios x 10 seeds,
+//! 20 frames, keypoint-only variant; converged = mean palm error of the last 5 frames under
+//! 3 cm): with the detector's defaults (half-turn confusion 0.5, swap rate 0.1) 92 % of the
+//! sequences converge, although only 15 % of the 50 samples and 57 % of the selected starts
+//! have all four roll joints within a quarter turn of the truth (the keypoint steps, up to
+//! 3 rad a frame, recover most wrong starts; which joint was wrong is not broken down). Of
+//! the three failures two are real (palm 6.3 and 20.4 cm after 20 frames), one is slow (3.3
+//! cm). Convergence falls with the swap rate (the detector preferring the wrong half-turn):
+//! 92 % at 0 and 0.1, 90 % at 0.3, 78 % at 0.5; without any half-turn mode, 98 %. The height
+//! of the second mode matters less (92 % from 0.25 to 1). The example
+//! prints the whole table.
 //!
 //! ```
 //! for variant in coarse_to_fine::variants() {
