@@ -19,6 +19,12 @@
 //! * [`Wrt::Tangent`]: the step is a world-frame rotation vector applied as `Exp(dr) R`
 //!   (`kinematics::StateLayout::integrate`), one column fewer and no null direction.
 //!
+//! Optionally (the tracker's default, not the paper's), rows are weighted with the Huber loss:
+//! a residual beyond `huber_px` enters with weight `huber_px / |r|`, re-evaluated at every
+//! step (iteratively reweighted least squares), so that one mismeasured feature, for instance
+//! a short distal link whose axis line was fitted to a neighbour's edge, pulls with a bounded
+//! force instead of one growing with its residual.
+//!
 //! `S` has one value per kind of state column, in px^2 per unit^2 of that column (see
 //! [`Stabiliser`]); the normal equations are accumulated directly from residual rows and solved
 //! by an in-place Cholesky factorisation, so a frame allocates nothing.
@@ -73,18 +79,43 @@ impl Stabiliser {
     }
 }
 
-/// Normal equations `J^T J` (lower triangle) and `J^T R`, accumulated row by row.
-#[derive(Clone, Debug, Default)]
+/// Normal equations `J^T J` (lower triangle) and `J^T R`, accumulated row by row, optionally
+/// with Huber weights (see [`NormalEquations::set_huber_px`]).
+#[derive(Clone, Debug)]
 pub struct NormalEquations {
     n: usize,
+    huber_px: f64,
     /// Row-major n x n; only the lower triangle is accumulated.
     jtj: Vec<f64>,
     jtr: Vec<f64>,
     cost: f64,
+    squares: f64,
     rows: usize,
 }
 
+impl Default for NormalEquations {
+    fn default() -> Self {
+        Self {
+            n: 0,
+            huber_px: f64::INFINITY,
+            jtj: Vec::new(),
+            jtr: Vec::new(),
+            cost: 0.0,
+            squares: 0.0,
+            rows: 0,
+        }
+    }
+}
+
 impl NormalEquations {
+    /// Rows whose residual exceeds `huber_px` in magnitude enter with the Huber weight
+    /// `huber_px / |r|` (iteratively reweighted least squares: the linear tail of the Huber
+    /// loss), and the cost becomes the Huber loss `2 k |r| - k^2` for them; `f64::INFINITY`
+    /// (the default) is plain least squares.
+    pub fn set_huber_px(&mut self, huber_px: f64) {
+        self.huber_px = huber_px;
+    }
+
     /// Zeroed equations for `n` columns (reusing the buffers).
     pub fn reset(&mut self, n: usize) {
         self.n = n;
@@ -93,12 +124,19 @@ impl NormalEquations {
         self.jtr.clear();
         self.jtr.resize(n, 0.0);
         self.cost = 0.0;
+        self.squares = 0.0;
         self.rows = 0;
     }
 
-    /// Sum of squared residuals (px^2).
+    /// The minimised cost: the sum of squared residuals, with Huber losses for rows beyond
+    /// the threshold (px^2).
     pub fn cost(&self) -> f64 {
         self.cost
+    }
+
+    /// Sum of squared residuals, unweighted (px^2).
+    pub fn squared_sum(&self) -> f64 {
+        self.squares
     }
 
     /// Residual rows accumulated.
@@ -115,11 +153,19 @@ impl NormalEquations {
 impl RowSink for NormalEquations {
     #[inline]
     fn row(&mut self, columns: &[usize], jacobian: &[f64], value: f64) {
-        self.cost += value * value;
+        let magnitude = value.abs();
+        let (weight, loss) = if magnitude <= self.huber_px {
+            (1.0, value * value)
+        } else {
+            let k = self.huber_px;
+            (k / magnitude, k * (2.0 * magnitude - k))
+        };
+        self.cost += loss;
+        self.squares += value * value;
         self.rows += 1;
         let n = self.n;
         for (k, &a) in columns.iter().enumerate() {
-            let ja = jacobian[a];
+            let ja = weight * jacobian[a];
             self.jtr[a] += ja * value;
             let row = &mut self.jtj[a * n..(a + 1) * n];
             for &b in &columns[..=k] {
@@ -200,19 +246,21 @@ pub struct SolveReport {
     pub iterations: u32,
     /// Residual rows (at the last evaluation).
     pub rows: usize,
-    /// Sum of squared residuals before the first step (px^2).
+    /// The minimised cost before the first step (px^2; see [`NormalEquations::cost`]).
     pub initial_cost: f64,
-    /// Sum of squared residuals at the returned state (px^2).
+    /// The minimised cost at the returned state (px^2).
     pub final_cost: f64,
+    /// Sum of squared residuals at the returned state, unweighted (px^2).
+    pub final_squared_px2: f64,
 }
 
 impl SolveReport {
-    /// Root-mean-square residual at the returned state (px); 0 without rows.
+    /// Root-mean-square residual at the returned state, unweighted (px); 0 without rows.
     pub fn rms_px(&self) -> f64 {
         if self.rows == 0 {
             0.0
         } else {
-            (self.final_cost / self.rows as f64).sqrt()
+            (self.final_squared_px2 / self.rows as f64).sqrt()
         }
     }
 }
@@ -230,6 +278,9 @@ pub struct SolveSettings {
     pub cost_tolerance: f64,
     /// The diagonal stabiliser.
     pub stabiliser: Stabiliser,
+    /// Residuals beyond this (px) are down-weighted with the Huber loss; `f64::INFINITY` for
+    /// the paper's plain least squares.
+    pub huber_px: f64,
 }
 
 /// The Gauss-Newton solver's reusable buffers.
@@ -285,11 +336,13 @@ impl GaussNewton {
         settings
             .stabiliser
             .diagonal_into(layout, ctx.wrt, &mut self.diagonal);
+        self.normal.set_huber_px(settings.huber_px);
         self.evaluate(ctx, q)?;
         let mut report = SolveReport {
             rows: self.normal.rows(),
             initial_cost: self.normal.cost(),
             final_cost: self.normal.cost(),
+            final_squared_px2: self.normal.squared_sum(),
             iterations: 0,
         };
         while report.iterations < settings.iterations && self.normal.rows() > 0 {
@@ -311,6 +364,7 @@ impl GaussNewton {
             let gain = (report.final_cost - cost) / report.final_cost.max(f64::MIN_POSITIVE);
             report.rows = self.normal.rows();
             report.final_cost = cost;
+            report.final_squared_px2 = self.normal.squared_sum();
             if largest < settings.step_tolerance || gain < settings.cost_tolerance {
                 break;
             }
@@ -331,6 +385,34 @@ pub fn apply_step(layout: &StateLayout, wrt: Wrt, q: &mut [f64], step: &[f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One unknown `x` seen by four rows `x - 0` and one outlier row `x - 10`: least squares
+    /// lands at the mean 2, the Huber weights keep it near the inliers.
+    #[test]
+    fn huber_weights_bound_an_outliers_pull() {
+        let solve = |huber_px: f64| {
+            let mut ne = NormalEquations::default();
+            ne.set_huber_px(huber_px);
+            let mut x = 0.0;
+            for _ in 0..20 {
+                ne.reset(1);
+                for target in [0.0, 0.0, 0.0, 0.0, 10.0] {
+                    ne.row(&[0], &[1.0], x - target);
+                }
+                let (mut work, mut step) = (Vec::new(), Vec::new());
+                assert!(solve_damped(&ne, &[1e-9], &mut work, &mut step));
+                x += step[0];
+            }
+            (x, ne)
+        };
+        let (plain, ne) = solve(f64::INFINITY);
+        assert!((plain - 2.0).abs() < 1e-9, "{plain}");
+        assert!((ne.cost() - ne.squared_sum()).abs() < 1e-9);
+        let (robust, ne) = solve(1.0);
+        // Fixed point of IRLS: 4 x = 1 (the outlier's bounded pull), x = 0.25.
+        assert!((robust - 0.25).abs() < 1e-6, "{robust}");
+        assert!(ne.cost() < ne.squared_sum());
+    }
 
     #[test]
     fn cholesky_solves_a_damped_system() {

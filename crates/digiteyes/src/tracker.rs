@@ -13,6 +13,12 @@
 //! On `hand27_two_cameras` (noise-free) this took the mean joint error from 3.1 to 0.6 degrees
 //! (the middle finger had drifted by 10 degrees) for 0.7 instead of 0.4 ms per frame.
 //!
+//! The fit down-weights residuals beyond `huber_px` = 1 px (Huber loss, our choice, see
+//! [`crate::solve`]): on `hand27_two_cameras_noisy` two of nine noise seeds lost a finger
+//! (2.7 and 7.3 degrees mean joint error: one short distal link's line fitted across a
+//! neighbour's edge bent the finger, and its features then fell out of their windows); with
+//! the Huber weights all nine stay between 0.52 and 0.56 degrees, at no measurable cost in time.
+//!
 //! Protocol: `InitProtocol::GroundTruthStart`, the paper's known start (section 2: the user
 //! places the hand in a known pose). The tracker never re-initialises itself: when too few
 //! features are found or the fit leaves large residuals it reports `lost = true` and carries on
@@ -72,6 +78,9 @@ pub struct Config {
     pub self_occlusion: bool,
     /// The diagonal stabiliser `S` of eq. 5.
     pub stabiliser: Stabiliser,
+    /// Residual rows beyond this (px) are down-weighted with the Huber loss (a mismeasured
+    /// feature pulls less); `f64::INFINITY` for the paper's plain least squares.
+    pub huber_px: f64,
     /// Points along each link axis where link residuals are taken (2: its two ends).
     pub link_residual_points: usize,
     /// Below this share of predicted features measured, the frame is reported lost.
@@ -93,6 +102,7 @@ impl Default for Config {
             contrast: Contrast::Auto,
             self_occlusion: true,
             stabiliser: Stabiliser::default(),
+            huber_px: 1.0,
             link_residual_points: 2,
             lost_min_found_fraction: 0.3,
             lost_max_rms_px: 3.0,
@@ -158,6 +168,13 @@ impl Config {
                 "every diagonal entry of S must be positive (it makes J^T J + S invertible)",
             );
         }
+        if !(self.huber_px > 0.0) {
+            return bad(
+                "huber_px",
+                self.huber_px.to_string(),
+                "use a positive residual in pixels (f64::INFINITY for plain least squares)",
+            );
+        }
         if self.link_residual_points < 2 {
             return bad(
                 "link_residual_points",
@@ -200,6 +217,14 @@ impl Config {
                     "angle {} px^2/rad^2, translation {} px^2/m^2, quaternion {} px^2, rotation {} px^2/rad^2",
                     s.angle, s.translation, s.quaternion, s.rotation
                 ),
+            ),
+            (
+                "huber_px",
+                if self.huber_px.is_finite() {
+                    self.huber_px.to_string()
+                } else {
+                    "off (least squares)".to_string()
+                },
             ),
             ("link_residual_points", self.link_residual_points.to_string()),
             ("lost_below_found_fraction", self.lost_min_found_fraction.to_string()),
@@ -501,6 +526,7 @@ impl Run {
             step_tolerance: config.step_tolerance,
             cost_tolerance: config.cost_tolerance,
             stabiliser: config.stabiliser,
+            huber_px: config.huber_px,
         };
         self.solver.run(&ctx, &settings, &mut self.q)
     }

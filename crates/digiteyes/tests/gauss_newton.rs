@@ -14,6 +14,7 @@ fn settings(wrt: Wrt, iterations: u32) -> SolveSettings {
         step_tolerance: 0.0,
         cost_tolerance: 0.0,
         stabiliser: Stabiliser::default(),
+        huber_px: f64::INFINITY,
     }
 }
 
