@@ -168,7 +168,7 @@ impl Config {
                 "every diagonal entry of S must be positive (it makes J^T J + S invertible)",
             );
         }
-        if !(self.huber_px > 0.0) {
+        if self.huber_px.is_nan() || self.huber_px <= 0.0 {
             return bad(
                 "huber_px",
                 self.huber_px.to_string(),
