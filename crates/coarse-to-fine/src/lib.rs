@@ -63,8 +63,11 @@
 //! keypoints of links on edges (`coarse_to_fine_kpe`) keeps the depth, and the edges then
 //! help a little where the silhouettes are clean (grasp box, occluded bottle) and most behind
 //! the occluder (palm 0.56 to 0.42 cm, depth error 0.49 to 0.33 cm), and hurt on the grasp
-//! bottle (0.67 to 0.74 cm; likely pairs with the bottle's own contours next to the hand,
-//! whose normals run parallel to the fingers'; not measured further). The simulated keypoints
+//! bottle (0.67 to 0.74 cm). There the far pairs are the trouble: rejecting pairs beyond 2 cm
+//! instead of the paper's 5 cm gives 0.59 cm on the grasp bottle (but 0.58 instead of 0.53 on
+//! the occluded bottle), so observed edges 2 to 5 cm from the model's, most likely the
+//! bottle's own contours beside the hand, pull it off; the default keeps the paper's 5 cm
+//! rather than a value tuned on these four sequences. The simulated keypoints
 //! are so good that the keypoint-only variant already beats the targets (palm under 1.5 cm
 //! grasping, under 3 cm behind occlusion); note that our occlusions are mild (at most 8 to
 //! 11 % of the body hidden).
