@@ -55,17 +55,19 @@
 //!
 //! | scenario | `digiteyes` (two cameras) | `digiteyes_1cam` |
 //! |---|---|---|
-//! | `hand27_two_cameras` | 0.57 deg, 0.31 mm, 0.71 / 0.76 ms | 6.5 deg, 8.9 mm, 0.36 / 0.39 ms |
-//! | `hand27_two_cameras_noisy` | 0.58 deg, 0.33 mm, 0.74 / 0.78 ms | 11.2 deg, 107 mm, lost (palm > 5 cm) from frame 94 |
-//! | `hand27_two_cameras_occluder` | 0.75 deg, 0.44 mm, 0.71 / 0.75 ms | 17.5 deg, 82 mm, lost (palm > 5 cm) from frame 82 |
-//! | `mouse_hand_3d_mouse` (one camera) | 0.36 deg, 0.22 mm, 0.11 / 0.13 ms | the same |
+//! | `hand27_two_cameras` | 0.49 deg, 0.28 mm, 0.72 / 0.76 ms | 4.2 deg, 7.7 mm, 0.37 / 0.40 ms |
+//! | `hand27_two_cameras_noisy` | 0.52 deg, 0.32 mm, 0.75 / 0.80 ms | 2.2 deg, 4.3 mm, 0.40 / 0.43 ms |
+//! | `hand27_two_cameras_occluder` | 0.68 deg, 0.41 mm, 0.72 / 0.75 ms | 12.2 deg, 37 mm, lost (palm > 5 cm) from frame 96 |
+//! | `mouse_hand_3d_mouse` (one camera) | 0.35 deg, 0.22 mm, 0.12 / 0.13 ms | the same |
 //!
 //! The occluder scenario's board crosses the first camera's view of the hand over frames
 //! 66-84 and the second's over 100-116, hiding up to 48 % of the hand's pixels of both views
-//! together. With two cameras the error rises to at most 6 degrees and 4 mm (frame 110) and
-//! the track recovers; with the first camera only, the track is flagged lost while the board
-//! covers the hand (frame 75), its palm is more than 5 cm off from frame 82, and it never
-//! recovers.
+//! together. With two cameras the error rises to at most 2.5 degrees and 3.8 mm (frame 106)
+//! and the track recovers as soon as the board has passed; with the first camera only, the
+//! palm jumps by 2 cm when the board covers the hand (frame 72), the tracker flags the track
+//! lost from frame 74, its palm is more than 5 cm off from frame 96, and it does not recover.
+//! Other engineers' jobs on the shared machine can add a few ms to single frames (p95 up to
+//! 4.8 ms in one run of the same command).
 //!
 //! `cargo run --release -p digiteyes --example sequence -- hand 300` measures accuracy and
 //! time per frame on [`synthetic::hand27_rig`] (see the example's docs for noise, occluder,
