@@ -66,6 +66,10 @@
 //! and the track recovers as soon as the board has passed; with the first camera only, the
 //! palm jumps by 2 cm when the board covers the hand (frame 72), the tracker flags the track
 //! lost from frame 74, its palm is more than 5 cm off from frame 96, and it does not recover.
+//! Over five noise seeds of `hand27_two_cameras_noisy` (`--seeds 5`) two cameras stay at
+//! 0.52-0.55 degrees and 0.30-0.32 mm, one camera ranges from 2.2 to 12.1 degrees and 4 to
+//! 13 mm: with one camera the fingers' depth is weakly observed and each seed drifts its own
+//! way.
 //! Other engineers' jobs on the shared machine can add a few ms to single frames (p95 up to
 //! 4.8 ms in one run of the same command).
 //!
