@@ -328,13 +328,12 @@ impl ModelEdges {
                 region
                     .camera
                     .backproject(x as f64, y as f64, f64::from(d[y * w + x]));
-            let outward = mask_gradient_normal(labels, x, y);
-            let normal = self.fitted_normal(x, y).unwrap_or(outward);
-            // point the normal out of the link
-            let normal_rad = if (normal - outward).cos() < 0.0 {
-                normal + std::f32::consts::PI
-            } else {
-                normal
+            let outward = mask_gradient_outward(labels, x, y);
+            let normal = match self.fitted_normal(x, y) {
+                // point the fitted normal out of the link
+                Some([nx, ny]) if nx * outward[0] + ny * outward[1] < 0.0 => [-nx, -ny],
+                Some(fitted) => fitted,
+                None => unit_or_x(outward),
             };
             let Some(link_from_camera) = camera_to_link.get(link) else {
                 continue;
@@ -346,8 +345,8 @@ impl ModelEdges {
                 point_in_link: link_from_camera * point_camera,
                 rendered_pixel: pixel,
                 link,
-                normal_rad,
-                contour_offset_px: contour_offset_px(normal_rad, region.scale),
+                normal_rad: normal[1].atan2(normal[0]) as f32,
+                contour_offset_px: contour_offset_of(normal, region.scale),
             });
         }
     }
@@ -422,9 +421,9 @@ impl ModelEdges {
             || (y + 1 < h && breaks(i + w))
     }
 
-    /// The normal (radians, either sign) of the principal axis of the edge pixels of the same
+    /// The unit normal (either sign) of the principal axis of the edge pixels of the same
     /// link as (x, y) within [`NORMAL_RADIUS_PX`], when the fit is well conditioned.
-    fn fitted_normal(&self, x: usize, y: usize) -> Option<f32> {
+    fn fitted_normal(&self, x: usize, y: usize) -> Option<[f64; 2]> {
         let r = NORMAL_RADIUS_PX as usize;
         let centre = (y + r) * self.padded_width + x + r;
         let own = self.edge_link[centre];
@@ -454,8 +453,7 @@ impl ModelEdges {
         if major <= 0.0 || major < FIT_MIN_ANISOTROPY * minor.max(0.0) {
             return None;
         }
-        let tangent = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
-        Some((tangent + std::f64::consts::FRAC_PI_2) as f32)
+        Some(principal_normal(cxx, cxy, cyy, spread))
     }
 }
 
@@ -466,7 +464,32 @@ impl ModelEdges {
 /// ones), on average half of that.
 pub fn contour_offset_px(normal_rad: f32, scale: usize) -> f64 {
     let (s, c) = f64::from(normal_rad).sin_cos();
-    0.5 * scale as f64 / (s.abs() + c.abs())
+    contour_offset_of([c, s], scale)
+}
+
+/// The unit normal of the principal axis of the covariance `[[cxx, cxy], [cxy, cyy]]`, whose
+/// eigenvalues differ by `2 spread > 0`: the axis lies at `theta = atan2(2 cxy, cxx - cyy) / 2`,
+/// evaluated by the half-angle formulas (no trigonometry), and the normal at `theta + pi / 2`.
+fn principal_normal(cxx: f64, cxy: f64, cyy: f64, spread: f64) -> [f64; 2] {
+    let cos_2theta = ((cxx - cyy) / (2.0 * spread)).clamp(-1.0, 1.0);
+    let cos_theta = (0.5 * (1.0 + cos_2theta)).sqrt();
+    let sin_theta = (0.5 * (1.0 - cos_2theta)).sqrt().copysign(cxy);
+    [-sin_theta, cos_theta]
+}
+
+/// [`contour_offset_px`] of the unit normal `normal`.
+fn contour_offset_of(normal: [f64; 2], scale: usize) -> f64 {
+    0.5 * scale as f64 / (normal[0].abs() + normal[1].abs())
+}
+
+/// `v` normalised; the x axis for a zero vector.
+fn unit_or_x(v: [f64; 2]) -> [f64; 2] {
+    let norm = v[0].hypot(v[1]);
+    if norm > 0.0 {
+        [v[0] / norm, v[1] / norm]
+    } else {
+        [1.0, 0.0]
+    }
 }
 
 /// Whether a pixel with this label and depth shows a body link.
@@ -475,8 +498,17 @@ fn is_body(label: u16, depth_m: f32) -> bool {
     (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&label) && depth_m > 0.0
 }
 
-/// The Sobel gradient direction of the indicator "same label as (x, y)", pointing outwards.
+/// The Sobel gradient direction of the indicator "same label as (x, y)", pointing outwards
+/// (radians).
+#[cfg(test)]
 fn mask_gradient_normal(labels: &LabelImage, x: usize, y: usize) -> f32 {
+    let [x, y] = mask_gradient_outward(labels, x, y);
+    y.atan2(x) as f32
+}
+
+/// The Sobel gradient of the indicator "same label as (x, y)", negated to point outwards (not
+/// normalised).
+fn mask_gradient_outward(labels: &LabelImage, x: usize, y: usize) -> [f64; 2] {
     let own = *labels.at(x, y);
     let inside = |dx: i64, dy: i64| -> f32 {
         let l = labels.get(x as i64 + dx, y as i64 + dy).copied();
@@ -486,7 +518,7 @@ fn mask_gradient_normal(labels: &LabelImage, x: usize, y: usize) -> f32 {
         - (inside(-1, -1) + 2.0 * inside(-1, 0) + inside(-1, 1));
     let gy = (inside(-1, 1) + 2.0 * inside(0, 1) + inside(1, 1))
         - (inside(-1, -1) + 2.0 * inside(0, -1) + inside(1, -1));
-    (-gy).atan2(-gx)
+    [-f64::from(gx), -f64::from(gy)]
 }
 
 /// Pairing rules for model and observed edges.
@@ -519,6 +551,28 @@ impl EdgeAssociation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn the_half_angle_normal_is_the_principal_axis_normal(
+            cxx in 0.0f64..10.0,
+            cyy in 0.0f64..10.0,
+            cxy in -5.0f64..5.0,
+        ) {
+            let spread = (0.25 * (cxx - cyy).powi(2) + cxy * cxy).sqrt();
+            prop_assume!(spread > 1e-6);
+            let [nx, ny] = principal_normal(cxx, cxy, cyy, spread);
+            let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy) + std::f64::consts::FRAC_PI_2;
+            // the same line (either sign) and a unit vector
+            prop_assert!((nx * theta.sin() - ny * theta.cos()).abs() < 1e-9);
+            prop_assert!((nx.hypot(ny) - 1.0).abs() < 1e-12);
+            // and it is the eigenvector of the smaller eigenvalue
+            let minor = 0.5 * (cxx + cyy) - spread;
+            prop_assert!((cxx * nx + cxy * ny - minor * nx).abs() < 1e-9 * (1.0 + cxx.abs() + cxy.abs()));
+            prop_assert!((cxy * nx + cyy * ny - minor * ny).abs() < 1e-9 * (1.0 + cyy.abs() + cxy.abs()));
+        }
+    }
 
     #[test]
     fn mask_normal_points_out_of_the_link() {
