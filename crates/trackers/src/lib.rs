@@ -41,6 +41,11 @@ pub fn registry() -> Vec<TrackerFactory> {
     digiteyes.chain(coarse_to_fine).collect()
 }
 
+/// The variant with this id.
+pub fn find(id: &str) -> Option<TrackerFactory> {
+    registry().into_iter().find(|f| f.info.id == id)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,9 +67,4 @@ mod tests {
         );
         assert!(find("coarse_to_fine").is_some_and(|f| f.make().info().id == "coarse_to_fine"));
     }
-}
-
-/// The variant with this id.
-pub fn find(id: &str) -> Option<TrackerFactory> {
-    registry().into_iter().find(|f| f.info.id == id)
 }
