@@ -43,14 +43,16 @@
 //!
 //! | scenario | kp | kp + edges (paper's rule) | kp + edges (`_kpe`) | oracle | paper kp | paper kp + edges |
 //! |---|---|---|---|---|---|---|
-//! | grasp box | 0.59 / 0.48 | 1.64 / 0.94 | 0.55 / 0.45 | 0.16 / 0.23 | 3.7 / 5.0 | 2.7 / 3.1 |
-//! | grasp bottle | 0.67 / 0.42 | 1.45 / 1.28 | 0.74 / 0.42 | 0.16 / 0.21 | 3.1 / 2.7 | 2.5 / 2.3 |
-//! | occluded bottle | 0.59 / 0.44 | 0.95 / 0.66 | 0.53 / 0.43 | 0.18 / 0.19 | 2.6 / 3.1 | 2.8 / 2.1 |
-//! | grasp behind occluder | 0.56 / 0.39 | 0.89 / 0.42 | 0.42 / 0.32 | 0.18 / 0.21 | 4.3 / - | 4.5 / - |
+//! | grasp box | 0.59 / 0.48 | 1.68 / 0.94 | 0.55 / 0.45 | 0.16 / 0.23 | 3.7 / 5.0 | 2.7 / 3.1 |
+//! | grasp bottle | 0.67 / 0.42 | 1.44 / 1.18 | 0.74 / 0.42 | 0.16 / 0.21 | 3.1 / 2.7 | 2.5 / 2.3 |
+//! | occluded bottle | 0.59 / 0.44 | 0.93 / 0.62 | 0.53 / 0.43 | 0.18 / 0.19 | 2.6 / 3.1 | 2.8 / 2.1 |
+//! | grasp behind occluder | 0.56 / 0.39 | 0.87 / 0.42 | 0.42 / 0.32 | 0.18 / 0.21 | 4.3 / - | 4.5 / - |
 //!
 //! Time per frame on one core (10 iterations, each with its hypothesis render, the first 4 at
-//! half resolution; `Params::coarse_iterations`): median 11.6 to 12.9 ms, p95 12.3 to 13.8 ms
-//! (one run on a shared machine reached 21 ms at p95) for both edge variants; 0.12 to 0.14 ms
+//! half resolution; `Params::coarse_iterations`), three runs on a machine shared with other
+//! jobs: median 11.4 to 13.3 ms for both edge variants; p95 11.8 to 21 ms (the slow frames
+//! differ from run to run, and in a slow run many frames of one stretch take about 21 ms:
+//! other jobs on the same cores); 0.12 to 0.14 ms
 //! for keypoints only. The paper: 0.37 s. Of an edge frame, about 46 % is the hypothesis
 //! render, 13 % the distance transform of the observed edges, 11 % Canny, 16 % the model edge
 //! extraction (normals by local line fits) and 7 % the pairing (perf, `kuka_grasp_box`).
@@ -58,7 +60,7 @@
 //! Where edges help and where they hurt. With the paper's rule a link on edges drops its
 //! keypoints, and an edge task (a line of sight through a silhouette pixel, started at the
 //! camera) says nothing about depth: the palm error of `coarse_to_fine` is mostly along the
-//! camera axis (grasp box: 1.54 cm depth against 0.46 cm lateral; keypoints only: 0.50 and
+//! camera axis (grasp box: 1.58 cm depth against 0.46 cm lateral; keypoints only: 0.50 and
 //! 0.24), so the paper's rule loses to keypoints alone on all four scenarios. Keeping the
 //! keypoints of links on edges (`coarse_to_fine_kpe`) keeps the depth, and the edges then
 //! help a little where the silhouettes are clean (grasp box, occluded bottle) and most behind

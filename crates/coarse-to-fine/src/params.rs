@@ -60,9 +60,9 @@ pub struct Params {
     /// `render_scale`, the last ones remove it). artrack's choice, for speed; 0 iterations
     /// (or a scale of 1) renders every iteration at `render_scale`, as the paper does.
     /// Default 4 of the 10 at scale 2: on the four KUKA scenarios (harness, one core) the
-    /// keypoint + edge frame took a median of 11.6 to 12.9 ms instead of 14 to 16 ms, with
+    /// keypoint + edge frame took a median of 11.4 to 13.3 ms instead of 14 to 16 ms, with
     /// palm errors of 0.42 to 0.74 cm instead of 0.36 to 0.91 cm (`coarse_to_fine_kpe`) and
-    /// 0.89 to 1.64 cm instead of 0.83 to 1.79 cm (`coarse_to_fine`). Not free: on the
+    /// 0.87 to 1.68 cm instead of 0.83 to 1.79 cm (`coarse_to_fine`). Not free: on the
     /// noise-free reference scene the paper's variant, whose edge-only links have no keypoint
     /// anchor, settles with a 0.024 rad wrist error instead of 0.016 (0.044 with 6 coarse
     /// iterations); `coarse_to_fine_kpe` is unaffected.
