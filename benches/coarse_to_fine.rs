@@ -6,7 +6,9 @@
 //!
 //! * `coarse_to_fine/frame_keypoints_only`: `coarse_to_fine_kp` (w_e = 0), no rendering.
 //! * `coarse_to_fine/frame_keypoints_edges`: `coarse_to_fine` (w_e = 1), one hypothesis render
-//!   per iteration; target <= 15 ms on one core (Rauch et al.: 0.37 s).
+//!   per iteration (the first `coarse_iterations`, 4 by default, at half resolution); target
+//!   <= 15 ms on one core (Rauch et al.: 0.37 s). `coarse_to_fine_kpe` costs the same: it
+//!   differs only in the weights of the tasks.
 //! * `coarse_to_fine/frame_keypoints_edges_rerender_0.25px`: the same with `rerender_px =
 //!   0.25` (re-render only when the model edges moved by more than a quarter pixel; here, in
 //!   the steady state of a static scene, hardly ever).
