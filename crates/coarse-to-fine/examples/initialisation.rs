@@ -105,6 +105,7 @@ fn median(values: &mut [f64]) -> f64 {
 fn run_setting(
     sequence: &RenderedSequence,
     joints: &JointDistributionParams,
+    suite_joints: &JointDistributionParams,
     frames: usize,
 ) -> Outcome {
     let model = &sequence.model;
@@ -146,6 +147,13 @@ fn run_setting(
         .detections
         .as_deref()
         .unwrap_or_else(|| panic!("frame 0 has no detections"));
+    if joints == suite_joints {
+        assert_eq!(
+            detections.joint_distributions.as_ref(),
+            Some(&distributions),
+            "the suite's setting reproduces the harness's frame 0"
+        );
+    }
     first.detections = Some(Arc::new(Detections {
         joint_distributions: Some(distributions),
         ..detections.clone()
@@ -198,7 +206,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     half_turn_swap_rate: setting.1,
                     ..base.clone()
                 };
-                out.push(run_setting(&sequence, &joints, frames));
+                out.push(run_setting(&sequence, &joints, &base, frames));
             }
         }
         eprintln!("{} done", info.name);
