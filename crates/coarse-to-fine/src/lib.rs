@@ -69,7 +69,11 @@
 //! instead of the paper's 5 cm gives 0.59 cm on the grasp bottle (but 0.58 instead of 0.53 on
 //! the occluded bottle), so observed edges 2 to 5 cm from the model's, most likely the
 //! bottle's own contours beside the hand, pull it off; the default keeps the paper's 5 cm
-//! rather than a value tuned on these four sequences. The simulated keypoints
+//! rather than a value tuned on these four sequences. Over three seeds per scenario
+//! (`--seeds 3`, the same command) the mean palm errors, keypoints only / paper's rule /
+//! `_kpe`, are 0.68 / 1.33 / 0.61 cm (grasp box), 0.59 / 1.32 / 0.59 (grasp bottle: a tie
+//! over the seeds), 0.62 / 0.99 / 0.58 (occluded bottle) and 0.62 / 0.88 / 0.46 (behind the
+//! occluder). The simulated keypoints
 //! are so good that the keypoint-only variant already beats the targets (palm under 1.5 cm
 //! grasping, under 3 cm behind occlusion); note that our occlusions are mild (at most 8 to
 //! 11 % of the body hidden).
