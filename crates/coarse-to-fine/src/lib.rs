@@ -50,9 +50,9 @@
 //!
 //! Time per frame on one core (10 iterations, each with its hypothesis render, the first 4 at
 //! half resolution; `Params::coarse_iterations`), three runs on a machine shared with other
-//! jobs: median 11.4 to 13.3 ms for both edge variants; p95 11.8 to 21 ms (the slow frames
-//! differ from run to run, and in a slow run many frames of one stretch take about 21 ms:
-//! other jobs on the same cores); 0.12 to 0.14 ms
+//! jobs: median 11.4 to 13.3 ms for both edge variants; p95 11.8 to 21 ms. The per-frame
+//! times cluster at 12 to 13, 17 and 21 ms, i.e. in steps of 4 ms (scheduler ticks lost to
+//! the other jobs), and the slow frames differ from run to run; 0.12 to 0.14 ms
 //! for keypoints only. The paper: 0.37 s. Of an edge frame, about 46 % is the hypothesis
 //! render, 13 % the distance transform of the observed edges, 11 % Canny, 16 % the model edge
 //! extraction (normals by local line fits) and 7 % the pairing (perf, `kuka_grasp_box`).
