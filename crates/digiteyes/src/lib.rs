@@ -66,6 +66,13 @@
 //! and the track recovers as soon as the board has passed; with the first camera only, the
 //! palm jumps by 2 cm when the board covers the hand (frame 72), the tracker flags the track
 //! lost from frame 74, its palm is more than 5 cm off from frame 96, and it does not recover.
+//! `hand27_two_cameras_occluder_both` moves a wide board close in front of the hand so that
+//! it hides the hand from both cameras at once (both views over 80 % hidden on frames 85-96,
+//! each wholly hidden for about 40 frames): there the paper's method loses the track with two
+//! cameras too. The palm error is under 1 mm until frame 79, jumps to 3 cm over frames 80-82
+//! as the second view closes, stays at 2-3.5 cm while neither camera sees the hand, and grows
+//! to 5-7 cm from frame 108, after the board has passed; it does not recover (7.7 deg, 26 mm mean over the
+//! sequence; `artrack run --trackers digiteyes --scenarios hand27_two_cameras_occluder_both`).
 //! Over five noise seeds of `hand27_two_cameras_noisy` (`--seeds 5`) two cameras stay at
 //! 0.52-0.55 degrees and 0.30-0.32 mm, one camera ranges from 2.2 to 12.1 degrees and 4 to
 //! 13 mm: with one camera the fingers' depth is weakly observed and each seed drifts its own
