@@ -70,12 +70,18 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let sin_r = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
     let cos_r = 1.0 - 0.5 * z
         + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
-    match (n as i64) & 3 {
-        0 => (sin_r, cos_r),
-        1 => (cos_r, -sin_r),
-        2 => (-sin_r, -cos_r),
-        _ => (-cos_r, sin_r),
-    }
+    // Quadrant k = n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s). Odd quadrants
+    // swap the pair, quadrants 2 and 3 negate the sine, 1 and 2 the cosine; written as selects
+    // and exact sign multiplications so that it compiles without branches.
+    let k = n as i64;
+    let (a, b) = if k & 1 != 0 {
+        (cos_r, sin_r)
+    } else {
+        (sin_r, cos_r)
+    };
+    let sin_sign = if k & 2 != 0 { -1.0 } else { 1.0 };
+    let cos_sign = if (k + 1) & 2 != 0 { -1.0 } else { 1.0 };
+    (a * sin_sign, b * cos_sign)
 }
 
 /// A pure rotation about `axis` (unit) by `angle` radians.

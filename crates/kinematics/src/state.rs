@@ -217,7 +217,13 @@ impl StateLayout {
                     .join(", "),
             });
         }
-        if let Some(index) = q.iter().position(|v| !v.is_finite()) {
+        // `v * 0` is NaN exactly for a non-finite `v`, and the sum is NaN if any term is: one
+        // vectorisable pass in the common case, the search for the culprit only on failure.
+        let any_non_finite = q.iter().map(|v| v * 0.0).sum::<f64>().is_nan();
+        if let Some(index) = any_non_finite
+            .then(|| q.iter().position(|v| !v.is_finite()))
+            .flatten()
+        {
             return Err(StateError::NotFinite {
                 index,
                 name: self.params[index].name.clone(),
