@@ -16,6 +16,11 @@
 //!   reference frame's depth and normals; target <= 4 ms on one core.
 //!
 //! Single-core figures: `RAYON_NUM_THREADS=1 cargo bench -p artrack-benches --bench render`.
+//! Measured on the 2-core 2.6 GHz Xeon this project is developed on, quiet: full frame
+//! 9.12 ms (110 frames/s), untextured 8.98 ms, moving camera 27.2 ms (half of it procedural
+//! texture sampling, which the still-camera cache otherwise saves), hypothesis depth 0.626 ms
+//! (1600 frames/s), with labels 0.82 ms; colour noise 3.07 ms and Kinect depth 4.91 ms, both a
+//! little over their targets.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use render::reference::ReferenceScene;
