@@ -24,7 +24,7 @@ pub struct MouseArgs {
     #[arg(default_value = DEFAULT_SCENARIO)]
     scenario: PathBuf,
     /// Tracker id (see `artrack list`); any tracker that supports `mouse_hand`, e.g. `oracle`
-    /// for the reference upper bound.
+    /// for the reference (truth plus noise at the keypoint Cramér-Rao floor).
     #[arg(long, default_value = "digiteyes")]
     tracker: String,
     /// Seed of the sensor noise (default: the scenario's).

@@ -1,6 +1,8 @@
-//! Reference baselines. They bound every plot and are labelled as references everywhere.
+//! Reference baselines. They frame every plot and are labelled as references everywhere.
 //!
-//! - **oracle**: the ground truth plus calibrated noise, an upper bound. It is the only
+//! - **oracle**: the ground truth plus calibrated noise, the accuracy of an efficient
+//!   estimator fed by the keypoint observation model (not a bound on trackers that use other
+//!   cues: DigitEyes' edges on noise-free images score below it). It is the only
 //!   component besides the scorer that reads ground truth, and for that reason it is *not* a
 //!   [`track_api::Tracker`] (a `Tracker` only ever sees observations): the type system keeps
 //!   the separation. Its noise is calibrated to the observation model: in every frame it
@@ -8,10 +10,10 @@
 //!   frame's keypoint and depth observations (see `eval::crlb`), i.e. the error of an efficient
 //!   unbiased estimator, so its `crlb_ratio` is about 1 by construction. Directions the
 //!   observations do not constrain get no noise (in a frame with no observation at all the
-//!   oracle is exact): it stays an upper bound. Multi-target truth gets isotropic pixel noise
+//!   oracle is exact). Multi-target truth gets isotropic pixel noise
 //!   of the detector's sigma on the box centres.
-//! - **frozen**: holds the frame-0 state for the whole sequence, a lower bound for any tracker
-//!   that moves at all. It *is* a `Tracker` and gets the frame-0 state the regular way,
+//! - **frozen**: holds the frame-0 state for the whole sequence: what not tracking at all
+//!   scores, the level any tracker must beat. It *is* a `Tracker` and gets the frame-0 state the regular way,
 //!   through `TrackerInit` with the ground-truth-start protocol.
 
 use crate::sequence::RenderedSequence;
@@ -33,7 +35,8 @@ pub const FROZEN: &str = "frozen";
 pub fn oracle_info(pixel_sigma_px: f64) -> TrackerInfo {
     TrackerInfo {
         id: ORACLE.to_string(),
-        paper: "reference baseline: ground truth plus calibrated noise (upper bound)".to_string(),
+        paper: "reference baseline: ground truth plus noise at the keypoint Cramér-Rao floor"
+            .to_string(),
         bodies: Vec::new(),
         init: InitProtocol::GroundTruthStart,
         reference: true,
@@ -104,7 +107,7 @@ impl Frozen {
     pub fn info_card() -> TrackerInfo {
         TrackerInfo {
             id: FROZEN.to_string(),
-            paper: "reference baseline: the frame-0 state held still (lower bound)".to_string(),
+            paper: "reference baseline: the frame-0 state held still".to_string(),
             bodies: Vec::new(),
             init: InitProtocol::GroundTruthStart,
             reference: true,

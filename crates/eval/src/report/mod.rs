@@ -292,7 +292,7 @@ fn protocol_blocks(results: &ResultsFile) -> Vec<Block> {
     let mut out = vec![
         Block::Heading(2, "Trackers and protocols".into()),
         Block::Paragraph(
-            "Reference baselines bound every plot: `oracle` is the ground truth plus calibrated noise (an upper bound, not a tracker), `frozen` holds the initial state (a lower bound). Trackers initialised from ground truth received the frame-0 state; trackers fed by a simulated detector received projections of the true keypoints with noise, not a learned detector's output.".into(),
+            "Reference baselines frame every plot: `oracle` is the ground truth plus noise drawn at the Cramér-Rao floor of the keypoint observation model (a reference, not a tracker: what an efficient estimator fed by that keypoint detector would score; a tracker using other cues, such as DigitEyes' edges on noise-free images, can do better), `frozen` holds the initial state (what not tracking at all scores). Trackers initialised from ground truth received the frame-0 state; trackers fed by a simulated detector received projections of the true keypoints with noise, not a learned detector's output.".into(),
         ),
         Block::List(items),
     ];
@@ -332,7 +332,7 @@ fn summary_blocks(results: &ResultsFile) -> Vec<Block> {
     vec![
         Block::Heading(2, "Summary".into()),
         Block::Paragraph(
-            "Means over the seeds that ran (ok/all). Main error: palm position (cm) where the body has a palm, else the mean 3-D keypoint error (mm), else the object tracking error (px). Occluded: the main error over frames with at least 30% of the body hidden. CRLB ratio: palm RMSE over the Cramér-Rao floor (1 = the bound).".into(),
+            "Means over the seeds that ran (ok/all). Main error: palm position (cm) where the body has a palm, else the mean 3-D keypoint error (mm), else the object tracking error (px). Occluded: the main error over frames with at least 30% of the body hidden. CRLB ratio: palm RMSE over the Cramér-Rao floor of the keypoint observation model (1 = an efficient estimator with those observations; below 1 means the tracker uses information the keypoint model leaves out, such as edges).".into(),
         ),
         Block::Table(Table {
             header: [
