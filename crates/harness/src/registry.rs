@@ -6,12 +6,19 @@
 //! ([`Entry::protocol`]): reference baselines, trackers initialised from ground truth, and
 //! trackers fed by the simulated detector. A tracker declares that it reads detector output
 //! by listing a parameter named `detector` in its `TrackerInfo::parameters` (for example
-//! `("detector", "keypoints + joint distributions")`).
+//! `("detector", "keypoints + joint distributions")`); the runner hands detector output only
+//! to those trackers (the others get observations without it), so the report's "fed by a
+//! detector" label and what a tracker can read always agree.
 
 use crate::baselines::{Frozen, oracle_info};
 use eval::Protocol;
 use std::sync::Arc;
 use track_api::{InitProtocol, Tracker, TrackerInfo};
+
+/// Whether a tracker declares that it reads detector output (a parameter named `detector`).
+pub fn reads_detector(info: &TrackerInfo) -> bool {
+    info.parameters.iter().any(|(k, _)| k == "detector")
+}
 
 /// Makes a fresh tracker.
 pub type MakeTracker = Arc<dyn Fn() -> Box<dyn Tracker> + Send + Sync>;
@@ -57,7 +64,7 @@ impl Entry {
 
     /// Whether it reads the detector's output (a parameter named `detector`).
     pub fn uses_detector(&self) -> bool {
-        self.info.parameters.iter().any(|(k, _)| k == "detector")
+        reads_detector(&self.info)
     }
 
     /// How reports must label its runs; `detector` names the detector of the sequence.

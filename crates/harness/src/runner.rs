@@ -20,7 +20,7 @@
 use crate::baselines::oracle_estimates;
 use crate::error::HarnessError;
 use crate::overlay::{OverlayBase, OverlayEstimate, draw_overlays};
-use crate::registry::{Entry, EntryKind, MakeTracker, Registry};
+use crate::registry::{Entry, EntryKind, MakeTracker, Registry, reads_detector};
 use crate::sequence::RenderedSequence;
 use crate::suite::Suite;
 use eval::results::RunStatus;
@@ -28,12 +28,13 @@ use eval::{ReportInput, ResultsFile, ResultsStore, RunKey, RunRecord, build_repo
 use indicatif::{ProgressBar, ProgressStyle};
 use kinematics::Poses;
 use rayon::prelude::*;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
-use track_api::{Estimate, TrackerInfo};
+use track_api::{Estimate, Observation, TrackerInfo};
 
 /// What `artrack run` asks for (command-line options over the suite file's values).
 #[derive(Clone, Debug, PartialEq)]
@@ -517,7 +518,21 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "(no message)".to_string())
 }
 
-/// Runs a `Tracker` over every frame, timing each `track` call.
+/// What a tracker is handed for one frame: the observation as rendered for trackers that
+/// declare the detector, the same without detector output for the others.
+fn observation_for(observation: &Observation, with_detections: bool) -> Cow<'_, Observation> {
+    if with_detections || observation.detections.is_none() {
+        Cow::Borrowed(observation)
+    } else {
+        Cow::Owned(Observation {
+            detections: None,
+            ..observation.clone()
+        })
+    }
+}
+
+/// Runs a `Tracker` over every frame, timing each `track` call. Trackers that do not declare
+/// the detector get observations without its output.
 pub(crate) fn track_sequence(
     sequence: &RenderedSequence,
     make: &MakeTracker,
@@ -545,9 +560,11 @@ pub(crate) fn track_sequence(
     let mut check = EstimateCheck::new(sequence, divergence_m);
     let mut estimates = Vec::with_capacity(sequence.frames());
     let mut ms = Vec::with_capacity(sequence.frames());
+    let with_detections = reads_detector(info);
     for (f, observation) in sequence.observations.iter().enumerate() {
+        let observation = observation_for(observation, with_detections);
         let start = Instant::now();
-        let result = catch_unwind(AssertUnwindSafe(|| tracker.track(observation)));
+        let result = catch_unwind(AssertUnwindSafe(|| tracker.track(&observation)));
         ms.push(start.elapsed().as_secs_f64() * 1000.0);
         let estimate = match result {
             Err(p) => {

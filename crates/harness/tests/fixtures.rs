@@ -219,6 +219,9 @@ pub enum Behaviour {
     ErrorAt(usize),
     /// Reads the detector's keypoints (declares the `detector` parameter).
     UsesDetector,
+    /// Does not declare the detector, and reports in its state whether it was handed detector
+    /// output anyway (state value 6: 1 if so, else 0).
+    ReportsDetections,
 }
 
 pub struct TestTracker {
@@ -286,6 +289,13 @@ impl Tracker for TestTracker {
                     .as_ref()
                     .map_or(0, |d| d.keypoints[0].len());
                 state[6] = n as f64 * 0.01;
+            }
+            Behaviour::ReportsDetections => {
+                state[6] = if observation.detections.is_some() {
+                    1.0
+                } else {
+                    0.0
+                };
             }
             _ => {}
         }

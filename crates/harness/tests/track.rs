@@ -91,3 +91,28 @@ fn a_scenario_file_is_rendered_and_tracked() {
         Err(HarnessError::UnknownTracker { .. })
     ));
 }
+
+#[test]
+fn detector_output_reaches_only_the_trackers_that_declare_it() {
+    let source = SyntheticSource::new(&[("a", 4)]);
+    let sequence = source.render(0, 0).unwrap_or_else(|e| panic!("{e}"));
+    assert!(sequence.observations.iter().all(|o| o.detections.is_some()));
+    let trackers = registry(&[
+        ("declares", Behaviour::UsesDetector),
+        ("does_not", Behaviour::ReportsDetections),
+    ]);
+    let value_6 = |id: &str| -> Vec<f64> {
+        let run = track_rendered(&sequence, &trackers, id, 10.0).unwrap_or_else(|e| panic!("{e}"));
+        let states = run.estimated_states().unwrap_or_else(|e| panic!("{e}"));
+        states.iter().map(|q| q[6]).collect()
+    };
+    assert!(
+        value_6("declares").iter().all(|&v| v > 0.0),
+        "it saw keypoints"
+    );
+    assert_eq!(
+        value_6("does_not"),
+        vec![0.0; 4],
+        "it was handed no detections"
+    );
+}
