@@ -148,6 +148,7 @@ pub fn run_suite_with(
 ) -> Result<SuiteOutcome, HarnessError> {
     let started = Instant::now();
     let trackers = selected_trackers(suite, registry, options)?;
+    check_scenarios(suite, registry, source.scenarios())?;
     let seeds = options.seeds.unwrap_or(suite.seeds).max(1);
     let store = if options.resume {
         ResultsStore::resume(&options.out, &suite.name)?
@@ -251,6 +252,42 @@ fn selected_trackers<'r>(
         .iter()
         .filter(|e| wanted.contains(&e.info.id))
         .collect())
+}
+
+/// Refuses what would silently change the benchmark: two scenarios of the same name (their
+/// runs would overwrite each other's results) and unknown ids in a scenario's tracker list
+/// (a typo would run nothing for it).
+fn check_scenarios(
+    suite: &Suite,
+    registry: &Registry,
+    scenarios: &[ScenarioInfo],
+) -> Result<(), HarnessError> {
+    let invalid = |field: String, value: &str, fix: String| HarnessError::SuiteInvalid {
+        path: suite.path.clone(),
+        field,
+        value: value.to_string(),
+        fix,
+    };
+    for (i, scenario) in scenarios.iter().enumerate() {
+        if scenarios[..i].iter().any(|s| s.name == scenario.name) {
+            return Err(invalid(
+                "scenario.name".to_string(),
+                &scenario.name,
+                "list each scenario once; give copies with other settings their own `name`"
+                    .to_string(),
+            ));
+        }
+        for id in scenario.trackers.iter().flatten() {
+            if registry.get(id).is_none() {
+                return Err(invalid(
+                    format!("trackers of scenario `{}`", scenario.name),
+                    id,
+                    format!("use registered tracker ids: {}", registry.ids()),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Every (scenario, seed) with the runs it still needs; also how many runs are kept.

@@ -19,6 +19,7 @@ use crate::suite::{BodySection, Suite};
 use detector::{Detector, DetectorFrame, DetectorTruth, FrameKey, SimulatedDetector};
 use eval::truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TruthFrame};
 use eval::{ScoreConfig, Scorer};
+use kinematics::Model;
 use render::DepthSensor;
 use scene::{ObjectRole, Scenario};
 use std::sync::Arc;
@@ -86,17 +87,8 @@ impl SceneSource {
             .collect();
         let bodies = scenarios
             .iter()
-            .map(|(s, _)| {
-                suite
-                    .bodies
-                    .get(s.model().name())
-                    .cloned()
-                    .unwrap_or(BodySection {
-                        palm_link: None,
-                        forearm_link: None,
-                    })
-            })
-            .collect();
+            .map(|(s, _)| body_section(suite, s.model()))
+            .collect::<Result<_, _>>()?;
         Ok(Self {
             scenarios: scenarios.into_iter().map(|(s, _)| s).collect(),
             infos,
@@ -110,6 +102,32 @@ impl SceneSource {
     pub fn loaded(&self) -> &[Scenario] {
         &self.scenarios
     }
+}
+
+/// The suite's `[bodies.<model>]` section for `model` (no palm, no forearm when absent); a
+/// link name the model does not have is an error, not a silently missing score.
+fn body_section(suite: &Suite, model: &Model) -> Result<BodySection, HarnessError> {
+    let Some(body) = suite.bodies.get(model.name()) else {
+        return Ok(BodySection {
+            palm_link: None,
+            forearm_link: None,
+        });
+    };
+    for (field, link) in [
+        ("palm_link", &body.palm_link),
+        ("forearm_link", &body.forearm_link),
+    ] {
+        if let Some(name) = link.as_deref().filter(|n| model.link_id(n).is_err()) {
+            let links: Vec<&str> = model.links().iter().map(|l| l.name.as_str()).collect();
+            return Err(HarnessError::SuiteInvalid {
+                path: suite.path.clone(),
+                field: format!("bodies.{}.{field}", model.name()),
+                value: name.to_string(),
+                fix: format!("name a link of {}: {}", model.name(), links.join(", ")),
+            });
+        }
+    }
+    Ok(body.clone())
 }
 
 impl SequenceSource for SceneSource {

@@ -122,7 +122,8 @@ fn results_do_not_depend_on_the_thread_count() {
         let out = temp_dir(&format!("threads{threads}"));
         let outcome = run_suite_with(&suite, &registry, &source, &options(&out, threads))
             .unwrap_or_else(|e| panic!("{e}"));
-        let csv = std::fs::read_to_string(out.join("frames.csv")).unwrap_or_default();
+        let csv = std::fs::read_to_string(out.join("frames.csv"))
+            .unwrap_or_else(|e| panic!("frames.csv: {e}"));
         let _ = std::fs::remove_dir_all(&out);
         // drop the ms column (second to last) from the per-frame table
         let csv: Vec<String> = csv
@@ -146,6 +147,8 @@ fn results_do_not_depend_on_the_thread_count() {
     let (runs2, csv2) = run(2);
     assert_eq!(runs1.len(), 3 * 2 * 4);
     assert_eq!(runs1, runs2);
+    // a header plus one line per frame of every run that got past its first frame
+    assert!(csv1.len() > 3 * 2 * 4, "{} CSV lines", csv1.len());
     assert_eq!(csv1, csv2);
     // and the seeds differ from each other
     let palm = |seed: u64| {
@@ -222,4 +225,53 @@ fn divergence_and_unknown_trackers() {
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn suites_that_would_silently_change_the_benchmark_are_refused() {
+    let out = temp_dir("refused");
+    let registry = registry(&[("noisy", Behaviour::Noisy)]);
+    // a typo in a scenario's own tracker list
+    let mut source = SyntheticSource::new(&[("a", 3), ("b", 3)]);
+    source.infos[1].trackers = Some(vec!["noisy".to_string(), "noisey".to_string()]);
+    match run_suite_with(&suite(SUITE), &registry, &source, &options(&out, 1)) {
+        Err(harness::HarnessError::SuiteInvalid { field, value, .. }) => {
+            assert_eq!(
+                (field.as_str(), value.as_str()),
+                ("trackers of scenario `b`", "noisey")
+            );
+        }
+        other => panic!("{:?}", other.map(|o| o.runs_executed)),
+    }
+    // two scenarios of the same name would overwrite each other's results
+    let twice = SyntheticSource::new(&[("a", 3), ("a", 4)]);
+    match run_suite_with(&suite(SUITE), &registry, &twice, &options(&out, 1)) {
+        Err(harness::HarnessError::SuiteInvalid { field, value, .. }) => {
+            assert_eq!((field.as_str(), value.as_str()), ("scenario.name", "a"));
+        }
+        other => panic!("{:?}", other.map(|o| o.runs_executed)),
+    }
+    assert!(!out.exists(), "nothing is written for a refused suite");
+}
+
+#[test]
+fn a_body_link_the_model_lacks_is_refused() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let text = "[[scenario]]\npath = \"mouse_hand_3d_mouse.toml\"\n\
+                [bodies.mouse_hand]\npalm_link = \"palmm\"\n";
+    let suite = harness::Suite::parse(text, &root.join("test-suite.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    match harness::SceneSource::load(&suite, None, Some(2)) {
+        Err(harness::HarnessError::SuiteInvalid {
+            field, value, fix, ..
+        }) => {
+            assert_eq!(
+                (field.as_str(), value.as_str()),
+                ("bodies.mouse_hand.palm_link", "palmm")
+            );
+            assert!(fix.contains("palm"), "{fix}");
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("a missing palm link was accepted"),
+    }
 }
