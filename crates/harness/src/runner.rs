@@ -638,6 +638,36 @@ impl<'s> EstimateCheck<'s> {
         }
     }
 
+    /// How far the estimate (its poses in `self.poses`) is from the truth at `frame`: the palm
+    /// position where the body has one, else the mean keypoint position, else the mean link
+    /// origin; with what was measured, for the failure reason.
+    fn distance_from_truth(&self, frame: usize) -> (String, f64) {
+        let truth = self.sequence.truth();
+        let model = &self.sequence.model;
+        let true_poses = &truth.frames[frame].world_from_link;
+        if let Some(palm) = truth.palm_link {
+            let estimated = self.poses.world_from_link(palm).translation.vector;
+            let off = (estimated - true_poses[palm.0].translation.vector).norm();
+            return (format!("link {}", model.link(palm).name), off);
+        }
+        let mean = |offsets: &mut dyn Iterator<Item = f64>| {
+            let (sum, n) = offsets.fold((0.0, 0usize), |(s, n), d| (s + d, n + 1));
+            sum / n.max(1) as f64
+        };
+        if !model.keypoints().is_empty() {
+            let off = mean(&mut model.keypoints().iter().map(|k| {
+                let estimated = self.poses.point_in_world(k.link, &k.point_in_link);
+                (estimated - true_poses[k.link.0] * k.point_in_link).norm()
+            }));
+            return ("the mean keypoint".to_string(), off);
+        }
+        let off = mean(&mut true_poses.iter().enumerate().map(|(l, t)| {
+            let estimated = self.poses.all()[l].translation.vector;
+            (estimated - t.translation.vector).norm()
+        }));
+        ("the mean link origin".to_string(), off)
+    }
+
     /// `Err(reason)` for a non-finite, malformed or diverged estimate.
     fn check(&mut self, frame: usize, estimate: &Estimate) -> Result<(), String> {
         let layout = self.sequence.model.layout();
@@ -659,17 +689,10 @@ impl<'s> EstimateCheck<'s> {
                 .model
                 .forward_into(state, &mut self.poses)
                 .map_err(|e| format!("returned an invalid state at frame {frame}: {e}"))?;
-            let truth = self.sequence.truth();
-            let link = truth.palm_link.unwrap_or(self.sequence.model.root());
-            let estimated = self.poses.world_from_link(link).translation.vector;
-            let true_position = truth.frames[frame].world_from_link[link.0]
-                .translation
-                .vector;
-            let off = (estimated - true_position).norm();
+            let (what, off) = self.distance_from_truth(frame);
             if off > self.divergence_m {
                 return Err(format!(
-                    "diverged at frame {frame}: link {} is {off:.1} m from the truth (limit {} m)",
-                    self.sequence.model.link(link).name,
+                    "diverged at frame {frame}: {what} is {off:.1} m from the truth (limit {} m)",
                     self.divergence_m
                 ));
             }

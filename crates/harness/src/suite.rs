@@ -114,8 +114,9 @@ impl ScoringSection {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RunnerSection {
-    /// An estimated palm (or mean keypoint) farther than this from the truth is a divergence:
-    /// the run is recorded as failed (m).
+    /// An estimated palm (for bodies without a palm link: the mean keypoint, or the mean link
+    /// origin) farther than this from the truth is a divergence: the run is recorded as failed
+    /// (m).
     pub divergence_m: f64,
 }
 

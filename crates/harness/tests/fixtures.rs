@@ -55,6 +55,8 @@ pub struct SyntheticSource {
     pub infos: Vec<ScenarioInfo>,
     pub model: Arc<Model>,
     pub cameras: Vec<Arc<Camera>>,
+    /// Score the body as one without a palm link (the divergence check falls back to keypoints).
+    pub without_palm: bool,
 }
 
 impl SyntheticSource {
@@ -76,6 +78,7 @@ impl SyntheticSource {
                 camera("front", [2.0, 0.3, 0.8]),
                 camera("side", [0.4, 2.0, 1.0]),
             ],
+            without_palm: false,
         }
     }
 }
@@ -181,7 +184,10 @@ impl SequenceSource for SyntheticSource {
             cameras: self.cameras.clone(),
             frame_rate_hz: 10.0,
             frames,
-            palm_link: model.link_id("sdh2_palm_link").ok(),
+            palm_link: model
+                .link_id("sdh2_palm_link")
+                .ok()
+                .filter(|_| !self.without_palm),
             forearm_link: model.link_id("lwr_arm_5_link").ok(),
             noise: ObservationNoise {
                 keypoint_sigma_px: Some(1.5),

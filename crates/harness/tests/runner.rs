@@ -214,6 +214,22 @@ fn divergence_and_unknown_trackers() {
         "{:?}",
         noisy.reason
     );
+    // without a palm link the mean keypoint is checked
+    let mut palmless = SyntheticSource::new(&[("a", 4)]);
+    palmless.without_palm = true;
+    let outcome = run_suite_with(&strict, &registry, &palmless, &options(&out, 1))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let reason = outcome
+        .results
+        .runs
+        .iter()
+        .find(|r| r.tracker == "noisy")
+        .and_then(|r| r.reason.clone())
+        .unwrap_or_default();
+    assert!(
+        reason.contains("diverged at frame 0: the mean keypoint"),
+        "{reason}"
+    );
     let mut bad = options(&out, 1);
     bad.trackers = Some(vec!["nope".into()]);
     let e = run_suite_with(&strict, &registry, &source, &bad)
