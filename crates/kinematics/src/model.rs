@@ -512,12 +512,12 @@ impl ModelBuilder {
         if self.materials.is_empty() {
             self.material("default", None);
         }
+        self.check_unique()?;
+        self.check_values()?;
         if self.base == BaseKind::Floating {
             // A floating base's pose is its state; there is no fixed placement to keep.
             self.world_from_base = Pose::identity();
         }
-        self.check_unique()?;
-        self.check_values()?;
         let link_index: HashMap<&str, usize> = self
             .links
             .iter()
@@ -676,6 +676,7 @@ impl ModelBuilder {
                 detail: "the model has no links".into(),
             });
         }
+        self.check_base()?;
         for j in &self.joints {
             let element = describe("joint", &j.name, j.line);
             let n = j.axis.norm();
@@ -766,6 +767,52 @@ impl ModelBuilder {
                     "xyz",
                     format!("{:?}", k.point_in_link.coords.as_slice()),
                     "use finite numbers",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The base placement is finite and the base limits fit the base: one `[lower, upper]`
+    /// pair per limited base parameter (planar x, y, yaw; floating tx, ty, tz), each finite
+    /// or infinite but never NaN, with lower <= upper.
+    fn check_base(&self) -> Result<(), ModelError> {
+        if !self
+            .world_from_base
+            .to_homogeneous()
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err(self.invalid(
+                "[base]".into(),
+                "xyz/rpy",
+                "non-finite",
+                "use finite numbers for the base placement",
+            ));
+        }
+        let limited = match self.base {
+            BaseKind::Fixed => 0,
+            BaseKind::Planar | BaseKind::Floating => 3,
+        };
+        if self.base_limits.len() > limited {
+            return Err(self.invalid(
+                "[base]".into(),
+                "limits",
+                format!("{} pairs", self.base_limits.len()),
+                &format!(
+                    "a {:?} base takes at most {limited} [lower, upper] pairs \
+                     (planar: x, y, yaw; floating: tx, ty, tz); remove the extra ones",
+                    self.base
+                ),
+            ));
+        }
+        for (k, &(lower, upper)) in self.base_limits.iter().enumerate() {
+            if lower.is_nan() || upper.is_nan() || lower > upper {
+                return Err(self.invalid(
+                    "[base]".into(),
+                    &format!("limits[{k}]"),
+                    format!("[{lower}, {upper}]"),
+                    "base limits must be numbers with lower <= upper",
                 ));
             }
         }

@@ -115,6 +115,43 @@ fn dh_errors_name_line_and_field() {
     assert!(e.contains("bad.dh.toml:1:"), "{e}");
 }
 
+fn planar_hand(base: &str) -> String {
+    format!(
+        "name = \"h\"\n[base]\nlink = \"p\"\n{base}\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nlimits = [0, 1]\n"
+    )
+}
+
+#[test]
+fn dh_base_limits_and_placement_are_validated() {
+    let e = dh_error(&planar_hand(
+        "type = \"planar\"\nlimits = [[-1, 1], [2, 1], [-1, 1]]",
+    ));
+    assert!(
+        e.contains("[base]") && e.contains("limits[1]") && e.contains("lower <= upper"),
+        "{e}"
+    );
+    let e = dh_error(&planar_hand(
+        "type = \"floating\"\nlimits = [[-1, 1], [-1, nan]]",
+    ));
+    assert!(e.contains("limits[1]") && e.contains("NaN"), "{e}");
+    let e = dh_error(&planar_hand(
+        "type = \"planar\"\nlimits = [[-1, 1], [-1, 1], [-1, 1], [-1, 1]]",
+    ));
+    assert!(
+        e.contains("limits") && e.contains("4 pairs") && e.contains("at most 3"),
+        "{e}"
+    );
+    let e = dh_error(&planar_hand("limits = [[-1, 1]]"));
+    assert!(e.contains("limits") && e.contains("at most 0"), "{e}");
+    let e = dh_error(&planar_hand("xyz = [0, nan, 0]"));
+    assert!(e.contains("[base]") && e.contains("xyz/rpy"), "{e}");
+    let e = dh_error(&planar_hand("type = \"floating\"\nrpy = [inf, 0, 0]"));
+    assert!(e.contains("[base]") && e.contains("finite"), "{e}");
+    // Unbounded pairs stay allowed.
+    let ok = planar_hand("type = \"planar\"\nlimits = [[-inf, inf], [-1, 1]]");
+    parse_dh(&ok, Path::new("ok.dh.toml")).expect("infinite limits are fine");
+}
+
 #[test]
 fn files_that_do_not_exist_or_have_no_known_format() {
     let e = load_model("/nonexistent/robot.urdf").expect_err("missing file");
