@@ -65,6 +65,9 @@ pub struct ScoreArgs {
     model: Option<PathBuf>,
 }
 
+/// The nightly job's tolerances, used by `compare` when none are named.
+const COMMITTED_TOLERANCES: &str = "results/tolerances.toml";
+
 /// `artrack compare`.
 #[derive(Args)]
 pub struct CompareArgs {
@@ -72,7 +75,9 @@ pub struct CompareArgs {
     baseline: PathBuf,
     /// The results to check (e.g. results/latest/results.json).
     results: PathBuf,
-    /// Per-metric tolerances (TOML; default: every metric at the built-in tolerance).
+    /// Per-metric tolerances (TOML; format in crates/eval/RESULTS.md). Default:
+    /// results/tolerances.toml when it exists in the working directory (the committed
+    /// nightly tolerances), else every metric at the built-in tolerance.
     #[arg(long)]
     tolerances: Option<PathBuf>,
     /// Also write the scores of RESULTS as benchmark-dashboard JSON to this file.
@@ -197,9 +202,20 @@ fn read(path: &Path) -> Result<eval::ResultsFile> {
 pub fn compare(args: CompareArgs) -> Result<ExitCode> {
     let baseline = read(&args.baseline)?;
     let results = read(&args.results)?;
-    let tolerances = match &args.tolerances {
-        Some(path) => eval::Tolerances::load(path)?,
-        None => eval::Tolerances::default(),
+    let committed = Path::new(COMMITTED_TOLERANCES);
+    let tolerances_file = args
+        .tolerances
+        .as_deref()
+        .or_else(|| committed.is_file().then_some(committed));
+    let tolerances = match tolerances_file {
+        Some(path) => {
+            outln!("tolerances: {}", path.display());
+            eval::Tolerances::load(path)?
+        }
+        None => {
+            outln!("tolerances: built-in (no --tolerances, no {COMMITTED_TOLERANCES})");
+            eval::Tolerances::default()
+        }
     };
     if baseline.runs.is_empty() {
         bail!(

@@ -194,18 +194,27 @@ pub fn run_suite_with(
     }
     let store = shared.store.into_inner().unwrap_or_else(|p| p.into_inner());
     let mut files = vec![store.finish()?];
-    let overlays = shared
+    // Overlays are illustrations: failing to draw them must not cost the report.
+    let (overlays, overlay_note) = match shared
         .overlays
         .into_inner()
         .unwrap_or_else(|p| p.into_inner())
-        .draw()?;
+        .draw()
+    {
+        Ok(overlays) => (overlays, None),
+        Err(e) => (
+            Vec::new(),
+            Some(format!("Overlay images were not drawn: {e}")),
+        ),
+    };
     let elapsed_s = started.elapsed().as_secs_f64();
-    let notes = vec![
+    let mut notes = vec![
         format!(
             "{total_runs} run(s) executed in {elapsed_s:.1} s wall time on {threads} worker thread(s); {resumed} run(s) kept from an earlier invocation (--resume)"
         ),
         "Timings are wall-clock times of each tracker's per-frame call in this run, on this machine; runs shared the cores.".to_string(),
     ];
+    notes.extend(overlay_note);
     let report = build_report(&ReportInput {
         results: store.results(),
         frames: store.all_frames(),
@@ -494,7 +503,15 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
         }
     };
     let protocol = entry.protocol(sequence.detector_label.as_deref(), floor_model);
-    match sequence.scorer.score(&estimates, Some(&ms)) {
+    // A scorer panic fails this run only, like a tracker's.
+    let scored = match catch_unwind(AssertUnwindSafe(|| {
+        sequence.scorer.score(&estimates, Some(&ms))
+    })) {
+        Ok(Ok(score)) => Ok(score),
+        Ok(Err(e)) => Err(format!("its estimates could not be scored: {e}")),
+        Err(p) => Err(format!("the scorer panicked: {}", panic_message(&*p))),
+    };
+    match scored {
         Ok(score) => RunOutput {
             overlay_state: sequence
                 .overlay
@@ -513,13 +530,13 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
             },
             frames: score.frames,
         },
-        Err(e) => RunOutput {
+        Err(reason) => RunOutput {
             record: failed_record(
                 &run.key,
                 entry,
                 sequence.detector_label.as_deref(),
                 estimates.len(),
-                format!("its estimates could not be scored: {e}"),
+                reason,
             ),
             frames: Vec::new(),
             overlay_state: None,

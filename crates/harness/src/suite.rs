@@ -7,10 +7,9 @@
 //! ```toml
 //! name = "default"            # default: the file name without .toml
 //! trackers = ["oracle", "frozen", "digiteyes"]   # default: every registered tracker
-//! seeds = 1                   # seeds 0, 1, ... seeds-1 per scenario
+//! seeds = 1                   # seeds per scenario: the scenario's seed s, then s+1, ...
 //! frames = 60                 # cap on every scenario's frame count (default: the scenario's)
 //! overlays = true             # overlay images in the report
-//! tolerances = "tolerances.toml"   # for `compare`, relative to this file
 //!
 //! [detector.keypoints]        # the simulated detector (detector crate; every field optional)
 //! pixel_sigma_px = 1.5
@@ -176,8 +175,6 @@ struct SuiteFile {
     #[serde(default)]
     overlays: Option<bool>,
     #[serde(default)]
-    tolerances: Option<PathBuf>,
-    #[serde(default)]
     detector: SimulatedDetectorParams,
     #[serde(default)]
     scoring: ScoringSection,
@@ -203,8 +200,6 @@ pub struct Suite {
     pub frames: Option<usize>,
     /// Whether to draw overlays.
     pub overlays: bool,
-    /// Tolerances file for `compare` (resolved against the suite's folder).
-    pub tolerances: Option<PathBuf>,
     /// Simulated detector parameters.
     pub detector: SimulatedDetectorParams,
     /// Scoring parameters.
@@ -286,7 +281,6 @@ impl Suite {
             seeds: file.seeds.unwrap_or(1),
             frames: file.frames,
             overlays: file.overlays.unwrap_or(true),
-            tolerances: file.tolerances.map(|t| folder.join(t)),
             detector: file.detector,
             scoring: file.scoring,
             runner: file.runner,

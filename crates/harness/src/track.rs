@@ -158,7 +158,6 @@ fn single_scenario_suite(scenario_path: &Path, frames: Option<usize>) -> Suite {
         seeds: 1,
         frames,
         overlays: false,
-        tolerances: None,
         detector: Default::default(),
         scoring: ScoringSection::default(),
         runner: RunnerSection::default(),
