@@ -1,7 +1,7 @@
 //! Overlay images for the report: one per scenario, on the first camera's observed colour
 //! image of the middle frame (the scenario's first seed): the true model as a green wireframe
-//! with its keypoints as green circles, and every tracker's estimated keypoints as crosses in its own colour
-//! (reference baselines in greys). The caption says which colour is which.
+//! with its keypoints as green circles, and every tracker's estimated keypoints as crosses in
+//! its own colour (reference baselines in greys). The caption says which colour is which.
 
 use crate::error::HarnessError;
 use crate::sequence::RenderedSequence;
