@@ -30,12 +30,16 @@ pub fn rpy_of(rotation: &Rotation3<f64>) -> [f64; 3] {
     [r, p, y]
 }
 
-/// `(sin x, cos x)` to within 2 ulp, several times faster than `f64::sin_cos` for the angles
-/// kinematics sees (it is the dominant cost of forward kinematics).
+/// `(sin x, cos x)` with an absolute error of at most 4e-16 for |x| < 1e5 rad, several times
+/// faster than `f64::sin_cos` for the angles kinematics sees (it is the dominant cost of
+/// forward kinematics).
 ///
-/// Cody-Waite reduction by pi/2 in two parts, then the minimax polynomials of fdlibm's
-/// `__kernel_sin` / `__kernel_cos` on [-pi/4, pi/4]. Arguments beyond 1e5 rad (never a joint
-/// angle) and non-finite ones fall back to the standard library.
+/// The bound is absolute, not relative: near the zeros of sin and cos (multiples of pi/2) the
+/// two-part Cody-Waite reduction leaves an absolute error of about 1e-16 in the reduced
+/// argument, which is many ulp of a result that small. Cody-Waite reduction by pi/2 in two
+/// parts, then the minimax polynomials of fdlibm's `__kernel_sin` / `__kernel_cos` on
+/// [-pi/4, pi/4]. Arguments beyond 1e5 rad (never a joint angle) and non-finite ones fall back
+/// to the standard library.
 #[inline]
 #[allow(clippy::excessive_precision)] // fdlibm's published constants, kept digit for digit
 pub fn sin_cos(x: f64) -> (f64, f64) {
@@ -257,17 +261,40 @@ mod tests {
         }
     }
 
+    /// The documented absolute bound of [`sin_cos`] (4e-16 on |x| < 1e5).
+    fn assert_sin_cos_within_bound(x: f64) {
+        const BOUND: f64 = 4e-16;
+        let (s, c) = sin_cos(x);
+        let (es, ec) = x.sin_cos();
+        assert!(
+            (s - es).abs() <= BOUND && (c - ec).abs() <= BOUND,
+            "x = {x}: sin err {:e}, cos err {:e}",
+            s - es,
+            c - ec
+        );
+    }
+
     #[test]
     fn fast_sin_cos_matches_the_standard_library() {
         let mut x = -20.0;
         while x < 20.0 {
-            let (s, c) = sin_cos(x);
-            let (es, ec) = x.sin_cos();
-            assert!(
-                (s - es).abs() <= 4.0 * f64::EPSILON && (c - ec).abs() <= 4.0 * f64::EPSILON,
-                "x = {x}"
-            );
+            assert_sin_cos_within_bound(x);
             x += 0.000_731;
+        }
+        // The whole documented range, with a step incommensurate with pi.
+        let mut x = -1e5;
+        while x < 1e5 {
+            assert_sin_cos_within_bound(x);
+            x += 0.173_205_080_756_887_7;
+        }
+        // Next to multiples of pi/2, where the result is tiny and the bound is tightest.
+        for k in [1.0, 2.0, 3.0, 4.0, 1e3, 12_345.0, 63_000.0] {
+            let centre = k * std::f64::consts::FRAC_PI_2;
+            for ulps in -3i64..=3 {
+                let x = f64::from_bits((centre.to_bits() as i64 + ulps) as u64);
+                assert_sin_cos_within_bound(x);
+                assert_sin_cos_within_bound(-x);
+            }
         }
         for x in [
             0.0,
