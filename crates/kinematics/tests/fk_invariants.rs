@@ -39,6 +39,44 @@ proptest! {
         }
     }
 
+    /// The converse: the joint's own child carries a point one metre off the joint axis, and
+    /// that point moves by exactly the chord of the rotation (revolute) or by the displacement
+    /// (prismatic) when the state value moves.
+    #[test]
+    fn a_joint_moves_its_child_off_the_axis((model, q) in arb_model_and_state(8), pick in any::<prop::sample::Index>()) {
+        let layout = model.layout();
+        let base_len = layout.base().raw_len();
+        prop_assume!(layout.len() > base_len);
+        let param = base_len + pick.index(layout.len() - base_len);
+        let Some(joint_id) = model
+            .joints_driven_by(param)
+            .into_iter()
+            .find(|&j| model.joints()[j.0].mimic.is_none())
+        else {
+            return Err(TestCaseError::fail(format!("no joint owns parameter {param}")));
+        };
+        let joint = &model.joints()[joint_id.0];
+        let step = 0.3;
+        let mut moved = q.clone();
+        moved[param] += step;
+        let (a, b) = (model.forward(&q).expect("valid"), model.forward(&moved).expect("valid"));
+        let world_from_joint = a.world_from_link(joint.parent) * joint.parent_from_joint;
+        let axis_in_world = world_from_joint.rotation * joint.axis.into_inner();
+        let off_axis = axis_in_world.cross(&Vector3::x()).try_normalize(1e-3)
+            .unwrap_or_else(|| axis_in_world.cross(&Vector3::y()).normalize());
+        // A point on the joint origin's perpendicular, 1 m from the axis, fixed in the child.
+        let point_in_world = world_from_joint * nalgebra::Point3::origin() + off_axis;
+        let point_in_child = a.world_from_link(joint.child).inverse_transform_point(&point_in_world);
+        let moved_point = b.world_from_link(joint.child) * point_in_child;
+        let distance = (moved_point - point_in_world).norm();
+        let expected = if joint.joint_type == kinematics::JointType::Prismatic {
+            step
+        } else {
+            2.0 * (step / 2.0_f64).sin()
+        };
+        prop_assert!((distance - expected).abs() < 1e-9, "{:?} joint: moved {distance}, expected {expected}", joint.joint_type);
+    }
+
     #[test]
     fn rotations_stay_orthonormal((model, q) in arb_model_and_state(10)) {
         let poses = model.forward(&q).expect("valid");
