@@ -58,16 +58,26 @@ pub fn resolve_mesh_path(base_dir: &Path, reference: &str) -> Result<PathBuf, Me
 }
 
 /// Loads a mesh by extension (.stl, .obj, .gltf, .glb), scaled by `scale` per axis.
+///
+/// Every scale factor must be finite and non-zero. A mirroring scale (an odd number of
+/// negative factors) reverses the triangles' winding so that their outward normals stay
+/// outward.
 pub fn load_mesh(file: &Path, scale: [f64; 3]) -> Result<TriMesh, MeshError> {
     let err = |message: String| MeshError::File {
         file: file.to_path_buf(),
         message,
     };
+    if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
+        return Err(err(format!(
+            "mesh scale {scale:?} is invalid; every factor must be finite and non-zero \
+             (e.g. \"0.001 0.001 0.001\" for a mesh in millimetres)"
+        )));
+    }
     let ext = file
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let (mut vertices, triangles) = match ext.as_deref() {
+    let (mut vertices, mut triangles) = match ext.as_deref() {
         Some("stl") => parse_stl(&read(file)?).map_err(err)?,
         Some("obj") => parse_obj(&String::from_utf8_lossy(&read(file)?)).map_err(err)?,
         Some("gltf" | "glb") => load_gltf(file).map_err(err)?,
@@ -90,12 +100,19 @@ pub fn load_mesh(file: &Path, scale: [f64; 3]) -> Result<TriMesh, MeshError> {
             vertices.len()
         )));
     }
-    if !vertices.iter().all(|v| v.iter().all(|c| c.is_finite())) {
-        return Err(err("a vertex coordinate is not a finite number".into()));
-    }
     for v in &mut vertices {
         for k in 0..3 {
             v[k] *= scale[k];
+        }
+    }
+    if !vertices.iter().all(|v| v.iter().all(|c| c.is_finite())) {
+        return Err(err(
+            "a vertex coordinate is not a finite number (after scaling)".into(),
+        ));
+    }
+    if scale.iter().product::<f64>() < 0.0 {
+        for t in &mut triangles {
+            t.swap(1, 2);
         }
     }
     Ok(TriMesh {

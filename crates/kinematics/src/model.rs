@@ -460,6 +460,18 @@ pub struct ModelBuilder {
     pub materials: Vec<Material>,
     /// Limits of the base parameters (translation, planar x/y/yaw); infinite by default.
     pub base_limits: Vec<(f64, f64)>,
+    /// Every colour given to [`ModelBuilder::material`], as written, for validation.
+    colours_given: Vec<ColourGiven>,
+}
+
+/// A colour as written in the model file, kept so that `build` can refuse bad ones.
+#[derive(Clone, Debug)]
+struct ColourGiven {
+    /// Where it was written (e.g. `material "skin"`, or `link "palm" material "skin"`).
+    element: String,
+    /// The field as the file spells it (`srgb`, `rgba`).
+    field: &'static str,
+    srgb: [f64; 3],
 }
 
 impl ModelBuilder {
@@ -475,11 +487,33 @@ impl ModelBuilder {
             keypoints: Vec::new(),
             materials: Vec::new(),
             base_limits: Vec::new(),
+            colours_given: Vec::new(),
         }
     }
 
     /// The id of material `name`, adding it with `srgb` if it is new.
+    ///
+    /// `srgb` components must be finite and in [0, 1]; `build` refuses the model otherwise.
     pub fn material(&mut self, name: &str, srgb: Option<[f64; 3]>) -> MaterialId {
+        self.material_at(describe("material", name, None), "srgb", name, srgb)
+    }
+
+    /// [`ModelBuilder::material`], with the place and field name of the colour in the file
+    /// (for the error message if the colour is invalid).
+    pub(crate) fn material_at(
+        &mut self,
+        element: String,
+        field: &'static str,
+        name: &str,
+        srgb: Option<[f64; 3]>,
+    ) -> MaterialId {
+        if let Some(srgb) = srgb {
+            self.colours_given.push(ColourGiven {
+                element,
+                field,
+                srgb,
+            });
+        }
         if let Some(i) = self.materials.iter().position(|m| m.name == name) {
             if let (Some(c), true) = (srgb, self.materials[i].albedo == [0.5f32; 3]) {
                 self.materials[i] = Material::from_srgb(name, c);
@@ -677,6 +711,7 @@ impl ModelBuilder {
             });
         }
         self.check_base()?;
+        self.check_colours()?;
         for j in &self.joints {
             let element = describe("joint", &j.name, j.line);
             let n = j.axis.norm();
@@ -813,6 +848,22 @@ impl ModelBuilder {
                     &format!("limits[{k}]"),
                     format!("[{lower}, {upper}]"),
                     "base limits must be numbers with lower <= upper",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every colour component is finite and in [0, 1] (not 0-255).
+    fn check_colours(&self) -> Result<(), ModelError> {
+        for c in &self.colours_given {
+            if !c.srgb.iter().all(|v| (0.0..=1.0).contains(v)) {
+                return Err(self.invalid(
+                    c.element.clone(),
+                    c.field,
+                    format!("{:?}", c.srgb),
+                    "colour components must be finite and in [0, 1] \
+                     (divide 0-255 values by 255)",
                 ));
             }
         }

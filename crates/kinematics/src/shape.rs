@@ -26,6 +26,9 @@ pub struct Material {
 
 impl Material {
     /// A material from an sRGB colour (as URDF and most model files write colours).
+    ///
+    /// Components are clamped to [0, 1]; model loaders refuse colours outside that range
+    /// before they get here, so clamping only guards programmatic callers.
     pub fn from_srgb(name: impl Into<String>, srgb: [f64; 3]) -> Self {
         let lin = |c: f64| {
             let c = c.clamp(0.0, 1.0);
@@ -138,8 +141,13 @@ impl ShapeKind {
 
     /// Signed distance from `p` (shape frame) to the surface: negative inside.
     ///
-    /// Exact for every primitive; for meshes it is the unsigned distance to the nearest
-    /// triangle (brute force: meant for tests and load-time checks, not for hot loops).
+    /// Exact for spheres, cylinders, capsules and boxes. For the hemisphere and the capped
+    /// cylinder (built from intersections and unions of simpler shapes) the sign is exact but
+    /// the magnitude is only a lower bound on the true distance near their seams (outside the
+    /// hemisphere; inside and outside the capped cylinder): `|d| <= true distance`, so a
+    /// sphere-tracing step of `|d|` never crosses the surface. For meshes it is the unsigned
+    /// distance to the nearest triangle (brute force: meant for tests and load-time checks,
+    /// not for hot loops).
     pub fn signed_distance(&self, p: &Point3<f64>) -> f64 {
         match self {
             ShapeKind::Sphere { radius } => p.coords.norm() - radius,
@@ -279,6 +287,91 @@ pub struct Shape {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// Independent inside test and surface samples of the two composite primitives, for the
+    /// properties of [`ShapeKind::signed_distance`] documented as lower bounds.
+    fn composite_inside(kind: &ShapeKind, p: &Point3<f64>) -> bool {
+        match kind {
+            ShapeKind::Hemisphere { radius } => p.coords.norm() < *radius && p.z > 0.0,
+            ShapeKind::CappedCylinder { radius, length } => {
+                let h = length / 2.0;
+                let in_cylinder = p.x.hypot(p.y) < *radius && p.z.abs() < h;
+                let in_cap = (p.coords - Vector3::new(0.0, 0.0, h)).norm() < *radius && p.z > h;
+                in_cylinder || in_cap
+            }
+            _ => unreachable!("only composite primitives are sampled"),
+        }
+    }
+
+    /// Points on the surface of a composite primitive, from a grid over each patch.
+    fn composite_surface(kind: &ShapeKind) -> Vec<Point3<f64>> {
+        let n = 24;
+        let angles = |k: usize| 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+        let fractions = |k: usize| k as f64 / n as f64;
+        let mut points = Vec::new();
+        let (radius, dome_z, disk_z, side) = match kind {
+            ShapeKind::Hemisphere { radius } => (*radius, 0.0, 0.0, None),
+            ShapeKind::CappedCylinder { radius, length } => {
+                (*radius, length / 2.0, -length / 2.0, Some(*length))
+            }
+            _ => unreachable!("only composite primitives are sampled"),
+        };
+        for i in 0..n {
+            for j in 0..=n {
+                let (phi, t) = (angles(i), fractions(j));
+                let polar = t * std::f64::consts::FRAC_PI_2;
+                points.push(Point3::new(
+                    radius * polar.sin() * phi.cos(),
+                    radius * polar.sin() * phi.sin(),
+                    dome_z + radius * polar.cos(),
+                ));
+                points.push(Point3::new(
+                    radius * t * phi.cos(),
+                    radius * t * phi.sin(),
+                    disk_z,
+                ));
+                if let Some(length) = side {
+                    points.push(Point3::new(
+                        radius * phi.cos(),
+                        radius * phi.sin(),
+                        disk_z + t * length,
+                    ));
+                }
+            }
+        }
+        points
+    }
+
+    fn composite_kind() -> impl Strategy<Value = ShapeKind> {
+        (0.2f64..2.0, 0.2f64..3.0, any::<bool>()).prop_map(|(radius, length, capped)| {
+            if capped {
+                ShapeKind::CappedCylinder { radius, length }
+            } else {
+                ShapeKind::Hemisphere { radius }
+            }
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn composite_distances_have_the_right_sign_and_never_overshoot(
+            kind in composite_kind(),
+            xyz in prop::array::uniform3(-3.5f64..3.5),
+        ) {
+            let p = Point3::from(xyz);
+            let d = kind.signed_distance(&p);
+            let nearest_sample = composite_surface(&kind)
+                .iter()
+                .map(|s| (s - p).norm())
+                .fold(f64::INFINITY, f64::min);
+            // Away from the surface (farther than the sampling gap) the sign must match.
+            if d.abs() > 1e-9 {
+                prop_assert_eq!(d < 0.0, composite_inside(&kind, &p), "d = {}", d);
+            }
+            prop_assert!(d.abs() <= nearest_sample + 1e-12, "|d| = {} > {}", d.abs(), nearest_sample);
+        }
+    }
 
     fn sd(kind: &ShapeKind, x: f64, y: f64, z: f64) -> f64 {
         kind.signed_distance(&Point3::new(x, y, z))

@@ -69,7 +69,12 @@ pub fn parse_urdf(text: &str, path: &Path, base_dir: &Path) -> Result<Model, Mod
     let mut b = ModelBuilder::new(robot.name.clone(), path);
     for m in &robot.materials {
         if let Some(c) = &m.color {
-            b.material(&m.name, Some([c.rgba[0], c.rgba[1], c.rgba[2]]));
+            b.material_at(
+                describe("material", &m.name, None),
+                "rgba",
+                &m.name,
+                Some([c.rgba[0], c.rgba[1], c.rgba[2]]),
+            );
         }
     }
     let ctx = Ctx { path, base_dir };
@@ -240,7 +245,9 @@ fn link_spec(
     let mut visuals = Vec::new();
     for v in &link.visual {
         let material = match &v.material {
-            Some(m) => b.material(
+            Some(m) => b.material_at(
+                format!("{element} material \"{}\"", m.name),
+                "rgba",
                 &m.name,
                 m.color.as_ref().map(|c| [c.rgba[0], c.rgba[1], c.rgba[2]]),
             ),

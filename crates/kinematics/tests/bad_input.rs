@@ -217,5 +217,82 @@ fn meshes_beside_the_model_load_and_scale() {
         e.to_string().contains("bad.obj") && e.to_string().contains("vertex"),
         "{e}"
     );
+    for (scale, why) in [
+        ("0 1 1", "zero"),
+        ("1 nan 1", "NaN"),
+        ("1 1 inf", "infinite"),
+    ] {
+        let e = parse_urdf(
+            &urdf.replace("0.1 0.1 0.1", scale),
+            Path::new("r.urdf"),
+            &dir,
+        )
+        .expect_err(why)
+        .to_string();
+        assert!(e.contains("tri.obj"), "{why}: {e}");
+        assert!(
+            e.contains("scale") || e.contains("after scaling"),
+            "{why}: {e}"
+        );
+    }
+    std::fs::write(
+        dir.join("meshes/big.obj"),
+        "v 0 0 0\nv 1e200 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .expect("write obj");
+    let e = parse_urdf(
+        &urdf
+            .replace("tri.obj", "big.obj")
+            .replace("0.1 0.1 0.1", "1e200 1 1"),
+        Path::new("r.urdf"),
+        &dir,
+    )
+    .expect_err("a vertex overflows when scaled")
+    .to_string();
+    assert!(e.contains("big.obj") && e.contains("after scaling"), "{e}");
+    let mirrored = parse_urdf(
+        &urdf.replace("0.1 0.1 0.1", "-0.1 0.1 0.1"),
+        Path::new("r.urdf"),
+        &dir,
+    )
+    .expect("a mirroring scale loads");
+    let kinematics::ShapeKind::Mesh(mirrored) = &mirrored.links()[0].visuals[0].kind else {
+        panic!("a mesh shape")
+    };
+    assert_eq!(
+        mirrored.triangles[0],
+        [0, 1, 2],
+        "winding reversed (file face 1 3 2)"
+    );
+    assert_eq!(mesh.triangles[0], [0, 2, 1], "winding kept");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn colours_outside_zero_one_are_refused() {
+    let e = dh_error(
+        "name = \"h\"\n[[material]]\nname = \"skin\"\nsrgb = [219, 163, 133]\n[base]\nlink = \"p\"\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nlimits = [0, 1]\n",
+    );
+    assert!(
+        e.contains("material \"skin\"") && e.contains("srgb") && e.contains("255"),
+        "{e}"
+    );
+    let e = dh_error(
+        "name = \"h\"\n[[material]]\nname = \"skin\"\nsrgb = [0.5, nan, 0.5]\n[base]\nlink = \"p\"\n[[joint]]\nname = \"j\"\nparent = \"p\"\nchild = \"c\"\nlimits = [0, 1]\n",
+    );
+    assert!(e.contains("srgb") && e.contains("NaN"), "{e}");
+    let e = urdf_error(
+        r#"<robot name="r"><material name="red"><color rgba="255 0 0 1"/></material><link name="a"/></robot>"#,
+    );
+    assert!(
+        e.contains("material \"red\"") && e.contains("rgba") && e.contains("255"),
+        "{e}"
+    );
+    let e = urdf_error(
+        r#"<robot name="r"><link name="a"><visual><geometry><sphere radius="1"/></geometry><material name="m"><color rgba="0.5 -0.1 0 1"/></material></visual></link></robot>"#,
+    );
+    assert!(
+        e.contains("link \"a\"") && e.contains("material \"m\"") && e.contains("rgba"),
+        "{e}"
+    );
 }
