@@ -73,6 +73,7 @@ mod tests {
     #[test]
     fn missing_keypoints_count_as_wrong() {
         let curve = pck_curve(&[0.0], 2).unwrap_or_default();
+        assert_eq!(curve.len(), 51, "thresholds 0, 1, ... 50 mm");
         assert!(curve.iter().all(|p| p.fraction == 0.5));
     }
 
