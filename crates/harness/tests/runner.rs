@@ -291,3 +291,46 @@ fn a_body_link_the_model_lacks_is_refused() {
         Ok(_) => panic!("a missing palm link was accepted"),
     }
 }
+
+#[test]
+fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
+    // scene rendering, sensor noise, the simulated detector and every published tracker
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let text = "frames = 3\noverlays = false\n\
+                [[scenario]]\npath = \"mouse_hand_3d_mouse.toml\"\n\
+                [[scenario]]\npath = \"kuka_grasp_box.toml\"\n";
+    let suite = harness::Suite::parse(text, &root.join("determinism-suite.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let source = harness::SceneSource::load(&suite, None, None).unwrap_or_else(|e| panic!("{e}"));
+    let registry = harness::Registry::standard(suite.detector.keypoints.pixel_sigma_px);
+    let run = |threads: usize| {
+        let out = temp_dir(&format!("real-threads{threads}"));
+        let mut o = options(&out, threads);
+        o.progress = false;
+        let outcome =
+            run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
+        let _ = std::fs::remove_dir_all(&out);
+        outcome
+            .results
+            .runs
+            .into_iter()
+            .map(without_timings)
+            .collect::<Vec<_>>()
+    };
+    let (one, two) = (run(1), run(2));
+    let trackers = |runs: &[eval::RunRecord]| {
+        let mut ids: Vec<String> = runs.iter().map(|r| r.tracker.clone()).collect();
+        ids.sort();
+        ids.dedup();
+        ids
+    };
+    assert!(
+        ["digiteyes", "coarse_to_fine", "coarse_to_fine_kp"]
+            .iter()
+            .all(|t| trackers(&one).iter().any(|id| id == t)),
+        "{:?}",
+        trackers(&one)
+    );
+    assert!(one.iter().all(|r| r.status == RunStatus::Ok), "{one:?}");
+    assert_eq!(one, two);
+}
