@@ -98,6 +98,22 @@ pub enum PngError {
         /// The bad value, metres.
         depth_m: f32,
     },
+    /// The header announces an image beyond the reading budget ([`MAX_PNG_SIDE`] pixels a side,
+    /// [`MAX_PNG_BYTES`] decoded bytes); refused before any pixel memory is allocated.
+    #[error(
+        "{} announces a {width}x{height} image ({bytes} decoded bytes), beyond the reader's budget of {MAX_PNG_SIDE} pixels a side and {MAX_PNG_BYTES} bytes; the file is damaged or is not a camera frame (crop or downscale it)",
+        path.display()
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Width in the header, pixels.
+        width: usize,
+        /// Height in the header, pixels.
+        height: usize,
+        /// Decoded size the header implies, bytes (saturated at `u64::MAX`).
+        bytes: u64,
+    },
     /// The image has no pixels; PNG cannot store it.
     #[error("cannot write {}: the image is {width}x{height} and PNG needs at least one pixel", path.display())]
     EmptyImage {
@@ -276,13 +292,14 @@ pub fn read_depth_mm(path: impl AsRef<Path>) -> Result<DepthImage, PngError> {
 /// millimetre). Depths must be finite and within 0..=65.535 m; 0 means no return.
 pub fn write_depth_mm(path: impl AsRef<Path>, depth: &DepthImage) -> Result<(), PngError> {
     let path = path.as_ref();
-    let millimetres =
-        depth_to_millimetres(depth).map_err(|(x, y, depth_m)| PngError::DepthOutOfRange {
+    let millimetres = depth_to_millimetres(depth, UnrepresentableDepth::Refuse).map_err(|bad| {
+        PngError::DepthOutOfRange {
             path: path.to_owned(),
-            x,
-            y,
-            depth_m,
-        })?;
+            x: bad.x,
+            y: bad.y,
+            depth_m: bad.depth_m,
+        }
+    })?;
     write_gray16(path, &millimetres)
 }
 
@@ -296,20 +313,70 @@ pub fn write_mask(path: impl AsRef<Path>, mask: &Mask) -> Result<(), PngError> {
     write_gray8(path, &mask.map(|&m| if m { 255 } else { 0 }))
 }
 
-/// Largest depth a 16-bit millimetre PNG holds, metres.
-const MAX_DEPTH_M: f32 = u16::MAX as f32 * 1e-3;
+/// What [`depth_to_millimetres`] does with a depth that 16-bit millimetres cannot hold
+/// (NaN, infinite, negative, or above 65.535 m once rounded).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnrepresentableDepth {
+    /// Refuse the image, naming the first such pixel ([`write_depth_mm`]).
+    Refuse,
+    /// Store 0, the "no return" value (the BOP exporter: a sensor reports no depth there).
+    NoReturn,
+}
 
-/// Depth in metres to whole millimetres, or the first pixel (x, y, value) that does not fit.
-fn depth_to_millimetres(depth: &DepthImage) -> Result<Image<u16>, (usize, usize, f32)> {
-    if let Some(i) = depth
-        .as_slice()
-        .iter()
-        .position(|d| !(0.0..=MAX_DEPTH_M).contains(d))
-    {
-        let (x, y) = depth.coords_of(i);
-        return Err((x, y, depth.as_slice()[i]));
+/// A depth pixel that does not fit in 16-bit millimetres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthNotRepresentable {
+    /// Column.
+    pub x: usize,
+    /// Row.
+    pub y: usize,
+    /// The value, metres.
+    pub depth_m: f32,
+}
+
+/// Depth in metres to whole millimetres (rounded to nearest, in f64), handling depths that do
+/// not fit as `policy` says. Depths below half a millimetre become 0 (no return) either way.
+pub fn depth_to_millimetres(
+    depth: &DepthImage,
+    policy: UnrepresentableDepth,
+) -> Result<Image<u16>, DepthNotRepresentable> {
+    let millimetres = |d: f32| {
+        let mm = (f64::from(d) * 1e3).round();
+        (d >= 0.0 && mm <= f64::from(u16::MAX)).then_some(mm as u16)
+    };
+    if policy == UnrepresentableDepth::Refuse {
+        if let Some(i) = depth
+            .as_slice()
+            .iter()
+            .position(|&d| millimetres(d).is_none())
+        {
+            let (x, y) = depth.coords_of(i);
+            return Err(DepthNotRepresentable {
+                x,
+                y,
+                depth_m: depth.as_slice()[i],
+            });
+        }
     }
-    Ok(depth.map(|&d| (d * 1e3).round() as u16))
+    Ok(depth.map(|&d| millimetres(d).unwrap_or(0)))
+}
+
+/// Widest or tallest PNG the readers accept, pixels (far above any camera frame here).
+pub const MAX_PNG_SIDE: usize = 16_384;
+
+/// Largest decoded PNG the readers accept, bytes (256 MiB).
+pub const MAX_PNG_BYTES: u64 = 1 << 28;
+
+/// Whether a `width` x `height` image of `bytes_per_pixel` fits the reading budget.
+fn within_png_budget(width: usize, height: usize, bytes_per_pixel: usize) -> Result<(), u64> {
+    let bytes = (width as u64)
+        .saturating_mul(height as u64)
+        .saturating_mul(bytes_per_pixel as u64);
+    if width <= MAX_PNG_SIDE && height <= MAX_PNG_SIDE && bytes <= MAX_PNG_BYTES {
+        Ok(())
+    } else {
+        Err(bytes)
+    }
 }
 
 /// Decodes PNG bytes (read from `path`, named in errors) as pixels of `T`.
@@ -344,6 +411,12 @@ fn decode_png<T: PngPixel>(bytes: &[u8], path: &Path) -> Result<Image<T>, PngErr
             hint: T::CONVERT_HINT,
         });
     }
+    within_png_budget(width, height, T::BYTES).map_err(|bytes| PngError::TooLarge {
+        path: path.to_owned(),
+        width,
+        height,
+        bytes,
+    })?;
     let mut buffer = vec![
         0;
         reader
@@ -454,6 +527,63 @@ mod tests {
         assert_eq!(read_gray16(&path)?.as_slice(), &[0, 1234, 65_535]);
         assert!((back.as_slice()[1] - 1.234).abs() < 1e-6);
         assert_eq!(back.as_slice()[0], 0.0);
+        let _ = fs::remove_file(path);
+        Ok(())
+    }
+
+    #[test]
+    fn the_two_depth_policies_agree_on_every_representable_depth() -> Result<(), PngError> {
+        let values = [
+            0.0,
+            0.0004,
+            0.0005,
+            1.2344,
+            1.2345,
+            65.535,
+            65.5354,
+            65.5356,
+            -0.0001,
+            -1.0,
+            f32::NAN,
+            f32::INFINITY,
+        ];
+        let depth = DepthImage::from_vec(values.len(), 1, values.to_vec())
+            .ok_or(PngError::NotPng { path: "?".into() })?;
+        let no_return = depth_to_millimetres(&depth, UnrepresentableDepth::NoReturn)
+            .map_err(|_| PngError::NotPng { path: "?".into() })?;
+        assert_eq!(
+            no_return.as_slice(),
+            &[0, 0, 1, 1234, 1235, 65_535, 65_535, 0, 0, 0, 0, 0]
+        );
+        for (k, &d) in values.iter().enumerate() {
+            let one = DepthImage::new(1, 1, d);
+            match depth_to_millimetres(&one, UnrepresentableDepth::Refuse) {
+                Ok(mm) => assert_eq!(mm.as_slice()[0], no_return.as_slice()[k], "{d}"),
+                Err(bad) => {
+                    assert!(k >= 7, "{d} refused");
+                    assert_eq!((bad.x, bad.y), (0, 0));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn images_beyond_the_budget_are_refused_before_decoding() -> Result<(), PngError> {
+        assert!(within_png_budget(MAX_PNG_SIDE, 4_096, 4).is_ok());
+        assert_eq!(
+            within_png_budget(MAX_PNG_SIDE, MAX_PNG_SIDE, 2),
+            Err(1 << 29)
+        );
+        assert!(within_png_budget(usize::MAX, usize::MAX, 3).is_err());
+        let wide = Image::<u8>::new(MAX_PNG_SIDE + 1, 1, 0);
+        let path = temp_path("wide.png");
+        write_gray8(&path, &wide)?;
+        let text = read_gray8(&path).map_err(message).expect_err("too wide");
+        assert!(
+            text.contains("wide.png") && text.contains("16385x1") && text.contains("budget"),
+            "{text}"
+        );
         let _ = fs::remove_file(path);
         Ok(())
     }
