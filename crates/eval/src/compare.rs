@@ -211,6 +211,16 @@ pub enum RunChange {
     Missing(RunKey),
     /// In the results, not in the baseline.
     New(RunKey),
+    /// Scored over another number of frames than in the baseline (a `--frames` run against a
+    /// full baseline): its metrics are not compared, and the comparison fails.
+    NotComparable {
+        /// The run.
+        run: RunKey,
+        /// Frames scored in the baseline.
+        baseline_frames: usize,
+        /// Frames scored now.
+        frames: usize,
+    },
 }
 
 /// The outcome of a comparison.
@@ -235,7 +245,7 @@ impl Comparison {
 
     fn is_regression(&self, change: &RunChange) -> bool {
         match change {
-            RunChange::NowFails { .. } => true,
+            RunChange::NowFails { .. } | RunChange::NotComparable { .. } => true,
             RunChange::Missing(_) => !self.allow_missing_runs,
             RunChange::Fixed(_) | RunChange::New(_) => false,
         }
@@ -274,6 +284,14 @@ pub fn compare(
             (RunStatus::Failed, RunStatus::Ok) => out.runs.push(RunChange::Fixed(key.clone())),
             (RunStatus::Failed, RunStatus::Failed) => continue,
             (RunStatus::Ok, RunStatus::Ok) => {}
+        }
+        if base.frames != current.frames {
+            out.runs.push(RunChange::NotComparable {
+                run: key,
+                baseline_frames: base.frames,
+                frames: current.frames,
+            });
+            continue;
         }
         let now: BTreeMap<String, f64> = current.metrics.scalars().into_iter().collect();
         for (metric, before) in base.metrics.scalars() {
@@ -377,6 +395,16 @@ impl fmt::Display for Comparison {
                     run.label()
                 )?,
                 RunChange::New(run) => writeln!(f, "{} is new (not in the baseline)", run.label())?,
+                RunChange::NotComparable {
+                    run,
+                    baseline_frames,
+                    frames,
+                } => writeln!(
+                    f,
+                    "{mark}{} is not comparable: {frames} frames scored against {baseline_frames} \
+                     in the baseline; rerun without --frames (or with the baseline's count)",
+                    run.label()
+                )?,
             }
         }
         let unchanged = self.with_verdict(Verdict::Unchanged).count();

@@ -93,6 +93,21 @@ fn failures_and_missing_runs_are_run_level_changes() {
 }
 
 #[test]
+fn runs_over_other_frame_counts_are_not_compared() {
+    let base = file(vec![run("s", "t", 0, 2.0)]);
+    let mut short = run("s", "t", 0, 2.0);
+    short.frames = base.runs[0].frames / 2;
+    let c = compare(&base, &file(vec![short]), &Tolerances::default());
+    assert!(c.regressed());
+    assert!(c.metrics.is_empty(), "no metric of a shorter run is judged");
+    assert!(c.runs.iter().any(|r| matches!(
+        r,
+        RunChange::NotComparable { baseline_frames, frames, .. } if *frames == *baseline_frames / 2
+    )));
+    assert!(c.to_string().contains("not comparable"), "{c}");
+}
+
+#[test]
 fn a_vanished_metric_is_a_regression() {
     let base = file(vec![run("s", "t", 0, 2.0)]);
     let mut now = run("s", "t", 0, 2.0);
