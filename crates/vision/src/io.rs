@@ -344,19 +344,21 @@ pub fn depth_to_millimetres(
         let mm = (f64::from(d) * 1e3).round();
         (d >= 0.0 && mm <= f64::from(u16::MAX)).then_some(mm as u16)
     };
-    if policy == UnrepresentableDepth::Refuse {
-        if let Some(i) = depth
+    let first_unrepresentable = || {
+        depth
             .as_slice()
             .iter()
             .position(|&d| millimetres(d).is_none())
-        {
-            let (x, y) = depth.coords_of(i);
-            return Err(DepthNotRepresentable {
-                x,
-                y,
-                depth_m: depth.as_slice()[i],
-            });
-        }
+    };
+    if policy == UnrepresentableDepth::Refuse
+        && let Some(i) = first_unrepresentable()
+    {
+        let (x, y) = depth.coords_of(i);
+        return Err(DepthNotRepresentable {
+            x,
+            y,
+            depth_m: depth.as_slice()[i],
+        });
     }
     Ok(depth.map(|&d| millimetres(d).unwrap_or(0)))
 }
