@@ -52,10 +52,13 @@ impl Stream {
     }
 
     /// A child stream, named relative to this one's seed material: `child("frame/7")`.
-    /// Drawing from the child does not advance the parent.
+    ///
+    /// The child depends only on how this stream was constructed (seed and name, or its own
+    /// parent and name) and on `name`, never on how many values were drawn from this stream
+    /// before; drawing from the child does not advance the parent.
     pub fn child(&self, name: &str) -> Self {
-        let mut probe = self.rng.clone();
-        Self::new(probe.next_u64(), name)
+        let mut fresh_parent = ChaCha8Rng::from_seed(self.rng.get_seed());
+        Self::new(fresh_parent.next_u64(), name)
     }
 
     /// A uniform 64-bit integer.
@@ -143,6 +146,28 @@ mod tests {
         let _ = parent.child("c").next_u64();
         let mut parent = parent;
         assert_eq!(parent.next_u64(), copy.next_u64());
+    }
+
+    #[test]
+    fn child_does_not_depend_on_parent_draws() {
+        let fresh = Stream::new(1, "p");
+        let mut drawn = fresh.clone();
+        for _ in 0..5 {
+            let _ = drawn.next_u64();
+        }
+        let _ = drawn.normal();
+        let first = |s: &Stream, name| {
+            let mut c = s.child(name);
+            [c.next_u64(), c.next_u64()]
+        };
+        assert_eq!(first(&fresh, "c"), first(&drawn, "c"));
+        assert_ne!(first(&fresh, "c"), first(&fresh, "d"));
+        assert_ne!(first(&fresh, "c"), first(&Stream::new(2, "p"), "c"));
+        assert_eq!(
+            first(&fresh.child("a"), "b"),
+            first(&drawn.child("a"), "b"),
+            "grandchildren too"
+        );
     }
 
     #[test]
