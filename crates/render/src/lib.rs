@@ -33,4 +33,4 @@ pub use scene::{
     OBJECT_LABEL_BASE, SceneGeometry, Surface, Texture,
 };
 pub use sensor::{ColourSensor, DepthSensor, KinectV1Params, apply_colour, apply_depth};
-pub use stats::{KeypointView, keypoint_views, label_counts};
+pub use stats::{KeypointView, NEAR_LIMIT_M, in_view, keypoint_views, label_counts};

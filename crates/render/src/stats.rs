@@ -2,7 +2,7 @@
 //! projection and visibility of keypoints.
 
 use kinematics::Camera;
-use nalgebra::Point3;
+use nalgebra::{Point2, Point3};
 use std::collections::BTreeMap;
 use vision::{DepthImage, LabelImage};
 
@@ -61,11 +61,24 @@ pub struct KeypointView {
     pub pixel: [f64; 2],
     /// z-depth of the point in the camera frame (m); negative behind the camera.
     pub depth_m: f64,
-    /// In front of the camera and projecting inside the image.
+    /// In front of the camera (z-depth above [`NEAR_LIMIT_M`], for both projections) and
+    /// projecting inside the image: see [`in_view`].
     pub in_image: bool,
     /// In the image and not hidden: the depth buffer at its pixel is empty or not nearer than
     /// `depth_m - tolerance_m`.
     pub visible: bool,
+}
+
+/// Smallest z-depth (m) at which a point counts as in front of a camera, pinhole or
+/// orthographic (the same limit as the pinhole case of [`Camera::project`]).
+pub const NEAR_LIMIT_M: f64 = 1e-3;
+
+/// Whether a point at camera z-depth `depth_m` projecting to `pixel` is in view: in front of
+/// the camera (beyond [`NEAR_LIMIT_M`]) and inside the image. An orthographic camera projects
+/// points behind it too, so the depth test matters for both projections. The one rule behind
+/// [`KeypointView::in_image`], which the ground-truth keypoint visibility builds on.
+pub fn in_view(camera: &Camera, depth_m: f64, pixel: &Point2<f64>) -> bool {
+    depth_m > NEAR_LIMIT_M && camera.in_image(pixel)
 }
 
 /// Projections and visibility of world points against a rendered depth image of `camera`.
@@ -87,7 +100,7 @@ pub fn keypoint_views(
                     visible: false,
                 };
             };
-            let in_image = camera.in_image(&px);
+            let in_image = in_view(camera, depth_m, &px);
             let visible = in_image && {
                 let (x, y) = (px.x.round() as i64, px.y.round() as i64);
                 depth
@@ -107,6 +120,46 @@ pub fn keypoint_views(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kinematics::{Intrinsics, Projection};
+    use nalgebra::Vector3;
+
+    fn camera_at_origin_looking_down_z(projection: Projection) -> Camera {
+        let intrinsics = Intrinsics {
+            fx: 100.0,
+            fy: 100.0,
+            cx: 31.5,
+            cy: 23.5,
+            width: 64,
+            height: 48,
+        };
+        Camera::look_at(
+            "c",
+            intrinsics,
+            projection,
+            Point3::origin(),
+            Point3::new(0.0, 0.0, 1.0),
+            -Vector3::y(),
+        )
+        .expect("valid camera")
+    }
+
+    #[test]
+    fn points_behind_either_camera_are_not_in_view() {
+        let empty = DepthImage::new(64, 48, 0.0);
+        for projection in [Projection::Pinhole, Projection::Orthographic] {
+            let camera = camera_at_origin_looking_down_z(projection);
+            let points = [
+                Point3::new(0.0, 0.0, 1.0),
+                Point3::new(0.0, 0.0, -1.0),
+                Point3::new(0.0, 0.0, 0.0),
+            ];
+            let views = keypoint_views(&camera, &points, &empty, 0.01);
+            assert!(views[0].in_image && views[0].visible, "{projection:?}");
+            for v in &views[1..] {
+                assert!(!v.in_image && !v.visible, "{projection:?}: {v:?}");
+            }
+        }
+    }
 
     #[test]
     fn counts_and_occlusion_ratios() {
