@@ -119,9 +119,15 @@ impl Tessellation {
     }
 }
 
-/// The largest distance (m) between the tessellated surface of `kind` and its true surface:
-/// `r (1 - cos(step / 2)) / 2` for curved shapes (step = the tessellation's largest angle),
-/// a few float roundings for boxes and meshes.
+/// The largest distance (m) between the tessellated surface of `kind` and its true surface.
+///
+/// For curved shapes of radius `r` it is `1.01 r (1 - c) / (1 + c)`, where `c` is the cosine
+/// of the largest angle between a vertex and the deepest point of its facets (`cos(pi /
+/// segments)` around a cylinder, `cos(pi / segments) cos(pi / (2 rings))` on spherical parts):
+/// vertices sit at `2 r / (1 + c)`, so the surface errs by `r (1 - c) / (1 + c)` both outward
+/// (at the vertices) and inward (at the facet centres), and the 1% is a margin. Every shape
+/// adds `1e-6` times its bounding radius (at least 1 mm) for float rounding, which is all that
+/// boxes and meshes get.
 pub fn surface_tolerance_m(kind: &ShapeKind, quality: &Tessellation) -> f64 {
     let (side, cap) = quality.facet_cosines();
     let bound = |r: f64, c: f64| r * (1.0 - c) / (1.0 + c) * 1.01;
