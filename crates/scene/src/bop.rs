@@ -219,11 +219,9 @@ fn write_frame_images(
             &scene.join("rgb").join(format!("{f:06}.png")),
             &*view.colour,
         )?;
-        let millimetres = depth_millimetres(&view.depth);
-        png(
-            &scene.join("depth").join(format!("{f:06}.png")),
-            &millimetres,
-        )?;
+        let depth_path = scene.join("depth").join(format!("{f:06}.png"));
+        let millimetres = depth_millimetres(&view.depth, &depth_path)?;
+        png(&depth_path, &millimetres)?;
         files += 2;
         for (m, mask) in masks(scenario, &view.labels).iter().enumerate() {
             let gray = mask.map(|&v| if v { 255u8 } else { 0 });
@@ -237,15 +235,18 @@ fn write_frame_images(
     Ok(files)
 }
 
-/// Depth in whole millimetres; no return, non-finite and out-of-range values become 0.
-fn depth_millimetres(depth: &vision::DepthImage) -> Image<u16> {
-    depth.map(|&d| {
-        let mm = (f64::from(d) * 1e3).round();
-        if mm.is_finite() && (1.0..=f64::from(u16::MAX)).contains(&mm) {
-            mm as u16
-        } else {
-            0
-        }
+/// Depth in whole millimetres; no return, non-finite and out-of-range values become 0 (the
+/// shared vision conversion with its no-return policy, which never refuses a pixel).
+fn depth_millimetres(depth: &vision::DepthImage, path: &Path) -> Result<Image<u16>, DatasetError> {
+    use vision::io::{PngError, UnrepresentableDepth, depth_to_millimetres};
+    depth_to_millimetres(depth, UnrepresentableDepth::NoReturn).map_err(|bad| DatasetError::Png {
+        source: PngError::DepthOutOfRange {
+            path: path.to_path_buf(),
+            x: bad.x,
+            y: bad.y,
+            depth_m: bad.depth_m,
+        },
+        frames_written: 0,
     })
 }
 
