@@ -440,6 +440,7 @@ fn keypoint_truth(
         .zip(&truth.keypoints_world)
         .zip(model.keypoints())
         .map(|((k, p), keypoint)| {
+            // `in_image` is `render::in_view`: in front of the camera for both projections.
             let visible = k.in_image && {
                 let towards_camera = match camera.projection() {
                     kinematics::Projection::Pinhole => {
