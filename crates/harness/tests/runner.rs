@@ -196,36 +196,21 @@ fn divergence_and_unknown_trackers() {
     let source = SyntheticSource::new(&[("a", 4)]);
     let registry = registry(&[("noisy", Behaviour::Noisy)]);
     let strict = suite("[runner]\ndivergence_m = 0.05\n[[scenario]]\npath = \"a\"\n");
-    let outcome = run_suite_with(&strict, &registry, &source, &options(&out, 1))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let noisy = outcome
-        .results
-        .runs
-        .iter()
-        .find(|r| r.tracker == "noisy")
-        .cloned()
-        .unwrap_or_else(|| panic!("no run"));
-    assert_eq!(noisy.status, RunStatus::Failed);
-    assert!(
-        noisy
-            .reason
-            .as_deref()
-            .is_some_and(|r| r.contains("diverged at frame 0")),
-        "{:?}",
-        noisy.reason
-    );
+    let noisy_run = |source: &SyntheticSource| {
+        let outcome = run_suite_with(&strict, &registry, source, &options(&out, 1))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let run = outcome.results.runs.iter().find(|r| r.tracker == "noisy");
+        run.map(|r| (r.status, r.reason.clone().unwrap_or_default()))
+            .unwrap_or_else(|| panic!("no run"))
+    };
+    let (status, reason) = noisy_run(&source);
+    assert_eq!(status, RunStatus::Failed);
+    assert!(reason.contains("diverged at frame 0: link"), "{reason}");
     // without a palm link the mean keypoint is checked
     let mut palmless = SyntheticSource::new(&[("a", 4)]);
     palmless.without_palm = true;
-    let outcome = run_suite_with(&strict, &registry, &palmless, &options(&out, 1))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let reason = outcome
-        .results
-        .runs
-        .iter()
-        .find(|r| r.tracker == "noisy")
-        .and_then(|r| r.reason.clone())
-        .unwrap_or_default();
+    let (status, reason) = noisy_run(&palmless);
+    assert_eq!(status, RunStatus::Failed);
     assert!(
         reason.contains("diverged at frame 0: the mean keypoint"),
         "{reason}"
