@@ -34,7 +34,8 @@ pub struct RunArgs {
     /// Results directory (results.json, per-frame CSV, report.md, report.html).
     #[arg(long, default_value = "results/latest")]
     out: PathBuf,
-    /// Keep the runs already in --out and run only the missing ones.
+    /// Keep the runs already in --out that finished ok over the same frame count; run the
+    /// missing ones, the failed ones and those of another --frames.
     #[arg(long)]
     resume: bool,
     /// No progress bar.

@@ -53,7 +53,8 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     /// Results directory.
     pub out: PathBuf,
-    /// Keep the runs already recorded in `out` and run only the missing ones.
+    /// Keep the runs already recorded in `out` that finished ok over the frame count planned
+    /// now, and run the others (missing, failed, or scored over another `frames`).
     pub resume: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
@@ -299,6 +300,15 @@ fn check_scenarios(
     Ok(())
 }
 
+/// Whether a recorded run stands on `--resume`: it finished ok over the `frames` planned now
+/// (a failed run is retried, and a run of an earlier `--frames` would not be comparable).
+fn keeps(store: &ResultsStore, key: &RunKey, frames: usize) -> bool {
+    store
+        .results()
+        .run(key)
+        .is_some_and(|r| r.status == RunStatus::Ok && r.frames == frames)
+}
+
 /// Every (scenario, seed) with the runs it still needs; also how many runs are kept.
 fn plan<'r>(
     scenarios: &[ScenarioInfo],
@@ -325,7 +335,7 @@ fn plan<'r>(
                     tracker: entry.info.id.clone(),
                     seed,
                 };
-                if store.contains(&key) {
+                if keeps(store, &key, scenario.frames) {
                     resumed += 1;
                 } else {
                     runs.push(PlannedRun { entry, key });

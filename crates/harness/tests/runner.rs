@@ -187,6 +187,14 @@ fn resume_completes_an_interrupted_suite() {
     let again =
         run_suite_with(&suite, &registry, &source, &resume).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!((again.runs_executed, again.runs_resumed), (0, 6));
+    // runs of another frame count are run again, not mixed in
+    let mut shorter = resume.clone();
+    shorter.frames = Some(3);
+    let short_source = SyntheticSource::new(&[("a", 3), ("b", 3)]);
+    let redone = run_suite_with(&suite, &registry, &short_source, &shorter)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((redone.runs_executed, redone.runs_resumed), (6, 0));
+    assert!(redone.results.runs.iter().all(|r| r.frames == 3));
     let _ = std::fs::remove_dir_all(&out);
 }
 
