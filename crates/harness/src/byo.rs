@@ -9,6 +9,7 @@
 //! poses, or the dataset is refused.
 
 use crate::error::HarnessError;
+use crate::scenes::AxialDepth;
 use crate::suite::default_bodies;
 use eval::results::RunStatus;
 use eval::truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TruthFrame};
@@ -72,7 +73,33 @@ struct Header {
 struct CameraEntry {
     name: String,
     scene_folder: String,
+    /// The sensor as text (datasets of every version).
     depth_sensor: String,
+    /// The depth model as data (datasets written since it was added).
+    #[serde(default)]
+    depth_model: Option<DepthModel>,
+}
+
+/// A dataset camera's `depth_model`.
+#[derive(Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+enum DepthModel {
+    Perfect,
+    KinectV1(AxialDepth),
+}
+
+impl CameraEntry {
+    /// The Cramér-Rao floor's depth model of this camera: the dataset's own parameters, or
+    /// for datasets that predate `depth_model`, the default Kinect-v1 model when the sensor's
+    /// text names it.
+    fn depth_noise(&self) -> DepthNoise {
+        match &self.depth_model {
+            Some(DepthModel::Perfect) => DepthNoise::Unused,
+            Some(DepthModel::KinectV1(p)) => p.noise(),
+            None if self.depth_sensor.starts_with("KinectV1") => DepthNoise::KINECT_V1,
+            None => DepthNoise::Unused,
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -245,13 +272,7 @@ pub fn score_dataset(
             depth: header
                 .cameras
                 .iter()
-                .map(|c| {
-                    if c.depth_sensor.starts_with("KinectV1") {
-                        DepthNoise::KINECT_V1
-                    } else {
-                        DepthNoise::Unused
-                    }
-                })
+                .map(CameraEntry::depth_noise)
                 .collect(),
         },
     };
@@ -560,4 +581,43 @@ fn estimates_per_frame(
     }
     let ms: Option<Vec<f64>> = ms.into_iter().collect();
     Ok((list, ms))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera(json: &str) -> CameraEntry {
+        serde_json::from_str(json).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn the_floor_uses_the_datasets_own_depth_model() {
+        let custom = camera(
+            r#"{"name": "c", "scene_folder": "000000", "depth_sensor": "KinectV1(..)",
+                "depth_model": {"model": "kinect_v1", "axial_base_m": 0.002,
+                "axial_quadratic": 0.003, "min_range_m": 0.5, "max_range_m": 3.0,
+                "disparity_step_px": 0.25, "focal_px": 500.0, "baseline_m": 0.1}}"#,
+        );
+        assert_eq!(
+            custom.depth_noise(),
+            DepthNoise::Axial {
+                base_m: 0.002,
+                quadratic_per_m: 0.003,
+                offset_m: 0.4,
+                min_m: 0.5,
+                max_m: 3.0,
+                quantisation_per_m: 0.25 / (500.0 * 0.1),
+            }
+        );
+        let perfect = camera(
+            r#"{"name": "c", "scene_folder": "000000", "depth_sensor": "Perfect",
+                "depth_model": {"model": "perfect"}}"#,
+        );
+        assert_eq!(perfect.depth_noise(), DepthNoise::Unused);
+        // datasets written before `depth_model` existed: the sensor's name decides
+        let legacy =
+            camera(r#"{"name": "c", "scene_folder": "000000", "depth_sensor": "KinectV1(..)"}"#);
+        assert_eq!(legacy.depth_noise(), DepthNoise::KINECT_V1);
+    }
 }

@@ -309,19 +309,50 @@ fn observation_noise(scenario: &Scenario, pixel_sigma_px: f64) -> ObservationNoi
             .iter()
             .map(|c| match c.depth {
                 DepthSensor::Perfect => DepthNoise::Unused,
-                DepthSensor::KinectV1(p) => DepthNoise::Axial {
-                    base_m: p.axial_base_m,
-                    quadratic_per_m: p.axial_quadratic,
-                    offset_m: 0.4,
-                    min_m: p.min_range_m,
-                    max_m: p.max_range_m,
-                    quantisation_per_m: if p.disparity_step_px > 0.0 {
-                        p.disparity_step_px / (p.focal_px * p.baseline_m)
-                    } else {
-                        0.0
-                    },
-                },
+                DepthSensor::KinectV1(p) => AxialDepth {
+                    axial_base_m: p.axial_base_m,
+                    axial_quadratic: p.axial_quadratic,
+                    min_range_m: p.min_range_m,
+                    max_range_m: p.max_range_m,
+                    disparity_step_px: p.disparity_step_px,
+                    focal_px: p.focal_px,
+                    baseline_m: p.baseline_m,
+                }
+                .noise(),
             })
             .collect(),
+    }
+}
+
+/// The parameters of a Kinect-v1 depth model the Cramér-Rao floor uses (the scenario's
+/// `render::KinectV1Params`, or a dataset's `depth_model` entry when scoring estimates made
+/// outside artrack), so that both paths build the same floor.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+pub(crate) struct AxialDepth {
+    pub axial_base_m: f64,
+    pub axial_quadratic: f64,
+    pub min_range_m: f64,
+    pub max_range_m: f64,
+    pub disparity_step_px: f64,
+    pub focal_px: f64,
+    pub baseline_m: f64,
+}
+
+impl AxialDepth {
+    /// The floor's axial noise model: `sigma_z = base + quadratic (z - 0.4)^2` within range,
+    /// plus disparity quantisation.
+    pub(crate) fn noise(&self) -> DepthNoise {
+        DepthNoise::Axial {
+            base_m: self.axial_base_m,
+            quadratic_per_m: self.axial_quadratic,
+            offset_m: 0.4,
+            min_m: self.min_range_m,
+            max_m: self.max_range_m,
+            quantisation_per_m: if self.disparity_step_px > 0.0 {
+                self.disparity_step_px / (self.focal_px * self.baseline_m)
+            } else {
+                0.0
+            },
+        }
     }
 }

@@ -336,6 +336,25 @@ fn gt_json(camera: &Camera, truth: &FrameTruth) -> Value {
     Value::Array(list)
 }
 
+/// A camera's depth model as data (what scoring outside the suite runner needs to rebuild the
+/// Cramér-Rao floor): `{"model": "perfect"}` or the Kinect-v1 parameters of the axial noise,
+/// range and disparity quantisation.
+fn depth_model_json(sensor: &render::DepthSensor) -> Value {
+    match sensor {
+        render::DepthSensor::Perfect => json!({"model": "perfect"}),
+        render::DepthSensor::KinectV1(p) => json!({
+            "model": "kinect_v1",
+            "axial_base_m": p.axial_base_m,
+            "axial_quadratic": p.axial_quadratic,
+            "min_range_m": p.min_range_m,
+            "max_range_m": p.max_range_m,
+            "disparity_step_px": p.disparity_step_px,
+            "focal_px": p.focal_px,
+            "baseline_m": p.baseline_m,
+        }),
+    }
+}
+
 fn counts_json(c: &PixelCounts) -> Value {
     json!({"visible_px": c.visible_px, "unoccluded_px": c.unoccluded_px, "occlusion_ratio": c.occlusion_ratio()})
 }
@@ -402,7 +421,7 @@ fn write_json_files(
         .cameras()
         .iter()
         .enumerate()
-        .map(|(c, spec)| json!({"name": spec.camera.name(), "scene_folder": format!("{c:06}"), "depth_sensor": format!("{:?}", spec.depth), "colour_sensor": format!("{:?}", spec.colour)}))
+        .map(|(c, spec)| json!({"name": spec.camera.name(), "scene_folder": format!("{c:06}"), "depth_sensor": format!("{:?}", spec.depth), "depth_model": depth_model_json(&spec.depth), "colour_sensor": format!("{:?}", spec.colour)}))
         .collect();
     let header = json!({
         "format": FORMAT,
