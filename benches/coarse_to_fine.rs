@@ -23,7 +23,6 @@ use coarse_to_fine::hypothesis::HypothesisRenderer;
 use coarse_to_fine::{CoarseToFine, variants};
 use criterion::{Criterion, criterion_group, criterion_main};
 use render::reference::ReferenceScene;
-use render::{RenderOptions, Renderer};
 use std::f64::consts::{PI, TAU};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -43,23 +42,14 @@ fn fixture() -> Fixture {
     let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots");
     let reference = ReferenceScene::kuka(&robots)
         .unwrap_or_else(|e| panic!("the reference scene must load: {e}"));
-    let geometry = reference
-        .scene_at(&reference.state)
+    let frame = reference
+        .render_at(&reference.state)
         .unwrap_or_else(|e| panic!("reference state: {e}"));
-    let (w, h) = reference.camera.size();
-    let mut renderer = Renderer::new(w as usize, h as usize);
-    let frame = renderer.render(
-        &reference.camera,
-        &geometry,
-        &reference.lighting,
-        &RenderOptions::ALL,
+    let view = View::new(
+        Arc::new(reference.camera.clone()),
+        Arc::new(frame.depth),
+        Arc::new(frame.colour),
     );
-    let view = View {
-        camera: Arc::new(reference.camera.clone()),
-        depth: Arc::new(frame.depth.clone()),
-        colour: Arc::new(frame.colour.clone()),
-        grey: Arc::new(vision::convert::rgb_to_gray(&frame.colour)),
-    };
     let model = &reference.model;
     let poses = model
         .forward(&reference.state)

@@ -160,16 +160,8 @@ fn report(
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
     let reference = ReferenceScene::kuka(&robots)?;
-    let geometry = reference.scene_at(&reference.state)?;
+    let colour = reference.render_at(&reference.state)?.colour;
     let (w, h) = reference.camera.size();
-    let mut renderer = Renderer::new(w as usize, h as usize);
-    let frame = renderer.render(
-        &reference.camera,
-        &geometry,
-        &reference.lighting,
-        &RenderOptions::ALL,
-    );
-    let colour = frame.colour.clone();
     let model = &reference.model;
     let poses = model.forward(&reference.state)?;
     let camera = &reference.camera;

@@ -166,12 +166,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
             })
             .collect();
-        let view = View {
-            camera: Arc::clone(&camera),
-            grey: Arc::new(vision::convert::rgb_to_gray(&colour)),
-            depth: Arc::new(depth),
-            colour: Arc::new(colour),
-        };
+        let view = View::new(Arc::clone(&camera), Arc::new(depth), Arc::new(colour));
         let detections = Detections {
             detector: "example detections".into(),
             keypoints: vec![keypoints],

@@ -12,7 +12,6 @@
 
 use coarse_to_fine::CoarseToFine;
 use render::reference::ReferenceScene;
-use render::{RenderOptions, Renderer};
 use std::f64::consts::{PI, TAU};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -34,21 +33,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
     let reference = ReferenceScene::kuka(&robots)?;
     let model = Arc::new(reference.model.clone());
-    let geometry = reference.scene_at(&reference.state)?;
-    let (w, h) = reference.camera.size();
-    let mut renderer = Renderer::new(w as usize, h as usize);
-    let frame = renderer.render(
-        &reference.camera,
-        &geometry,
-        &reference.lighting,
-        &RenderOptions::ALL,
+    let frame = reference.render_at(&reference.state)?;
+    let view = View::new(
+        Arc::new(reference.camera.clone()),
+        Arc::new(frame.depth),
+        Arc::new(frame.colour),
     );
-    let view = View {
-        camera: Arc::new(reference.camera.clone()),
-        depth: Arc::new(frame.depth.clone()),
-        colour: Arc::new(frame.colour.clone()),
-        grey: Arc::new(vision::convert::rgb_to_gray(&frame.colour)),
-    };
     let truth = reference.state.clone();
     let poses = model.forward(&truth)?;
     let world: Vec<_> = model

@@ -3,13 +3,11 @@
 
 use kinematics::Model;
 use render::reference::ReferenceScene;
-use render::{RenderOptions, Renderer};
 use std::f64::consts::{PI, TAU};
 use std::sync::{Arc, OnceLock};
 use track_api::{
     Detections, JointDistributions, KeypointDetection, Observation, TrackerInit, View,
 };
-use vision::convert::rgb_to_gray;
 
 /// The reference scene (rendered once per test binary).
 pub struct Scene {
@@ -26,23 +24,14 @@ pub fn scene() -> &'static Scene {
     SCENE.get_or_init(|| {
         let reference = ReferenceScene::kuka(&kinematics::testing::robots_dir())
             .unwrap_or_else(|e| panic!("{e}"));
-        let geometry = reference
-            .scene_at(&reference.state)
+        let frame = reference
+            .render_at(&reference.state)
             .unwrap_or_else(|e| panic!("{e}"));
-        let (w, h) = reference.camera.size();
-        let mut renderer = Renderer::new(w as usize, h as usize);
-        let frame = renderer.render(
-            &reference.camera,
-            &geometry,
-            &reference.lighting,
-            &RenderOptions::ALL,
+        let view = View::new(
+            Arc::new(reference.camera.clone()),
+            Arc::new(frame.depth),
+            Arc::new(frame.colour),
         );
-        let view = View {
-            camera: Arc::new(reference.camera.clone()),
-            depth: Arc::new(frame.depth.clone()),
-            colour: Arc::new(frame.colour.clone()),
-            grey: Arc::new(rgb_to_gray(&frame.colour)),
-        };
         let model = Arc::new(reference.model.clone());
         let keypoints = perfect_keypoints(&model, &reference.state, &view);
         Scene {

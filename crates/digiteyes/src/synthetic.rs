@@ -19,7 +19,6 @@ use render::{
 };
 use std::sync::Arc;
 use track_api::{Observation, TrackerInit, View};
-use vision::convert::rgb_to_gray;
 
 /// A body, cameras, lights and background, ready to render observations.
 pub struct SyntheticRig {
@@ -96,13 +95,11 @@ impl SyntheticRig {
                     &mut rng,
                 );
             }
-            let grey = rgb_to_gray(&colour);
-            views.push(View {
-                camera: Arc::clone(camera),
-                depth: Arc::new(depth),
-                colour: Arc::new(colour),
-                grey: Arc::new(grey),
-            });
+            views.push(View::new(
+                Arc::clone(camera),
+                Arc::new(depth),
+                Arc::new(colour),
+            ));
         }
         self.instances = scene.instances;
         Ok(Observation {

@@ -152,12 +152,7 @@ impl SequenceSource for SceneSource {
             let views: Vec<View> = cameras
                 .iter()
                 .zip(&images.views)
-                .map(|(camera, v)| View {
-                    camera: camera.clone(),
-                    depth: v.depth.clone(),
-                    colour: v.colour.clone(),
-                    grey: Arc::new(vision::convert::rgb_to_gray(&v.colour)),
-                })
+                .map(|(camera, v)| View::new(camera.clone(), v.depth.clone(), v.colour.clone()))
                 .collect();
             let detector_truth = DetectorTruth {
                 state: truth.state.clone(),

@@ -8,6 +8,7 @@
 
 use crate::body::BodyMeshes;
 use crate::mesh::{Tessellation, tessellate};
+use crate::raster::{Frame, RenderOptions, Renderer};
 use crate::scene::{
     Background, DirectionalLight, Instance, Lighting, SceneGeometry, Surface, Texture, object_label,
 };
@@ -141,6 +142,18 @@ impl ReferenceScene {
                 11,
             ))),
         })
+    }
+
+    /// Every output (depth, colour, labels, normals) of the full scene at raw state `q`, from a
+    /// fresh renderer at the camera's resolution: for tests, examples and benches that need
+    /// one observed frame (a loop should keep its own [`Renderer`]).
+    pub fn render_at(&self, q: &[f64]) -> Result<Frame, StateError> {
+        let geometry = self.scene_at(q)?;
+        let (w, h) = self.camera.size();
+        let mut renderer = Renderer::new(w as usize, h as usize);
+        Ok(renderer
+            .render(&self.camera, &geometry, &self.lighting, &RenderOptions::ALL)
+            .clone())
     }
 
     /// The world pose of the camera (for moving it in tests).

@@ -28,6 +28,20 @@ pub struct View {
     pub grey: Arc<GrayF32>,
 }
 
+impl View {
+    /// A view of observed `depth` and `colour` from `camera`, with the grey image derived from
+    /// the colour (once, shared by every reader).
+    pub fn new(camera: Arc<Camera>, depth: Arc<DepthImage>, colour: Arc<Rgb8>) -> Self {
+        let grey = Arc::new(vision::convert::rgb_to_gray(&colour));
+        Self {
+            camera,
+            depth,
+            colour,
+            grey,
+        }
+    }
+}
+
 /// One detected 2-D keypoint (from a detector model, never from ground truth directly).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct KeypointDetection {
