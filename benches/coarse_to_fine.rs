@@ -28,9 +28,7 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use track_api::{
-    Detections, JointDistributions, KeypointDetection, Observation, Tracker, TrackerInit, View,
-};
+use track_api::{Detections, JointDistributions, Observation, Tracker, TrackerInit, View};
 
 /// The reference scene, its noise-free observation and perfect detections.
 struct Fixture {
@@ -51,31 +49,8 @@ fn fixture() -> Fixture {
         Arc::new(frame.colour),
     );
     let model = &reference.model;
-    let poses = model
-        .forward(&reference.state)
+    let keypoints = detector::keypoints::perfect_keypoints(model, &reference.state, &view, 0.95)
         .unwrap_or_else(|e| panic!("{e}"));
-    let world: Vec<_> = model
-        .keypoints()
-        .iter()
-        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
-        .collect();
-    let keypoints: Vec<KeypointDetection> =
-        render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
-            .into_iter()
-            .enumerate()
-            .filter(|(_, v)| v.in_image)
-            .map(|(k, v)| KeypointDetection {
-                keypoint: k,
-                pixel: v.pixel,
-                score: 0.95,
-                depth_m: view
-                    .depth
-                    .get(v.pixel[0].round() as i64, v.pixel[1].round() as i64)
-                    .copied()
-                    .filter(|d| *d > 0.0)
-                    .map(f64::from),
-            })
-            .collect();
     // distributions peaked one bin away from the truth: a start about 0.1 rad off
     let scores = reference
         .state

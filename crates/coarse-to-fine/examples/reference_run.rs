@@ -16,9 +16,7 @@ use std::f64::consts::{PI, TAU};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
-use track_api::{
-    Detections, JointDistributions, KeypointDetection, Observation, Tracker, TrackerInit, View,
-};
+use track_api::{Detections, JointDistributions, Observation, Tracker, TrackerInit, View};
 
 /// Offsets of the sampled start from the true state (rad).
 const OFFSETS: [f64; 14] = [
@@ -40,34 +38,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Arc::new(frame.colour),
     );
     let truth = reference.state.clone();
-    let poses = model.forward(&truth)?;
-    let world: Vec<_> = model
-        .keypoints()
-        .iter()
-        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
-        .collect();
     let visible_only = std::env::var_os("VISIBLE_ONLY").is_some();
-    let keypoints: Vec<KeypointDetection> =
-        render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
-            .into_iter()
-            .enumerate()
-            .filter(|(_, v)| v.in_image)
-            .map(|(k, v)| KeypointDetection {
-                keypoint: k,
-                pixel: v.pixel,
-                score: if v.visible || !visible_only {
-                    0.95
-                } else {
-                    0.3
-                },
-                depth_m: view
-                    .depth
-                    .get(v.pixel[0].round() as i64, v.pixel[1].round() as i64)
-                    .copied()
-                    .filter(|d| *d > 0.0)
-                    .map(f64::from),
-            })
-            .collect();
+    let hidden_score = if visible_only { 0.3 } else { 0.95 };
+    let keypoints = detector::keypoints::perfect_keypoints(&model, &truth, &view, hidden_score)?;
     let start: Vec<f64> = truth.iter().zip(OFFSETS).map(|(q, o)| q + o).collect();
     let distributions = JointDistributions {
         params: model
@@ -87,7 +60,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect(),
     };
     let palm = model.link_id("sdh2_palm_link")?;
-    let palm_true = poses.world_from_link(palm).translation.vector;
+    let palm_true = model
+        .forward(&truth)?
+        .world_from_link(palm)
+        .translation
+        .vector;
     let only: Option<String> = env("VARIANT");
     let quiet = std::env::var_os("QUIET").is_some();
     for variant in coarse_to_fine::variants() {

@@ -43,30 +43,11 @@ pub fn scene() -> &'static Scene {
     })
 }
 
-/// Detections at the true projections of `state`'s keypoints, with the depth image's readings.
+/// Detections at the true projections of `state`'s keypoints, with the depth image's readings;
+/// hidden keypoints score 0.3 (below the tracker's 0.5 cut).
 pub fn perfect_keypoints(model: &Model, state: &[f64], view: &View) -> Vec<KeypointDetection> {
-    let poses = model.forward(state).unwrap_or_else(|e| panic!("{e}"));
-    let world: Vec<_> = model
-        .keypoints()
-        .iter()
-        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
-        .collect();
-    render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
-        .into_iter()
-        .enumerate()
-        .filter(|(_, v)| v.in_image)
-        .map(|(k, v)| KeypointDetection {
-            keypoint: k,
-            pixel: v.pixel,
-            score: if v.visible { 0.95 } else { 0.3 },
-            depth_m: view
-                .depth
-                .get(v.pixel[0].round() as i64, v.pixel[1].round() as i64)
-                .copied()
-                .filter(|d| *d > 0.0)
-                .map(f64::from),
-        })
-        .collect()
+    detector::keypoints::perfect_keypoints(model, state, view, 0.3)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Distributions with all mass in the 60-bin bin holding each value of `centre` (so samples

@@ -158,6 +158,38 @@ pub fn depth_reading(depth: &DepthImage, pixel: [f64; 2]) -> Option<f64> {
         .map(f64::from)
 }
 
+/// Noise-free detections, for tests, examples and benches: every keypoint of `model` at raw
+/// state `state` that projects into `view`, at its true pixel, scored 0.95 where the depth
+/// image shows it and `hidden_score` where something is in front (1 cm tolerance), with the
+/// observed depth reading at the pixel. Like [`crate::SimulatedDetector`] it reads the true
+/// state; trackers never depend on this crate.
+pub fn perfect_keypoints(
+    model: &kinematics::Model,
+    state: &[f64],
+    view: &View,
+    hidden_score: f64,
+) -> Result<Vec<KeypointDetection>, kinematics::StateError> {
+    let poses = model.forward(state)?;
+    let world: Vec<_> = model
+        .keypoints()
+        .iter()
+        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
+        .collect();
+    Ok(
+        render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
+            .into_iter()
+            .enumerate()
+            .filter(|(_, v)| v.in_image)
+            .map(|(k, v)| KeypointDetection {
+                keypoint: k,
+                pixel: v.pixel,
+                score: if v.visible { 0.95 } else { hidden_score },
+                depth_m: depth_reading(&view.depth, v.pixel),
+            })
+            .collect(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
