@@ -23,12 +23,11 @@ use coarse_to_fine::hypothesis::HypothesisRenderer;
 use coarse_to_fine::{CoarseToFine, variants};
 use criterion::{Criterion, criterion_group, criterion_main};
 use render::reference::ReferenceScene;
-use std::f64::consts::{PI, TAU};
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use track_api::{Detections, JointDistributions, Observation, Tracker, TrackerInit, View};
+use track_api::{Detections, Observation, Tracker, TrackerInit, View};
 
 /// The reference scene, its noise-free observation and perfect detections.
 struct Fixture {
@@ -52,25 +51,10 @@ fn fixture() -> Fixture {
     let keypoints = detector::keypoints::perfect_keypoints(model, &reference.state, &view, 0.95)
         .unwrap_or_else(|e| panic!("{e}"));
     // distributions peaked one bin away from the truth: a start about 0.1 rad off
-    let scores = reference
-        .state
-        .iter()
-        .map(|&x| {
-            let b = (((x + 0.1 + PI).rem_euclid(TAU)) / TAU * 60.0) as usize;
-            (0..60).map(|i| if i == b { 1.0 } else { 0.01 }).collect()
-        })
-        .collect();
-    let joint_distributions = Some(JointDistributions {
-        params: model
-            .layout()
-            .params()
-            .iter()
-            .map(|p| p.name.clone())
-            .collect(),
-        lower: -PI,
-        upper: PI,
-        scores,
-    });
+    let off: Vec<f64> = reference.state.iter().map(|&x| x + 0.1).collect();
+    let joint_distributions = Some(detector::joints::single_bin_distributions(
+        model, &off, 0.01,
+    ));
     let observation = Observation {
         frame: 0,
         time_s: 0.0,

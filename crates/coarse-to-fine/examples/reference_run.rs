@@ -12,11 +12,10 @@
 
 use coarse_to_fine::CoarseToFine;
 use render::reference::ReferenceScene;
-use std::f64::consts::{PI, TAU};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
-use track_api::{Detections, JointDistributions, Observation, Tracker, TrackerInit, View};
+use track_api::{Detections, Observation, Tracker, TrackerInit, View};
 
 /// Offsets of the sampled start from the true state (rad).
 const OFFSETS: [f64; 14] = [
@@ -42,23 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let hidden_score = if visible_only { 0.3 } else { 0.95 };
     let keypoints = detector::keypoints::perfect_keypoints(&model, &truth, &view, hidden_score)?;
     let start: Vec<f64> = truth.iter().zip(OFFSETS).map(|(q, o)| q + o).collect();
-    let distributions = JointDistributions {
-        params: model
-            .layout()
-            .params()
-            .iter()
-            .map(|p| p.name.clone())
-            .collect(),
-        lower: -PI,
-        upper: PI,
-        scores: start
-            .iter()
-            .map(|&x| {
-                let b = (((x + PI).rem_euclid(TAU)) / TAU * 60.0) as usize;
-                (0..60).map(|i| if i == b { 1.0 } else { 0.0 }).collect()
-            })
-            .collect(),
-    };
+    let distributions = detector::joints::single_bin_distributions(&model, &start, 0.0);
     let palm = model.link_id("sdh2_palm_link")?;
     let palm_true = model
         .forward(&truth)?

@@ -3,7 +3,6 @@
 
 use kinematics::Model;
 use render::reference::ReferenceScene;
-use std::f64::consts::{PI, TAU};
 use std::sync::{Arc, OnceLock};
 use track_api::{
     Detections, JointDistributions, KeypointDetection, Observation, TrackerInit, View,
@@ -53,28 +52,7 @@ pub fn perfect_keypoints(model: &Model, state: &[f64], view: &View) -> Vec<Keypo
 /// Distributions with all mass in the 60-bin bin holding each value of `centre` (so samples
 /// land within 6 degrees of it).
 pub fn single_bin_distributions(model: &Model, centre: &[f64]) -> JointDistributions {
-    let bins = 60;
-    let params: Vec<String> = model
-        .layout()
-        .params()
-        .iter()
-        .map(|p| p.name.clone())
-        .collect();
-    let scores = centre
-        .iter()
-        .map(|&x| {
-            let b = (((x + PI).rem_euclid(TAU)) / TAU * bins as f64) as usize;
-            (0..bins)
-                .map(|i| if i == b.min(bins - 1) { 1.0 } else { 0.0 })
-                .collect()
-        })
-        .collect();
-    JointDistributions {
-        params,
-        lower: -PI,
-        upper: PI,
-        scores,
-    }
+    detector::joints::single_bin_distributions(model, centre, 0.0)
 }
 
 pub fn observation(
