@@ -133,7 +133,7 @@ fn export_gltf_writes_a_glb() {
 #[test]
 fn run_then_compare_against_itself_and_a_worse_copy() {
     let dir = temp("run");
-    let out = ok(&[
+    let run = [
         "run",
         "--scenarios",
         "mouse_hand_3d_mouse",
@@ -144,7 +144,8 @@ fn run_then_compare_against_itself_and_a_worse_copy() {
         "--out",
         s(&dir),
         "--quiet",
-    ]);
+    ];
+    let out = ok(&run);
     assert!(out.contains("2 runs done (0 failed"), "{out}");
     let results = dir.join("results.json");
     let doc: Value =
@@ -189,19 +190,7 @@ fn run_then_compare_against_itself_and_a_worse_copy() {
             .all(|e| e["name"].is_string() && e["unit"].is_string())
     }));
     // --resume keeps both runs and runs nothing new.
-    let out = ok(&[
-        "run",
-        "--scenarios",
-        "mouse_hand_3d_mouse",
-        "--trackers",
-        "frozen,oracle",
-        "--frames",
-        "6",
-        "--out",
-        s(&dir),
-        "--quiet",
-        "--resume",
-    ]);
+    let out = ok(&[&run[..], &["--resume"]].concat());
     assert!(out.contains("0 runs done (0 failed, 2 kept"), "{out}");
     let _ = std::fs::remove_dir_all(&dir);
 }
