@@ -88,6 +88,20 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     (a * sin_sign, b * cos_sign)
 }
 
+/// A rotation whose z axis is the unit vector `z` (x and y completed from whichever of the
+/// world x or y axes is farther from parallel to it): the frame of a directional light or any
+/// view along `z` whose roll does not matter.
+pub fn rotation_with_z_axis(z: &Vector3<f64>) -> Rotation3<f64> {
+    let helper = if z.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let x = helper.cross(z).normalize();
+    let y = z.cross(&x);
+    Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, *z]))
+}
+
 /// A pure rotation about `axis` (unit) by `angle` radians.
 #[inline]
 pub fn rotation_about(axis: &Unit<Vector3<f64>>, angle: f64) -> Rotation3<f64> {
@@ -272,6 +286,21 @@ mod tests {
             s - es,
             c - ec
         );
+    }
+
+    #[test]
+    fn rotation_with_z_axis_is_a_frame_around_it() {
+        for z in [
+            Vector3::new(0.0, 0.0, 1.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.6, -0.8, 0.0),
+            Vector3::new(-0.3, 0.2, -0.9).normalize(),
+        ] {
+            let r = rotation_with_z_axis(&z);
+            assert_eq!(r.matrix().column(2).into_owned(), z);
+            assert!(orthonormality_error(&r) < 1e-12, "{z:?}");
+            assert!((r.matrix().determinant() - 1.0).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -15,7 +15,7 @@ use gltf::json;
 use json::validation::Checked::Valid;
 use json::validation::USize64;
 use kinematics::{Camera, Pose, Projection};
-use nalgebra::{Matrix3, Matrix4, Rotation3, Vector3};
+use nalgebra::{Matrix3, Matrix4, Vector3};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -331,14 +331,7 @@ impl Document {
             }
             // A directional light shines down its node's -z axis.
             let z = -travel.normalize();
-            let helper = if z.x.abs() < 0.9 {
-                Vector3::x()
-            } else {
-                Vector3::y()
-            };
-            let x = helper.cross(&z).normalize();
-            let y = z.cross(&x);
-            let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
+            let rotation = kinematics::pose::rotation_with_z_axis(&z);
             let pose = Pose::from_parts(nalgebra::Translation3::identity(), rotation);
             lights.push(khr::Light {
                 color: light.colour,

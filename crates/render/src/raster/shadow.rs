@@ -12,7 +12,7 @@ use super::view::{Affine, EMPTY_KEY, View};
 use crate::scene::Instance;
 use crate::scene::floor_i32;
 use kinematics::Pose;
-use nalgebra::{Matrix3, Point3, Rotation3, Vector3};
+use nalgebra::{Point3, Vector3};
 
 /// Code of a texel no caster covers.
 const EMPTY_CODE: u16 = u16::MAX;
@@ -61,14 +61,7 @@ pub fn fit_light_view(
     size: usize,
 ) -> Option<LightFrame> {
     let z = *travel;
-    let helper = if z.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
-    let x = helper.cross(&z).normalize();
-    let y = z.cross(&x);
-    let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
+    let rotation = kinematics::pose::rotation_with_z_axis(&z);
     let (mut lo, mut hi) = (
         Vector3::repeat(f64::INFINITY),
         Vector3::repeat(f64::NEG_INFINITY),
