@@ -20,7 +20,8 @@
 
 use coarse_to_fine::edges::{EdgeExtraction, ModelEdges, ObservedEdges};
 use coarse_to_fine::hypothesis::HypothesisRenderer;
-use coarse_to_fine::{CoarseToFine, variants};
+use coarse_to_fine::{CoarseToFine, CoarseToFineFamily};
+use track_api::Family;
 use criterion::{Criterion, criterion_group, criterion_main};
 use render::reference::ReferenceScene;
 use std::hint::black_box;
@@ -48,11 +49,11 @@ fn fixture() -> Fixture {
         Arc::new(frame.colour),
     );
     let model = &reference.model;
-    let keypoints = detector::keypoints::perfect_keypoints(model, &reference.state, &view, 0.95)
+    let keypoints = track_api::testing::perfect_keypoints(model, &reference.state, &view, 0.95)
         .unwrap_or_else(|e| panic!("{e}"));
     // distributions peaked one bin away from the truth: a start about 0.1 rad off
     let off: Vec<f64> = reference.state.iter().map(|&x| x + 0.1).collect();
-    let joint_distributions = Some(detector::joints::single_bin_distributions(
+    let joint_distributions = Some(track_api::testing::single_bin_distributions(
         model, &off, 0.01,
     ));
     let observation = Observation {
@@ -74,13 +75,14 @@ fn fixture() -> Fixture {
 /// A tracker of variant `id` with `rerender_px`, initialised and run for 10 frames (steady
 /// state).
 fn warm_tracker(f: &Fixture, id: &str, rerender_px: f64) -> CoarseToFine {
-    let mut params = variants()
+    let mut params = CoarseToFineFamily
+        .variants()
         .into_iter()
         .find(|v| v.id == id)
         .map(|v| v.params)
         .unwrap_or_else(|| panic!("variant {id}"));
     params.rerender_px = rerender_px;
-    let mut tracker = CoarseToFine::new(id, params);
+    let mut tracker = CoarseToFine::new(params).unwrap_or_else(|e| panic!("{e}"));
     let init = TrackerInit {
         model: Arc::new(f.reference.model.clone()),
         cameras: vec![Arc::clone(&f.observation.views[0].camera)],

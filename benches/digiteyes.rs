@@ -10,7 +10,7 @@
 //!   flexion apart, so every call has real work to do.
 //!
 //! Run: `cargo bench -p artrack-benches --bench digiteyes` (the per-frame median and p95 of a
-//! longer sequence come from `cargo run --release -p digiteyes --example sequence`).
+//! longer sequence come from `cargo run --release -p studies --example digiteyes_sequence`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use digiteyes::synthetic::{hand27_rig, hand27_start};
@@ -44,7 +44,7 @@ fn digiteyes_hand27_two_cameras(c: &mut Criterion) {
         .enumerate()
         .map(|(f, q)| rig.observe(f, f as f64 / 15.0, q).expect("render"))
         .collect();
-    let mut tracker = DigitEyes::new("digiteyes", Config::default()).expect("config");
+    let mut tracker = DigitEyes::new(Config::default()).expect("config");
     tracker
         .init(&rig.tracker_init(&states[0], 15.0))
         .expect("init");

@@ -4,12 +4,12 @@
 //! (`harness::track_scenario`), maps the estimated and the true state of every frame to the
 //! mouse pole (`digiteyes::MouseMapping`: base from the palm, height from the first finger's
 //! tip, thumb and fourth-finger buttons) and prints the coupling between the controlled degrees
-//! of freedom over the sequence's four phases (`digiteyes::analyse`), as Markdown or JSON.
+//! of freedom over the sequence's four phases (`harness::mouse::analyse`), as Markdown or JSON.
 
 use anyhow::{Context, Result};
 use clap::Args;
-use digiteyes::mouse::{MouseReport, PhaseReport, SeriesReport, Spread};
-use digiteyes::{MouseConfig, MouseMapping, MousePhases, MouseState};
+use digiteyes::{MouseConfig, MouseMapping, MouseState};
+use harness::mouse::{MousePhases, MouseReport, PhaseReport, SeriesReport, Spread};
 use serde_json::{Value, json};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -70,7 +70,7 @@ pub fn run(args: MouseArgs) -> Result<ExitCode> {
     let truth = to_mouse(&truth)?;
     let phases =
         MousePhases::from_boundaries_s(&args.phases_s, tracked.frame_rate_hz, truth.len())?;
-    let report = digiteyes::analyse(&estimated, &truth, &phases)?;
+    let report = harness::mouse::analyse(&estimated, &truth, &phases)?;
     let lost: Vec<usize> = (0..tracked.estimates.len())
         .filter(|&f| tracked.estimates[f].lost)
         .collect();

@@ -49,6 +49,10 @@ pub struct ListArgs {
     /// Suite file whose scenarios are listed.
     #[arg(long, default_value = DEFAULT_SUITE)]
     suite: PathBuf,
+    /// Print `{"trackers": [...], "scenarios": [...], "models": [...]}` as JSON: per tracker
+    /// its id, family, paper, inputs, estimates, parameters, reference flag, bodies and init.
+    #[arg(long)]
+    json: bool,
 }
 
 /// `artrack score`.
@@ -96,7 +100,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         threads: args.threads,
         out: args.out,
         resume: args.resume,
-        progress: !args.quiet,
+        progress: (!args.quiet).then(progress_callback),
     };
     let outcome = run_suite(&options)?;
     outln!(
@@ -133,37 +137,63 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The suite's progress as one bar on stderr.
+fn progress_callback() -> harness::Progress {
+    let bar = crate::progress::bar(0, "tracking");
+    harness::Progress::new(move |p| {
+        bar.set_length(p.frames_total);
+        bar.set_position(p.frames_done);
+        bar.set_message(format!("tracking (runs {}/{})", p.runs_done, p.runs_total));
+        if p.runs_done == p.runs_total {
+            bar.finish_and_clear();
+        }
+    })
+}
+
 pub fn list(args: ListArgs) -> Result<ExitCode> {
     let suite = Suite::load(&args.suite)?;
+    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;
+    let models = crate::kin::shipped_models()?;
+    if args.json {
+        let doc = serde_json::json!({
+            "trackers": registry.entries().iter().map(|e| &e.card).collect::<Vec<_>>(),
+            "scenarios": suite.scenarios.iter().map(|s| serde_json::json!({
+                "path": s.path,
+                "frames": s.frames,
+                "trackers": s.trackers,
+                "description": s.description,
+            })).collect::<Vec<_>>(),
+            "models": models,
+        });
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
+        return Ok(ExitCode::SUCCESS);
+    }
     outln!("scenarios in {} ({}):", suite.name, args.suite.display());
     for s in &suite.scenarios {
         outln!("  {}", s.path.display());
     }
-    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px);
     outln!("\ntrackers:");
     for e in registry.entries() {
-        let info = &e.info;
+        let card = &e.card;
         let tags = [
-            info.reference.then_some("reference baseline"),
-            Some(info.init.label()),
-            e.uses_detector().then_some("reads the simulated detector"),
+            card.reference.then(|| "reference baseline".to_string()),
+            Some(card.init.label().to_string()),
+            Some(format!("reads {}", card.inputs.label())),
+            Some(format!("estimates {}", card.estimates.label())),
         ];
-        let tags: Vec<&str> = tags.into_iter().flatten().collect();
-        let bodies = if info.bodies.is_empty() {
-            "any".to_string()
-        } else {
-            info.bodies.join(", ")
-        };
+        let tags: Vec<String> = tags.into_iter().flatten().collect();
         outln!(
-            "  {:<20} {}\n  {:<20} bodies: {bodies}; {}",
-            info.id,
-            info.paper,
+            "  {:<20} {} ({})\n  {:<20} bodies: {}; {}",
+            card.id,
+            card.paper,
+            card.summary,
             "",
+            card.bodies_label(),
             tags.join(", ")
         );
     }
     outln!("\nmodels:");
-    for m in crate::kin::shipped_models()? {
+    for m in &models {
         outln!("  {}", m.display());
     }
     Ok(ExitCode::SUCCESS)

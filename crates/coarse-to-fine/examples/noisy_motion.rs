@@ -187,7 +187,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ));
     }
     let only: Option<String> = env("VARIANT");
-    for variant in coarse_to_fine::variants() {
+    for variant in track_api::Family::variants(&coarse_to_fine::CoarseToFineFamily) {
         if only.as_ref().is_some_and(|id| id != variant.id) {
             continue;
         }
@@ -198,7 +198,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(px) = env("RERENDER_PX") {
             params.rerender_px = px;
         }
-        let mut tracker = CoarseToFine::new(variant.id, params);
+        let mut tracker = CoarseToFine::new(params)?;
         tracker.init(&TrackerInit {
             model: Arc::clone(&model),
             cameras: vec![Arc::clone(&camera)],

@@ -74,8 +74,9 @@ pub fn accepted_keypoints(
                     return None;
                 }
                 let [u, v] = d.pixel;
-                let depth =
-                    nearest_depth_around(&view.depth, d.pixel, params.keypoint_depth_window_px);
+                let depth = view.depth.as_deref().and_then(|depth| {
+                    nearest_depth_around(depth, d.pixel, params.keypoint_depth_window_px)
+                });
                 Some(KeypointObservation {
                     keypoint: d.keypoint,
                     link: keypoint.link,

@@ -1,10 +1,13 @@
 //! The tracker's parameters. Defaults follow Rauch et al. (2019) where the paper gives a
 //! value; the others are artrack's choices, documented with their reason.
 
+use track_api::ParamError;
 use vision::canny::CannyParams;
 
-/// Every tunable of the coarse-to-fine tracker.
-#[derive(Clone, Debug, PartialEq)]
+/// Every tunable of the coarse-to-fine tracker (serialised as reports and results.json print
+/// it; unknown fields are refused when a variant is made from data).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Params {
     /// Global edge weight `w_e` (eqs. 7-8): 0 = keypoints only, 1 = keypoints + edges.
     pub edge_weight: f64,
@@ -149,62 +152,109 @@ impl Default for Params {
 }
 
 impl Params {
-    /// The parameters as `name = value` strings, for `TrackerInfo::parameters`. The first,
-    /// `detector`, tells the harness that this tracker reads detector output (keypoints and
-    /// joint distributions), so that reports name the detector it was fed by.
-    pub fn report(&self) -> Vec<(String, String)> {
+    /// Checks every value; the error names the field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let non_negative = |field: &str, v: f64| {
+            ParamError::check(v.is_finite() && v >= 0.0, field, v, "use a finite, non-negative value")
+        };
+        let positive = |field: &str, v: f64| {
+            ParamError::check(v.is_finite() && v > 0.0, field, v, "use a finite, positive value")
+        };
+        non_negative("edge_weight", self.edge_weight)?;
+        ParamError::check(self.iterations >= 1, "iterations", self.iterations, "use at least 1")?;
+        ParamError::check(
+            self.init_samples >= 1,
+            "init_samples",
+            self.init_samples,
+            "sample at least 1 configuration",
+        )?;
+        ParamError::check(
+            (0.0..=1.0).contains(&self.min_keypoint_score),
+            "min_keypoint_score",
+            self.min_keypoint_score,
+            "use a score in [0, 1]",
+        )?;
+        ParamError::check(
+            self.edge_normal_tolerance_deg.is_finite()
+                && (0.0..=90.0).contains(&self.edge_normal_tolerance_deg),
+            "edge_normal_tolerance_deg",
+            self.edge_normal_tolerance_deg,
+            "use an angle in [0, 90] degrees",
+        )?;
+        positive("edge_reject_m", self.edge_reject_m)?;
+        positive("link_switch_m", self.link_switch_m)?;
+        positive("full_state_enter_m", self.full_state_enter_m)?;
+        ParamError::check(
+            self.full_state_leave_m.is_finite()
+                && self.full_state_leave_m >= self.full_state_enter_m,
+            "full_state_leave_m",
+            self.full_state_leave_m,
+            "use a distance at least full_state_enter_m (hysteresis)",
+        )?;
+        non_negative("damping_m", self.damping_m)?;
+        non_negative("keypoint_weight_on_edges", self.keypoint_weight_on_edges)?;
+        non_negative("temporal_prior_m", self.temporal_prior_m)?;
+        positive("max_step_rad", self.max_step_rad)?;
+        ParamError::check(
+            !self.palm_link.is_empty(),
+            "palm_link",
+            "\"\"",
+            "name the hand's root link (sdh2_palm_link)",
+        )?;
+        for (field, scale) in [
+            ("render_scale", self.render_scale),
+            ("coarse_render_scale", self.coarse_render_scale),
+            ("edge_stride", self.edge_stride),
+        ] {
+            ParamError::check(
+                (1..=16).contains(&scale),
+                field,
+                scale,
+                "use an integer from 1 to 16",
+            )?;
+        }
+        ParamError::check(
+            self.coarse_iterations <= self.iterations,
+            "coarse_iterations",
+            self.coarse_iterations,
+            "use at most `iterations`",
+        )?;
+        non_negative("rerender_px", self.rerender_px)?;
+        ParamError::check(
+            self.roi_margin_px <= 4096,
+            "roi_margin_px",
+            self.roi_margin_px,
+            "use a margin of at most 4096 px",
+        )?;
+        positive("depth_step_m", self.depth_step_m)?;
+        ParamError::check(
+            self.keypoint_depth_window_px <= 64,
+            "keypoint_depth_window_px",
+            self.keypoint_depth_window_px,
+            "use a window of at most 64 px",
+        )?;
+        positive("keypoint_gate_m", self.keypoint_gate_m)?;
+        positive("keypoint_gate_factor", self.keypoint_gate_factor)?;
+        positive("lost_keypoint_error_m", self.lost_keypoint_error_m)?;
         let c = &self.canny;
-        [
-            ("detector", "keypoints + joint distributions".to_string()),
-            ("w_e", self.edge_weight.to_string()),
-            ("iterations", self.iterations.to_string()),
-            ("init_samples", self.init_samples.to_string()),
-            ("min_keypoint_score", self.min_keypoint_score.to_string()),
-            (
-                "edge_normal_tolerance_deg",
-                self.edge_normal_tolerance_deg.to_string(),
-            ),
-            ("edge_reject_m", self.edge_reject_m.to_string()),
-            ("link_switch_m", self.link_switch_m.to_string()),
-            ("full_state_enter_m", self.full_state_enter_m.to_string()),
-            ("full_state_leave_m", self.full_state_leave_m.to_string()),
-            ("damping_m", self.damping_m.to_string()),
-            (
-                "keypoint_weight_on_edges",
-                self.keypoint_weight_on_edges.to_string(),
-            ),
-            ("temporal_prior_m", self.temporal_prior_m.to_string()),
-            ("max_step_rad", self.max_step_rad.to_string()),
-            ("palm_link", self.palm_link.clone()),
-            ("render_scale", self.render_scale.to_string()),
-            ("coarse_iterations", self.coarse_iterations.to_string()),
-            ("coarse_render_scale", self.coarse_render_scale.to_string()),
-            ("rerender_px", self.rerender_px.to_string()),
-            ("roi_margin_px", self.roi_margin_px.to_string()),
-            ("edge_stride", self.edge_stride.to_string()),
-            ("label_edges", self.label_edges.to_string()),
-            ("occluding_contours", self.occluding_contours.to_string()),
-            ("depth_step_m", self.depth_step_m.to_string()),
-            (
-                "keypoint_depth_window_px",
-                self.keypoint_depth_window_px.to_string(),
-            ),
-            (
-                "lost_keypoint_error_m",
-                self.lost_keypoint_error_m.to_string(),
-            ),
-            ("min_keypoints", self.min_keypoints.to_string()),
-            (
-                "canny",
-                format!(
-                    "sigma {} px, thresholds {} / {}",
-                    c.sigma_px, c.low_threshold, c.high_threshold
-                ),
-            ),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect()
+        ParamError::check(
+            c.sigma_px.is_finite(),
+            "canny.sigma_px",
+            c.sigma_px,
+            "use a finite sigma (<= 0 for no smoothing)",
+        )?;
+        ParamError::check(
+            c.low_threshold.is_finite() && c.low_threshold >= 0.0,
+            "canny.low_threshold",
+            c.low_threshold,
+            "use a non-negative gradient magnitude",
+        )?;
+        ParamError::check(
+            c.high_threshold.is_finite() && c.high_threshold >= c.low_threshold,
+            "canny.high_threshold",
+            c.high_threshold,
+            "use a magnitude at least canny.low_threshold",
+        )
     }
 
     /// The keypoint outlier gate.

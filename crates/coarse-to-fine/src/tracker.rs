@@ -43,9 +43,7 @@ use crate::switching::{Cue, LinkDistances, LinkRoles, Stage, Switching};
 use kinematics::{LinkId, Model, Poses};
 use seeded::Stream;
 use std::sync::Arc;
-use track_api::{
-    Estimate, InitProtocol, Observation, TrackError, Tracker, TrackerInfo, TrackerInit, View,
-};
+use track_api::{Estimate, Observation, TrackError, Tracker, TrackerInit, View};
 
 /// The body model this tracker is written for.
 pub const MODEL_NAME: &str = "kuka_lwr4_sdh2";
@@ -99,20 +97,27 @@ struct Run {
     cameras: Vec<CameraWork>,
 }
 
-/// The tracker. Make it with [`CoarseToFine::new`] or take a registered variant from
-/// [`crate::variants`].
+/// The tracker's name in its messages.
+const NAME: &str = "coarse_to_fine";
+
+/// The tracker. Make it with [`CoarseToFine::new`] or take a registered variant of
+/// [`crate::CoarseToFineFamily`].
 pub struct CoarseToFine {
-    id: String,
     params: Params,
     run: Option<Run>,
     report: FrameReport,
 }
 
 impl CoarseToFine {
-    /// A tracker called `id` with `params`.
-    pub fn new(id: impl Into<String>, params: Params) -> Self {
+    /// A tracker with `params` (refused, naming the field, if invalid).
+    pub fn new(params: Params) -> Result<Self, track_api::ParamError> {
+        params.validate()?;
+        Ok(Self::with_valid(params))
+    }
+
+    /// A tracker with `params` already validated.
+    pub(crate) fn with_valid(params: Params) -> Self {
         Self {
-            id: id.into(),
             params,
             run: None,
             report: FrameReport::default(),
@@ -136,23 +141,11 @@ impl CoarseToFine {
 }
 
 impl Tracker for CoarseToFine {
-    fn info(&self) -> TrackerInfo {
-        TrackerInfo {
-            id: self.id.clone(),
-            paper: "Rauch et al. 2019, coarse-to-fine robot tracking (keypoint + edge P2L, sampled initialisation)".to_string(),
-            bodies: vec![MODEL_NAME.to_string()],
-            init: InitProtocol::SelfInitialised,
-            reference: false,
-            parameters: self.params.report(),
-        }
-    }
-
     fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
         let model = Arc::clone(&init.model);
         if model.name() != MODEL_NAME {
             return Err(TrackError::Unsupported(format!(
-                "{} tracks the `{MODEL_NAME}` model only, not `{}`",
-                self.id,
+                "{NAME} tracks the `{MODEL_NAME}` model only, not `{}`",
                 model.name()
             )));
         }
@@ -162,7 +155,7 @@ impl Tracker for CoarseToFine {
         if init.cameras.is_empty() {
             return Err(TrackError::Unsupported(format!(
                 "{} needs at least one camera",
-                self.id
+                NAME
             )));
         }
         let links = model.links().len();
@@ -194,11 +187,11 @@ impl Tracker for CoarseToFine {
         let run = self
             .run
             .as_mut()
-            .ok_or_else(|| TrackError::Other(format!("{}: track called before init", self.id)))?;
+            .ok_or_else(|| TrackError::Other(format!("{}: track called before init", NAME)))?;
         if observation.views.len() != run.cameras.len() {
             return Err(TrackError::Unsupported(format!(
                 "{}: {} views but {} cameras at init",
-                self.id,
+                NAME,
                 observation.views.len(),
                 run.cameras.len()
             )));
@@ -215,7 +208,7 @@ impl Tracker for CoarseToFine {
             else {
                 return Err(TrackError::Unsupported(format!(
                     "{} initialises from joint-position distributions, but frame {} has none (use a detector that provides them)",
-                    self.id, observation.frame
+                    NAME, observation.frame
                 )));
             };
             let mut rng = Stream::new(run.seed, "coarse_to_fine/initial_samples");
@@ -227,7 +220,7 @@ impl Tracker for CoarseToFine {
                 params.init_samples,
                 &mut rng,
             )
-            .map_err(|e| TrackError::Other(format!("{}: {e}", self.id)))?;
+            .map_err(|e| TrackError::Other(format!("{}: {e}", NAME)))?;
             match select_sample(
                 &run.model,
                 samples,
@@ -252,7 +245,7 @@ impl Tracker for CoarseToFine {
         let Some(mut q) = run.state.clone() else {
             return Err(TrackError::Other(format!(
                 "{}: no state after initialisation",
-                self.id
+                NAME
             )));
         };
         report.stage = Some(run.switching.stage());
@@ -269,13 +262,13 @@ impl Tracker for CoarseToFine {
         if edges_wanted {
             run.model
                 .forward_into(&q, &mut run.poses)
-                .map_err(|e| TrackError::Diverged(format!("{}: {e}", self.id)))?;
+                .map_err(|e| TrackError::Diverged(format!("{}: {e}", NAME)))?;
             for (work, view) in run.cameras.iter_mut().zip(&observation.views) {
                 let rect = work
                     .hypothesis
                     .bounds(&view.camera, &run.poses, params.roi_margin_px)
                     .unwrap_or(vision::Rect::new(0, 0, 0, 0));
-                work.observed.detect(&view.colour, rect);
+                work.observed.detect(view.colour()?, rect);
                 report.observed_edge_pixels += work.observed.len();
             }
         }

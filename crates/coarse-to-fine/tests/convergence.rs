@@ -9,8 +9,8 @@
 //! the approach of weakly observed joints (a finger tip seen edge-on), hence tens of frames.
 
 use crate::fixtures::{observation, palm_error_m, scene, single_bin_distributions, tracker_init};
-use coarse_to_fine::{CoarseToFine, Params, variants};
-use track_api::{KeypointDetection, Tracker};
+use coarse_to_fine::{CoarseToFine, CoarseToFineFamily, Params};
+use track_api::{Family, KeypointDetection, Tracker};
 
 const OFFSETS: [f64; 14] = [
     0.12, -0.1, 0.15, 0.1, -0.12, 0.1, 0.15, 0.1, -0.1, 0.1, 0.1, -0.1, 0.1, 0.1,
@@ -35,7 +35,7 @@ fn track(params: Params, frames: usize) -> (Vec<f64>, CoarseToFine) {
             ..k.clone()
         })
         .collect();
-    let mut tracker = CoarseToFine::new("test", params);
+    let mut tracker = CoarseToFine::new(params).unwrap_or_else(|e| panic!("{e}"));
     tracker
         .init(&tracker_init(&s.model, &s.view, 3))
         .unwrap_or_else(|e| panic!("{e}"));
@@ -63,7 +63,8 @@ fn max_joint_error(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn params_of(id: &str) -> Params {
-    variants()
+    CoarseToFineFamily
+        .variants()
         .into_iter()
         .find(|v| v.id == id)
         .map(|v| v.params)

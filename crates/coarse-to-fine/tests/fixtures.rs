@@ -45,14 +45,13 @@ pub fn scene() -> &'static Scene {
 /// Detections at the true projections of `state`'s keypoints, with the depth image's readings;
 /// hidden keypoints score 0.3 (below the tracker's 0.5 cut).
 pub fn perfect_keypoints(model: &Model, state: &[f64], view: &View) -> Vec<KeypointDetection> {
-    detector::keypoints::perfect_keypoints(model, state, view, 0.3)
-        .unwrap_or_else(|e| panic!("{e}"))
+    track_api::testing::perfect_keypoints(model, state, view, 0.3).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Distributions with all mass in the 60-bin bin holding each value of `centre` (so samples
 /// land within 6 degrees of it).
 pub fn single_bin_distributions(model: &Model, centre: &[f64]) -> JointDistributions {
-    detector::joints::single_bin_distributions(model, centre, 0.0)
+    track_api::testing::single_bin_distributions(model, centre, 0.0)
 }
 
 pub fn observation(

@@ -1,5 +1,6 @@
 //! Integration tests of the coarse-to-fine tracker (one binary; see the modules).
 
+mod conformance;
 mod convergence;
 mod fixtures;
 mod model_edges;

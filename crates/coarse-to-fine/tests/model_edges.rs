@@ -39,7 +39,7 @@ fn model_edges_sit_on_the_rendered_silhouette() {
     );
     // the observed (noise-free) render of the same state shows the same surface there (the
     // body alone is rendered for the hypothesis; nothing stands in front of the robot)
-    let depth = &s.view.depth;
+    let depth = s.view.depth().expect("depth");
     let poses = s
         .model
         .forward(&s.reference.state)

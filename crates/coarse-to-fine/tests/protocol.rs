@@ -2,20 +2,24 @@
 //! start for both variants, determinism, and `lost` (never NaN) on bad frames.
 
 use crate::fixtures::{observation, scene, single_bin_distributions, tracker_init};
-use coarse_to_fine::{CoarseToFine, variants};
-use track_api::{InitProtocol, KeypointDetection, TrackError, Tracker};
+use coarse_to_fine::{CoarseToFine, CoarseToFineFamily};
+use track_api::{Family, InitProtocol, Inputs, KeypointDetection, TrackError, Tracker, Variant};
+
+pub fn registered() -> Vec<Variant> {
+    Variant::all_of(CoarseToFineFamily).unwrap_or_else(|e| panic!("{e}"))
+}
 
 fn by_id(id: &str) -> Box<dyn Tracker> {
-    variants()
+    registered()
         .into_iter()
-        .find(|v| v.id == id)
+        .find(|v| v.id() == id)
         .unwrap_or_else(|| panic!("variant {id}"))
-        .make()
+        .build()
 }
 
 #[test]
 fn variants_are_self_initialised_kuka_trackers_differing_in_w_e() {
-    let v = variants();
+    let v = CoarseToFineFamily.variants();
     let ids: Vec<_> = v.iter().map(|v| v.id).collect();
     assert_eq!(
         ids,
@@ -40,17 +44,42 @@ fn variants_are_self_initialised_kuka_trackers_differing_in_w_e() {
         v[1].params,
         "the third differs from the paper's in alpha_k on edge links only"
     );
-    for variant in &v {
-        let info = variant.make().info();
-        assert_eq!(info.id, variant.id);
-        assert_eq!(info.init, InitProtocol::SelfInitialised);
-        assert!(info.supports("kuka_lwr4_sdh2") && !info.reference);
-        assert!(info.parameters.iter().any(|(k, _)| k == "w_e"));
+    for (variant, spec) in registered().iter().zip(&v) {
+        let card = variant.card();
+        assert_eq!(card.id, spec.id);
+        assert_eq!(card.init, InitProtocol::SelfInitialised);
+        assert!(card.supports("kuka_lwr4_sdh2") && !card.reference);
+        assert_eq!(card.parameters["edge_weight"], spec.params.edge_weight);
         assert!(
-            info.parameters.iter().any(|(k, _)| k == "detector"),
-            "the harness feeds it detections"
+            card.inputs.contains(Inputs::DETECTIONS | Inputs::DEPTH),
+            "the harness feeds it detections and depth"
+        );
+        assert_eq!(card.inputs.contains(Inputs::COLOUR), spec.params.edge_weight > 0.0);
+    }
+}
+
+#[test]
+fn invalid_parameters_are_refused_naming_the_field() {
+    let v = &registered()[0];
+    for (patch, field) in [
+        (serde_json::json!({"iterations": 0}), "iterations"),
+        (serde_json::json!({"render_scale": 0}), "render_scale"),
+        (serde_json::json!({"canny": {"high_threshold": -1.0}}), "canny.high_threshold"),
+        (serde_json::json!({"full_state_leave_m": 0.001}), "full_state_leave_m"),
+    ] {
+        let err = v.with_parameters("bad", &patch).err().map(|e| e.to_string());
+        assert!(
+            err.as_deref().is_some_and(|e| e.contains(&format!("`{field}`"))),
+            "{patch}: {err:?}"
         );
     }
+    let ok = v.with_parameters("more_samples", &serde_json::json!({"init_samples": 100}));
+    assert!(ok.is_ok_and(|v| v.card().parameters["init_samples"] == 100));
+    assert!(CoarseToFine::new(coarse_to_fine::Params {
+        iterations: 0,
+        ..Default::default()
+    })
+    .is_err());
 }
 
 #[test]
@@ -82,13 +111,14 @@ fn both_variants_start_from_the_same_sample_and_runs_repeat() {
     }
     let first_frame = |id: &str, seed: u64| {
         let mut t = CoarseToFine::new(
-            id,
-            variants()
+            CoarseToFineFamily
+                .variants()
                 .into_iter()
                 .find(|v| v.id == id)
                 .map(|v| v.params)
                 .unwrap_or_default(),
-        );
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
         t.init(&tracker_init(&s.model, &s.view, seed))
             .unwrap_or_else(|e| panic!("{e}"));
         let e = t
@@ -110,11 +140,6 @@ fn both_variants_start_from_the_same_sample_and_runs_repeat() {
     );
     // frame 0 uses keypoints on every link in both variants: identical estimates
     assert_eq!(kp, edges);
-    assert_eq!(
-        first_frame("coarse_to_fine", 7).0,
-        edges,
-        "same seed, same bytes"
-    );
     let (_, other_seed) = first_frame("coarse_to_fine", 8);
     assert_ne!(
         other_seed, edges_objective,

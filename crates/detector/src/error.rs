@@ -31,4 +31,13 @@ pub enum DetectorError {
         /// How to fix it.
         fix: &'static str,
     },
+    /// A view has no depth image (the simulated detector reads each keypoint's depth).
+    #[error(
+        "detector input: view {camera} has no depth image (hand the detector full views, as \
+         rendered)"
+    )]
+    MissingDepth {
+        /// The camera's index.
+        camera: usize,
+    },
 }

@@ -73,37 +73,6 @@ pub fn distributions(
     }
 }
 
-/// Noise-free distributions for tests, examples and benches: one row per state parameter of
-/// `model` (in layout order), 60 bins on [-pi, pi), score 1 in the bin holding `centres[i]`
-/// and `floor` in every other bin.
-pub fn single_bin_distributions(
-    model: &kinematics::Model,
-    centres: &[f64],
-    floor: f64,
-) -> JointDistributions {
-    const BINS: usize = 60;
-    let scores = centres
-        .iter()
-        .map(|&x| {
-            let b = ((x + PI).rem_euclid(TAU) / TAU * BINS as f64) as usize;
-            (0..BINS)
-                .map(|i| if i == b.min(BINS - 1) { 1.0 } else { floor })
-                .collect()
-        })
-        .collect();
-    JointDistributions {
-        params: model
-            .layout()
-            .params()
-            .iter()
-            .map(|p| p.name.clone())
-            .collect(),
-        lower: -PI,
-        upper: PI,
-        scores,
-    }
-}
-
 /// The modes of one row from the true value and the row's two standard draws.
 pub fn modes_of(
     params: &JointDistributionParams,
@@ -193,21 +162,6 @@ mod tests {
 
     fn bin_of(x: f64, bins: usize) -> usize {
         (((wrap_angle(x) + PI) / TAU * bins as f64) as usize).min(bins - 1)
-    }
-
-    #[test]
-    fn single_bin_rows_peak_at_their_centre() {
-        let model =
-            kinematics::load_model(kinematics::testing::robots_dir().join("kuka_lwr4.dh.toml"))
-                .unwrap_or_else(|e| panic!("{e}"));
-        let centres = [0.0, -3.0, 3.1, 1.0, -1.0, 0.5, 2.0];
-        let d = single_bin_distributions(&model, &centres, 0.01);
-        assert_eq!(d.params.len(), 7);
-        for (row, &x) in d.scores.iter().zip(&centres) {
-            assert_eq!(row.len(), 60);
-            assert_eq!(argmax(row), bin_of(x, 60), "{x}");
-            assert_eq!(row.iter().filter(|&&s| s == 0.01).count(), 59);
-        }
     }
 
     #[test]

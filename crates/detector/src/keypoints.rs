@@ -23,13 +23,13 @@ use crate::FrameKey;
 use crate::params::KeypointParams;
 use crate::truth::{CameraTruth, KeypointTruth};
 use seeded::Stream;
-use track_api::{KeypointDetection, View};
+use track_api::KeypointDetection;
 use vision::DepthImage;
 
 /// The detections of one camera, in model keypoint order.
 pub fn detect_camera(
     params: &KeypointParams,
-    view: &View,
+    observed_depth: &DepthImage,
     truth: &CameraTruth,
     key: &FrameKey,
     camera: usize,
@@ -44,7 +44,7 @@ pub fn detect_camera(
                 params,
                 k,
                 kp,
-                &view.depth,
+                observed_depth,
                 &truth.distractor_pixels,
                 &mut rng,
             )
@@ -130,7 +130,7 @@ pub fn detect_keypoint(
         keypoint,
         pixel,
         score,
-        depth_m: depth_reading(observed_depth, pixel),
+        depth_m: vision::image::depth_reading(observed_depth, pixel),
     })
 }
 
@@ -149,47 +149,6 @@ fn outlier_pixel(
     }
 }
 
-/// The observed depth at the pixel nearest `pixel`, `None` where there is no return.
-pub fn depth_reading(depth: &DepthImage, pixel: [f64; 2]) -> Option<f64> {
-    depth
-        .get(pixel[0].round() as i64, pixel[1].round() as i64)
-        .copied()
-        .filter(|z| *z > 0.0 && z.is_finite())
-        .map(f64::from)
-}
-
-/// Noise-free detections, for tests, examples and benches: every keypoint of `model` at raw
-/// state `state` that projects into `view`, at its true pixel, scored 0.95 where the depth
-/// image shows it and `hidden_score` where something is in front (1 cm tolerance), with the
-/// observed depth reading at the pixel. Like [`crate::SimulatedDetector`] it reads the true
-/// state; trackers never depend on this crate.
-pub fn perfect_keypoints(
-    model: &kinematics::Model,
-    state: &[f64],
-    view: &View,
-    hidden_score: f64,
-) -> Result<Vec<KeypointDetection>, kinematics::StateError> {
-    let poses = model.forward(state)?;
-    let world: Vec<_> = model
-        .keypoints()
-        .iter()
-        .map(|k| poses.point_in_world(k.link, &k.point_in_link))
-        .collect();
-    Ok(
-        render::keypoint_views(&view.camera, &world, &view.depth, 0.01)
-            .into_iter()
-            .enumerate()
-            .filter(|(_, v)| v.in_image)
-            .map(|(k, v)| KeypointDetection {
-                keypoint: k,
-                pixel: v.pixel,
-                score: if v.visible { 0.95 } else { hidden_score },
-                depth_m: depth_reading(&view.depth, v.pixel),
-            })
-            .collect(),
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -206,15 +165,6 @@ mod tests {
             occluded_fraction,
             self_occluded_fraction: 0.0,
         }
-    }
-
-    #[test]
-    fn depth_comes_from_the_observed_image() {
-        let mut depth = DepthImage::new(10, 10, 0.8);
-        *depth.at_mut(3, 4) = 0.0;
-        assert_eq!(depth_reading(&depth, [5.2, 5.4]), Some(f64::from(0.8f32)));
-        assert_eq!(depth_reading(&depth, [3.4, 3.6]), None);
-        assert_eq!(depth_reading(&depth, [30.0, 3.0]), None);
     }
 
     #[test]

@@ -117,15 +117,16 @@ impl Detector for SimulatedDetector {
             .zip(&truth.cameras)
             .enumerate()
             .map(|(camera, (view, camera_truth))| {
-                keypoints::detect_camera(
+                let depth = view.depth.as_deref().ok_or(DetectorError::MissingDepth { camera })?;
+                Ok(keypoints::detect_camera(
                     &self.params.keypoints,
-                    view,
+                    depth,
                     camera_truth,
                     &frame.key,
                     camera,
-                )
+                ))
             })
-            .collect();
+            .collect::<Result<_, DetectorError>>()?;
         let joint_distributions = self
             .params
             .joints

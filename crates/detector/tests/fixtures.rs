@@ -37,9 +37,9 @@ pub fn view_with_depth(depth: DepthImage) -> View {
     let (w, h) = depth.size();
     View {
         camera: Arc::new(camera()),
-        depth: Arc::new(depth),
-        colour: Arc::new(Rgb8::new(w, h, [128; 3])),
-        grey: Arc::new(GrayF32::new(w, h, 0.5)),
+        depth: Some(Arc::new(depth)),
+        colour: Some(Arc::new(Rgb8::new(w, h, [128; 3]))),
+        grey: Some(Arc::new(GrayF32::new(w, h, 0.5))),
     }
 }
 

@@ -43,15 +43,13 @@ pub enum DigitEyesError {
         /// What differs and what was expected.
         detail: String,
     },
-    /// A configuration value is out of range.
-    #[error("DigitEyes configuration: {field} = {value} is invalid; {fix}")]
-    Config {
-        /// The field.
-        field: &'static str,
-        /// The value, as text.
-        value: String,
-        /// What a valid value looks like.
-        fix: &'static str,
+    /// The body is not one DigitEyes is set up for.
+    #[error(
+        "DigitEyes tracks the bodies hand27 and mouse_hand, not \"{model}\"; run it on a hand scenario"
+    )]
+    UnsupportedBody {
+        /// The model's name.
+        model: String,
     },
     /// A named keypoint or joint the 3D-mouse mapping needs is not in the model.
     #[error("3D mouse: model \"{model}\" has no {kind} named \"{name}\"; {fix}")]
@@ -64,25 +62,5 @@ pub enum DigitEyesError {
         name: String,
         /// What to do.
         fix: String,
-    },
-    /// Estimated and true mouse sequences differ in length.
-    #[error(
-        "3D mouse analysis: {estimated} estimated frames but {truth} true frames; pass one state per frame for both"
-    )]
-    MouseLengths {
-        /// Estimated frames.
-        estimated: usize,
-        /// True frames.
-        truth: usize,
-    },
-    /// The phase boundaries of a 3D-mouse sequence are not increasing times inside it.
-    #[error(
-        "3D mouse phases: boundaries {boundaries_s:?} s must be three increasing times between 0 and the sequence length {length_s:.2} s (e.g. 2.6,4.6,6.6 for scenarios/mouse_hand_3d_mouse.toml)"
-    )]
-    MousePhases {
-        /// The boundaries given (s).
-        boundaries_s: Vec<f64>,
-        /// The sequence length (s).
-        length_s: f64,
     },
 }

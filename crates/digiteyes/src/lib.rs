@@ -10,26 +10,18 @@
 //! | [`occlusion`] | 2 | self-occlusion in the predicted configuration, by analytic ray casting |
 //! | [`residual`] | 5.1, 5.3 | link and tip residuals of all cameras and their Jacobian (eqs. 3, 6-10) |
 //! | [`solve`] | 5.2 | Gauss-Newton with the constant diagonal stabiliser S (eq. 5), raw or tangent |
-//! | [`tracker`] | 5 | [`DigitEyes`], the `track_api::Tracker`, its [`Config`] and the [`variants`] |
-//! | [`mouse`] | 6.1 | the mouse-pole mapping and the coupling analysis over the paper's four phases |
-//! | [`synthetic`] | 6 | rendered test observations (two-camera hand, table-top mouse hand) |
+//! | [`tracker`] | 5 | [`DigitEyes`], the `track_api::Tracker`, its [`Config`] and [`DigitEyesFamily`] |
+//! | [`mouse`] | 6.1 | the mouse-pole mapping (the coupling analysis is `harness::mouse`) |
+//! | `synthetic` | 6 | rendered test observations (two-camera hand, table-top mouse hand); feature `testing` |
 //!
 //! The tracker sees only the grey images of an `Observation` (no depth, no segmentation, no
 //! ground truth); its protocol is the paper's known start (`InitProtocol::GroundTruthStart`).
 //!
 //! # Registering the variants
 //!
-//! [`variants`] returns one factory per variant (`digiteyes`, `digiteyes_1cam`,
-//! `digiteyes_tangent`; see [`tracker::variant_list`]); each factory makes a fresh,
-//! uninitialised tracker:
-//!
-//! ```
-//! for make in digiteyes::variants() {
-//!     let tracker = make();
-//!     let info = tracker.info();
-//!     assert!(info.supports("hand27") && info.supports("mouse_hand"));
-//! }
-//! ```
+//! [`DigitEyesFamily`] is the crate's `track_api::Family`: its variants (`digiteyes`,
+//! `digiteyes_1cam`, `digiteyes_tangent`) carry a validated [`Config`] and build fresh,
+//! uninitialised trackers; the `trackers` registry lists it.
 //!
 //! # What the method needs
 //!
@@ -46,46 +38,15 @@
 //! * two or more cameras for the 27-DOF hand (one camera leaves depth along its line of sight
 //!   poorly constrained).
 //!
-//! # Measured on the harness
+//! Measured accuracy and time per frame on the harness's hand scenarios, with the commands
+//! that produced them, are in results/digiteyes.md.
 //!
-//! `artrack run --trackers digiteyes,digiteyes_1cam,oracle,frozen --scenarios
-//! hand27_two_cameras,hand27_two_cameras_noisy,hand27_two_cameras_occluder,mouse_hand_3d_mouse
-//! --threads 1` (release build, one core of a shared 2-core machine; mean joint error, mean
-//! palm error, median / p95 time per frame):
+//! # What this room may touch
 //!
-//! | scenario | `digiteyes` (two cameras) | `digiteyes_1cam` |
-//! |---|---|---|
-//! | `hand27_two_cameras` | 0.49 deg, 0.28 mm, 0.72 / 0.76 ms | 4.2 deg, 7.7 mm, 0.37 / 0.40 ms |
-//! | `hand27_two_cameras_noisy` | 0.52 deg, 0.32 mm, 0.75 / 0.80 ms | 2.2 deg, 4.3 mm, 0.40 / 0.43 ms |
-//! | `hand27_two_cameras_occluder` | 0.68 deg, 0.41 mm, 0.72 / 0.75 ms | 12.2 deg, 37 mm, lost (palm > 5 cm) from frame 96 |
-//! | `mouse_hand_3d_mouse` (one camera) | 0.35 deg, 0.22 mm, 0.12 / 0.13 ms | the same |
-//!
-//! The occluder scenario's board crosses the first camera's view of the hand over frames
-//! 66-84 and the second's over 100-116, hiding up to 48 % of the hand's pixels of both views
-//! together. With two cameras the error rises to at most 2.5 degrees and 3.8 mm (frame 106)
-//! and the track recovers as soon as the board has passed; with the first camera only, the
-//! palm jumps by 2 cm when the board covers the hand (frame 72), the tracker flags the track
-//! lost from frame 74, its palm is more than 5 cm off from frame 96, and it does not recover.
-//! `hand27_two_cameras_occluder_both` moves a wide board close in front of the hand so that
-//! it hides the hand from both cameras at once (both views over 80 % hidden on frames 85-96,
-//! each wholly hidden for about 40 frames): there the paper's method loses the track with two
-//! cameras too. The palm error is under 1 mm until frame 79, jumps to 3 cm over frames 80-82
-//! as the second view closes, stays at 2-3.5 cm while neither camera sees the hand, and grows
-//! to 5-7 cm from frame 108, after the board has passed; it does not recover (7.7 deg, 26 mm mean over the
-//! sequence; `artrack run --trackers digiteyes --scenarios hand27_two_cameras_occluder_both`).
-//! Over five noise seeds of `hand27_two_cameras_noisy` (`--seeds 5`) two cameras stay at
-//! 0.52-0.55 degrees and 0.30-0.32 mm, one camera ranges from 2.2 to 12.1 degrees and 4 to
-//! 13 mm: with one camera the fingers' depth is weakly observed and each seed drifts its own
-//! way.
-//! Other engineers' jobs on the shared machine can add a few ms to single frames (p95 up to
-//! 4.8 ms in one run of the same command).
-//!
-//! `cargo run --release -p digiteyes --example sequence -- hand 300` measures accuracy and
-//! time per frame on [`synthetic::hand27_rig`] (see the example's docs for noise, occluder,
-//! resolution and parameter overrides), `... -- mouse 500` the 3D-mouse coupling report.
-//!
-//! This crate depends on kinematics, vision, track-api and render (for test images only) and
-//! never on the scene crate.
+//! This crate depends on kinematics, vision, track-api, render (for its test rig only) and
+//! seeded; never on scene, detector, eval or harness (the trackers crate's dependency test
+//! fails if it does), so it cannot name a ground-truth type. The synthetic rig
+//! ([`synthetic`], feature `testing`) renders known states for its own tests and benches.
 
 pub mod error;
 pub mod features;
@@ -95,12 +56,13 @@ pub mod mouse;
 pub mod occlusion;
 pub mod residual;
 pub mod solve;
+#[cfg(feature = "testing")]
 pub mod synthetic;
 pub mod tracker;
 
 pub use error::DigitEyesError;
 pub use features::{FeatureModel, LinkFeature, TipFeature};
 pub use measure::{Contrast, LineMeasurement, MeasureSettings, TipMeasurement, ViewMeasurements};
-pub use mouse::{MouseConfig, MouseMapping, MousePhases, MouseReport, MouseState, Phase, analyse};
+pub use mouse::{MouseConfig, MouseMapping, MouseState};
 pub use solve::Stabiliser;
-pub use tracker::{CameraUse, Config, DigitEyes, Factory, FrameReport, Variant, variants};
+pub use tracker::{CameraUse, Config, DigitEyes, DigitEyesFamily, FrameReport};

@@ -52,7 +52,8 @@ pub const MAX_LINE_TURN_DEG: f64 = 30.0;
 const OCCLUSION_PROBE_PX: f64 = 1.5;
 
 /// The expected brightness of the body against what surrounds it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Contrast {
     /// The body is brighter than the background: edges darken going outwards.
     Brighter,
@@ -88,7 +89,8 @@ impl Contrast {
 }
 
 /// How a slice's intensity profile is differentiated before the peak search.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Differences {
     /// Central differences `(p[i + 1] - p[i - 1]) / 2` at the samples
     /// (`vision::profile::derivative`).
@@ -100,7 +102,8 @@ pub enum Differences {
 }
 
 /// Parameters of the local trackers.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MeasureSettings {
     /// How far beyond (and inside) a predicted edge the search reaches, at most (px).
     pub search_window_px: f64,

@@ -34,7 +34,8 @@ use kinematics::{BaseKind, Model, ParamKind, Poses, StateError, StateLayout, Wrt
 
 /// The diagonal of `S`, per kind of state column (px^2 per unit^2: a value `s` makes moving
 /// that column by `1 / sqrt(s)` units cost as much as a 1 px residual).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Stabiliser {
     /// Joint angles and a planar base's yaw (px^2 / rad^2).
     pub angle: f64,

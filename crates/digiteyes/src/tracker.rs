@@ -34,9 +34,12 @@ use crate::residual::{ResidualContext, link_point_fractions};
 use crate::solve::{GaussNewton, SolveReport, SolveSettings, Stabiliser};
 use kinematics::{Camera, Model, Poses, Wrt};
 use std::sync::Arc;
+use serde::{Deserialize, Serialize};
 use track_api::{
-    Estimate, InitProtocol, Observation, TrackError, Tracker, TrackerInfo, TrackerInit,
+    Estimate, Estimates, Family, FamilyCard, InitProtocol, Inputs, Observation, ParamError,
+    TrackError, Tracker, TrackerInit, VariantSpec,
 };
+use vision::GrayF32;
 use vision::profile::Polarity;
 
 /// The paper, as reports name it.
@@ -45,7 +48,8 @@ pub const PAPER: &str = "Rehg & Kanade 1993, DigitEyes";
 pub const BODIES: [&str; 2] = ["hand27", "mouse_hand"];
 
 /// Which of the harness's cameras a variant uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum CameraUse {
     /// Every camera, residuals concatenated (section 5.3).
     All,
@@ -53,8 +57,10 @@ pub enum CameraUse {
     First,
 }
 
-/// Everything that can be tuned.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Everything that can be tuned (serialised as reports and results.json print it; unknown
+/// fields are refused when a variant is made from data).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Config {
     /// Which cameras to use.
     pub cameras: CameraUse,
@@ -79,8 +85,8 @@ pub struct Config {
     /// The diagonal stabiliser `S` of eq. 5.
     pub stabiliser: Stabiliser,
     /// Residual rows beyond this (px) are down-weighted with the Huber loss (a mismeasured
-    /// feature pulls less); `f64::INFINITY` for the paper's plain least squares.
-    pub huber_px: f64,
+    /// feature pulls less); `None` for the paper's plain least squares.
+    pub huber_px: Option<f64>,
     /// Points along each link axis where link residuals are taken (2: its two ends).
     pub link_residual_points: usize,
     /// Below this share of predicted features measured, the frame is reported lost.
@@ -102,7 +108,7 @@ impl Default for Config {
             contrast: Contrast::Auto,
             self_occlusion: true,
             stabiliser: Stabiliser::default(),
-            huber_px: 1.0,
+            huber_px: Some(1.0),
             link_residual_points: 2,
             lost_min_found_fraction: 0.3,
             lost_max_rms_px: 3.0,
@@ -111,128 +117,127 @@ impl Default for Config {
 }
 
 impl Config {
-    /// Checks every value.
-    pub fn validate(&self) -> Result<(), DigitEyesError> {
-        let bad = |field, value: String, fix| Err(DigitEyesError::Config { field, value, fix });
+    /// Checks every value; the error names the field (dotted for nested ones).
+    pub fn validate(&self) -> Result<(), ParamError> {
         let m = &self.measure;
-        if !(m.search_window_px.is_finite() && m.search_window_px >= 1.0) {
-            return bad(
-                "search_window_px",
-                m.search_window_px.to_string(),
-                "use at least 1 px",
-            );
-        }
-        if m.slices_per_link < 2 {
-            return bad(
-                "slices_per_link",
-                m.slices_per_link.to_string(),
-                "a line needs at least 2 slices",
-            );
-        }
-        if m.tip_rays < 2 {
-            return bad(
-                "tip_rays",
-                m.tip_rays.to_string(),
-                "a tip needs at least 2 rays",
-            );
-        }
-        if !(m.min_gradient.is_finite() && m.min_gradient >= 0.0) {
-            return bad(
-                "min_gradient",
-                m.min_gradient.to_string(),
-                "use a non-negative grey-level slope",
-            );
-        }
-        if !(m.line_outlier_px.is_finite() && m.line_outlier_px > 0.0) {
-            return bad(
-                "line_outlier_px",
-                m.line_outlier_px.to_string(),
-                "use a positive distance in pixels",
-            );
-        }
-        if self.iterations == 0 || self.measurement_passes == 0 {
-            return bad(
-                "iterations / measurement_passes",
-                format!("{} / {}", self.iterations, self.measurement_passes),
-                "both must be at least 1",
-            );
-        }
+        ParamError::check(
+            m.search_window_px.is_finite() && m.search_window_px >= 1.0,
+            "measure.search_window_px",
+            m.search_window_px,
+            "use at least 1 px",
+        )?;
+        ParamError::check(
+            m.search_window_radii.is_finite() && m.search_window_radii > 0.0,
+            "measure.search_window_radii",
+            m.search_window_radii,
+            "use a positive number of projected radii",
+        )?;
+        ParamError::check(
+            m.slices_per_link >= 2,
+            "measure.slices_per_link",
+            m.slices_per_link,
+            "a line needs at least 2 slices",
+        )?;
+        ParamError::check(
+            m.tip_rays >= 2,
+            "measure.tip_rays",
+            m.tip_rays,
+            "a tip needs at least 2 rays",
+        )?;
+        ParamError::check(
+            m.min_gradient.is_finite() && m.min_gradient >= 0.0,
+            "measure.min_gradient",
+            m.min_gradient,
+            "use a non-negative grey-level slope",
+        )?;
+        ParamError::check(
+            m.line_outlier_px.is_finite() && m.line_outlier_px > 0.0,
+            "measure.line_outlier_px",
+            m.line_outlier_px,
+            "use a positive distance in pixels",
+        )?;
+        ParamError::check(
+            m.min_link_length_px.is_finite() && m.min_link_length_px >= 0.0,
+            "measure.min_link_length_px",
+            m.min_link_length_px,
+            "use a non-negative length in pixels",
+        )?;
+        ParamError::check(
+            (0.0..=1.0).contains(&m.min_foreshortening),
+            "measure.min_foreshortening",
+            m.min_foreshortening,
+            "use a sine in [0, 1]",
+        )?;
+        ParamError::check(
+            m.max_width_change.is_finite() && m.max_width_change > 0.0,
+            "measure.max_width_change",
+            m.max_width_change,
+            "use a positive fraction of the predicted width",
+        )?;
+        ParamError::check(
+            self.iterations >= 1,
+            "iterations",
+            self.iterations,
+            "use at least 1",
+        )?;
+        ParamError::check(
+            self.measurement_passes >= 1,
+            "measurement_passes",
+            self.measurement_passes,
+            "use at least 1",
+        )?;
+        ParamError::check(
+            self.step_tolerance.is_finite() && self.step_tolerance >= 0.0,
+            "step_tolerance",
+            self.step_tolerance,
+            "use a non-negative step",
+        )?;
+        ParamError::check(
+            self.cost_tolerance.is_finite() && self.cost_tolerance >= 0.0,
+            "cost_tolerance",
+            self.cost_tolerance,
+            "use a non-negative fraction",
+        )?;
         let s = &self.stabiliser;
-        if ![s.angle, s.translation, s.quaternion, s.rotation]
-            .iter()
-            .all(|v| v.is_finite() && *v > 0.0)
-        {
-            return bad(
-                "stabiliser",
-                format!("{s:?}"),
+        for (field, value) in [
+            ("stabiliser.angle", s.angle),
+            ("stabiliser.translation", s.translation),
+            ("stabiliser.quaternion", s.quaternion),
+            ("stabiliser.rotation", s.rotation),
+        ] {
+            ParamError::check(
+                value.is_finite() && value > 0.0,
+                field,
+                value,
                 "every diagonal entry of S must be positive (it makes J^T J + S invertible)",
-            );
+            )?;
         }
-        if self.huber_px.is_nan() || self.huber_px <= 0.0 {
-            return bad(
+        if let Some(h) = self.huber_px {
+            ParamError::check(
+                h.is_finite() && h > 0.0,
                 "huber_px",
-                self.huber_px.to_string(),
-                "use a positive residual in pixels (f64::INFINITY for plain least squares)",
-            );
+                h,
+                "use a positive residual in pixels (null for plain least squares)",
+            )?;
         }
-        if self.link_residual_points < 2 {
-            return bad(
-                "link_residual_points",
-                self.link_residual_points.to_string(),
-                "use at least 2 points per link axis",
-            );
-        }
-        Ok(())
-    }
-
-    /// The parameters as name = value strings, for reports.
-    pub fn parameters(&self) -> Vec<(String, String)> {
-        let m = &self.measure;
-        let s = &self.stabiliser;
-        [
-            ("cameras", format!("{:?}", self.cameras).to_lowercase()),
-            (
-                "rotation_parameterisation",
-                match self.wrt {
-                    Wrt::Raw => "raw quaternion (eq. 10)".to_string(),
-                    Wrt::Tangent => "tangent rotation vector".to_string(),
-                },
-            ),
-            ("iterations", self.iterations.to_string()),
-            ("measurement_passes", self.measurement_passes.to_string()),
-            ("search_window_px", m.search_window_px.to_string()),
-            ("search_window_radii", m.search_window_radii.to_string()),
-            ("slices_per_link", m.slices_per_link.to_string()),
-            ("tip_rays", m.tip_rays.to_string()),
-            ("min_gradient_per_px", m.min_gradient.to_string()),
-            ("line_outlier_px", m.line_outlier_px.to_string()),
-            ("min_foreshortening", m.min_foreshortening.to_string()),
-            ("max_width_change", m.max_width_change.to_string()),
-            ("differences", format!("{:?}", m.differences).to_lowercase()),
-            ("contrast", self.contrast.name().to_string()),
-            ("self_occlusion", if self.self_occlusion { "analytic" } else { "ignored" }.to_string()),
-            (
-                "stabiliser_S",
-                format!(
-                    "angle {} px^2/rad^2, translation {} px^2/m^2, quaternion {} px^2, rotation {} px^2/rad^2",
-                    s.angle, s.translation, s.quaternion, s.rotation
-                ),
-            ),
-            (
-                "huber_px",
-                if self.huber_px.is_finite() {
-                    self.huber_px.to_string()
-                } else {
-                    "off (least squares)".to_string()
-                },
-            ),
-            ("link_residual_points", self.link_residual_points.to_string()),
-            ("lost_below_found_fraction", self.lost_min_found_fraction.to_string()),
-            ("lost_above_rms_px", self.lost_max_rms_px.to_string()),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect()
+        ParamError::check(
+            self.link_residual_points >= 2,
+            "link_residual_points",
+            self.link_residual_points,
+            "use at least 2 points per link axis",
+        )?;
+        ParamError::check(
+            (0.0..=1.0).contains(&self.lost_min_found_fraction),
+            "lost_min_found_fraction",
+            self.lost_min_found_fraction,
+            "use a fraction in [0, 1]",
+        )?;
+        ParamError::check(
+            self.lost_max_rms_px.is_finite() && self.lost_max_rms_px > 0.0,
+            "lost_max_rms_px",
+            self.lost_max_rms_px,
+            "use a positive residual in pixels",
+        )
     }
 }
 
@@ -283,20 +288,15 @@ struct Run {
 
 /// The DigitEyes tracker.
 pub struct DigitEyes {
-    id: String,
     config: Config,
     run: Option<Run>,
 }
 
 impl DigitEyes {
-    /// A tracker with this id and configuration.
-    pub fn new(id: impl Into<String>, config: Config) -> Result<Self, DigitEyesError> {
+    /// A tracker with this configuration (refused, naming the field, if invalid).
+    pub fn new(config: Config) -> Result<Self, ParamError> {
         config.validate()?;
-        Ok(Self {
-            id: id.into(),
-            config,
-            run: None,
-        })
+        Ok(Self { config, run: None })
     }
 
     /// The configuration.
@@ -327,6 +327,11 @@ impl DigitEyes {
     /// Sets up for a sequence (the fallible part of [`Tracker::init`]).
     pub fn start(&mut self, init: &TrackerInit) -> Result<(), DigitEyesError> {
         let model = Arc::clone(&init.model);
+        if !BODIES.contains(&model.name()) {
+            return Err(DigitEyesError::UnsupportedBody {
+                model: model.name().to_string(),
+            });
+        }
         let features = FeatureModel::of_model(&model)?;
         let cameras: Vec<Arc<Camera>> = match self.config.cameras {
             CameraUse::All => init.cameras.clone(),
@@ -376,13 +381,12 @@ impl DigitEyes {
             .run
             .as_mut()
             .ok_or_else(|| TrackError::Other("DigitEyes: track() called before init()".into()))?;
-        run.check(observation)
-            .map_err(|e| TrackError::Unsupported(e.to_string()))?;
+        let greys = run.greys(observation)?;
         run.held.clone_from(&run.q);
         let mut report = FrameReport::default();
         let mut failed = false;
         for _ in 0..config.measurement_passes {
-            if run.measure_all(observation, &config).is_err() {
+            if run.measure_all(&greys, &config).is_err() {
                 failed = true;
                 break;
             }
@@ -434,10 +438,16 @@ impl DigitEyes {
 }
 
 impl Run {
-    fn check(&self, observation: &Observation) -> Result<(), DigitEyesError> {
-        let mismatch = |detail: String| DigitEyesError::ObservationMismatch {
-            frame: observation.frame,
-            detail,
+    /// The grey image of every used camera, checked against the cameras of `init`.
+    fn greys<'o>(&self, observation: &'o Observation) -> Result<Vec<&'o GrayF32>, TrackError> {
+        let mismatch = |detail: String| {
+            TrackError::Unsupported(
+                DigitEyesError::ObservationMismatch {
+                    frame: observation.frame,
+                    detail,
+                }
+                .to_string(),
+            )
         };
         if observation.views.len() < self.cameras.len() {
             return Err(mismatch(format!(
@@ -446,24 +456,27 @@ impl Run {
                 self.cameras.len()
             )));
         }
+        let mut greys = Vec::with_capacity(self.cameras.len());
         for (k, (view, camera)) in observation.views.iter().zip(&self.cameras).enumerate() {
+            let grey = view.grey()?;
             let (w, h) = camera.size();
-            if view.grey.size() != (w as usize, h as usize) {
+            if grey.size() != (w as usize, h as usize) {
                 return Err(mismatch(format!(
                     "view {k}: grey image is {}x{} but camera \"{}\" is {w}x{h}",
-                    view.grey.width(),
-                    view.grey.height(),
+                    grey.width(),
+                    grey.height(),
                     camera.name()
                 )));
             }
+            greys.push(grey);
         }
-        Ok(())
+        Ok(greys)
     }
 
     /// Measures every feature in every used camera at the current estimate.
     fn measure_all(
         &mut self,
-        observation: &Observation,
+        greys: &[&GrayF32],
         config: &Config,
     ) -> Result<(), kinematics::StateError> {
         self.model
@@ -477,7 +490,7 @@ impl Run {
             };
             let view = ViewInput {
                 camera,
-                grey: &observation.views[k].grey,
+                grey: greys[k],
                 occlusion,
             };
             let polarity = match self.polarity[k] {
@@ -526,7 +539,7 @@ impl Run {
             step_tolerance: config.step_tolerance,
             cost_tolerance: config.cost_tolerance,
             stabiliser: config.stabiliser,
-            huber_px: config.huber_px,
+            huber_px: config.huber_px.unwrap_or(f64::INFINITY),
         };
         self.solver.run(&ctx, &settings, &mut self.q)
     }
@@ -543,17 +556,6 @@ fn majority_polarity(measured: &ViewMeasurements) -> Polarity {
 }
 
 impl Tracker for DigitEyes {
-    fn info(&self) -> TrackerInfo {
-        TrackerInfo {
-            id: self.id.clone(),
-            paper: PAPER.to_string(),
-            bodies: BODIES.iter().map(|b| b.to_string()).collect(),
-            init: InitProtocol::GroundTruthStart,
-            reference: false,
-            parameters: self.config.parameters(),
-        }
-    }
-
     fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
         self.start(init)
             .map_err(|e| TrackError::Unsupported(e.to_string()))
@@ -564,72 +566,75 @@ impl Tracker for DigitEyes {
     }
 }
 
-/// A registered variant: its id and configuration.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Variant {
-    /// Tracker id.
-    pub id: &'static str,
-    /// What it changes, for documentation.
-    pub summary: &'static str,
-    /// Its configuration.
-    pub config: Config,
-}
-
-/// The variants the harness compares, in a stable order:
+/// The DigitEyes family: its card and the variants the harness compares, in a stable order:
 ///
 /// * `digiteyes`: the paper's method with every camera (default configuration);
 /// * `digiteyes_1cam`: the same with the first camera only (one versus two cameras);
 /// * `digiteyes_tangent`: the palm rotation stepped in the tangent space instead of the raw
 ///   quaternion (a comparison the paper does not make).
-pub fn variant_list() -> Vec<Variant> {
-    let base = Config::default();
-    vec![
-        Variant {
-            id: "digiteyes",
-            summary: "all cameras, raw-quaternion Gauss-Newton",
-            config: base,
-        },
-        Variant {
-            id: "digiteyes_1cam",
-            summary: "first camera only",
-            config: Config {
-                cameras: CameraUse::First,
-                ..base
-            },
-        },
-        Variant {
-            id: "digiteyes_tangent",
-            summary: "all cameras, tangent-space rotation step",
-            config: Config {
-                wrt: Wrt::Tangent,
-                ..base
-            },
-        },
-    ]
-}
-
-/// A factory that makes a fresh tracker.
-pub type Factory = Box<dyn Fn() -> Box<dyn Tracker> + Send + Sync>;
-
-/// One factory per variant of [`variant_list`], for the registry crate:
 ///
 /// ```
-/// let trackers: Vec<Box<dyn track_api::Tracker>> =
-///     digiteyes::variants().iter().map(|make| make()).collect();
-/// assert_eq!(trackers[0].info().id, "digiteyes");
+/// let variants = track_api::Variant::all_of(digiteyes::DigitEyesFamily)?;
+/// assert_eq!(variants[0].id(), "digiteyes");
+/// assert!(variants.iter().all(|v| v.card().supports("hand27")));
+/// # Ok::<(), track_api::VariantError>(())
 /// ```
-pub fn variants() -> Vec<Factory> {
-    variant_list()
-        .into_iter()
-        .map(|v| {
-            let factory: Factory = Box::new(move || {
-                Box::new(DigitEyes {
-                    id: v.id.to_string(),
-                    config: v.config,
-                    run: None,
-                }) as Box<dyn Tracker>
-            });
-            factory
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DigitEyesFamily;
+
+impl Family for DigitEyesFamily {
+    type Params = Config;
+
+    fn card(&self) -> FamilyCard {
+        FamilyCard {
+            name: "digiteyes",
+            paper: PAPER,
+            bodies: &BODIES,
+            init: InitProtocol::GroundTruthStart,
+            estimates: Estimates::state(),
+            reference: false,
+        }
+    }
+
+    fn variants(&self) -> Vec<VariantSpec<Config>> {
+        let base = Config::default();
+        vec![
+            VariantSpec {
+                id: "digiteyes",
+                summary: "all cameras, raw-quaternion Gauss-Newton",
+                params: base,
+            },
+            VariantSpec {
+                id: "digiteyes_1cam",
+                summary: "first camera only",
+                params: Config {
+                    cameras: CameraUse::First,
+                    ..base
+                },
+            },
+            VariantSpec {
+                id: "digiteyes_tangent",
+                summary: "all cameras, tangent-space rotation step",
+                params: Config {
+                    wrt: Wrt::Tangent,
+                    ..base
+                },
+            },
+        ]
+    }
+
+    fn inputs(&self, _: &Config) -> Inputs {
+        Inputs::GREY
+    }
+
+    fn validate(&self, params: &Config) -> Result<(), ParamError> {
+        params.validate()
+    }
+
+    fn build(&self, params: &Config) -> Box<dyn Tracker> {
+        Box::new(DigitEyes {
+            config: *params,
+            run: None,
         })
-        .collect()
+    }
 }

@@ -104,7 +104,7 @@ fn edges_lie_on_the_rendered_silhouette() {
             let poses = model.forward(&q).expect("state");
             let view = ViewInput {
                 camera: &cam,
-                grey: &observation.views[0].grey,
+                grey: observation.views[0].grey().expect("grey"),
                 occlusion: None,
             };
             measurer.measure(

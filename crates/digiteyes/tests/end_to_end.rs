@@ -6,7 +6,8 @@ use crate::support::{joint_error_deg, model, palm_error_mm};
 use digiteyes::DigitEyes;
 use digiteyes::mouse::{MouseConfig, MouseMapping};
 use digiteyes::synthetic::{SyntheticRig, hand27_rig, hand27_start, mouse_rig};
-use digiteyes::tracker::variant_list;
+use digiteyes::DigitEyesFamily;
+use track_api::Family;
 use kinematics::{Model, Projection, Wrt};
 use std::sync::Arc;
 use track_api::Tracker;
@@ -62,8 +63,8 @@ fn whole_hand_two_cameras_meets_the_accuracy_targets() {
     let hand = model("hand27.dh.toml");
     for projection in [Projection::Pinhole, Projection::Orthographic] {
         let mut rig = hand27_rig(Arc::clone(&hand), projection).expect("rig");
-        for variant in variant_list() {
-            let mut tracker = DigitEyes::new(variant.id, variant.config).expect("config");
+        for variant in DigitEyesFamily.variants() {
+            let mut tracker = DigitEyes::new(variant.params).expect("config");
             let errors = track_hand(&mut rig, &mut tracker, 8);
             let mean_joint = errors.iter().map(|e| e.0).sum::<f64>() / errors.len() as f64;
             let worst_palm = errors.iter().map(|e| e.1).fold(0.0, f64::max);
@@ -85,7 +86,7 @@ fn whole_hand_two_cameras_meets_the_accuracy_targets() {
                 "{projection:?} {}: lost ({report:?})",
                 variant.id
             );
-            if variant.config.cameras == digiteyes::CameraUse::All {
+            if variant.params.cameras == digiteyes::CameraUse::All {
                 assert!(
                     mean_joint < 2.0,
                     "{projection:?} {}: mean joint error {mean_joint:.2} deg",
@@ -111,7 +112,7 @@ fn raw_and_tangent_steps_agree_on_noise_free_frames() {
             wrt,
             ..digiteyes::Config::default()
         };
-        let mut tracker = DigitEyes::new("compare", config).expect("config");
+        let mut tracker = DigitEyes::new(config).expect("config");
         let errors = track_hand(&mut rig, &mut tracker, 4);
         finals.push((tracker.state().expect("state").to_vec(), errors));
     }
@@ -135,7 +136,7 @@ fn mouse_hand_height_is_tracked_from_one_camera() {
     let (mcp, pip, thumb) = (param("index_mcp"), param("index_pip"), param("thumb_abd"));
     let mut start = layout.neutral();
     start[mcp] = 5f64.to_radians();
-    let mut tracker = DigitEyes::new("digiteyes", digiteyes::Config::default()).expect("config");
+    let mut tracker = DigitEyes::new(digiteyes::Config::default()).expect("config");
     tracker.init(&rig.tracker_init(&start, 10.0)).expect("init");
     let mut worst_height_mm: f64 = 0.0;
     let mut sum_sq_height_mm = 0.0;

@@ -6,3 +6,4 @@ mod gauss_newton;
 mod jacobian;
 mod robustness;
 mod support;
+mod conformance;

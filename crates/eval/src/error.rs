@@ -68,6 +68,9 @@ pub enum EvalError {
         /// The parser's message (with line and column).
         message: String,
     },
+    /// A bug: something this crate made could not be encoded.
+    #[error("internal error: {0}")]
+    Internal(String),
     /// A CSV file written by us is damaged.
     #[error("{path}:{line}: {message}")]
     Csv {

@@ -18,7 +18,6 @@ use crate::metrics::Metrics;
 use crate::score::FrameRecord;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The schema version this build writes and reads.
@@ -48,6 +47,13 @@ pub struct Protocol {
     /// The observation model of the Cramér-Rao floor of this run's sequence.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub floor_model: Option<String>,
+    /// The tracker family (`digiteyes`, `reference_baselines`, ...; empty for estimates
+    /// scored from outside artrack).
+    pub family: String,
+    /// What the tracker read (its variant's declared inputs).
+    pub inputs: track_api::Inputs,
+    /// The variant's parameters, as its family's typed parameters serialise them.
+    pub parameters: serde_json::Value,
 }
 
 /// One run: a tracker on a scenario at a seed.
@@ -196,137 +202,94 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), EvalError> {
     std::fs::rename(&tmp, path).map_err(|e| EvalError::io(path, e))
 }
 
-/// The per-frame CSV columns, in order.
-pub const FRAME_COLUMNS: [&str; 18] = [
-    "frame",
-    "time_s",
-    "occluded_fraction",
-    "joint_err_deg",
-    "base_translation_err_mm",
-    "base_rotation_err_deg",
-    "keypoint_err_mm",
-    "palm_err_cm",
-    "forearm_err_cm",
-    "reproj_err_px",
-    "crlb_palm_cm",
-    "ote_px",
-    "overlap",
-    "lost",
-    "flagged_lost",
-    "confidence",
-    "ms",
-    "iterations",
-];
-
-fn opt(v: Option<f64>) -> String {
-    v.map(|x| x.to_string()).unwrap_or_default()
-}
-
-/// The cells of one record, in [`FRAME_COLUMNS`] order (empty for missing values; booleans 0/1).
-fn record_cells(r: &FrameRecord) -> [String; 18] {
-    [
-        r.frame.to_string(),
-        r.time_s.to_string(),
-        r.occluded_fraction.to_string(),
-        opt(r.joint_err_deg),
-        opt(r.base_translation_err_mm),
-        opt(r.base_rotation_err_deg),
-        opt(r.keypoint_err_mm),
-        opt(r.palm_err_cm),
-        opt(r.forearm_err_cm),
-        opt(r.reproj_err_px),
-        opt(r.crlb_palm_cm),
-        opt(r.ote_px),
-        opt(r.overlap),
-        u8::from(r.lost).to_string(),
-        u8::from(r.flagged_lost).to_string(),
-        r.confidence.to_string(),
-        opt(r.ms),
-        r.iterations.to_string(),
-    ]
-}
-
-/// A CSV field, quoted when it holds a comma, quote or line break.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// One run's records as CSV (header first).
-pub fn frames_csv(records: &[FrameRecord]) -> String {
-    let mut out = FRAME_COLUMNS.join(",");
-    out.push('\n');
+/// One run's records as CSV (header first; columns are [`FrameRecord`]'s fields in order,
+/// missing values empty, booleans 0/1).
+pub fn frames_csv(records: &[FrameRecord]) -> Result<String, EvalError> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
     for r in records {
-        out.push_str(&record_cells(r).join(","));
-        out.push('\n');
+        writer.serialize(r).map_err(csv_write_error)?;
     }
-    out
+    if records.is_empty() {
+        writer
+            .write_record(frame_columns()?)
+            .map_err(csv_write_error)?;
+    }
+    finish_writer(writer)
 }
 
-/// Parses a CSV written by [`frames_csv`] (`path` names the file in errors).
+/// The per-frame CSV's column names (from [`FrameRecord`]'s serde field names).
+pub fn frame_columns() -> Result<Vec<String>, EvalError> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer
+        .serialize(FrameRecord::default())
+        .map_err(csv_write_error)?;
+    let text = finish_writer(writer)?;
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().map_err(csv_write_error)?;
+    Ok(header.iter().map(str::to_string).collect())
+}
+
+/// The cells of `record` as the per-frame CSV writes them.
+fn record_cells(record: &FrameRecord) -> Result<csv::StringRecord, EvalError> {
+    let mut writer = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    writer.serialize(record).map_err(csv_write_error)?;
+    let text = finish_writer(writer)?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(text.as_bytes());
+    match reader.records().next() {
+        Some(row) => row.map_err(csv_write_error),
+        None => Ok(csv::StringRecord::new()),
+    }
+}
+
+fn finish_writer(writer: csv::Writer<Vec<u8>>) -> Result<String, EvalError> {
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| csv_write_error(e.into_error()))?;
+    String::from_utf8(bytes).map_err(|e| EvalError::Internal(format!("CSV is not UTF-8: {e}")))
+}
+
+fn csv_write_error(e: impl std::fmt::Display) -> EvalError {
+    EvalError::Internal(format!("writing CSV: {e}"))
+}
+
+/// Parses a CSV written by [`frames_csv`] (`path` names the file in errors, with the line and
+/// the column of a bad cell).
 pub fn parse_frames_csv(text: &str, path: &Path) -> Result<Vec<FrameRecord>, EvalError> {
     let err = |line: usize, message: String| EvalError::Csv {
         path: path.to_path_buf(),
         line,
         message,
     };
-    let mut lines = text.lines().enumerate();
-    let header = lines.next().map(|(_, l)| l).unwrap_or("");
-    if header != FRAME_COLUMNS.join(",") {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let expected = frame_columns()?;
+    let header = reader
+        .headers()
+        .map_err(|e| err(1, e.to_string()))?
+        .clone();
+    if header.iter().ne(expected.iter().map(String::as_str)) {
         return Err(err(
             1,
-            format!("unexpected header (expected `{}`)", FRAME_COLUMNS.join(",")),
+            format!("unexpected header (expected `{}`)", expected.join(",")),
         ));
     }
-    lines
-        .filter(|(_, l)| !l.is_empty())
-        .map(|(i, line)| {
-            let cells: Vec<&str> = line.split(',').collect();
-            if cells.len() != FRAME_COLUMNS.len() {
-                return Err(err(
-                    i + 1,
-                    format!("{} cells, expected {}", cells.len(), FRAME_COLUMNS.len()),
-                ));
-            }
-            let num = |c: usize| -> Result<Option<f64>, EvalError> {
-                if cells[c].is_empty() {
-                    return Ok(None);
-                }
-                cells[c].parse::<f64>().map(Some).map_err(|_| {
-                    err(
-                        i + 1,
-                        format!(
-                            "column {} = `{}` is not a number",
-                            FRAME_COLUMNS[c], cells[c]
-                        ),
-                    )
-                })
-            };
-            let req = |c: usize| -> Result<f64, EvalError> {
-                num(c)?.ok_or_else(|| err(i + 1, format!("column {} is empty", FRAME_COLUMNS[c])))
-            };
-            Ok(FrameRecord {
-                frame: req(0)? as usize,
-                time_s: req(1)?,
-                occluded_fraction: req(2)?,
-                joint_err_deg: num(3)?,
-                base_translation_err_mm: num(4)?,
-                base_rotation_err_deg: num(5)?,
-                keypoint_err_mm: num(6)?,
-                palm_err_cm: num(7)?,
-                forearm_err_cm: num(8)?,
-                reproj_err_px: num(9)?,
-                crlb_palm_cm: num(10)?,
-                ote_px: num(11)?,
-                overlap: num(12)?,
-                lost: req(13)? != 0.0,
-                flagged_lost: req(14)? != 0.0,
-                confidence: req(15)?,
-                ms: num(16)?,
-                iterations: req(17)? as u32,
+    reader
+        .deserialize::<FrameRecord>()
+        .map(|row| {
+            row.map_err(|e| {
+                let line = e.position().map_or(0, |p| p.line() as usize);
+                let column = match e.kind() {
+                    csv::ErrorKind::Deserialize { err, .. } => err
+                        .field()
+                        .and_then(|f| expected.get(f as usize))
+                        .map(|c| format!("column {c}: "))
+                        .unwrap_or_default(),
+                    _ => String::new(),
+                };
+                err(line, format!("{column}{e}"))
             })
         })
         .collect()
@@ -408,7 +371,7 @@ impl ResultsStore {
     pub fn record(&mut self, run: RunRecord, frames: Vec<FrameRecord>) -> Result<(), EvalError> {
         let key = run.key();
         let csv = self.dir.join("frames").join(key.frames_file_name());
-        write_atomic(&csv, frames_csv(&frames).as_bytes())?;
+        write_atomic(&csv, frames_csv(&frames)?.as_bytes())?;
         self.file.upsert(run);
         self.frames.insert(key, frames);
         self.write_results()
@@ -416,19 +379,20 @@ impl ResultsStore {
 
     /// Writes the combined frames.csv; returns its path.
     pub fn finish(&self) -> Result<PathBuf, EvalError> {
-        let mut out = format!("scenario,tracker,seed,{}\n", FRAME_COLUMNS.join(","));
+        let mut writer = csv::Writer::from_writer(Vec::new());
+        let run_columns = ["scenario", "tracker", "seed"].map(str::to_string);
+        let header = run_columns.into_iter().chain(frame_columns()?);
+        writer.write_record(header).map_err(csv_write_error)?;
         for (key, records) in &self.frames {
+            let seed = key.seed.to_string();
             for r in records {
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{}",
-                    csv_field(&key.scenario),
-                    csv_field(&key.tracker),
-                    key.seed,
-                    record_cells(r).join(",")
-                );
+                let run = [key.scenario.as_str(), key.tracker.as_str(), seed.as_str()];
+                let cells = record_cells(r)?;
+                let row = run.into_iter().chain(cells.iter());
+                writer.write_record(row).map_err(csv_write_error)?;
             }
         }
+        let out = finish_writer(writer)?;
         let path = self.dir.join("frames.csv");
         write_atomic(&path, out.as_bytes())?;
         Ok(path)

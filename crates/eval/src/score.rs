@@ -103,8 +103,8 @@ impl ScoreConfig {
     }
 }
 
-/// One row of the per-frame CSV.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// One row of the per-frame CSV (the columns are these fields, in this order).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FrameRecord {
     /// Frame index.
     pub frame: usize,
@@ -132,9 +132,11 @@ pub struct FrameRecord {
     pub ote_px: Option<f64>,
     /// Mean box overlap (IoU).
     pub overlap: Option<f64>,
-    /// Lost by the scorer's definition.
+    /// Lost by the scorer's definition (0 / 1 in the CSV).
+    #[serde(with = "zero_one")]
     pub lost: bool,
-    /// Lost by the tracker's own flag.
+    /// Lost by the tracker's own flag (0 / 1 in the CSV).
+    #[serde(with = "zero_one")]
     pub flagged_lost: bool,
     /// The tracker's confidence.
     pub confidence: f64,
@@ -470,5 +472,22 @@ fn check_count(what: &'static str, expected: usize, got: usize) -> Result<(), Ev
             expected,
             got,
         })
+    }
+}
+
+/// Booleans as 0 / 1 in the per-frame CSV (what spreadsheets and pandas sum).
+mod zero_one {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(value: &bool, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_u8(u8::from(*value))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<bool, D::Error> {
+        match u8::deserialize(deserializer)? {
+            0 => Ok(false),
+            1 => Ok(true),
+            other => Err(serde::de::Error::custom(format!("expected 0 or 1, got {other}"))),
+        }
     }
 }

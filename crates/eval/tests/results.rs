@@ -35,6 +35,7 @@ pub fn run(scenario: &str, tracker: &str, seed: u64, palm: f64) -> RunRecord {
                 vec![]
             },
             floor_model: None,
+            ..Protocol::default()
         },
     }
 }
@@ -77,7 +78,7 @@ prop_compose! {
 proptest! {
     #[test]
     fn frame_csv_round_trips_exactly(records in proptest::collection::vec(record(), 0..20)) {
-        let text = frames_csv(&records);
+        let text = frames_csv(&records).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let back = parse_frames_csv(&text, Path::new("x.csv")).map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(back, records);
     }
@@ -85,11 +86,22 @@ proptest! {
 
 #[test]
 fn damaged_csv_names_the_line() {
-    let mut text = frames_csv(&frames(2, 1.0));
-    text.push_str("1,2,3\n");
-    let e = parse_frames_csv(&text, Path::new("runs.csv"));
+    let good = frames_csv(&frames(2, 1.0)).unwrap_or_else(|e| panic!("{e}"));
+    let short = format!("{good}1,2,3\n");
+    let e = parse_frames_csv(&short, Path::new("runs.csv"));
     assert!(
         matches!(e, Err(eval::EvalError::Csv { line: 4, .. })),
+        "{e:?}"
+    );
+    let columns = eval::results::frame_columns().unwrap_or_default();
+    assert_eq!(columns.first().map(String::as_str), Some("frame"));
+    let lost = columns.iter().position(|c| c == "lost").unwrap_or(0);
+    let mut cells: Vec<String> = vec!["0".to_string(); columns.len()];
+    cells[lost] = "maybe".to_string();
+    let bad_cell = format!("{}\n{}\n", columns.join(","), cells.join(","));
+    let e = parse_frames_csv(&bad_cell, Path::new("runs.csv")).err().map(|e| e.to_string());
+    assert!(
+        e.as_deref().is_some_and(|e| e.starts_with("runs.csv:2:") && e.contains("column lost")),
         "{e:?}"
     );
 }

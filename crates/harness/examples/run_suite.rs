@@ -13,7 +13,11 @@ fn main() {
     };
     let mut options = RunOptions::new(suite, out);
     options.threads = args.get(2).and_then(|t| t.parse().ok());
-    options.progress = true;
+    options.progress = Some(harness::Progress::new(|p| {
+        if p.frames_done == p.frames_total {
+            eprintln!("{} / {} runs", p.runs_done, p.runs_total);
+        }
+    }));
     let start = Instant::now();
     match run_suite(&options) {
         Ok(outcome) => {

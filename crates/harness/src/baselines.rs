@@ -22,8 +22,8 @@ use kinematics::Poses;
 use seeded::Stream;
 use std::time::Instant;
 use track_api::{
-    Estimate, InitProtocol, Observation, TargetEstimate, TrackError, Tracker, TrackerInfo,
-    TrackerInit,
+    Estimate, Estimates, Family, FamilyCard, InitProtocol, Inputs, Observation, ParamError,
+    Target, TargetEstimate, TrackError, Tracker, TrackerInit, VariantCard, VariantSpec,
 };
 
 /// Id of the oracle baseline.
@@ -31,23 +31,40 @@ pub const ORACLE: &str = "oracle";
 /// Id of the frozen baseline.
 pub const FROZEN: &str = "frozen";
 
-/// The oracle's identity card.
-pub fn oracle_info(pixel_sigma_px: f64) -> TrackerInfo {
-    TrackerInfo {
+/// The oracle's parameters, as its card and reports print them.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct OracleParams {
+    /// The noise model of the articulated state.
+    pub noise: &'static str,
+    /// Isotropic pixel noise of multi-target centres and boxes (the detector's sigma).
+    pub target_sigma_px: f64,
+}
+
+/// The oracle's card (it is not a `Tracker`, so not a `Variant` either: it reads the truth).
+pub fn oracle_card(pixel_sigma_px: f64) -> Result<VariantCard, crate::HarnessError> {
+    let params = OracleParams {
+        noise: "N(0, inverse Fisher information) per frame",
+        target_sigma_px: pixel_sigma_px,
+    };
+    let parameters = serde_json::to_value(&params).map_err(|e| crate::HarnessError::Registry {
+        message: format!("oracle parameters: {e}"),
+    })?;
+    Ok(VariantCard {
         id: ORACLE.to_string(),
+        family: "reference_baselines".to_string(),
         paper: "reference baseline: ground truth plus noise at the keypoint Cramér-Rao floor"
             .to_string(),
+        summary: "the truth plus noise of an efficient estimator fed by the keypoints".to_string(),
         bodies: Vec::new(),
         init: InitProtocol::GroundTruthStart,
+        inputs: Inputs::empty(),
+        estimates: Estimates {
+            state: true,
+            targets: Target::ALL.to_vec(),
+        },
         reference: true,
-        parameters: vec![
-            (
-                "noise".into(),
-                "N(0, inverse Fisher information) per frame".into(),
-            ),
-            ("target_sigma_px".into(), pixel_sigma_px.to_string()),
-        ],
-    }
+        parameters,
+    })
 }
 
 /// The oracle's estimates for every frame of `sequence`, with the time spent per frame (ms).
@@ -102,25 +119,52 @@ pub struct Frozen {
     state: Option<Vec<f64>>,
 }
 
-impl Frozen {
-    /// The frozen baseline's identity card.
-    pub fn info_card() -> TrackerInfo {
-        TrackerInfo {
-            id: FROZEN.to_string(),
-            paper: "reference baseline: the frame-0 state held still".to_string(),
-            bodies: Vec::new(),
+/// The frozen baseline has no parameters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrozenParams {}
+
+/// The family of the `frozen` reference baseline (a `Tracker` like any other, labelled as a
+/// reference everywhere).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrozenFamily;
+
+impl Family for FrozenFamily {
+    type Params = FrozenParams;
+
+    fn card(&self) -> FamilyCard {
+        FamilyCard {
+            name: "reference_baselines",
+            paper: "reference baseline: the frame-0 state held still",
+            bodies: &[],
             init: InitProtocol::GroundTruthStart,
+            estimates: Estimates::state(),
             reference: true,
-            parameters: Vec::new(),
         }
+    }
+
+    fn variants(&self) -> Vec<VariantSpec<FrozenParams>> {
+        vec![VariantSpec {
+            id: FROZEN,
+            summary: "holds the frame-0 state: what not tracking at all scores",
+            params: FrozenParams {},
+        }]
+    }
+
+    fn inputs(&self, _: &FrozenParams) -> Inputs {
+        Inputs::empty()
+    }
+
+    fn validate(&self, _: &FrozenParams) -> Result<(), ParamError> {
+        Ok(())
+    }
+
+    fn build(&self, _: &FrozenParams) -> Box<dyn Tracker> {
+        Box::new(Frozen::default())
     }
 }
 
 impl Tracker for Frozen {
-    fn info(&self) -> TrackerInfo {
-        Self::info_card()
-    }
-
     fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
         self.state = Some(init.initial_state.clone().ok_or_else(|| {
             TrackError::Unsupported("frozen needs the frame-0 state (ground-truth start)".into())

@@ -310,6 +310,7 @@ pub fn score_dataset(
             paper: file.paper.unwrap_or_default(),
             labels,
             floor_model: Some(floor_model),
+            ..Protocol::default()
         },
     };
     if let Some(out) = &options.out {

@@ -94,6 +94,18 @@ pub enum HarnessError {
         /// The cause.
         message: String,
     },
+    /// A registered tracker variant was refused (its parameters are invalid).
+    #[error(transparent)]
+    Variant(#[from] track_api::VariantError),
+    /// The registry could not be built.
+    #[error("tracker registry: {message}")]
+    Registry {
+        /// The cause.
+        message: String,
+    },
+    /// The 3D-mouse analysis refused its input.
+    #[error(transparent)]
+    Mouse(#[from] crate::mouse::MouseAnalysisError),
     /// An overlay image could not be made.
     #[error("overlay of scenario {scenario}: {message}")]
     Overlay {

@@ -21,6 +21,7 @@
 pub mod baselines;
 pub mod byo;
 pub mod error;
+pub mod mouse;
 pub mod overlay;
 pub mod registry;
 pub mod runner;
@@ -32,7 +33,9 @@ pub mod track;
 pub use byo::{ScoreDatasetOptions, ScoredDataset, score_dataset};
 pub use error::HarnessError;
 pub use registry::{Entry, EntryKind, Registry};
-pub use runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with};
+pub use runner::{
+    Progress, ProgressUpdate, RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with,
+};
 pub use scenes::{SceneSource, run_suite};
 pub use sequence::{OverlayFrame, RenderedSequence};
 pub use suite::Suite;

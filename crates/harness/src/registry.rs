@@ -1,97 +1,88 @@
 //! The tracker registry: the reference baselines of this crate plus every published-method
-//! tracker of the trackers crate (`trackers::registry()`, the integration point).
+//! variant of the trackers crate (`trackers::registry()`, the integration point).
 //!
 //! An [`Entry`] is either the oracle (which reads ground truth and therefore is not a
-//! `Tracker`) or a factory of `Tracker`s. The labels reports print come from here
-//! ([`Entry::protocol`]): reference baselines, trackers initialised from ground truth, and
-//! trackers fed by the simulated detector. A tracker declares that it reads detector output
-//! by listing a parameter named `detector` in its `TrackerInfo::parameters` (for example
-//! `("detector", "keypoints + joint distributions")`); the runner hands detector output only
-//! to those trackers (the others get observations without it), so the report's "fed by a
-//! detector" label and what a tracker can read always agree.
+//! `Tracker`) or a [`Variant`]. Both carry a [`VariantCard`]; the labels reports print come
+//! from it ([`Entry::protocol`]): reference baselines, trackers initialised from ground truth,
+//! what each reads (its declared [`Inputs`]), and the detector that fed the ones that read
+//! detections. The runner hands each run exactly the inputs its card declares
+//! (`Observation::restricted_to`), so a label and what a tracker could read always agree.
 
-use crate::baselines::{Frozen, oracle_info};
+use crate::baselines::{FrozenFamily, oracle_card};
+use crate::error::HarnessError;
 use eval::Protocol;
-use std::sync::Arc;
-use track_api::{InitProtocol, Tracker, TrackerInfo};
-
-/// Whether a tracker declares that it reads detector output (a parameter named `detector`).
-pub fn reads_detector(info: &TrackerInfo) -> bool {
-    info.parameters.iter().any(|(k, _)| k == "detector")
-}
-
-/// Makes a fresh tracker.
-pub type MakeTracker = Arc<dyn Fn() -> Box<dyn Tracker> + Send + Sync>;
+use track_api::{Inputs, Variant, VariantCard};
 
 /// How an entry produces estimates.
-#[derive(Clone)]
+#[derive(Clone, Debug)]
 pub enum EntryKind {
     /// The oracle reference baseline (reads ground truth; not a `Tracker`).
     Oracle {
         /// Pixel noise of multi-target centres (the detector's sigma).
         pixel_sigma_px: f64,
     },
-    /// A `Tracker` made fresh for every run.
-    Tracker(MakeTracker),
-}
-
-impl std::fmt::Debug for EntryKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            EntryKind::Oracle { pixel_sigma_px } => {
-                write!(f, "Oracle {{ pixel_sigma_px: {pixel_sigma_px} }}")
-            }
-            EntryKind::Tracker(_) => write!(f, "Tracker(..)"),
-        }
-    }
+    /// A tracker variant; every run builds a fresh tracker.
+    Tracker(Variant),
 }
 
 /// One registered tracker or baseline.
 #[derive(Clone, Debug)]
 pub struct Entry {
-    /// Its identity card.
-    pub info: TrackerInfo,
+    /// Its card (for a tracker, the variant's own).
+    pub card: VariantCard,
     /// How it runs.
     pub kind: EntryKind,
 }
 
 impl Entry {
-    /// Whether it can run on a body model called `model_name` (reference baselines run on
-    /// every body).
-    pub fn supports(&self, model_name: &str) -> bool {
-        self.info.reference || self.info.supports(model_name)
+    /// A tracker variant's entry.
+    pub fn tracker(variant: Variant) -> Self {
+        Self {
+            card: variant.card().clone(),
+            kind: EntryKind::Tracker(variant),
+        }
     }
 
-    /// Whether it reads the detector's output (a parameter named `detector`).
-    pub fn uses_detector(&self) -> bool {
-        reads_detector(&self.info)
+    /// Its id.
+    pub fn id(&self) -> &str {
+        &self.card.id
+    }
+
+    /// Whether it can run on a body model called `model_name`.
+    pub fn supports(&self, model_name: &str) -> bool {
+        self.card.supports(model_name)
+    }
+
+    /// What it reads.
+    pub fn inputs(&self) -> Inputs {
+        self.card.inputs
     }
 
     /// How reports must label its runs; `detector` names the detector of the sequence.
     pub fn protocol(&self, detector: Option<&str>, floor_model: Option<String>) -> Protocol {
+        let card = &self.card;
         let mut labels = Vec::new();
-        if self.info.reference {
+        if card.reference {
             labels.push("reference baseline".to_string());
         }
-        match (&self.kind, self.info.init) {
-            (EntryKind::Oracle { .. }, _) => {
-                labels.push("reads ground truth (not a tracker)".to_string())
-            }
-            (_, InitProtocol::GroundTruthStart) => {
-                labels.push(InitProtocol::GroundTruthStart.label().to_string())
-            }
-            (_, InitProtocol::SelfInitialised) => {
-                labels.push(InitProtocol::SelfInitialised.label().to_string())
+        match self.kind {
+            EntryKind::Oracle { .. } => labels.push("reads ground truth (not a tracker)".to_string()),
+            EntryKind::Tracker(_) => {
+                labels.push(card.init.label().to_string());
+                labels.push(format!("reads {}", card.inputs.label()));
             }
         }
-        if let (true, Some(d)) = (self.uses_detector(), detector) {
+        if let (true, Some(d)) = (card.inputs.reads_detector(), detector) {
             labels.push(format!("fed by a {d}"));
         }
         Protocol {
-            reference: self.info.reference,
-            paper: self.info.paper.clone(),
+            reference: card.reference,
+            paper: card.paper.clone(),
             labels,
             floor_model,
+            family: card.family.clone(),
+            inputs: card.inputs,
+            parameters: card.parameters.clone(),
         }
     }
 }
@@ -104,40 +95,28 @@ pub struct Registry {
 
 impl Registry {
     /// The reference baselines only (oracle, frozen).
-    pub fn baselines(pixel_sigma_px: f64) -> Self {
-        let frozen: MakeTracker = Arc::new(|| Box::new(Frozen::default()) as Box<dyn Tracker>);
-        Self {
-            entries: vec![
-                Entry {
-                    info: oracle_info(pixel_sigma_px),
-                    kind: EntryKind::Oracle { pixel_sigma_px },
-                },
-                Entry {
-                    info: Frozen::info_card(),
-                    kind: EntryKind::Tracker(frozen),
-                },
-            ],
-        }
+    pub fn baselines(pixel_sigma_px: f64) -> Result<Self, HarnessError> {
+        let mut entries = vec![Entry {
+            card: oracle_card(pixel_sigma_px)?,
+            kind: EntryKind::Oracle { pixel_sigma_px },
+        }];
+        entries.extend(Variant::all_of(FrozenFamily)?.into_iter().map(Entry::tracker));
+        Ok(Self { entries })
     }
 
-    /// The baselines and every tracker of `trackers::registry()`.
-    pub fn standard(pixel_sigma_px: f64) -> Self {
-        let mut registry = Self::baselines(pixel_sigma_px);
-        for factory in trackers::registry() {
-            let factory = Arc::new(factory);
-            let info = factory.info.clone();
-            registry.add(info, Arc::new(move || factory.make()));
+    /// The baselines and every variant of `trackers::registry()`.
+    pub fn standard(pixel_sigma_px: f64) -> Result<Self, HarnessError> {
+        let mut registry = Self::baselines(pixel_sigma_px)?;
+        for variant in trackers::registry()? {
+            registry.add(variant);
         }
-        registry
+        Ok(registry)
     }
 
-    /// Adds a tracker (replacing one with the same id).
-    pub fn add(&mut self, info: TrackerInfo, make: MakeTracker) {
-        self.entries.retain(|e| e.info.id != info.id);
-        self.entries.push(Entry {
-            info,
-            kind: EntryKind::Tracker(make),
-        });
+    /// Adds a tracker variant (replacing one with the same id).
+    pub fn add(&mut self, variant: Variant) {
+        self.entries.retain(|e| e.id() != variant.id());
+        self.entries.push(Entry::tracker(variant));
     }
 
     /// Every entry, baselines first.
@@ -147,14 +126,14 @@ impl Registry {
 
     /// The entry with `id`.
     pub fn get(&self, id: &str) -> Option<&Entry> {
-        self.entries.iter().find(|e| e.info.id == id)
+        self.entries.iter().find(|e| e.id() == id)
     }
 
     /// Every id, comma-separated (for messages).
     pub fn ids(&self) -> String {
         self.entries
             .iter()
-            .map(|e| e.info.id.as_str())
+            .map(Entry::id)
             .collect::<Vec<_>>()
             .join(", ")
     }
@@ -166,7 +145,7 @@ mod tests {
 
     #[test]
     fn baselines_are_labelled_as_references() {
-        let r = Registry::baselines(1.5);
+        let r = Registry::baselines(1.5).unwrap_or_default();
         let oracle = r.get("oracle").map(|e| e.protocol(None, None));
         assert!(oracle.is_some_and(|p| p.reference
             && p.labels.iter().any(|l| l == "reference baseline")
@@ -178,8 +157,22 @@ mod tests {
             p.labels
                 .iter()
                 .any(|l| l == "initialised from ground truth")
+                && p.labels.iter().any(|l| l == "reads nothing")
                 && !p.labels.iter().any(|l| l.contains("detector"))
         }));
         assert!(r.get("frozen").is_some_and(|e| e.supports("any_body")));
+    }
+
+    #[test]
+    fn detector_labels_follow_the_declared_inputs() {
+        let r = Registry::standard(1.5).unwrap_or_default();
+        for e in r.entries() {
+            let p = e.protocol(Some("simulated detector"), None);
+            let fed = p.labels.iter().any(|l| l == "fed by a simulated detector");
+            assert_eq!(fed, e.inputs().reads_detector(), "{}", e.id());
+            assert_eq!(p.inputs, e.inputs());
+        }
+        assert!(r.get("coarse_to_fine").is_some_and(|e| e.inputs().reads_detector()));
+        assert!(r.get("digiteyes").is_some_and(|e| e.inputs() == Inputs::GREY));
     }
 }

@@ -20,21 +20,19 @@
 use crate::baselines::oracle_estimates;
 use crate::error::HarnessError;
 use crate::overlay::{OverlayBase, OverlayEstimate, draw_overlays};
-use crate::registry::{Entry, EntryKind, MakeTracker, Registry, reads_detector};
+use crate::registry::{Entry, EntryKind, Registry};
 use crate::sequence::RenderedSequence;
 use crate::suite::Suite;
 use eval::results::RunStatus;
 use eval::{ReportInput, ResultsFile, ResultsStore, RunKey, RunRecord, build_report, write_report};
-use indicatif::{ProgressBar, ProgressStyle};
 use kinematics::Poses;
 use rayon::prelude::*;
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
-use track_api::{Estimate, Observation, TrackerInfo};
+use track_api::{Estimate, Variant};
 
 /// What `artrack run` asks for (command-line options over the suite file's values).
 #[derive(Clone, Debug, PartialEq)]
@@ -56,8 +54,91 @@ pub struct RunOptions {
     /// Keep the runs already recorded in `out` that finished ok over the frame count planned
     /// now, and run the others (missing, failed, or scored over another `frames`).
     pub resume: bool,
-    /// Show a progress bar on stderr.
-    pub progress: bool,
+    /// Told of every tracked frame and finished run (the CLI draws its bar from it).
+    pub progress: Option<Progress>,
+}
+
+/// How far a suite has come, as [`Progress`] callbacks are told.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ProgressUpdate {
+    /// Frames tracked (by every run together).
+    pub frames_done: u64,
+    /// Frames to track.
+    pub frames_total: u64,
+    /// Runs finished.
+    pub runs_done: usize,
+    /// Runs to do.
+    pub runs_total: usize,
+}
+
+/// A progress callback: libraries report progress through it, only front ends draw bars.
+/// Called from worker threads; keep it cheap.
+#[derive(Clone)]
+pub struct Progress(std::sync::Arc<dyn Fn(ProgressUpdate) + Send + Sync>);
+
+impl Progress {
+    /// A callback.
+    pub fn new(f: impl Fn(ProgressUpdate) + Send + Sync + 'static) -> Self {
+        Self(std::sync::Arc::new(f))
+    }
+}
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Progress(..)")
+    }
+}
+
+impl PartialEq for Progress {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// Counts tracked frames and finished runs and tells the callback.
+pub(crate) struct ProgressCounter {
+    callback: Option<Progress>,
+    frames_done: std::sync::atomic::AtomicU64,
+    frames_total: u64,
+    runs_done: std::sync::atomic::AtomicUsize,
+    runs_total: usize,
+}
+
+impl ProgressCounter {
+    pub(crate) fn new(callback: Option<Progress>, frames_total: u64, runs_total: usize) -> Self {
+        Self {
+            callback,
+            frames_done: Default::default(),
+            frames_total,
+            runs_done: Default::default(),
+            runs_total,
+        }
+    }
+
+    /// `frames` more frames tracked.
+    pub(crate) fn frames(&self, frames: u64) {
+        use std::sync::atomic::Ordering::Relaxed;
+        let done = self.frames_done.fetch_add(frames, Relaxed) + frames;
+        self.tell(done, self.runs_done.load(Relaxed));
+    }
+
+    /// One more run finished.
+    fn run_finished(&self) {
+        use std::sync::atomic::Ordering::Relaxed;
+        let runs = self.runs_done.fetch_add(1, Relaxed) + 1;
+        self.tell(self.frames_done.load(Relaxed), runs);
+    }
+
+    fn tell(&self, frames_done: u64, runs_done: usize) {
+        if let Some(Progress(f)) = &self.callback {
+            f(ProgressUpdate {
+                frames_done,
+                frames_total: self.frames_total,
+                runs_done,
+                runs_total: self.runs_total,
+            });
+        }
+    }
 }
 
 impl RunOptions {
@@ -72,7 +153,7 @@ impl RunOptions {
             threads: None,
             out: out.into(),
             resume: false,
-            progress: false,
+            progress: None,
         }
     }
 }
@@ -173,14 +254,12 @@ pub fn run_suite_with(
         .iter()
         .map(|j| j.runs.len() * source.scenarios()[j.scenario].frames)
         .sum();
-    let progress = progress_bar(options.progress, total_frames as u64, total_runs);
+    let progress = ProgressCounter::new(options.progress.clone(), total_frames as u64, total_runs);
     let shared = Shared {
         store: Mutex::new(store),
         error: Mutex::new(None),
         overlays: Mutex::new(OverlayCollector::default()),
         progress,
-        runs_done: std::sync::atomic::AtomicUsize::new(0),
-        total_runs,
         divergence_m: suite.runner.divergence_m,
         overlays_wanted: suite.overlays,
     };
@@ -189,7 +268,6 @@ pub fn run_suite_with(
             .with_max_len(1)
             .for_each(|job| run_job(job, source, &shared));
     });
-    shared.progress.finish_and_clear();
     if let Some(e) = shared.error.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }
@@ -260,7 +338,7 @@ fn selected_trackers<'r>(
     Ok(registry
         .entries()
         .iter()
-        .filter(|e| wanted.contains(&e.info.id))
+        .filter(|e| wanted.iter().any(|w| w == e.id()))
         .collect())
 }
 
@@ -326,13 +404,13 @@ fn plan<'r>(
                 let allowed = scenario
                     .trackers
                     .as_ref()
-                    .is_none_or(|t| t.contains(&entry.info.id));
+                    .is_none_or(|t| t.iter().any(|id| id == entry.id()));
                 if !allowed || !entry.supports(&scenario.model) {
                     continue;
                 }
                 let key = RunKey {
                     scenario: scenario.name.clone(),
-                    tracker: entry.info.id.clone(),
+                    tracker: entry.id().to_string(),
                     seed,
                 };
                 if keeps(store, &key, scenario.frames) {
@@ -354,29 +432,12 @@ fn plan<'r>(
     (jobs, resumed)
 }
 
-fn progress_bar(show: bool, frames: u64, runs: usize) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(frames);
-    let style = ProgressStyle::with_template(
-        "{elapsed_precise} [{wide_bar}] {pos}/{len} frames, {per_sec}, {eta} left, {msg}",
-    );
-    if let Ok(style) = style {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar.set_message(format!("runs 0/{runs}"));
-    bar
-}
-
 /// State shared by the workers.
 struct Shared {
     store: Mutex<ResultsStore>,
     error: Mutex<Option<HarnessError>>,
     overlays: Mutex<OverlayCollector>,
-    progress: ProgressBar,
-    runs_done: std::sync::atomic::AtomicUsize,
-    total_runs: usize,
+    progress: ProgressCounter,
     divergence_m: f64,
     overlays_wanted: bool,
 }
@@ -407,7 +468,7 @@ impl Shared {
         o.estimates.push(OverlayEstimate {
             scenario: sequence.scenario.clone(),
             tracker: eval::report::display_name(&output.record),
-            reference: entry.info.reference,
+            reference: entry.card.reference,
             state,
         });
     }
@@ -420,12 +481,7 @@ impl Shared {
         if let Err(e) = result {
             self.fail(e);
         }
-        let done = self
-            .runs_done
-            .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-            + 1;
-        self.progress
-            .set_message(format!("runs {done}/{}", self.total_runs));
+        self.progress.run_finished();
     }
 }
 
@@ -482,13 +538,12 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
     let tracked = match &entry.kind {
         EntryKind::Oracle { pixel_sigma_px } => {
             let out = oracle_estimates(sequence, seed, *pixel_sigma_px);
-            shared.progress.inc(n);
+            shared.progress.frames(n);
             Ok(out)
         }
-        EntryKind::Tracker(make) => track_sequence(
+        EntryKind::Tracker(variant) => track_sequence(
             sequence,
-            make,
-            &entry.info,
+            variant,
             seed,
             shared.divergence_m,
             &shared.progress,
@@ -498,7 +553,7 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
     let (estimates, ms) = match tracked {
         Ok(t) => t,
         Err(f) => {
-            shared.progress.inc(n.saturating_sub(f.frames_done as u64));
+            shared.progress.frames(n.saturating_sub(f.frames_done as u64));
             return RunOutput {
                 record: failed_record(
                     &run.key,
@@ -582,40 +637,27 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "(no message)".to_string())
 }
 
-/// What a tracker is handed for one frame: the observation as rendered for trackers that
-/// declare the detector, the same without detector output for the others.
-fn observation_for(observation: &Observation, with_detections: bool) -> Cow<'_, Observation> {
-    if with_detections || observation.detections.is_none() {
-        Cow::Borrowed(observation)
-    } else {
-        Cow::Owned(Observation {
-            detections: None,
-            ..observation.clone()
-        })
-    }
-}
-
-/// Runs a `Tracker` over every frame, timing each `track` call. Trackers that do not declare
-/// the detector get observations without its output.
+/// Runs a fresh tracker of `variant` over every frame, timing each `track` call. Each frame
+/// is restricted to the inputs the variant declares.
 pub(crate) fn track_sequence(
     sequence: &RenderedSequence,
-    make: &MakeTracker,
-    info: &TrackerInfo,
+    variant: &Variant,
     seed: u64,
     divergence_m: f64,
-    progress: &ProgressBar,
+    progress: &ProgressCounter,
 ) -> Result<(Vec<Estimate>, Vec<f64>), Failure> {
     let fail = |frames_done: usize, reason: String| Failure {
         frames_done,
         reason,
     };
-    let mut tracker = catch_unwind(AssertUnwindSafe(|| make())).map_err(|p| {
+    let mut tracker = catch_unwind(AssertUnwindSafe(|| variant.build())).map_err(|p| {
         fail(
             0,
             format!("panicked while being created: {}", panic_message(&*p)),
         )
     })?;
-    let init = sequence.tracker_init(info, seed);
+    let card = variant.card();
+    let init = sequence.tracker_init(card, seed);
     match catch_unwind(AssertUnwindSafe(|| tracker.init(&init))) {
         Err(p) => return Err(fail(0, format!("panicked in init: {}", panic_message(&*p)))),
         Ok(Err(e)) => return Err(fail(0, format!("init failed: {e}"))),
@@ -624,9 +666,8 @@ pub(crate) fn track_sequence(
     let mut check = EstimateCheck::new(sequence, divergence_m);
     let mut estimates = Vec::with_capacity(sequence.frames());
     let mut ms = Vec::with_capacity(sequence.frames());
-    let with_detections = reads_detector(info);
     for (f, observation) in sequence.observations.iter().enumerate() {
-        let observation = observation_for(observation, with_detections);
+        let observation = observation.restricted_to(card.inputs);
         let start = Instant::now();
         let result = catch_unwind(AssertUnwindSafe(|| tracker.track(&observation)));
         ms.push(start.elapsed().as_secs_f64() * 1000.0);
@@ -644,7 +685,7 @@ pub(crate) fn track_sequence(
             .check(f, &estimate)
             .map_err(|reason| fail(f, reason))?;
         estimates.push(estimate);
-        progress.inc(1);
+        progress.frames(1);
     }
     Ok((estimates, ms))
 }

@@ -29,7 +29,7 @@ use track_api::{Observation, View};
 /// scenes rendered by the scene crate: the entry point behind `artrack run`.
 pub fn run_suite(options: &RunOptions) -> Result<SuiteOutcome, HarnessError> {
     let suite = Suite::load(&options.suite)?;
-    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px);
+    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;
     let source = SceneSource::load(&suite, options.scenarios.as_deref(), options.frames)?;
     run_suite_with(&suite, &registry, &source, options)
 }
@@ -220,9 +220,10 @@ impl SequenceSource for SceneSource {
         let overlay = observations
             .get(middle)
             .and_then(|o| o.views.first())
-            .map(|v| OverlayFrame {
+            .and_then(|v| v.colour.clone())
+            .map(|colour| OverlayFrame {
                 frame: middle,
-                colour: v.colour.clone(),
+                colour,
             });
         Ok(RenderedSequence {
             scenario: scenario.name().to_string(),

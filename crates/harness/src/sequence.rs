@@ -9,7 +9,7 @@
 use eval::{Scorer, SequenceTruth};
 use kinematics::{Camera, Model};
 use std::sync::Arc;
-use track_api::{InitProtocol, Observation, TrackerInfo, TrackerInit};
+use track_api::{InitProtocol, Observation, TrackerInit, VariantCard};
 use vision::Rgb8;
 
 /// The colour image overlays are drawn on.
@@ -57,11 +57,11 @@ impl RenderedSequence {
 
     /// What a tracker receives before frame 0: the frame-0 state only for trackers whose
     /// protocol starts from ground truth.
-    pub fn tracker_init(&self, info: &TrackerInfo, seed: u64) -> TrackerInit {
+    pub fn tracker_init(&self, card: &VariantCard, seed: u64) -> TrackerInit {
         TrackerInit {
             model: self.model.clone(),
             cameras: self.cameras.clone(),
-            initial_state: (info.init == InitProtocol::GroundTruthStart)
+            initial_state: (card.init == InitProtocol::GroundTruthStart)
                 .then(|| self.truth().frames.first().map(|f| f.state.clone()))
                 .flatten(),
             frame_rate_hz: self.frame_rate_hz,

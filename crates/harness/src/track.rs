@@ -14,7 +14,7 @@
 use crate::baselines::oracle_estimates;
 use crate::error::HarnessError;
 use crate::registry::{EntryKind, Registry};
-use crate::runner::{SequenceSource, track_sequence};
+use crate::runner::{ProgressCounter, SequenceSource, track_sequence};
 use crate::scenes::SceneSource;
 use crate::sequence::RenderedSequence;
 use crate::suite::{RunnerSection, ScoringSection, Suite, SuiteScenario, default_bodies};
@@ -79,7 +79,7 @@ pub fn track_scenario(
     seed: Option<u64>,
 ) -> Result<TrackedSequence, HarnessError> {
     let suite = single_scenario_suite(scenario_path, frames);
-    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px);
+    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;
     if registry.get(tracker_id).is_none() {
         return Err(HarnessError::UnknownTracker {
             name: tracker_id.to_string(),
@@ -118,16 +118,16 @@ pub fn track_rendered(
             0,
             format!(
                 "it does not support the body \"{body}\" (it supports: {})",
-                entry.info.bodies.join(", ")
+                entry.card.bodies_label()
             ),
         ));
     }
     let seed = sequence.seed;
     let (estimates, ms_per_frame) = match &entry.kind {
         EntryKind::Oracle { pixel_sigma_px } => oracle_estimates(sequence, seed, *pixel_sigma_px),
-        EntryKind::Tracker(make) => {
-            let progress = indicatif::ProgressBar::hidden();
-            track_sequence(sequence, make, &entry.info, seed, divergence_m, &progress)
+        EntryKind::Tracker(variant) => {
+            let progress = ProgressCounter::new(None, 0, 0);
+            track_sequence(sequence, variant, seed, divergence_m, &progress)
                 .map_err(|f| failure(f.frames_done, f.reason))?
         }
     };

@@ -2,8 +2,9 @@
 
 use crate::fixtures::*;
 use harness::SequenceSource;
-use harness::baselines::{Frozen, oracle_estimates};
-use track_api::Tracker;
+use harness::baselines::{Frozen, FrozenFamily, oracle_estimates};
+use track_api::testing::{Fixture, check_variant};
+use track_api::{Tracker, Variant};
 
 #[test]
 fn the_oracle_sits_at_the_floor() {
@@ -32,7 +33,8 @@ fn frozen_holds_the_first_state_and_needs_it() {
     let source = SyntheticSource::new(&[("a", 6)]);
     let sequence = source.render(0, 0).unwrap_or_else(|e| panic!("{e}"));
     let mut frozen = Frozen::default();
-    let init = sequence.tracker_init(&Frozen::info_card(), 0);
+    let variants = Variant::all_of(FrozenFamily).unwrap_or_else(|e| panic!("{e}"));
+    let init = sequence.tracker_init(variants[0].card(), 0);
     assert_eq!(
         init.initial_state.as_ref(),
         Some(&sequence.truth().frames[0].state)
@@ -51,4 +53,19 @@ fn frozen_holds_the_first_state_and_needs_it() {
     let mut no_truth = init.clone();
     no_truth.initial_state = None;
     assert!(Frozen::default().init(&no_truth).is_err());
+}
+
+#[test]
+fn frozen_passes_the_conformance_kit() {
+    let source = SyntheticSource::new(&[("a", 4)]);
+    let sequence = source.render(0, 0).unwrap_or_else(|e| panic!("{e}"));
+    for variant in Variant::all_of(FrozenFamily).unwrap_or_else(|e| panic!("{e}")) {
+        let fixture = Fixture {
+            init: sequence.tracker_init(variant.card(), 3),
+            frames: sequence.observations.clone(),
+        };
+        let checked = check_variant(&variant, &fixture);
+        assert_eq!(checked.frames, 4);
+        assert!(checked.refused_bodies.is_empty(), "frozen runs on any body");
+    }
 }

@@ -13,7 +13,8 @@ use nalgebra::{Point3, Vector3};
 use std::path::PathBuf;
 use std::sync::Arc;
 use track_api::{
-    Estimate, InitProtocol, Observation, TrackError, Tracker, TrackerInfo, TrackerInit, View,
+    Estimate, Estimates, Family, FamilyCard, InitProtocol, Inputs, Observation, ParamError,
+    TrackError, Tracker, TrackerInit, Variant, VariantSpec, View,
 };
 use vision::{DepthImage, GrayF32, Rgb8};
 
@@ -122,9 +123,9 @@ impl SequenceSource for SyntheticSource {
                 .iter()
                 .map(|c| View {
                     camera: c.clone(),
-                    depth: Arc::new(DepthImage::new(160, 120, 1.5)),
-                    colour: Arc::new(Rgb8::new(160, 120, [40, 40, 40])),
-                    grey: Arc::new(GrayF32::new(160, 120, 0.15)),
+                    depth: Some(Arc::new(DepthImage::new(160, 120, 1.5))),
+                    colour: Some(Arc::new(Rgb8::new(160, 120, [40, 40, 40]))),
+                    grey: Some(Arc::new(GrayF32::new(160, 120, 0.15))),
                 })
                 .collect();
             let detector_truth = DetectorTruth {
@@ -203,7 +204,10 @@ impl SequenceSource for SyntheticSource {
             frame_rate_hz: 10.0,
             overlay: Some(OverlayFrame {
                 frame: info.frames / 2,
-                colour: observations[info.frames / 2].views[0].colour.clone(),
+                colour: observations[info.frames / 2].views[0]
+                    .colour
+                    .clone()
+                    .unwrap_or_else(|| panic!("the fixture renders colour")),
             }),
             observations,
             scorer: Arc::new(scorer),
@@ -213,7 +217,7 @@ impl SequenceSource for SyntheticSource {
 }
 
 /// How a test tracker misbehaves.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Behaviour {
     /// Returns the neutral state plus seeded noise (deterministic per seed).
     Noisy,
@@ -223,15 +227,14 @@ pub enum Behaviour {
     NanAt(usize),
     /// Returns an error at this frame.
     ErrorAt(usize),
-    /// Reads the detector's keypoints (declares the `detector` parameter).
+    /// Reads the detector's keypoints (declares the keypoints input).
     UsesDetector,
-    /// Does not declare the detector, and reports in its state whether it was handed detector
-    /// output anyway (state value 6: 1 if so, else 0).
+    /// Declares no input, and reports in its state whether it was handed detector output or
+    /// images anyway (state value 6: 1 if so, else 0).
     ReportsDetections,
 }
 
 pub struct TestTracker {
-    pub id: String,
     pub behaviour: Behaviour,
     layout_len: usize,
     neutral: Vec<f64>,
@@ -239,9 +242,8 @@ pub struct TestTracker {
 }
 
 impl TestTracker {
-    pub fn new(id: &str, behaviour: Behaviour) -> Self {
+    pub fn new(behaviour: Behaviour) -> Self {
         Self {
-            id: id.to_string(),
             behaviour,
             layout_len: 0,
             neutral: Vec::new(),
@@ -250,22 +252,52 @@ impl TestTracker {
     }
 }
 
-impl Tracker for TestTracker {
-    fn info(&self) -> TrackerInfo {
-        let mut parameters = vec![("behaviour".to_string(), format!("{:?}", self.behaviour))];
-        if self.behaviour == Behaviour::UsesDetector {
-            parameters.push(("detector".to_string(), "keypoints".to_string()));
-        }
-        TrackerInfo {
-            id: self.id.clone(),
-            paper: "test tracker".to_string(),
-            bodies: vec!["kuka_lwr4_sdh2".to_string()],
+/// The test trackers' family: one parameter, the behaviour.
+pub struct TestFamily;
+
+/// The test trackers' parameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TestParams {
+    /// How it misbehaves.
+    pub behaviour: Behaviour,
+}
+
+impl Family for TestFamily {
+    type Params = TestParams;
+
+    fn card(&self) -> FamilyCard {
+        FamilyCard {
+            name: "test",
+            paper: "test tracker",
+            bodies: &["kuka_lwr4_sdh2"],
             init: InitProtocol::SelfInitialised,
+            estimates: Estimates::state(),
             reference: false,
-            parameters,
         }
     }
 
+    fn variants(&self) -> Vec<VariantSpec<TestParams>> {
+        Vec::new()
+    }
+
+    fn inputs(&self, params: &TestParams) -> Inputs {
+        match params.behaviour {
+            Behaviour::UsesDetector => Inputs::KEYPOINTS,
+            Behaviour::ReportsDetections => Inputs::empty(),
+            _ => Inputs::GREY | Inputs::DEPTH,
+        }
+    }
+
+    fn validate(&self, _: &TestParams) -> Result<(), ParamError> {
+        Ok(())
+    }
+
+    fn build(&self, params: &TestParams) -> Box<dyn Tracker> {
+        Box::new(TestTracker::new(params.behaviour))
+    }
+}
+
+impl Tracker for TestTracker {
     fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
         assert!(
             init.initial_state.is_none(),
@@ -297,7 +329,11 @@ impl Tracker for TestTracker {
                 state[6] = n as f64 * 0.01;
             }
             Behaviour::ReportsDetections => {
-                state[6] = if observation.detections.is_some() {
+                let images = observation
+                    .views
+                    .iter()
+                    .any(|v| v.depth.is_some() || v.colour.is_some() || v.grey.is_some());
+                state[6] = if observation.detections.is_some() || images {
                     1.0
                 } else {
                     0.0
@@ -316,15 +352,16 @@ impl Tracker for TestTracker {
 }
 
 /// The baselines plus test trackers.
-pub fn registry(trackers: &[(&str, Behaviour)]) -> harness::Registry {
-    let mut r = harness::Registry::baselines(1.5);
-    for (id, behaviour) in trackers {
-        let (id, behaviour) = (id.to_string(), *behaviour);
-        let info = TestTracker::new(&id, behaviour).info();
-        r.add(
-            info,
-            Arc::new(move || Box::new(TestTracker::new(&id, behaviour)) as Box<dyn Tracker>),
-        );
+pub fn registry(trackers: &[(&'static str, Behaviour)]) -> harness::Registry {
+    let mut r = harness::Registry::baselines(1.5).unwrap_or_else(|e| panic!("{e}"));
+    let family = Arc::new(TestFamily);
+    for &(id, behaviour) in trackers {
+        let spec = VariantSpec {
+            id,
+            summary: "a test tracker",
+            params: TestParams { behaviour },
+        };
+        r.add(Variant::of_family(&family, spec).unwrap_or_else(|e| panic!("{e}")));
     }
     r
 }

@@ -295,11 +295,12 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
     let suite = harness::Suite::parse(text, &root.join("determinism-suite.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
     let source = harness::SceneSource::load(&suite, None, None).unwrap_or_else(|e| panic!("{e}"));
-    let registry = harness::Registry::standard(suite.detector.keypoints.pixel_sigma_px);
+    let registry = harness::Registry::standard(suite.detector.keypoints.pixel_sigma_px)
+        .unwrap_or_else(|e| panic!("{e}"));
     let run = |threads: usize| {
         let out = temp_dir(&format!("real-threads{threads}"));
         let mut o = options(&out, threads);
-        o.progress = false;
+        o.progress = None;
         let outcome =
             run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
         let _ = std::fs::remove_dir_all(&out);

@@ -93,7 +93,8 @@ impl BaseKind {
 }
 
 /// Which parameterisation a Jacobian's columns (or a step) refer to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Wrt {
     /// The raw state: for a floating base, the 4 quaternion components (DigitEyes eq. 10).
     Raw,

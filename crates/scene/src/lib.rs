@@ -56,16 +56,3 @@ pub use rendering::{
 pub use scenario::Scenario;
 pub use schema::ObjectRole;
 pub use simulate::simulate;
-
-/// A terminal progress bar for [`render_sequence_with_progress`] (feature `progress`).
-#[cfg(feature = "progress")]
-pub fn progress_bar(total: usize, what: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(total as u64);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} views ({eta} left)")
-    {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar.set_message(what.to_string());
-    bar
-}

@@ -2,7 +2,8 @@
 //! occlusion ratios; the BOP writer writes what it promises, refuses to overwrite, and
 //! reports inconsistent input; glTF export.
 
-use crate::common::{fnv1a, scenario, scratch};
+use crate::common::{scenario, scratch};
+use std::hash::Hasher;
 use scene::{RenderSettings, RenderedSequence, Scenario};
 
 fn small_scene(occluder: bool) -> String {
@@ -76,22 +77,22 @@ look_at = {{ eye = [0.5, -0.3, 0.5], target = [0.0, 0.0, 0.36] }}
 }
 
 fn hash(rendered: &RenderedSequence) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325;
+    let mut h = fnv::FnvHasher::default();
     for frame in &rendered.frames {
         for v in &frame.views {
             for d in v.depth.as_slice() {
-                fnv1a(&mut h, &d.to_le_bytes());
+                h.write(&d.to_le_bytes());
             }
             for c in v.colour.as_slice() {
-                fnv1a(&mut h, c);
+                h.write(c);
             }
             for l in v.labels.as_slice() {
-                fnv1a(&mut h, &l.to_le_bytes());
+                h.write(&l.to_le_bytes());
             }
         }
     }
-    fnv1a(&mut h, format!("{:?}", rendered.truth).as_bytes());
-    h
+    h.write(format!("{:?}", rendered.truth).as_bytes());
+    h.finish()
 }
 
 fn render(s: &Scenario, threads: usize) -> RenderedSequence {
@@ -270,18 +271,16 @@ fn datasets_are_the_same_bytes_at_any_thread_count() {
             }
         }
         files.sort();
-        let mut h = 0xcbf2_9ce4_8422_2325;
+        let mut h = fnv::FnvHasher::default();
         for f in files {
-            fnv1a(
-                &mut h,
-                f.strip_prefix(dir)
+            h.write(f.strip_prefix(dir)
                     .expect("inside")
                     .to_string_lossy()
                     .as_bytes(),
             );
-            fnv1a(&mut h, &std::fs::read(&f).expect("file"));
+            h.write(&std::fs::read(&f).expect("file"));
         }
-        h
+        h.finish()
     };
     let (a, b) = (scratch("bytes-1"), scratch("bytes-2"));
     let pool = |n: usize| {

@@ -1,49 +1,28 @@
-//! The registry of tracker variants: one place where every published-method tracker the
-//! harness runs is listed, by id.
+//! The registry of tracker variants: the one list of every published-method family the
+//! harness runs.
 //!
-//! Each family lives in its own crate (`digiteyes`, `coarse-to-fine`, ...) and depends only on
-//! `track-api`, `kinematics`, `vision` and `render`; this crate only collects their factories.
-//! Reference baselines (oracle, frozen) are not here: they belong to the harness, the one room
-//! allowed to read ground truth.
+//! Each family lives in its own crate (`digiteyes`, `coarse-to-fine`, ...), implements
+//! `track_api::Family`, and depends only on `track-api`, `kinematics`, `vision`, `render` and
+//! `seeded`, never on `scene`, `detector`, `eval`, `harness` or `studies` (which hold ground
+//! truth); this crate's tests check that rule over `cargo metadata` for every crate listed
+//! here. Adding a family is one line in [`registry`]. Reference baselines (oracle, frozen)
+//! are not here: they belong to the harness, the one room allowed to read ground truth.
 
-use track_api::{Tracker, TrackerInfo};
+use track_api::{Variant, VariantError};
 
-/// Makes fresh instances of one tracker variant.
-pub struct TrackerFactory {
-    /// The variant's identity card (id, paper, bodies, protocol, parameters).
-    pub info: TrackerInfo,
-    make: Box<dyn Fn() -> Box<dyn Tracker> + Send + Sync>,
-}
-
-impl TrackerFactory {
-    /// A factory from a constructor.
-    pub fn new(make: impl Fn() -> Box<dyn Tracker> + Send + Sync + 'static) -> Self {
-        let info = make().info();
-        Self {
-            info,
-            make: Box::new(make),
-        }
-    }
-
-    /// A new, uninitialised tracker.
-    pub fn make(&self) -> Box<dyn Tracker> {
-        (self.make)()
-    }
-}
-
-/// Every registered tracker variant, in a stable order: DigitEyes (Rehg & Kanade 1993), then
-/// the coarse-to-fine arm tracker (Rauch et al. 2019).
-pub fn registry() -> Vec<TrackerFactory> {
-    let digiteyes = digiteyes::variants().into_iter().map(TrackerFactory::new);
-    let coarse_to_fine = coarse_to_fine::variants()
-        .into_iter()
-        .map(|v| TrackerFactory::new(move || v.make()));
-    digiteyes.chain(coarse_to_fine).collect()
+/// Every registered variant, in a stable order: DigitEyes (Rehg & Kanade 1993), then the
+/// coarse-to-fine arm tracker (Rauch et al. 2019). Each variant's parameters are validated.
+pub fn registry() -> Result<Vec<Variant>, VariantError> {
+    let families = [
+        Variant::all_of(digiteyes::DigitEyesFamily)?,
+        Variant::all_of(coarse_to_fine::CoarseToFineFamily)?,
+    ];
+    Ok(families.into_iter().flatten().collect())
 }
 
 /// The variant with this id.
-pub fn find(id: &str) -> Option<TrackerFactory> {
-    registry().into_iter().find(|f| f.info.id == id)
+pub fn find(id: &str) -> Result<Option<Variant>, VariantError> {
+    Ok(registry()?.into_iter().find(|v| v.id() == id))
 }
 
 #[cfg(test)]
@@ -52,19 +31,17 @@ mod tests {
 
     #[test]
     fn ids_are_unique_and_published_methods_are_not_references() {
-        let all = registry();
-        assert!(
-            all.len() >= 4,
-            "digiteyes and coarse-to-fine variants are registered"
-        );
-        let mut ids: Vec<&str> = all.iter().map(|f| f.info.id.as_str()).collect();
+        let all = registry().unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(all.len(), 6, "three DigitEyes and three coarse-to-fine variants");
+        let mut ids: Vec<&str> = all.iter().map(Variant::id).collect();
         ids.sort_unstable();
         ids.dedup();
         assert_eq!(ids.len(), all.len(), "duplicate tracker ids");
         assert!(
             all.iter()
-                .all(|f| !f.info.reference && !f.info.bodies.is_empty())
+                .all(|v| !v.card().reference && !v.card().bodies.is_empty())
         );
-        assert!(find("coarse_to_fine").is_some_and(|f| f.make().info().id == "coarse_to_fine"));
+        let found = find("coarse_to_fine").unwrap_or_else(|e| panic!("{e}"));
+        assert!(found.is_some_and(|v| v.card().family == "coarse_to_fine"));
     }
 }

@@ -29,7 +29,8 @@ use crate::filter::{GaussianBlur, GradientOperator, Gradients};
 use crate::image::{GrayF32, Image, Mask};
 
 /// Parameters of the detector.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CannyParams {
     /// Standard deviation of the Gaussian pre-smoothing, pixels (<= 0: none).
     pub sigma_px: f32,

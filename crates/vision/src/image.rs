@@ -382,9 +382,28 @@ impl Image<f32> {
     }
 }
 
+/// The observed depth at the pixel nearest `pixel` (metres), `None` where there is no return
+/// (0, negative, NaN or outside the image).
+pub fn depth_reading(depth: &DepthImage, pixel: [f64; 2]) -> Option<f64> {
+    depth
+        .get(pixel[0].round() as i64, pixel[1].round() as i64)
+        .copied()
+        .filter(|z| *z > 0.0 && z.is_finite())
+        .map(f64::from)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn depth_comes_from_the_observed_image() {
+        let mut depth = DepthImage::new(10, 10, 0.8);
+        *depth.at_mut(3, 4) = 0.0;
+        assert_eq!(depth_reading(&depth, [5.2, 5.4]), Some(f64::from(0.8f32)));
+        assert_eq!(depth_reading(&depth, [3.4, 3.6]), None);
+        assert_eq!(depth_reading(&depth, [30.0, 3.0]), None);
+    }
 
     #[test]
     fn indexing_is_row_major() {

@@ -2,7 +2,7 @@
 //! errors, per-joint mean errors and the time per frame (median and p95).
 //!
 //! ```text
-//! cargo run --release -p digiteyes --example sequence -- [hand|mouse] [frames] [pinhole|ortho] [noise_sigma] [variant]
+//! cargo run --release -p studies --example digiteyes_sequence -- [hand|mouse] [frames] [pinhole|ortho] [noise_sigma] [variant]
 //! ```
 //!
 //! Environment overrides for experiments: `DIGITEYES_ITERATIONS`, `DIGITEYES_PASSES`,
@@ -16,14 +16,15 @@
 //! raise/lower, thumb button, base translation, all together) and prints the coupling report.
 
 use digiteyes::DigitEyes;
-use digiteyes::mouse::{MouseConfig, MouseMapping, MousePhases, analyse};
+use digiteyes::mouse::{MouseConfig, MouseMapping};
+use harness::mouse::{MousePhases, analyse};
 use digiteyes::synthetic::{SyntheticRig, hand27_rig, hand27_start, mouse_rig};
-use digiteyes::tracker::variant_list;
+use digiteyes::DigitEyesFamily;
 use kinematics::{Model, ParamKind, Projection};
 use std::error::Error;
 use std::sync::Arc;
 use std::time::Instant;
-use track_api::Tracker;
+use track_api::{Family, Tracker};
 
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -36,12 +37,13 @@ fn main() -> Result<(), Box<dyn Error>> {
     };
     let sigma: f32 = arg(3, "0").parse()?;
     let variant_id = arg(4, "digiteyes");
-    let variant = variant_list()
+    let variant = DigitEyesFamily
+        .variants()
         .into_iter()
         .find(|v| v.id == variant_id)
         .ok_or_else(|| format!("no variant {variant_id}"))?;
     let robots = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
-    let mut config = variant.config;
+    let mut config = variant.params;
     let env = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
     if let Some(v) = env("DIGITEYES_ITERATIONS") {
         config.iterations = v as u32;
@@ -64,7 +66,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     if let Some(v) = env("DIGITEYES_S_ANGLE") {
         config.stabiliser.angle = v;
     }
-    let mut tracker = DigitEyes::new(variant.id, config)?;
+    let mut tracker = DigitEyes::new(config)?;
     match body.as_str() {
         "mouse" => {
             let model = Arc::new(kinematics::load_model(robots.join("mouse_hand.dh.toml"))?);
@@ -189,7 +191,7 @@ fn dump(
         .zip(tracker.measurements())
         .enumerate()
     {
-        let mut image = (*view.colour).clone();
+        let mut image = view.colour()?.clone();
         for e in &m.edges {
             let (x, y) = (e.point_px.x.round() as i64, e.point_px.y.round() as i64);
             if image.contains(x, y) {

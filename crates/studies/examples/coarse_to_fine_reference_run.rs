@@ -3,7 +3,7 @@
 //! cues, the edge counts and the wall time. It shows convergence and cost, not accuracy under
 //! noise (the harness measures that on the KUKA scenarios).
 //!
-//! `RAYON_NUM_THREADS=1 cargo run --release -p coarse-to-fine --example reference_run`
+//! `RAYON_NUM_THREADS=1 cargo run --release -p studies --example coarse_to_fine_reference_run`
 //!
 //! Environment knobs: `SEED` (default 1) for the sampled start, `SCALE` for
 //! `render_scale`, `VISIBLE_ONLY=1` to detect only the visible keypoints (hidden ones then
@@ -39,9 +39,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let truth = reference.state.clone();
     let visible_only = std::env::var_os("VISIBLE_ONLY").is_some();
     let hidden_score = if visible_only { 0.3 } else { 0.95 };
-    let keypoints = detector::keypoints::perfect_keypoints(&model, &truth, &view, hidden_score)?;
+    let keypoints = track_api::testing::perfect_keypoints(&model, &truth, &view, hidden_score)?;
     let start: Vec<f64> = truth.iter().zip(OFFSETS).map(|(q, o)| q + o).collect();
-    let distributions = detector::joints::single_bin_distributions(&model, &start, 0.0);
+    let distributions = track_api::testing::single_bin_distributions(&model, &start, 0.0);
     let palm = model.link_id("sdh2_palm_link")?;
     let palm_true = model
         .forward(&truth)?
@@ -50,7 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .vector;
     let only: Option<String> = env("VARIANT");
     let quiet = std::env::var_os("QUIET").is_some();
-    for variant in coarse_to_fine::variants() {
+    for variant in track_api::Family::variants(&coarse_to_fine::CoarseToFineFamily) {
         if only.as_ref().is_some_and(|id| id != variant.id) {
             continue;
         }
@@ -58,7 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(scale) = env("SCALE") {
             params.render_scale = scale;
         }
-        let mut tracker = CoarseToFine::new(variant.id, params);
+        let mut tracker = CoarseToFine::new(params)?;
         tracker.init(&TrackerInit {
             model: Arc::clone(&model),
             cameras: vec![Arc::clone(&view.camera)],

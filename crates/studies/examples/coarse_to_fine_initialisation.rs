@@ -22,12 +22,12 @@
 //!
 //! and then, per setting, the sequences that did not converge.
 //!
-//! `cargo run --release -p coarse-to-fine --example initialisation`
+//! `cargo run --release -p studies --example coarse_to_fine_initialisation`
 //! (`SEEDS`, default 10 per scenario, seeds `base + 0 .. base + SEEDS - 1` of each scenario's
 //! base seed; `FRAMES`, default 20; `CONVERGED_CM`, default 3.)
 
 use coarse_to_fine::sampling::sample_states;
-use coarse_to_fine::{CoarseToFine, variants};
+use coarse_to_fine::{CoarseToFine, CoarseToFineFamily};
 use detector::FrameKey;
 use detector::params::JointDistributionParams;
 use harness::{RenderedSequence, SceneSource, SequenceSource, Suite};
@@ -36,7 +36,7 @@ use seeded::Stream;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::path::PathBuf;
 use std::sync::Arc;
-use track_api::{Detections, Observation, Tracker};
+use track_api::{Detections, Family, Observation, Tracker, Variant};
 
 const SCENARIOS: [&str; 4] = [
     "kuka_grasp_box",
@@ -137,10 +137,11 @@ fn run_setting(
         .count() as f64
         / samples.len() as f64;
 
-    let variant = &variants()[0];
-    let mut tracker = CoarseToFine::new(variant.id, variant.params.clone());
+    let variant = &Variant::all_of(CoarseToFineFamily).unwrap_or_else(|e| panic!("{e}"))[0];
+    let params = CoarseToFineFamily.variants().swap_remove(0).params;
+    let mut tracker = CoarseToFine::new(params).unwrap_or_else(|e| panic!("{e}"));
     tracker
-        .init(&sequence.tracker_init(&tracker.info(), sequence.seed))
+        .init(&sequence.tracker_init(variant.card(), sequence.seed))
         .unwrap_or_else(|e| panic!("init: {e}"));
     let mut first = sequence.observations[0].clone();
     let detections = first
