@@ -21,13 +21,13 @@
 use coarse_to_fine::edges::{EdgeExtraction, ModelEdges, ObservedEdges};
 use coarse_to_fine::hypothesis::HypothesisRenderer;
 use coarse_to_fine::{CoarseToFine, CoarseToFineFamily};
-use track_api::Family;
 use criterion::{Criterion, criterion_group, criterion_main};
 use render::reference::ReferenceScene;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use track_api::Family;
 use track_api::{Detections, Observation, Tracker, TrackerInit, View};
 
 /// The reference scene, its noise-free observation and perfect detections.

@@ -27,10 +27,12 @@ fn ok(args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).to_string()
 }
 
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("artrack-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh temporary directory, removed when dropped.
+fn temp(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("artrack-cli-{name}-"))
+        .tempdir()
+        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
 }
 
 fn s(p: &Path) -> &str {
@@ -39,7 +41,8 @@ fn s(p: &Path) -> &str {
 
 #[test]
 fn generate_writes_a_bop_dataset_that_score_reads_back() {
-    let dir = temp("generate");
+    let dir_dir = temp("generate");
+    let dir = dir_dir.path();
     let out = ok(&[
         "generate",
         "scenarios/mouse_hand_3d_mouse.toml",
@@ -105,7 +108,8 @@ fn generate_writes_a_bop_dataset_that_score_reads_back() {
 
 #[test]
 fn export_gltf_writes_a_glb() {
-    let dir = temp("gltf");
+    let dir_dir = temp("gltf");
+    let dir = dir_dir.path();
     std::fs::create_dir_all(&dir).expect("dir");
     let file = dir.join("scene.glb");
     ok(&[
@@ -132,7 +136,8 @@ fn export_gltf_writes_a_glb() {
 
 #[test]
 fn run_then_compare_against_itself_and_a_worse_copy() {
-    let dir = temp("run");
+    let dir_dir = temp("run");
+    let dir = dir_dir.path();
     let run = [
         "run",
         "--scenarios",

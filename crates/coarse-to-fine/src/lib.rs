@@ -64,8 +64,7 @@ use track_api::{
 };
 
 /// The paper, as reports name it.
-pub const PAPER: &str =
-    "Rauch et al. 2019, coarse-to-fine robot tracking (keypoint + edge P2L, sampled initialisation)";
+pub const PAPER: &str = "Rauch et al. 2019, coarse-to-fine robot tracking (keypoint + edge P2L, sampled initialisation)";
 
 /// The coarse-to-fine family: keypoints only (`w_e = 0`), keypoints + edges as in the paper
 /// (`w_e = 1`, a link on edges drops its keypoints) and keypoints + edges keeping the
@@ -90,19 +89,31 @@ impl Family for CoarseToFineFamily {
     fn variants(&self) -> Vec<VariantSpec<Params>> {
         [
             ("coarse_to_fine_kp", "keypoints only", 0.0, 0.0),
-            ("coarse_to_fine", "keypoints + edges, the paper's switching rule", 1.0, 0.0),
-            ("coarse_to_fine_kpe", "keypoints + edges, links on edges keep their keypoints", 1.0, 1.0),
+            (
+                "coarse_to_fine",
+                "keypoints + edges, the paper's switching rule",
+                1.0,
+                0.0,
+            ),
+            (
+                "coarse_to_fine_kpe",
+                "keypoints + edges, links on edges keep their keypoints",
+                1.0,
+                1.0,
+            ),
         ]
         .into_iter()
-        .map(|(id, summary, edge_weight, keypoint_weight_on_edges)| VariantSpec {
-            id,
-            summary,
-            params: Params {
-                edge_weight,
-                keypoint_weight_on_edges,
-                ..Params::default()
+        .map(
+            |(id, summary, edge_weight, keypoint_weight_on_edges)| VariantSpec {
+                id,
+                summary,
+                params: Params {
+                    edge_weight,
+                    keypoint_weight_on_edges,
+                    ..Params::default()
+                },
             },
-        })
+        )
         .collect()
     }
 

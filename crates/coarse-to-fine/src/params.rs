@@ -155,13 +155,28 @@ impl Params {
     /// Checks every value; the error names the field.
     pub fn validate(&self) -> Result<(), ParamError> {
         let non_negative = |field: &str, v: f64| {
-            ParamError::check(v.is_finite() && v >= 0.0, field, v, "use a finite, non-negative value")
+            ParamError::check(
+                v.is_finite() && v >= 0.0,
+                field,
+                v,
+                "use a finite, non-negative value",
+            )
         };
         let positive = |field: &str, v: f64| {
-            ParamError::check(v.is_finite() && v > 0.0, field, v, "use a finite, positive value")
+            ParamError::check(
+                v.is_finite() && v > 0.0,
+                field,
+                v,
+                "use a finite, positive value",
+            )
         };
         non_negative("edge_weight", self.edge_weight)?;
-        ParamError::check(self.iterations >= 1, "iterations", self.iterations, "use at least 1")?;
+        ParamError::check(
+            self.iterations >= 1,
+            "iterations",
+            self.iterations,
+            "use at least 1",
+        )?;
         ParamError::check(
             self.init_samples >= 1,
             "init_samples",

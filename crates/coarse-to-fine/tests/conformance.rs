@@ -23,6 +23,10 @@ fn every_variant_passes_the_conformance_kit() {
             checked.refused_bodies.iter().any(|b| b == "hand27"),
             "{checked:?}"
         );
-        assert_eq!(checked.lost, 0, "{}: the perfect fixture is never lost", checked.id);
+        assert_eq!(
+            checked.lost, 0,
+            "{}: the perfect fixture is never lost",
+            checked.id
+        );
     }
 }

@@ -54,7 +54,10 @@ fn variants_are_self_initialised_kuka_trackers_differing_in_w_e() {
             card.inputs.contains(Inputs::DETECTIONS | Inputs::DEPTH),
             "the harness feeds it detections and depth"
         );
-        assert_eq!(card.inputs.contains(Inputs::COLOUR), spec.params.edge_weight > 0.0);
+        assert_eq!(
+            card.inputs.contains(Inputs::COLOUR),
+            spec.params.edge_weight > 0.0
+        );
     }
 }
 
@@ -64,22 +67,34 @@ fn invalid_parameters_are_refused_naming_the_field() {
     for (patch, field) in [
         (serde_json::json!({"iterations": 0}), "iterations"),
         (serde_json::json!({"render_scale": 0}), "render_scale"),
-        (serde_json::json!({"canny": {"high_threshold": -1.0}}), "canny.high_threshold"),
-        (serde_json::json!({"full_state_leave_m": 0.001}), "full_state_leave_m"),
+        (
+            serde_json::json!({"canny": {"high_threshold": -1.0}}),
+            "canny.high_threshold",
+        ),
+        (
+            serde_json::json!({"full_state_leave_m": 0.001}),
+            "full_state_leave_m",
+        ),
     ] {
-        let err = v.with_parameters("bad", &patch).err().map(|e| e.to_string());
+        let err = v
+            .with_parameters("bad", &patch)
+            .err()
+            .map(|e| e.to_string());
         assert!(
-            err.as_deref().is_some_and(|e| e.contains(&format!("`{field}`"))),
+            err.as_deref()
+                .is_some_and(|e| e.contains(&format!("`{field}`"))),
             "{patch}: {err:?}"
         );
     }
     let ok = v.with_parameters("more_samples", &serde_json::json!({"init_samples": 100}));
     assert!(ok.is_ok_and(|v| v.card().parameters["init_samples"] == 100));
-    assert!(CoarseToFine::new(coarse_to_fine::Params {
-        iterations: 0,
-        ..Default::default()
-    })
-    .is_err());
+    assert!(
+        CoarseToFine::new(coarse_to_fine::Params {
+            iterations: 0,
+            ..Default::default()
+        })
+        .is_err()
+    );
 }
 
 #[test]

@@ -117,7 +117,10 @@ impl Detector for SimulatedDetector {
             .zip(&truth.cameras)
             .enumerate()
             .map(|(camera, (view, camera_truth))| {
-                let depth = view.depth.as_deref().ok_or(DetectorError::MissingDepth { camera })?;
+                let depth = view
+                    .depth
+                    .as_deref()
+                    .ok_or(DetectorError::MissingDepth { camera })?;
                 Ok(keypoints::detect_camera(
                     &self.params.keypoints,
                     depth,

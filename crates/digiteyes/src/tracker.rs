@@ -33,8 +33,8 @@ use crate::occlusion::OcclusionMap;
 use crate::residual::{ResidualContext, link_point_fractions};
 use crate::solve::{GaussNewton, SolveReport, SolveSettings, Stabiliser};
 use kinematics::{Camera, Model, Poses, Wrt};
-use std::sync::Arc;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use track_api::{
     Estimate, Estimates, Family, FamilyCard, InitProtocol, Inputs, Observation, ParamError,
     TrackError, Tracker, TrackerInit, VariantSpec,

@@ -33,6 +33,10 @@ fn every_variant_passes_the_conformance_kit() {
             checked.refused_bodies.iter().any(|b| b == "kuka_lwr4_sdh2"),
             "{checked:?}"
         );
-        assert_eq!(checked.lost, 0, "{}: the rig's slow motion is tracked", checked.id);
+        assert_eq!(
+            checked.lost, 0,
+            "{}: the rig's slow motion is tracked",
+            checked.id
+        );
     }
 }

@@ -4,12 +4,12 @@
 
 use crate::support::{joint_error_deg, model, palm_error_mm};
 use digiteyes::DigitEyes;
+use digiteyes::DigitEyesFamily;
 use digiteyes::mouse::{MouseConfig, MouseMapping};
 use digiteyes::synthetic::{SyntheticRig, hand27_rig, hand27_start, mouse_rig};
-use digiteyes::DigitEyesFamily;
-use track_api::Family;
 use kinematics::{Model, Projection, Wrt};
 use std::sync::Arc;
+use track_api::Family;
 use track_api::Tracker;
 
 /// Frame `f` of a slow whole-hand motion: the palm drifts 1.5 mm and turns 0.4 degrees per

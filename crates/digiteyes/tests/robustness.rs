@@ -92,7 +92,8 @@ fn every_variant_is_valid_and_labelled() {
             .is_some_and(|e| e.to_string().contains("`measure.slices_per_link`")),
         "{err:?}"
     );
-    let least_squares = variants[0].with_parameters("digiteyes_ls", &serde_json::json!({"huber_px": null}));
+    let least_squares =
+        variants[0].with_parameters("digiteyes_ls", &serde_json::json!({"huber_px": null}));
     assert!(least_squares.is_ok_and(|v| v.card().parameters["huber_px"].is_null()));
 }
 

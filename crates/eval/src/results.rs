@@ -266,10 +266,7 @@ pub fn parse_frames_csv(text: &str, path: &Path) -> Result<Vec<FrameRecord>, Eva
     };
     let mut reader = csv::Reader::from_reader(text.as_bytes());
     let expected = frame_columns()?;
-    let header = reader
-        .headers()
-        .map_err(|e| err(1, e.to_string()))?
-        .clone();
+    let header = reader.headers().map_err(|e| err(1, e.to_string()))?.clone();
     if header.iter().ne(expected.iter().map(String::as_str)) {
         return Err(err(
             1,

@@ -487,7 +487,9 @@ mod zero_one {
         match u8::deserialize(deserializer)? {
             0 => Ok(false),
             1 => Ok(true),
-            other => Err(serde::de::Error::custom(format!("expected 0 or 1, got {other}"))),
+            other => Err(serde::de::Error::custom(format!(
+                "expected 0 or 1, got {other}"
+            ))),
         }
     }
 }

@@ -141,7 +141,8 @@ fn dashboard_splits_by_direction_and_skips_failures() {
 
 #[test]
 fn dashboard_files_are_combined_and_split() {
-    let dir = crate::results::temp_dir("dashboard");
+    let dir_dir = crate::results::temp_dir("dashboard");
+    let dir = dir_dir.path();
     std::fs::create_dir_all(&dir).unwrap_or_default();
     let paths = eval::write_dashboard(
         &dir.join("dashboard.json"),

@@ -6,7 +6,8 @@ use eval::{Overlay, ReportInput, ResultsStore, build_report, write_report};
 
 #[test]
 fn reports_label_protocols_and_embed_everything() {
-    let dir = temp_dir("report");
+    let dir_dir = temp_dir("report");
+    let dir = dir_dir.path();
     let mut store = ResultsStore::create(&dir, "default").unwrap_or_else(|e| panic!("{e}"));
     let mut gt_init = run("grasp", "digiteyes", 0, 1.2);
     gt_init.protocol.labels = vec!["initialised from ground truth".into()];

@@ -5,10 +5,12 @@ use eval::{FrameRecord, Metrics, Protocol, ResultsStore, RunKey, RunRecord, read
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("artrack-eval-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh temporary directory, removed when dropped.
+pub fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("artrack-eval-{name}-"))
+        .tempdir()
+        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
 }
 
 pub fn run(scenario: &str, tracker: &str, seed: u64, palm: f64) -> RunRecord {
@@ -99,16 +101,20 @@ fn damaged_csv_names_the_line() {
     let mut cells: Vec<String> = vec!["0".to_string(); columns.len()];
     cells[lost] = "maybe".to_string();
     let bad_cell = format!("{}\n{}\n", columns.join(","), cells.join(","));
-    let e = parse_frames_csv(&bad_cell, Path::new("runs.csv")).err().map(|e| e.to_string());
+    let e = parse_frames_csv(&bad_cell, Path::new("runs.csv"))
+        .err()
+        .map(|e| e.to_string());
     assert!(
-        e.as_deref().is_some_and(|e| e.starts_with("runs.csv:2:") && e.contains("column lost")),
+        e.as_deref()
+            .is_some_and(|e| e.starts_with("runs.csv:2:") && e.contains("column lost")),
         "{e:?}"
     );
 }
 
 #[test]
 fn runs_are_written_one_by_one_sorted_and_resumable() {
-    let dir = temp_dir("store");
+    let dir_dir = temp_dir("store");
+    let dir = dir_dir.path();
     let mut store = ResultsStore::create(&dir, "default").unwrap_or_else(|e| panic!("{e}"));
     // an empty results.json exists from the start
     assert_eq!(
@@ -175,7 +181,8 @@ fn runs_are_written_one_by_one_sorted_and_resumable() {
 
 #[test]
 fn other_schema_versions_are_refused() {
-    let dir = temp_dir("schema");
+    let dir_dir = temp_dir("schema");
+    let dir = dir_dir.path();
     std::fs::create_dir_all(&dir).unwrap_or_default();
     let path = dir.join("results.json");
     std::fs::write(&path, r#"{"schema_version": 99, "suite": "x", "runs": []}"#)

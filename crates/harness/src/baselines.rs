@@ -22,8 +22,8 @@ use kinematics::Poses;
 use seeded::Stream;
 use std::time::Instant;
 use track_api::{
-    Estimate, Estimates, Family, FamilyCard, InitProtocol, Inputs, Observation, ParamError,
-    Target, TargetEstimate, TrackError, Tracker, TrackerInit, VariantCard, VariantSpec,
+    Estimate, Estimates, Family, FamilyCard, InitProtocol, Inputs, Observation, ParamError, Target,
+    TargetEstimate, TrackError, Tracker, TrackerInit, VariantCard, VariantSpec,
 };
 
 /// Id of the oracle baseline.

@@ -34,7 +34,8 @@ pub use byo::{ScoreDatasetOptions, ScoredDataset, score_dataset};
 pub use error::HarnessError;
 pub use registry::{Entry, EntryKind, Registry};
 pub use runner::{
-    Progress, ProgressUpdate, RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with,
+    Progress, ProgressUpdate, RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome,
+    run_suite_with,
 };
 pub use scenes::{SceneSource, run_suite};
 pub use sequence::{OverlayFrame, RenderedSequence};

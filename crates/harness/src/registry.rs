@@ -66,7 +66,9 @@ impl Entry {
             labels.push("reference baseline".to_string());
         }
         match self.kind {
-            EntryKind::Oracle { .. } => labels.push("reads ground truth (not a tracker)".to_string()),
+            EntryKind::Oracle { .. } => {
+                labels.push("reads ground truth (not a tracker)".to_string())
+            }
             EntryKind::Tracker(_) => {
                 labels.push(card.init.label().to_string());
                 labels.push(format!("reads {}", card.inputs.label()));
@@ -100,7 +102,11 @@ impl Registry {
             card: oracle_card(pixel_sigma_px)?,
             kind: EntryKind::Oracle { pixel_sigma_px },
         }];
-        entries.extend(Variant::all_of(FrozenFamily)?.into_iter().map(Entry::tracker));
+        entries.extend(
+            Variant::all_of(FrozenFamily)?
+                .into_iter()
+                .map(Entry::tracker),
+        );
         Ok(Self { entries })
     }
 
@@ -172,7 +178,13 @@ mod tests {
             assert_eq!(fed, e.inputs().reads_detector(), "{}", e.id());
             assert_eq!(p.inputs, e.inputs());
         }
-        assert!(r.get("coarse_to_fine").is_some_and(|e| e.inputs().reads_detector()));
-        assert!(r.get("digiteyes").is_some_and(|e| e.inputs() == Inputs::GREY));
+        assert!(
+            r.get("coarse_to_fine")
+                .is_some_and(|e| e.inputs().reads_detector())
+        );
+        assert!(
+            r.get("digiteyes")
+                .is_some_and(|e| e.inputs() == Inputs::GREY)
+        );
     }
 }

@@ -553,7 +553,9 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
     let (estimates, ms) = match tracked {
         Ok(t) => t,
         Err(f) => {
-            shared.progress.frames(n.saturating_sub(f.frames_done as u64));
+            shared
+                .progress
+                .frames(n.saturating_sub(f.frames_done as u64));
             return RunOutput {
                 record: failed_record(
                     &run.key,

@@ -17,7 +17,8 @@ fn dataset(dir: &std::path::Path) -> scene::RenderedSequence {
 
 #[test]
 fn true_states_score_zero_and_mistakes_are_named() {
-    let dir = temp_dir("byo");
+    let dir_dir = temp_dir("byo");
+    let dir = dir_dir.path();
     let data = dir.join("dataset");
     let rendered = dataset(&data);
     let names = rendered.truth.state_names.clone();

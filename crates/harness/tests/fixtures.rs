@@ -366,10 +366,12 @@ pub fn registry(trackers: &[(&'static str, Behaviour)]) -> harness::Registry {
     r
 }
 
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("artrack-harness-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh temporary directory, removed when dropped.
+pub fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("artrack-harness-{name}-"))
+        .tempdir()
+        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
 }
 
 pub fn suite(text: &str) -> harness::Suite {

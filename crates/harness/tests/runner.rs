@@ -22,7 +22,8 @@ fn without_timings(mut r: eval::RunRecord) -> eval::RunRecord {
 
 #[test]
 fn failures_are_recorded_and_the_other_runs_go_on() {
-    let out = temp_dir("failures");
+    let out_dir = temp_dir("failures");
+    let out = out_dir.path();
     let source = SyntheticSource::new(&[("a", 8), ("b", 6)]);
     let registry = registry(&[
         ("noisy", Behaviour::Noisy),
@@ -119,7 +120,8 @@ fn results_do_not_depend_on_the_thread_count() {
     ]);
     let suite = suite("seeds = 2\n[[scenario]]\npath = \"a\"\n");
     let run = |threads: usize| {
-        let out = temp_dir(&format!("threads{threads}"));
+        let out_dir = temp_dir(&format!("threads{threads}"));
+        let out = out_dir.path();
         let outcome = run_suite_with(&suite, &registry, &source, &options(&out, threads))
             .unwrap_or_else(|e| panic!("{e}"));
         let csv = std::fs::read_to_string(out.join("frames.csv"))
@@ -162,7 +164,8 @@ fn results_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn resume_completes_an_interrupted_suite() {
-    let out = temp_dir("resume");
+    let out_dir = temp_dir("resume");
+    let out = out_dir.path();
     let source = SyntheticSource::new(&[("a", 5), ("b", 5)]);
     let registry = registry(&[("noisy", Behaviour::Noisy)]);
     let suite = suite(SUITE);
@@ -200,7 +203,8 @@ fn resume_completes_an_interrupted_suite() {
 
 #[test]
 fn divergence_and_unknown_trackers() {
-    let out = temp_dir("divergence");
+    let out_dir = temp_dir("divergence");
+    let out = out_dir.path();
     let source = SyntheticSource::new(&[("a", 4)]);
     let registry = registry(&[("noisy", Behaviour::Noisy)]);
     let strict = suite("[runner]\ndivergence_m = 0.05\n[[scenario]]\npath = \"a\"\n");
@@ -238,7 +242,8 @@ fn divergence_and_unknown_trackers() {
 
 #[test]
 fn suites_that_would_silently_change_the_benchmark_are_refused() {
-    let out = temp_dir("refused");
+    let out_dir = temp_dir("refused");
+    let out = out_dir.path();
     let registry = registry(&[("noisy", Behaviour::Noisy)]);
     // a typo in a scenario's own tracker list
     let mut source = SyntheticSource::new(&[("a", 3), ("b", 3)]);
@@ -298,7 +303,8 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
     let registry = harness::Registry::standard(suite.detector.keypoints.pixel_sigma_px)
         .unwrap_or_else(|e| panic!("{e}"));
     let run = |threads: usize| {
-        let out = temp_dir(&format!("real-threads{threads}"));
+        let out_dir = temp_dir(&format!("real-threads{threads}"));
+        let out = out_dir.path();
         let mut o = options(&out, threads);
         o.progress = None;
         let outcome =

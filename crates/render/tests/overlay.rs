@@ -63,7 +63,11 @@ fn wireframe_and_contours_land_on_the_body_and_keypoints_on_their_pixels() {
     let marks = marks.to_rgb8();
     assert_eq!(marks.at(100, 200)[0], 255);
     assert_eq!(marks.at(110, 200)[0], 0);
-    let path = std::env::temp_dir().join(format!("render-overlay-{}.png", std::process::id()));
+    let path = tempfile::Builder::new()
+        .suffix(".png")
+        .tempfile()
+        .expect("temporary file")
+        .into_temp_path();
     Overlay::new(&marks)
         .expect("size")
         .save_png(&path)

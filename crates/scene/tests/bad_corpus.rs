@@ -91,7 +91,8 @@ fn unreadable_files_are_errors_naming_the_path() {
 
 #[test]
 fn binary_garbage_is_refused_without_panic() {
-    let dir = crate::common::scratch("garbage");
+    let dir_dir = crate::common::scratch("garbage");
+    let dir = dir_dir.path();
     std::fs::create_dir_all(&dir).expect("scratch folder");
     let path = dir.join("garbage.toml");
     std::fs::write(&path, [0xff_u8, 0xfe, 0x00, 0x41, 0x3d, 0x3d]).expect("write");

@@ -20,11 +20,12 @@ pub fn scenario(text: &str) -> Result<Scenario, scene::ScenarioError> {
 }
 
 /// A fresh, empty scratch folder under the target's tmp dir.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("artrack-scene-tests-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh temporary directory, removed when dropped.
+pub fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("artrack-scene-{name}-"))
+        .tempdir()
+        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
 }
 
 /// Every `*.toml` directly in `dir`, sorted.
@@ -36,4 +37,3 @@ pub fn toml_files(dir: &Path) -> Vec<PathBuf> {
     files.sort();
     files
 }
-

@@ -3,8 +3,8 @@
 //! reports inconsistent input; glTF export.
 
 use crate::common::{scenario, scratch};
-use std::hash::Hasher;
 use scene::{RenderSettings, RenderedSequence, Scenario};
+use std::hash::Hasher;
 
 fn small_scene(occluder: bool) -> String {
     let object = if occluder {
@@ -184,7 +184,8 @@ fn an_occluder_in_front_raises_the_occlusion_ratio() {
 fn datasets_are_written_in_the_bop_layout() {
     let s = scenario(&small_scene(true)).expect("valid scenario");
     let r = render(&s, 2);
-    let dir = scratch("bop");
+    let dir_dir = scratch("bop");
+    let dir = dir_dir.path();
     let summary = scene::write_dataset(&dir, &s, &r).expect("writes");
     assert_eq!((summary.frames, summary.cameras), (4, 2));
     // 2 cameras x 4 frames x (rgb + depth + 2 masks) + 1 + 2 x 3 JSON files
@@ -273,7 +274,8 @@ fn datasets_are_the_same_bytes_at_any_thread_count() {
         files.sort();
         let mut h = fnv::FnvHasher::default();
         for f in files {
-            h.write(f.strip_prefix(dir)
+            h.write(
+                f.strip_prefix(dir)
                     .expect("inside")
                     .to_string_lossy()
                     .as_bytes(),
@@ -282,7 +284,8 @@ fn datasets_are_the_same_bytes_at_any_thread_count() {
         }
         h.finish()
     };
-    let (a, b) = (scratch("bytes-1"), scratch("bytes-2"));
+    let (a_dir, b_dir) = (scratch("bytes-1"), scratch("bytes-2"));
+    let (a, b) = (a_dir.path(), b_dir.path());
     let pool = |n: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -306,7 +309,8 @@ fn a_frame_that_cannot_be_written_keeps_the_others() {
     let mut r = render(&s, 2);
     // An empty image cannot be a PNG: frame 2 of camera 0 fails, the rest must be kept.
     r.frames[2].views[0].colour = std::sync::Arc::new(vision::Rgb8::new(0, 0, [0; 3]));
-    let dir = scratch("partial");
+    let dir_dir = scratch("partial");
+    let dir = dir_dir.path();
     let e = scene::write_dataset(&dir, &s, &r).expect_err("frame 2 fails");
     let message = e.to_string();
     assert!(
@@ -330,7 +334,8 @@ fn a_sequence_from_another_scenario_is_refused() {
     let s = scenario(&small_scene(false)).expect("valid scenario");
     let shorter = s.with_frames(2).expect("shorter");
     let r = render(&shorter, 1);
-    let dir = scratch("mismatch");
+    let dir_dir = scratch("mismatch");
+    let dir = dir_dir.path();
     let e = scene::write_dataset(&dir, &s, &r)
         .err()
         .map(|e| e.to_string())
@@ -347,7 +352,8 @@ fn a_sequence_from_another_scenario_is_refused() {
 #[test]
 fn gltf_export_writes_a_binary_gltf() {
     let s = scenario(&small_scene(true)).expect("valid scenario");
-    let dir = scratch("gltf");
+    let dir_dir = scratch("gltf");
+    let dir = dir_dir.path();
     std::fs::create_dir_all(&dir).expect("folder");
     let path = dir.join("frame.glb");
     scene::export_gltf(&s, 2, &path).expect("exports");

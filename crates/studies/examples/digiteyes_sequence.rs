@@ -16,10 +16,10 @@
 //! raise/lower, thumb button, base translation, all together) and prints the coupling report.
 
 use digiteyes::DigitEyes;
-use digiteyes::mouse::{MouseConfig, MouseMapping};
-use harness::mouse::{MousePhases, analyse};
-use digiteyes::synthetic::{SyntheticRig, hand27_rig, hand27_start, mouse_rig};
 use digiteyes::DigitEyesFamily;
+use digiteyes::mouse::{MouseConfig, MouseMapping};
+use digiteyes::synthetic::{SyntheticRig, hand27_rig, hand27_start, mouse_rig};
+use harness::mouse::{MousePhases, analyse};
 use kinematics::{Model, ParamKind, Projection};
 use std::error::Error;
 use std::sync::Arc;

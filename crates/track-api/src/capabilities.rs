@@ -78,12 +78,14 @@ impl<'de> Deserialize<'de> for Inputs {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let names = Vec::<String>::deserialize(deserializer)?;
         names.iter().try_fold(Inputs::empty(), |set, name| {
-            Inputs::from_input_name(name).map(|flag| set | flag).ok_or_else(|| {
-                serde::de::Error::custom(format!(
-                    "unknown input \"{name}\" (known: {})",
-                    Inputs::all().names().join(", ")
-                ))
-            })
+            Inputs::from_input_name(name)
+                .map(|flag| set | flag)
+                .ok_or_else(|| {
+                    serde::de::Error::custom(format!(
+                        "unknown input \"{name}\" (known: {})",
+                        Inputs::all().names().join(", ")
+                    ))
+                })
         })
     }
 }

@@ -67,12 +67,7 @@ impl ParamError {
     }
 
     /// `Err` unless `ok`.
-    pub fn check(
-        ok: bool,
-        field: &str,
-        value: impl ToString,
-        fix: &str,
-    ) -> Result<(), ParamError> {
+    pub fn check(ok: bool, field: &str, value: impl ToString, fix: &str) -> Result<(), ParamError> {
         if ok {
             Ok(())
         } else {
@@ -197,7 +192,8 @@ fn flatten(prefix: &str, value: &serde_json::Value, out: &mut Vec<(String, Strin
 }
 
 type Build = dyn Fn() -> Box<dyn Tracker> + Send + Sync;
-type Reparameterise = dyn Fn(&str, &serde_json::Value) -> Result<Variant, VariantError> + Send + Sync;
+type Reparameterise =
+    dyn Fn(&str, &serde_json::Value) -> Result<Variant, VariantError> + Send + Sync;
 
 /// A registered tracker variant: its card and a builder of fresh trackers. Cheap to clone.
 #[derive(Clone)]
@@ -219,7 +215,12 @@ impl Variant {
         family: &Arc<F>,
         spec: VariantSpec<F::Params>,
     ) -> Result<Self, VariantError> {
-        Self::make(family, spec.id.to_string(), spec.summary.to_string(), spec.params)
+        Self::make(
+            family,
+            spec.id.to_string(),
+            spec.summary.to_string(),
+            spec.params,
+        )
     }
 
     /// Every variant `family` offers, each validated.
@@ -278,13 +279,12 @@ impl Variant {
         Ok(Self {
             build: Arc::new(move || builder.build(&for_build)),
             reparameterise: Arc::new(move |new_id, patch| {
-                let mut value = serde_json::to_value(&*params).map_err(|e| {
-                    VariantError::Malformed {
+                let mut value =
+                    serde_json::to_value(&*params).map_err(|e| VariantError::Malformed {
                         family: again.card().name.to_string(),
                         variant: new_id.to_string(),
                         detail: e.to_string(),
-                    }
-                })?;
+                    })?;
                 merge(&mut value, patch);
                 let params: F::Params =
                     serde_json::from_value(value).map_err(|e| VariantError::Malformed {
@@ -456,13 +456,15 @@ mod tests {
         let typo = serde_json::json!({"inner": {"stepz": 1}});
         let err = v.with_parameters("toy_typo", &typo).err();
         assert!(
-            err.as_ref().is_some_and(|e| e.to_string().contains("stepz")),
+            err.as_ref()
+                .is_some_and(|e| e.to_string().contains("stepz")),
             "{err:?}"
         );
         let quiet = v.with_parameters("toy_quiet", &serde_json::json!({"inner": {"steps": 0}}));
         let quiet = quiet.ok();
-        assert!(quiet.as_ref().is_some_and(|q| q.card().inputs.is_empty()
-            && q.card().parameters["inner"]["mode"] == "fast"));
+        assert!(quiet.as_ref().is_some_and(
+            |q| q.card().inputs.is_empty() && q.card().parameters["inner"]["mode"] == "fast"
+        ));
         let bad_id = v.with_parameters("Toy Loud", &serde_json::json!({}));
         assert!(matches!(bad_id, Err(VariantError::BadId(_))));
     }

@@ -82,7 +82,9 @@ impl Estimate {
             numbers.map(move |v| (format!("target {}", t.label), v))
         });
         bad_state
-            .or_else(|| Some(("confidence".to_string(), self.confidence)).filter(|(_, v)| !v.is_finite()))
+            .or_else(|| {
+                Some(("confidence".to_string(), self.confidence)).filter(|(_, v)| !v.is_finite())
+            })
             .or_else(|| target_numbers.into_iter().find(|(_, v)| !v.is_finite()))
     }
 }

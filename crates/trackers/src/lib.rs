@@ -32,7 +32,11 @@ mod tests {
     #[test]
     fn ids_are_unique_and_published_methods_are_not_references() {
         let all = registry().unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(all.len(), 6, "three DigitEyes and three coarse-to-fine variants");
+        assert_eq!(
+            all.len(),
+            6,
+            "three DigitEyes and three coarse-to-fine variants"
+        );
         let mut ids: Vec<&str> = all.iter().map(Variant::id).collect();
         ids.sort_unstable();
         ids.dedup();

@@ -486,9 +486,14 @@ fn format_name(color: ColorType, depth: BitDepth) -> String {
 mod tests {
     use super::*;
 
-    /// A fresh path in the system temporary folder, unique per test and process.
-    fn temp_path(name: &str) -> PathBuf {
-        std::env::temp_dir().join(format!("artrack-vision-{}-{name}", std::process::id()))
+    /// A fresh file path in the system temporary folder, removed when dropped.
+    fn temp_path(name: &str) -> tempfile::TempPath {
+        tempfile::Builder::new()
+            .prefix(name)
+            .suffix(".png")
+            .tempfile()
+            .unwrap_or_else(|e| panic!("temporary file: {e}"))
+            .into_temp_path()
     }
 
     fn message(error: PngError) -> String {

@@ -68,7 +68,9 @@ pub fn check_variant(variant: &Variant, fixture: &Fixture) -> Checked {
             .unwrap_or_else(|e| panic!("conformance: cannot build a thread pool: {e}"));
         let pooled = pool
             .install(|| run(variant, fixture, &fixture.frames))
-            .unwrap_or_else(|e| panic!("conformance: {id}: the run at {threads} threads failed: {e}"));
+            .unwrap_or_else(|e| {
+                panic!("conformance: {id}: the run at {threads} threads failed: {e}")
+            });
         assert_same(&id, &format!("a run at {threads} threads"), &first, &pooled);
     }
     let refused_bodies = check_unsupported_bodies(variant, fixture);
@@ -238,7 +240,11 @@ fn check_degenerate_frames(variant: &Variant, fixture: &Fixture) {
             Ok(Ok(())) => {}
             other => panic!("conformance: {id}: init on the fixture failed: {other:?}"),
         }
-        for (step, observation) in [("the frame before", before), (what, &frame), ("the frame after", after)] {
+        for (step, observation) in [
+            ("the frame before", before),
+            (what, &frame),
+            ("the frame after", after),
+        ] {
             let observation = observation.restricted_to(inputs);
             match guarded(step, || tracker.track(&observation)) {
                 Err(panic) => panic!("conformance: {id}: {what}: {panic}"),

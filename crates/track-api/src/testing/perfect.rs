@@ -71,7 +71,10 @@ mod tests {
     fn argmax(row: &[f64]) -> usize {
         row.iter()
             .enumerate()
-            .fold((0, f64::MIN), |best, (i, &s)| if s > best.1 { (i, s) } else { best })
+            .fold(
+                (0, f64::MIN),
+                |best, (i, &s)| if s > best.1 { (i, s) } else { best },
+            )
             .0
     }
 

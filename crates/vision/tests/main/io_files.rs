@@ -9,8 +9,14 @@ use vision::{DepthImage, Rgb8};
 
 use crate::support::colour_scene;
 
-fn temp_path(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("artrack-vision-it-{}-{name}", std::process::id()))
+/// A fresh file path in the system temporary folder, removed when dropped.
+fn temp_path(name: &str) -> tempfile::TempPath {
+    tempfile::Builder::new()
+        .prefix(name)
+        .suffix(".png")
+        .tempfile()
+        .unwrap_or_else(|e| panic!("temporary file: {e}"))
+        .into_temp_path()
 }
 
 /// A small valid PNG, as bytes.
