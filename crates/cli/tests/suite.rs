@@ -216,6 +216,43 @@ fn list_names_scenarios_trackers_and_models() {
 }
 
 #[test]
+fn list_json_describes_every_tracker_from_its_card() {
+    let out = ok(&["list", "--json"]);
+    let doc: serde_json::Value =
+        serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+    let trackers = doc["trackers"].as_array().cloned().unwrap_or_default();
+    assert_eq!(
+        trackers.len(),
+        8,
+        "oracle, frozen and six published variants"
+    );
+    for t in &trackers {
+        for key in [
+            "id",
+            "family",
+            "paper",
+            "inputs",
+            "estimates",
+            "parameters",
+            "reference",
+        ] {
+            assert!(t.get(key).is_some(), "{key} missing from {t}");
+        }
+        let reference = t["id"] == "oracle" || t["id"] == "frozen";
+        assert_eq!(t["reference"], reference, "{t}");
+    }
+    let kp = trackers.iter().find(|t| t["id"] == "coarse_to_fine_kp");
+    assert!(kp.is_some_and(|t| t["parameters"]["edge_weight"] == 0.0
+        && t["inputs"] == serde_json::json!(["depth", "keypoints", "joint_distributions"])));
+    let de = trackers.iter().find(|t| t["id"] == "digiteyes");
+    assert!(de.is_some_and(
+        |t| t["inputs"] == serde_json::json!(["grey"]) && t["estimates"]["state"] == true
+    ));
+    assert!(doc["scenarios"].as_array().is_some_and(|s| !s.is_empty()));
+    assert!(doc["models"].as_array().is_some_and(|m| !m.is_empty()));
+}
+
+#[test]
 fn bad_suite_and_scenario_input_is_one_clear_message() {
     let out = artrack(&[
         "run",

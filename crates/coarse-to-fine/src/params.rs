@@ -154,63 +154,44 @@ impl Default for Params {
 impl Params {
     /// Checks every value; the error names the field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let non_negative = |field: &str, v: f64| {
-            ParamError::check(
-                v.is_finite() && v >= 0.0,
-                field,
-                v,
-                "use a finite, non-negative value",
-            )
-        };
-        let positive = |field: &str, v: f64| {
-            ParamError::check(
-                v.is_finite() && v > 0.0,
-                field,
-                v,
-                "use a finite, positive value",
-            )
-        };
-        non_negative("edge_weight", self.edge_weight)?;
-        ParamError::check(
-            self.iterations >= 1,
-            "iterations",
-            self.iterations,
-            "use at least 1",
-        )?;
-        ParamError::check(
-            self.init_samples >= 1,
-            "init_samples",
-            self.init_samples,
-            "sample at least 1 configuration",
-        )?;
-        ParamError::check(
-            (0.0..=1.0).contains(&self.min_keypoint_score),
-            "min_keypoint_score",
-            self.min_keypoint_score,
-            "use a score in [0, 1]",
-        )?;
-        ParamError::check(
-            self.edge_normal_tolerance_deg.is_finite()
-                && (0.0..=90.0).contains(&self.edge_normal_tolerance_deg),
+        type E = ParamError;
+        E::non_negative("edge_weight", self.edge_weight)?;
+        E::at_least("iterations", self.iterations as usize, 1)?;
+        E::at_least("init_samples", self.init_samples, 1)?;
+        E::within("min_keypoint_score", self.min_keypoint_score, 0.0, 1.0)?;
+        E::within(
             "edge_normal_tolerance_deg",
             self.edge_normal_tolerance_deg,
-            "use an angle in [0, 90] degrees",
+            0.0,
+            90.0,
         )?;
-        positive("edge_reject_m", self.edge_reject_m)?;
-        positive("link_switch_m", self.link_switch_m)?;
-        positive("full_state_enter_m", self.full_state_enter_m)?;
-        ParamError::check(
-            self.full_state_leave_m.is_finite()
-                && self.full_state_leave_m >= self.full_state_enter_m,
+        for (field, value) in [
+            ("edge_reject_m", self.edge_reject_m),
+            ("link_switch_m", self.link_switch_m),
+            ("full_state_enter_m", self.full_state_enter_m),
+            ("max_step_rad", self.max_step_rad),
+            ("depth_step_m", self.depth_step_m),
+            ("keypoint_gate_m", self.keypoint_gate_m),
+            ("keypoint_gate_factor", self.keypoint_gate_factor),
+            ("lost_keypoint_error_m", self.lost_keypoint_error_m),
+        ] {
+            E::positive(field, value)?;
+        }
+        for (field, value) in [
+            ("damping_m", self.damping_m),
+            ("keypoint_weight_on_edges", self.keypoint_weight_on_edges),
+            ("temporal_prior_m", self.temporal_prior_m),
+            ("rerender_px", self.rerender_px),
+        ] {
+            E::non_negative(field, value)?;
+        }
+        E::check(
+            self.full_state_leave_m >= self.full_state_enter_m,
             "full_state_leave_m",
             self.full_state_leave_m,
             "use a distance at least full_state_enter_m (hysteresis)",
         )?;
-        non_negative("damping_m", self.damping_m)?;
-        non_negative("keypoint_weight_on_edges", self.keypoint_weight_on_edges)?;
-        non_negative("temporal_prior_m", self.temporal_prior_m)?;
-        positive("max_step_rad", self.max_step_rad)?;
-        ParamError::check(
+        E::check(
             !self.palm_link.is_empty(),
             "palm_link",
             "\"\"",
@@ -221,51 +202,31 @@ impl Params {
             ("coarse_render_scale", self.coarse_render_scale),
             ("edge_stride", self.edge_stride),
         ] {
-            ParamError::check(
-                (1..=16).contains(&scale),
-                field,
-                scale,
-                "use an integer from 1 to 16",
-            )?;
+            E::within(field, scale as f64, 1.0, 16.0)?;
         }
-        ParamError::check(
-            self.coarse_iterations <= self.iterations,
+        E::within(
             "coarse_iterations",
-            self.coarse_iterations,
-            "use at most `iterations`",
+            f64::from(self.coarse_iterations),
+            0.0,
+            f64::from(self.iterations),
         )?;
-        non_negative("rerender_px", self.rerender_px)?;
-        ParamError::check(
-            self.roi_margin_px <= 4096,
-            "roi_margin_px",
-            self.roi_margin_px,
-            "use a margin of at most 4096 px",
-        )?;
-        positive("depth_step_m", self.depth_step_m)?;
-        ParamError::check(
-            self.keypoint_depth_window_px <= 64,
+        E::within("roi_margin_px", self.roi_margin_px as f64, 0.0, 4096.0)?;
+        E::within(
             "keypoint_depth_window_px",
-            self.keypoint_depth_window_px,
-            "use a window of at most 64 px",
+            self.keypoint_depth_window_px as f64,
+            0.0,
+            64.0,
         )?;
-        positive("keypoint_gate_m", self.keypoint_gate_m)?;
-        positive("keypoint_gate_factor", self.keypoint_gate_factor)?;
-        positive("lost_keypoint_error_m", self.lost_keypoint_error_m)?;
         let c = &self.canny;
-        ParamError::check(
+        E::check(
             c.sigma_px.is_finite(),
             "canny.sigma_px",
             c.sigma_px,
             "use a finite sigma (<= 0 for no smoothing)",
         )?;
-        ParamError::check(
-            c.low_threshold.is_finite() && c.low_threshold >= 0.0,
-            "canny.low_threshold",
-            c.low_threshold,
-            "use a non-negative gradient magnitude",
-        )?;
-        ParamError::check(
-            c.high_threshold.is_finite() && c.high_threshold >= c.low_threshold,
+        E::non_negative("canny.low_threshold", f64::from(c.low_threshold))?;
+        E::check(
+            c.high_threshold >= c.low_threshold,
             "canny.high_threshold",
             c.high_threshold,
             "use a magnitude at least canny.low_threshold",

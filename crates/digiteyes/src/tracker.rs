@@ -119,85 +119,26 @@ impl Default for Config {
 impl Config {
     /// Checks every value; the error names the field (dotted for nested ones).
     pub fn validate(&self) -> Result<(), ParamError> {
+        type E = ParamError;
         let m = &self.measure;
-        ParamError::check(
+        E::check(
             m.search_window_px.is_finite() && m.search_window_px >= 1.0,
             "measure.search_window_px",
             m.search_window_px,
             "use at least 1 px",
         )?;
-        ParamError::check(
-            m.search_window_radii.is_finite() && m.search_window_radii > 0.0,
-            "measure.search_window_radii",
-            m.search_window_radii,
-            "use a positive number of projected radii",
-        )?;
-        ParamError::check(
-            m.slices_per_link >= 2,
-            "measure.slices_per_link",
-            m.slices_per_link,
-            "a line needs at least 2 slices",
-        )?;
-        ParamError::check(
-            m.tip_rays >= 2,
-            "measure.tip_rays",
-            m.tip_rays,
-            "a tip needs at least 2 rays",
-        )?;
-        ParamError::check(
-            m.min_gradient.is_finite() && m.min_gradient >= 0.0,
-            "measure.min_gradient",
-            m.min_gradient,
-            "use a non-negative grey-level slope",
-        )?;
-        ParamError::check(
-            m.line_outlier_px.is_finite() && m.line_outlier_px > 0.0,
-            "measure.line_outlier_px",
-            m.line_outlier_px,
-            "use a positive distance in pixels",
-        )?;
-        ParamError::check(
-            m.min_link_length_px.is_finite() && m.min_link_length_px >= 0.0,
-            "measure.min_link_length_px",
-            m.min_link_length_px,
-            "use a non-negative length in pixels",
-        )?;
-        ParamError::check(
-            (0.0..=1.0).contains(&m.min_foreshortening),
-            "measure.min_foreshortening",
-            m.min_foreshortening,
-            "use a sine in [0, 1]",
-        )?;
-        ParamError::check(
-            m.max_width_change.is_finite() && m.max_width_change > 0.0,
-            "measure.max_width_change",
-            m.max_width_change,
-            "use a positive fraction of the predicted width",
-        )?;
-        ParamError::check(
-            self.iterations >= 1,
-            "iterations",
-            self.iterations,
-            "use at least 1",
-        )?;
-        ParamError::check(
-            self.measurement_passes >= 1,
-            "measurement_passes",
-            self.measurement_passes,
-            "use at least 1",
-        )?;
-        ParamError::check(
-            self.step_tolerance.is_finite() && self.step_tolerance >= 0.0,
-            "step_tolerance",
-            self.step_tolerance,
-            "use a non-negative step",
-        )?;
-        ParamError::check(
-            self.cost_tolerance.is_finite() && self.cost_tolerance >= 0.0,
-            "cost_tolerance",
-            self.cost_tolerance,
-            "use a non-negative fraction",
-        )?;
+        E::positive("measure.search_window_radii", m.search_window_radii)?;
+        E::at_least("measure.slices_per_link", m.slices_per_link, 2)?;
+        E::at_least("measure.tip_rays", m.tip_rays, 2)?;
+        E::non_negative("measure.min_gradient", f64::from(m.min_gradient))?;
+        E::positive("measure.line_outlier_px", m.line_outlier_px)?;
+        E::non_negative("measure.min_link_length_px", m.min_link_length_px)?;
+        E::within("measure.min_foreshortening", m.min_foreshortening, 0.0, 1.0)?;
+        E::positive("measure.max_width_change", m.max_width_change)?;
+        E::at_least("iterations", self.iterations as usize, 1)?;
+        E::at_least("measurement_passes", self.measurement_passes as usize, 1)?;
+        E::non_negative("step_tolerance", self.step_tolerance)?;
+        E::non_negative("cost_tolerance", self.cost_tolerance)?;
         let s = &self.stabiliser;
         for (field, value) in [
             ("stabiliser.angle", s.angle),
@@ -205,39 +146,20 @@ impl Config {
             ("stabiliser.quaternion", s.quaternion),
             ("stabiliser.rotation", s.rotation),
         ] {
-            ParamError::check(
-                value.is_finite() && value > 0.0,
-                field,
-                value,
-                "every diagonal entry of S must be positive (it makes J^T J + S invertible)",
-            )?;
+            // every diagonal entry of S must be positive: it makes J^T J + S invertible
+            E::positive(field, value)?;
         }
         if let Some(h) = self.huber_px {
-            ParamError::check(
-                h.is_finite() && h > 0.0,
-                "huber_px",
-                h,
-                "use a positive residual in pixels (null for plain least squares)",
-            )?;
+            E::positive("huber_px", h)?;
         }
-        ParamError::check(
-            self.link_residual_points >= 2,
-            "link_residual_points",
-            self.link_residual_points,
-            "use at least 2 points per link axis",
-        )?;
-        ParamError::check(
-            (0.0..=1.0).contains(&self.lost_min_found_fraction),
+        E::at_least("link_residual_points", self.link_residual_points, 2)?;
+        E::within(
             "lost_min_found_fraction",
             self.lost_min_found_fraction,
-            "use a fraction in [0, 1]",
+            0.0,
+            1.0,
         )?;
-        ParamError::check(
-            self.lost_max_rms_px.is_finite() && self.lost_max_rms_px > 0.0,
-            "lost_max_rms_px",
-            self.lost_max_rms_px,
-            "use a positive residual in pixels",
-        )
+        E::positive("lost_max_rms_px", self.lost_max_rms_px)
     }
 }
 

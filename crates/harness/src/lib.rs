@@ -1,12 +1,18 @@
 //! artrack's harness: runs every registered tracker on every scenario of a suite, scores the
 //! runs, and writes results and reports.
 //!
+//! This is the only crate that holds observations and truth side by side. It may touch
+//! everything below it (scene, render, detector, eval, the trackers); it hands a tracker only
+//! the `Observation` its variant declares and the frame-0 state when its card says so, and it
+//! draws nothing on a terminal: progress goes to the caller's [`Progress`] callback.
+//!
 //! - [`suite`]: suite files (scenarios, trackers, frames, seeds, detector and scoring
 //!   parameters).
 //! - [`runner`]: [`run_suite_with`] plans the runs, renders each (scenario, seed) once and
 //!   shares it, runs trackers in parallel on a local thread pool, records failures, writes
 //!   results run by run (`--resume` completes an interrupted suite) and the report.
-//! - [`registry`]: the reference baselines and the trackers crate's published trackers.
+//! - [`registry`]: the reference baselines and the trackers crate's published variants.
+//! - [`mouse`]: DigitEyes' 3D-mouse coupling analysis (estimated against true mouse states).
 //! - [`baselines`]: `oracle` (ground truth plus calibrated noise; not a `Tracker`) and `frozen`.
 //! - the simulated keypoint detector (not a CNN) comes from the `detector` crate; the harness
 //!   builds its ground-truth input and hands its output to trackers inside observations.

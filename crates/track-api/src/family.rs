@@ -66,6 +66,41 @@ impl ParamError {
         }
     }
 
+    /// `Err` unless `value` is finite and positive.
+    pub fn positive(field: &str, value: f64) -> Result<(), ParamError> {
+        Self::check(
+            value.is_finite() && value > 0.0,
+            field,
+            value,
+            "use a finite, positive value",
+        )
+    }
+
+    /// `Err` unless `value` is finite and not negative.
+    pub fn non_negative(field: &str, value: f64) -> Result<(), ParamError> {
+        Self::check(
+            value.is_finite() && value >= 0.0,
+            field,
+            value,
+            "use a finite, non-negative value",
+        )
+    }
+
+    /// `Err` unless `value` lies in `[lower, upper]` (NaN never does).
+    pub fn within(field: &str, value: f64, lower: f64, upper: f64) -> Result<(), ParamError> {
+        Self::check(
+            (lower..=upper).contains(&value),
+            field,
+            value,
+            &format!("use a value in [{lower}, {upper}]"),
+        )
+    }
+
+    /// `Err` unless the count `value` is at least `min`.
+    pub fn at_least(field: &str, value: usize, min: usize) -> Result<(), ParamError> {
+        Self::check(value >= min, field, value, &format!("use at least {min}"))
+    }
+
     /// `Err` unless `ok`.
     pub fn check(ok: bool, field: &str, value: impl ToString, fix: &str) -> Result<(), ParamError> {
         if ok {
@@ -157,11 +192,9 @@ impl VariantCard {
         self.bodies.is_empty() || self.bodies.iter().any(|b| b == model_name)
     }
 
-    /// The parameters as `dotted.name = value` pairs, in the parameter type's field order.
+    /// The parameters as `dotted.name = value` pairs ([`parameter_list`]).
     pub fn parameter_list(&self) -> Vec<(String, String)> {
-        let mut out = Vec::new();
-        flatten("", &self.parameters, &mut out);
-        out
+        parameter_list(&self.parameters)
     }
 
     /// The bodies for messages (`any` when empty).
@@ -172,6 +205,16 @@ impl VariantCard {
             self.bodies.join(", ")
         }
     }
+}
+
+/// Serialised parameters as `dotted.name = value` pairs, nested objects flattened with dots
+/// (`measure.search_window_px`), strings unquoted, other values as JSON.
+pub fn parameter_list(parameters: &serde_json::Value) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    if !parameters.is_null() {
+        flatten("", parameters, &mut out);
+    }
+    out
 }
 
 fn flatten(prefix: &str, value: &serde_json::Value, out: &mut Vec<(String, String)>) {

@@ -302,7 +302,39 @@ fn protocol_blocks(results: &ResultsFile) -> Vec<Block> {
         ));
         out.push(Block::List(floor_models));
     }
+    out.extend(parameter_blocks(&seen));
     out
+}
+
+/// One table of every tracker's parameters, as its family's typed parameters serialised them
+/// into results.json (nothing kept by hand).
+fn parameter_blocks(trackers: &BTreeMap<&str, &RunRecord>) -> Vec<Block> {
+    let rows: Vec<Vec<String>> = trackers
+        .values()
+        .flat_map(|run| {
+            let inputs = run.protocol.inputs.label();
+            let family = run.protocol.family.clone();
+            let head = [run.tracker.clone(), family, "reads".to_string(), inputs];
+            let parameters = track_api::family::parameter_list(&run.protocol.parameters);
+            std::iter::once(head.to_vec()).chain(
+                parameters
+                    .into_iter()
+                    .map(|(name, value)| vec![run.tracker.clone(), String::new(), name, value]),
+            )
+        })
+        .collect();
+    if rows.is_empty() {
+        return Vec::new();
+    }
+    vec![
+        Block::Heading(3, "Parameters".into()),
+        Block::Table(Table {
+            header: ["tracker", "family", "parameter", "value"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        }),
+    ]
 }
 
 fn summary_blocks(results: &ResultsFile) -> Vec<Block> {

@@ -68,20 +68,6 @@ pub fn single_bin_distributions(
 mod tests {
     use super::*;
 
-    fn argmax(row: &[f64]) -> usize {
-        row.iter()
-            .enumerate()
-            .fold(
-                (0, f64::MIN),
-                |best, (i, &s)| if s > best.1 { (i, s) } else { best },
-            )
-            .0
-    }
-
-    fn bin_of(x: f64, bins: usize) -> usize {
-        (((x + PI).rem_euclid(TAU) / TAU * bins as f64) as usize).min(bins - 1)
-    }
-
     #[test]
     fn single_bin_rows_peak_at_their_centre() {
         let model =
@@ -90,9 +76,12 @@ mod tests {
         let centres = [0.0, -3.0, 3.1, 1.0, -1.0, 0.5, 2.0];
         let d = single_bin_distributions(&model, &centres, 0.01);
         assert_eq!(d.params.len(), 7);
+        let width = TAU / 60.0;
         for (row, &x) in d.scores.iter().zip(&centres) {
             assert_eq!(row.len(), 60);
-            assert_eq!(argmax(row), bin_of(x, 60), "{x}");
+            let peak = row.iter().position(|&s| s == 1.0).unwrap_or(usize::MAX);
+            let lower = d.lower + peak as f64 * width;
+            assert!((lower..lower + width).contains(&x), "{x} not in bin {peak}");
             assert_eq!(row.iter().filter(|&&s| s == 0.01).count(), 59);
         }
     }
