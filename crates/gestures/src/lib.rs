@@ -1,0 +1,40 @@
+//! Gesture recognition from tracked hands and gestural control of a simulated robot: the
+//! recogniser half of the CPMC papers (Jiang, Wachs & Duerstock; [G] the 2013 gestural
+//! interface paper, [S] the real-time SCI paper).
+//!
+//! The room works on **hand-centroid trajectories** and nothing else: ground-truth
+//! trajectories generated here ([`lexicon`]) or, later, the trajectories a tracker produced
+//! (mapped into the user frame by the caller). It must not depend on scenes, the renderer, the
+//! harness, the scorer or any tracker crate: the recogniser's input is a trajectory, whoever
+//! made it.
+//!
+//! * [`lexicon`]: the 8 + 2 gestures, performed by synthetic subjects.
+//! * [`features`]: velocity features; [`smoothing`]: Savitzky–Golay; [`dtw`]: alignment.
+//! * [`models`]: motion models by DTW ([S] Algorithm 5.1).
+//! * [`condensation`]: two-hand CONDENSATION classification (Black & Jepson; [G] eq. 10).
+//! * [`spotting`]: the rest-position model that cuts a stream into gestures.
+//! * [`baselines`]: basic motion, motion PCA, DTW nearest neighbour, HMM.
+//! * [`protocol`]: cross-validation by subject, one-shot learning, window sweep;
+//!   [`stats`]: confusion matrices and bootstrap intervals; [`results`]: results.json and
+//!   report.md.
+//!
+//! Every random draw comes from a `seeded` stream named after what it is for, so results are
+//! the same bytes at any thread count.
+
+pub mod baselines;
+pub mod condensation;
+pub mod dtw;
+pub mod error;
+pub mod features;
+pub mod lexicon;
+pub mod models;
+pub mod recogniser;
+pub mod smoothing;
+
+pub use condensation::{Condensation, CondensationConfig, Posterior};
+pub use error::{GestureError, Result};
+pub use features::{CHANNELS, FeatureScale, Features, Frame};
+pub use lexicon::{EXTENDED_LEXICON, Gesture, LEXICON, LexiconConfig, Sample, Trajectory};
+pub use models::{Labelled, MotionModel, MotionModels};
+pub use recogniser::{METHODS, Method, Recogniser, RecogniserConfig};
+pub use smoothing::SavitzkyGolay;
