@@ -3,25 +3,33 @@
 //! model, then per hand the phase in the model (model frames), an amplitude scale and a rate.
 //!
 //! What follows Black & Jepson rather than these papers (the notes' [R] items) and where this
-//! code chooses otherwise:
+//! code chooses otherwise ([differs]); the choices were made on a development seed (7), never
+//! on the seed results are reported for:
 //! * Initialisation: `mu` uniform over the models, `phi` uniform over the first 10 % of the
-//!   model, `alpha` and `rho` uniform. [differs] The ranges are wider than the notes' [0.7,
-//!   1.3]: amplitude [0.3, 1.6] so that users with reduced range (amplitude ~0.45 of the
-//!   others') are reachable, rate [0.55, 1.8].
-//! * Prediction: `phi += rho + N(0, sigma_phase)`, `alpha` and `rho` random walks, clamped to
-//!   their ranges.
+//!   model, `alpha` uniform in [0.3, 1.6] ([differs] the notes' [0.7, 1.3] cannot reach users
+//!   with reduced range, whose amplitude is ~0.45 of the others'). [differs] The rate `rho` is
+//!   drawn within +-15 % of the rate that stretches the model over the spotted segment: the
+//!   classifier sees a segment cut by the rest-position spotter, so its length is known, and a
+//!   rate drawn blind from [0.7, 1.3] lost fast and slow performers.
+//! * Prediction: `phi += rho + noise`, `alpha` and `rho` random walks clamped to their ranges;
+//!   the increments are uniform with the stated standard deviation (one draw instead of a
+//!   Box–Muller pair).
 //! * Weight: `exp(-sum_hand sum_channel sum_{k<w} (z_{t-k} - alpha m_mu(phi - rho k))^2 /
-//!   (2 sigma^2 (w - 1)))`, evaluated in log space; the model is zero (at rest) before its
-//!   first and after its last frame, so early frames and overruns compare with rest.
+//!   (2 sigma^2 (w - 1)))` in log space; the model is zero (at rest) outside its span.
+//!   [differs] The sum over the window takes every third frame and multiplies by three
+//!   (`window_stride`), a quadrature of the full sum that cuts the cost threefold.
 //! * Every frame 10 % of the samples are reinitialised, and so is any sample whose phase runs
-//!   past `overrun` (1.15) times its model's length.
-//! * Decision at the end of a spotted segment: the total weight per model over the samples
-//!   whose mean phase lies in the model's last 20 % (completed); the argmax wins. [differs]
-//!   The notes' rule also asks P > 0.5; a forced choice is what the protocols score, and
-//!   [`Posterior::confident`] keeps the P > 0.5 test for a caller that wants to reject.
+//!   past 1.15 times its model's length. [differs] A reinitialised sample starts at the phase
+//!   its rate reaches at the current frame, not at the model's start.
+//! * Decision ([differs], the papers do not state one; the notes' [R] rule is "P > 0.5 with
+//!   phi in the last 10 %"): the model probability summed over every frame of the segment
+//!   (`Decision::Integrated`); `Decision::Completed` is the completed-weight rule at the last
+//!   frame, kept for comparison (it scored 93 % against 99 % on the development seed: the last
+//!   window holds the return to rest, which all gestures share).
 //!
-//! Cost per gesture: samples x frames x min(w, t) x 6 multiply-adds; with 300 samples, w = 19
-//! and 60-frame gestures about 2 M, well under a millisecond.
+//! Cost per gesture: samples x frames x (w / stride) x 6 multiply-adds plus seven uniform
+//! draws per sample and frame; 100 samples is the default (200 gained one point on the
+//! development seed at twice the cost).
 
 use crate::error::{GestureError, Result, check_count, check_range};
 use crate::features::{Frame, validate};
@@ -48,6 +56,16 @@ pub struct CondensationConfig {
     pub alpha_range: (f64, f64),
     /// Rate range.
     pub rho_range: (f64, f64),
+    /// New samples draw their rate within +- this fraction of the one that stretches the
+    /// model over the spotted segment.
+    pub rho_spread: f64,
+    /// Every how many frames of the window enter the likelihood (1: all).
+    pub window_stride: usize,
+    /// Reinitialised samples start at the phase their rate reaches at the current frame
+    /// instead of at the model's start (Black & Jepson).
+    pub reinit_in_phase: bool,
+    /// How the end-of-segment decision is read from the filter.
+    pub decision: Decision,
     /// Initial phases are drawn from the first `start_fraction` of a model.
     pub start_fraction: f64,
     /// Share of samples reinitialised every frame.
@@ -61,14 +79,18 @@ pub struct CondensationConfig {
 impl Default for CondensationConfig {
     fn default() -> Self {
         Self {
-            samples: 300,
+            samples: 100,
             window: 19,
             sigma_obs: 0.4,
             sigma_phase: 0.3,
             sigma_alpha: 0.03,
             sigma_rho: 0.03,
             alpha_range: (0.3, 1.6),
-            rho_range: (0.55, 1.8),
+            rho_range: (0.3, 3.0),
+            rho_spread: 0.15,
+            window_stride: 3,
+            reinit_in_phase: true,
+            decision: Decision::Integrated,
             start_fraction: 0.1,
             reinit_fraction: 0.1,
             end_fraction: 0.8,
@@ -97,11 +119,29 @@ impl CondensationConfig {
             check_range(what, lo, 1e-3, 100.0, "positive bounds")?;
             check_range(what, hi, lo, 100.0, "lower bound <= upper bound")?;
         }
+        check_range("rho_spread", self.rho_spread, 0.0, 0.9, "0 to 0.9")?;
+        check_count(
+            "window_stride",
+            self.window_stride,
+            1,
+            self.window,
+            "1 to the window",
+        )?;
         check_range("start_fraction", self.start_fraction, 0.0, 1.0, "0 to 1")?;
         check_range("reinit_fraction", self.reinit_fraction, 0.0, 1.0, "0 to 1")?;
         check_range("end_fraction", self.end_fraction, 0.0, 1.0, "0 to 1")?;
         check_range("overrun", self.overrun, 1.0, 10.0, "1 to 10")
     }
+}
+
+/// How the gesture is read from the filter at the end of a spotted segment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Decision {
+    /// Most weight among the samples that completed their model at the last frame.
+    Completed,
+    /// Most model probability summed over every frame of the segment.
+    Integrated,
 }
 
 /// One sample of the two-hand state (eq. 10).
@@ -126,15 +166,19 @@ pub struct Posterior {
     pub model: Vec<f64>,
     /// Weight of each model's samples that completed it.
     pub completed: Vec<f64>,
+    /// Model probability summed over the segment's frames.
+    pub integrated: Vec<f64>,
+    /// Which of them decides.
+    pub rule: Decision,
 }
 
 impl Posterior {
     /// The winning gesture: most completed weight, or most weight if none completed.
     pub fn decision(&self) -> Gesture {
-        let scores = if self.completed.iter().sum::<f64>() > 1e-12 {
-            &self.completed
-        } else {
-            &self.model
+        let scores = match self.rule {
+            Decision::Integrated => &self.integrated,
+            Decision::Completed if self.completed.iter().sum::<f64>() > 1e-12 => &self.completed,
+            Decision::Completed => &self.model,
         };
         self.gestures[argmax(scores)]
     }
@@ -157,29 +201,36 @@ pub(crate) fn argmax(values: &[f64]) -> usize {
     best
 }
 
+/// A sequence split by hand, with each frame's squared norm per hand: the layout the
+/// likelihood's inner loop reads.
+#[derive(Clone, Debug)]
+struct HandSeries {
+    hands: [Vec<[f64; 3]>; 2],
+    squares: [Vec<f64>; 2],
+}
+
+impl HandSeries {
+    fn new(z: &[Frame]) -> Self {
+        let hand = |off: usize| -> Vec<[f64; 3]> {
+            z.iter().map(|f| [f[off], f[off + 1], f[off + 2]]).collect()
+        };
+        let hands = [hand(0), hand(3)];
+        let squares = [0, 1].map(|h| {
+            hands[h]
+                .iter()
+                .map(|v| v.iter().map(|x| x * x).sum())
+                .collect()
+        });
+        Self { hands, squares }
+    }
+}
+
 /// The two-hand CONDENSATION recogniser over a set of motion models.
 #[derive(Clone, Debug)]
 pub struct Condensation {
     models: MotionModels,
+    split: Vec<HandSeries>,
     config: CondensationConfig,
-}
-
-/// Model value of hand channels at fractional phase; zero outside the model (at rest).
-#[inline]
-fn model_at(frames: &[Frame], phase: f64, channel: usize) -> f64 {
-    if phase < 0.0 {
-        return 0.0;
-    }
-    let i = phase.floor() as usize;
-    if i + 1 >= frames.len() {
-        return if i + 1 == frames.len() {
-            frames[i][channel]
-        } else {
-            0.0
-        };
-    }
-    let u = phase - i as f64;
-    frames[i][channel] + u * (frames[i + 1][channel] - frames[i][channel])
 }
 
 impl Condensation {
@@ -202,7 +253,16 @@ impl Condensation {
                 });
             }
         }
-        Ok(Self { models, config })
+        let split = models
+            .models
+            .iter()
+            .map(|m| HandSeries::new(&m.frames))
+            .collect();
+        Ok(Self {
+            models,
+            split,
+            config,
+        })
     }
 
     /// The configuration.
@@ -219,18 +279,28 @@ impl Condensation {
         self.models.models[model].frames.len() as f64
     }
 
-    fn initial_state(&self, rng: &mut Stream) -> State {
+    /// A fresh sample at frame `t` of a segment of `frames` frames: a uniform model, a rate
+    /// near the one that fits the model's length to the segment's, and the phase that rate
+    /// reaches at `t` (at the start: within the model's first `start_fraction`).
+    fn initial_state(&self, t: usize, frames: usize, rng: &mut Stream) -> State {
         let c = &self.config;
         let model = rng.index(self.models.models.len());
-        let start = c.start_fraction * self.model_len(model);
-        let phase = rng.uniform_in(0.0, start.max(1e-9));
-        let alpha = rng.uniform_in(c.alpha_range.0, c.alpha_range.1);
-        let rho = rng.uniform_in(c.rho_range.0, c.rho_range.1);
-        // Both hands start together, with a little independent jitter.
+        let len = self.model_len(model);
+        let fitted = len / frames.max(1) as f64;
+        let rho = (fitted * rng.uniform_in(1.0 - c.rho_spread, 1.0 + c.rho_spread))
+            .clamp(c.rho_range.0, c.rho_range.1);
+        let phase = if t == 0 || !c.reinit_in_phase {
+            rng.uniform_in(0.0, (c.start_fraction * len).max(1e-9))
+        } else {
+            rho * t as f64 + c.start_fraction * len * (rng.uniform() - 0.5)
+        };
         State {
             model,
             phase: [phase, phase],
-            alpha: [alpha, rng.uniform_in(c.alpha_range.0, c.alpha_range.1)],
+            alpha: [
+                rng.uniform_in(c.alpha_range.0, c.alpha_range.1),
+                rng.uniform_in(c.alpha_range.0, c.alpha_range.1),
+            ],
             rho: [rho, rho],
         }
     }
@@ -238,42 +308,66 @@ impl Condensation {
     fn predict(&self, s: &mut State, rng: &mut Stream) {
         let c = &self.config;
         for h in 0..2 {
-            s.phase[h] += s.rho[h] + c.sigma_phase * rng.normal();
-            s.alpha[h] =
-                (s.alpha[h] + c.sigma_alpha * rng.normal()).clamp(c.alpha_range.0, c.alpha_range.1);
-            s.rho[h] = (s.rho[h] + c.sigma_rho * rng.normal()).clamp(c.rho_range.0, c.rho_range.1);
+            s.phase[h] += s.rho[h] + c.sigma_phase * uniform_increment(rng);
+            s.alpha[h] = (s.alpha[h] + c.sigma_alpha * uniform_increment(rng))
+                .clamp(c.alpha_range.0, c.alpha_range.1);
+            s.rho[h] = (s.rho[h] + c.sigma_rho * uniform_increment(rng))
+                .clamp(c.rho_range.0, c.rho_range.1);
         }
     }
 
-    /// Log-likelihood of the window of observations ending at `t` under state `s`.
+    /// Log-likelihood of the window of observations ending at `t` under state `s`: the sum
+    /// over every `window_stride`-th frame of the window, times the stride (a quadrature of
+    /// the full window sum; stride 1 is Black & Jepson's sum).
     pub fn log_likelihood(&self, s: &State, z: &[Frame], t: usize) -> f64 {
-        let w = self.config.window;
-        let frames = &self.models.models[s.model].frames;
-        let span = w.min(t + 1);
-        let norm = 2.0 * self.config.sigma_obs * self.config.sigma_obs * (w - 1) as f64;
+        let hands = HandSeries::new(z);
+        self.log_likelihood_split(s, &hands, t)
+    }
+
+    fn log_likelihood_split(&self, s: &State, z: &HandSeries, t: usize) -> f64 {
+        let c = &self.config;
+        let model = &self.split[s.model];
+        let span = c.window.min(t + 1);
         let mut sum = 0.0;
-        for k in 0..span {
-            let obs = &z[t - k];
-            for h in 0..2 {
-                let phase = s.phase[h] - s.rho[h] * k as f64;
-                for axis in 0..3 {
-                    let c = 3 * h + axis;
-                    let r = obs[c] - s.alpha[h] * model_at(frames, phase, c);
-                    sum += r * r;
+        for h in 0..2 {
+            let (frames, obs, obs_sq) = (&model.hands[h], &z.hands[h], &z.squares[h]);
+            let last = (frames.len() - 1) as f64;
+            let (alpha, rho, phase) = (s.alpha[h], s.rho[h], s.phase[h]);
+            let mut k = 0;
+            while k < span {
+                let o = obs[t - k];
+                let p = phase - rho * k as f64;
+                if p >= 0.0 && p < last {
+                    let i = p as usize;
+                    let u = p - i as f64;
+                    let (f0, f1) = (frames[i], frames[i + 1]);
+                    for axis in 0..3 {
+                        let r = o[axis] - alpha * (f0[axis] + u * (f1[axis] - f0[axis]));
+                        sum += r * r;
+                    }
+                } else {
+                    // The model is at rest outside its span.
+                    sum += obs_sq[t - k];
                 }
+                k += c.window_stride;
             }
         }
-        -sum / norm
+        let norm = 2.0 * c.sigma_obs * c.sigma_obs * (c.window - 1) as f64;
+        -sum * c.window_stride as f64 / norm
     }
 
     /// Runs the filter over a spotted segment and returns the final belief.
     pub fn run(&self, z: &[Frame], rng: &mut Stream) -> Result<Posterior> {
         validate(z, "gesture features")?;
         let n = self.config.samples;
-        let mut states: Vec<State> = (0..n).map(|_| self.initial_state(rng)).collect();
+        let mut states: Vec<State> = (0..n)
+            .map(|_| self.initial_state(0, z.len(), rng))
+            .collect();
         let mut weights = vec![1.0 / n as f64; n];
         let mut log_w = vec![0.0; n];
         let mut scratch = Vec::with_capacity(n);
+        let hands = HandSeries::new(z);
+        let mut integrated = vec![0.0; self.models.models.len()];
         for t in 0..z.len() {
             if t > 0 {
                 resample_systematic(&states, &weights, rng, &mut scratch);
@@ -284,19 +378,22 @@ impl Condensation {
                     if rng.bernoulli(self.config.reinit_fraction)
                         || s.phase.iter().any(|&p| p > overrun)
                     {
-                        *s = self.initial_state(rng);
+                        *s = self.initial_state(t, z.len(), rng);
                     }
                 }
             }
             for (lw, s) in log_w.iter_mut().zip(&states) {
-                *lw = self.log_likelihood(s, z, t);
+                *lw = self.log_likelihood_split(s, &hands, t);
             }
             normalise_log_weights(&log_w, &mut weights);
+            for (s, w) in states.iter().zip(&weights) {
+                integrated[s.model] += w;
+            }
         }
-        Ok(self.posterior(&states, &weights))
+        Ok(self.posterior(&states, &weights, integrated))
     }
 
-    fn posterior(&self, states: &[State], weights: &[f64]) -> Posterior {
+    fn posterior(&self, states: &[State], weights: &[f64], integrated: Vec<f64>) -> Posterior {
         let m = self.models.models.len();
         let mut model = vec![0.0; m];
         let mut completed = vec![0.0; m];
@@ -311,6 +408,8 @@ impl Condensation {
             gestures: self.models.gestures(),
             model,
             completed,
+            integrated,
+            rule: self.config.decision,
         }
     }
 
@@ -318,6 +417,15 @@ impl Condensation {
     pub fn classify(&self, z: &[Frame], rng: &mut Stream) -> Result<Gesture> {
         self.run(z, rng).map(|p| p.decision())
     }
+}
+
+/// A zero-mean, unit-variance increment from one uniform draw (uniform on +-sqrt 3): the
+/// random walks need the variance, not the shape, and this costs one draw instead of a
+/// Box–Muller pair.
+#[inline]
+fn uniform_increment(rng: &mut Stream) -> f64 {
+    const HALF_WIDTH: f64 = 1.732_050_807_568_877_2;
+    HALF_WIDTH * (2.0 * rng.uniform() - 1.0)
 }
 
 /// Weights proportional to `exp(log_w)`, normalised with log-sum-exp (uniform if every

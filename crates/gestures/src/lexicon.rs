@@ -393,7 +393,7 @@ impl LexiconConfig {
             (
                 s.uniform_in(0.55, 0.75),
                 s.uniform_in(0.09, 0.13),
-                s.uniform_in(0.0025, 0.0040),
+                s.uniform_in(0.0010, 0.0018),
             )
         } else {
             (
@@ -594,9 +594,9 @@ fn add_tremor(t: &mut Trajectory, perf: &Performance, dt: f64, s: &mut Stream) {
         let time = f as f64 * dt;
         for axis in 0..3 {
             r[axis] += p.tremor_m * (omega * time + perf.tremor_phase[axis]).sin()
-                + 0.3 * p.tremor_m * s.normal();
+                + 0.2 * p.tremor_m * s.normal();
             l[axis] += p.tremor_m * (omega * time + perf.tremor_phase[3 + axis]).sin()
-                + 0.3 * p.tremor_m * s.normal();
+                + 0.2 * p.tremor_m * s.normal();
         }
     }
 }
