@@ -39,10 +39,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("INPHASE") {
         c.reinit_in_phase = v == "1";
     }
-    if let Some(v) = env("COMPLETED") {
-        if v == "1" {
-            c.decision = gestures::condensation::Decision::Completed;
-        }
+    if env("COMPLETED").as_deref() == Some("1") {
+        c.decision = gestures::condensation::Decision::Completed;
     }
     let results = gestures::run_protocol(&config)?;
     if let Some(dir) = args.get(2) {

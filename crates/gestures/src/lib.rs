@@ -17,6 +17,8 @@
 //! * [`protocol`]: cross-validation by subject, one-shot learning, window sweep;
 //!   [`stats`]: confusion matrices and bootstrap intervals; [`results`]: results.json and
 //!   report.md.
+//! * [`robot`]: the papers' command mapping, discrete / continuous / hybrid control of a
+//!   simulated unicycle base and arm, and the lab task driven by scripted users.
 //!
 //! Every random draw comes from a `seeded` stream named after what it is for, so results are
 //! the same bytes at any thread count.
@@ -31,6 +33,7 @@ pub mod models;
 pub mod protocol;
 pub mod recogniser;
 pub mod results;
+pub mod robot;
 pub mod smoothing;
 pub mod spotting;
 pub mod stats;

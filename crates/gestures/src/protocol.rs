@@ -19,7 +19,9 @@
 
 use crate::error::{GestureError, Result, check_count};
 use crate::features::{FeatureScale, Features, velocities};
-use crate::lexicon::{EXTENDED_LEXICON, Gesture, LEXICON, LexiconConfig, Sample, generate};
+use crate::lexicon::{
+    EXTENDED_LEXICON, Gesture, LEXICON, LexiconConfig, Sample, Trajectory, generate,
+};
 use crate::models::{Labelled, MotionModels};
 use crate::recogniser::{METHODS, Method, Recogniser, RecogniserConfig};
 use crate::results::{MethodResult, ProtocolResults, SpottingSummary, WindowPoint};
@@ -151,7 +153,8 @@ impl ProtocolConfig {
         }
     }
 
-    fn lexicon_config(&self) -> LexiconConfig {
+    /// The data set this configuration describes.
+    pub fn lexicon_config(&self) -> LexiconConfig {
         LexiconConfig {
             subjects: self.subjects,
             repetitions: self.repetitions,
@@ -315,6 +318,40 @@ fn learn_fold(train: &[&Sample], config: &ProtocolConfig) -> Result<FoldModels> 
         .collect::<Result<_>>()?;
     fm.models = MotionModels::build(&fm.train, &fm.lexicon)?;
     Ok(fm)
+}
+
+/// A trained recogniser with what its fold learned (feature scale, rest model): it takes a
+/// raw recording (rest, gesture, rest), cuts it with the spotter and classifies the gesture.
+pub struct Pipeline {
+    fold: FoldModels,
+    recogniser: Recogniser,
+}
+
+impl Pipeline {
+    /// Learns `method` from `train` as a protocol fold would.
+    pub fn train(train: &[&Sample], method: Method, config: &ProtocolConfig) -> Result<Self> {
+        let fold = learn_fold(train, config)?;
+        let recogniser = Recogniser::train(
+            method,
+            &fold.train,
+            &fold.models,
+            &fold.lexicon,
+            &config.recognisers,
+        )?;
+        Ok(Self { fold, recogniser })
+    }
+
+    /// The gesture performed in `trajectory`.
+    pub fn recognise(&self, trajectory: &Trajectory, rng: &mut Stream) -> Result<Gesture> {
+        let scaled = self.fold.scale.apply(&velocities(trajectory, None)?);
+        let ((a, b), _) = single_gesture(&self.fold.rest, &scaled)?;
+        let segment = if b - a >= 2 {
+            &scaled[a..b]
+        } else {
+            &scaled[..]
+        };
+        self.recogniser.classify(segment, rng)
+    }
 }
 
 /// Outcomes and classification time of one method.

@@ -26,7 +26,7 @@ impl SavitzkyGolay {
     /// A filter over `window` samples (odd, 3..=101) fitting polynomials of `order`
     /// (< window, <= 10).
     pub fn new(window: usize, order: usize) -> Result<Self> {
-        if window % 2 == 0 || !(3..=101).contains(&window) {
+        if window.is_multiple_of(2) || !(3..=101).contains(&window) {
             return Err(GestureError::OutOfRange {
                 what: "Savitzky-Golay window",
                 value: window.to_string(),

@@ -127,3 +127,28 @@ fn bad_configurations_are_errors() {
     assert!(Protocol::from_id("leave-one-out").is_err());
     assert!(Method::from_id("svm").is_err());
 }
+
+/// The lab task, one able-bodied user, one run per mode: every run finishes and counts its
+/// gestures (the mode ordering is a result of the full study, not asserted here).
+#[test]
+fn lab_task_runs_in_every_mode() {
+    let mut config = gestures::robot::StudyConfig::paper();
+    config.protocol.subjects = 4;
+    config.protocol.repetitions = 3;
+    config.protocol.impaired_subjects = 1;
+    config.users = vec![0];
+    config.runs = 1;
+    let r = gestures::robot::run_study(&config).expect("study");
+    assert_eq!(r.modes.len(), 3);
+    assert_eq!(r.runs.len(), 3);
+    for run in &r.runs {
+        assert!(run.completed, "{run:?}");
+        assert!(run.gestures >= 4 && run.time_s > 20.0, "{run:?}");
+    }
+    let md = gestures::robot::markdown(&r);
+    assert!(md.contains("| discrete |") && md.contains("| hybrid |"));
+    config.users = vec![7];
+    assert!(gestures::robot::run_study(&config).is_err());
+    config.users.clear();
+    assert!(gestures::robot::run_study(&config).is_err());
+}

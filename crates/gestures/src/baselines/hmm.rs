@@ -78,13 +78,11 @@ impl LeftRightHmm {
 
     /// Log density of frame `x` in state `s`.
     pub fn log_emission(&self, s: usize, x: &Frame) -> f64 {
-        let mut sum = 0.0;
-        for c in 0..CHANNELS {
-            let v = self.variances[s][c];
-            let d = x[c] - self.means[s][c];
-            sum += -0.5 * (d * d / v + v.ln() + std::f64::consts::TAU.ln());
-        }
-        sum
+        x.iter()
+            .zip(&self.means[s])
+            .zip(&self.variances[s])
+            .map(|((x, m), v)| -0.5 * ((x - m) * (x - m) / v + v.ln() + std::f64::consts::TAU.ln()))
+            .sum()
     }
 
     fn log_stay(&self, s: usize) -> f64 {
