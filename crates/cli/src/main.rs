@@ -12,6 +12,7 @@ macro_rules! outln {
     };
 }
 
+mod gestures;
 mod kin;
 mod mouse;
 mod progress;
@@ -56,6 +57,9 @@ enum Command {
     /// states to the mouse pole and report the coupling between its controlled degrees of
     /// freedom over the four phases of the paper's sequence.
     Mouse(mouse::MouseArgs),
+    /// Gesture recognition (CPMC papers): CONDENSATION and four baselines under
+    /// cross-validation by subject or one-shot learning; results.json and report.md.
+    Gestures(gestures::GesturesArgs),
 }
 
 /// Writes `text` to standard output. A reader that went away (broken pipe) is not an error
@@ -79,6 +83,7 @@ fn main() -> ExitCode {
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
         Command::Mouse(args) => mouse::run(args),
+        Command::Gestures(args) => gestures::run(args),
     };
     match result {
         Ok(code) => code,

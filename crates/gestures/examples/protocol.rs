@@ -39,6 +39,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("INPHASE") {
         c.reinit_in_phase = v == "1";
     }
+    if let Some(v) = env("ALPHA_MAX") {
+        c.alpha_range.1 = v.parse()?;
+    }
     if env("COMPLETED").as_deref() == Some("1") {
         c.decision = gestures::condensation::Decision::Completed;
     }

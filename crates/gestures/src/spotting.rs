@@ -6,7 +6,7 @@
 //! alternative is motion with per-channel spread `sigma_motion` learned from the training
 //! gestures (at least twice `sigma_rest`). `sigma_rest` is 1.25 times the largest
 //! per-recording rest RMS of the training set rather than the pooled RMS, so that a test user
-//! with stronger tremor than most is still seen at rest. A frame's P(rest) is the logistic of the mean
+//! with stronger tremor than most is still seen at rest; and at least [`REST_FLOOR`]. A frame's P(rest) is the logistic of the mean
 //! log-likelihood ratio over a centred window (2 frames of look-ahead); rest is P(rest) > 0.6
 //! for at least 10 frames (the notes' proposal), and — the *position* of the rest position —
 //! both hands within `max_offset` of where they were at the stream's first frame (streams
@@ -107,8 +107,13 @@ fn rest_spread(rest: &[&[Frame]]) -> Result<Frame> {
             spread[c] = spread[c].max(1.25 * rms[c]);
         }
     }
-    Ok(spread.map(|s| s.max(1e-3)))
+    Ok(spread.map(|s| s.max(REST_FLOOR)))
 }
+
+/// Smallest rest noise per channel, in feature units (the training gestures' RMS velocity is
+/// one unit): 10 %. A rest model learned from one subject's recordings (one-shot learning)
+/// is otherwise as tight as that subject's tremor and refuses every shakier user's rest.
+pub const REST_FLOOR: f64 = 0.1;
 
 impl RestModel {
     /// Learns the model from training recordings, each with its ground-truth motion span
