@@ -48,6 +48,12 @@ pub fn run(args: GesturesArgs) -> Result<ExitCode> {
     if args.protocol == "robot" {
         return robot(&args);
     }
+    if !["cv", "one-shot"].contains(&args.protocol.as_str()) {
+        anyhow::bail!(
+            "unknown protocol `{}`; known: cv, one-shot, robot",
+            args.protocol
+        );
+    }
     let mut config = ProtocolConfig::paper(Protocol::from_id(&args.protocol)?);
     config.source = Source::from_id(&args.source)?;
     config.seed = args.seed;

@@ -1,0 +1,44 @@
+//! `artrack gestures`: a reduced cross-validation end to end, and bad input refused clearly.
+
+use crate::kin::{artrack, failure};
+
+#[test]
+fn gestures_writes_results_json_and_refuses_bad_input() {
+    let out = std::env::temp_dir().join(format!("artrack-gestures-{}", std::process::id()));
+    let out_arg = out.display().to_string();
+    let run = artrack(&[
+        "gestures",
+        "--subjects",
+        "3",
+        "--repetitions",
+        "2",
+        "--folds",
+        "3",
+        "--windows",
+        "none",
+        "--methods",
+        "condensation,dtw_nn",
+        "--out",
+        &out_arg,
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).expect("results.json"))
+            .expect("json");
+    assert_eq!(doc["protocol"], "cv");
+    assert_eq!(doc["source"], "truth");
+    assert_eq!(doc["methods"][0]["method"], "condensation");
+    assert_eq!(doc["methods"][1]["method"], "dtw_nn");
+    let accuracy = doc["methods"][0]["accuracy"].as_f64().expect("accuracy");
+    assert!((0.0..=1.0).contains(&accuracy));
+    assert!(out.join("report.md").exists());
+    let _ = std::fs::remove_dir_all(&out);
+    assert!(failure(&["gestures", "--protocol", "leave-one-out"]).contains("unknown protocol"));
+    assert!(failure(&["gestures", "--source", "cpmc"]).contains("issue 11"));
+    assert!(failure(&["gestures", "--methods", "svm"]).contains("unknown method"));
+    assert!(failure(&["gestures", "--subjects", "0"]).contains("subjects"));
+}
