@@ -10,7 +10,7 @@
      the wrist centre, which the wrist ball covers, so that bending joint 6 never makes links 5 and 7
      intersect. 18 links, 15 revolute joints (one mimic),
      22 keypoints, as in Rauch et al. 2019. -->
-<robot name="kuka_lwr4_sdh2">
+<robot name="kuka_lwr4_sdh2" version="1.1">
   <material name="kuka_orange"><color rgba="0.93 0.42 0.05 1"/></material>
   <material name="kuka_grey"><color rgba="0.55 0.56 0.58 1"/></material>
   <material name="sdh_grey"><color rgba="0.30 0.31 0.34 1"/></material>

@@ -51,11 +51,15 @@ pub enum ModelError {
         /// The parser's message.
         message: String,
     },
-    /// A xacro file was given where plain URDF is needed.
-    #[error("{}: this is a xacro file; expand it first (`xacro {} > robot.urdf`) and load the .urdf", display_source(.path), display_source(.path))]
+    /// A xacro file (macros or substitutions) was given where plain URDF is needed.
+    #[error("{}{}: {what} is xacro, not plain URDF; expand it first (`xacro {} > robot.urdf`) and load the .urdf", display_source(.path), .line.map(|l| format!(":{l}")).unwrap_or_default(), display_source(.path))]
     Xacro {
         /// The file.
         path: PathBuf,
+        /// 1-based line of the first xacro content, when known.
+        line: Option<usize>,
+        /// What was found (e.g. `the element <xacro:macro>`).
+        what: String,
     },
     /// A feature of the format that artrack does not support.
     #[error("{}: {element}: {what} is not supported; {fix}", display_source(.path))]

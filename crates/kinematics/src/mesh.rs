@@ -1,13 +1,14 @@
-//! Mesh files referenced by models and scenes: STL (binary or ASCII), Wavefront OBJ
-//! (positions and faces; polygons are fanned into triangles) and glTF 2.0 (.gltf / .glb, every
-//! triangle primitive of every mesh in the default scene with node transforms applied).
+//! Mesh files referenced by models and scenes, read into triangle meshes in metres: Collada
+//! (.dae, with its unit and up axis), STL (binary or ASCII) and Wavefront OBJ through the
+//! `mesh-loader` crate, glTF 2.0 (.gltf / .glb, every triangle primitive of every mesh in the
+//! default scene with node transforms applied) through the `gltf` crate.
 //!
-//! Paths are resolved against a base folder and may not escape it: a model can only read files
-//! beside it or below it.
+//! This room reads files it is handed; where a reference points (and which folders it may not
+//! leave) is decided in [`crate::options`].
 
 use crate::shape::TriMesh;
 use nalgebra::{Matrix4, Point3};
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 /// Why a mesh could not be used; the caller adds the model file to the message.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -26,38 +27,13 @@ pub enum MeshError {
 }
 
 /// Resolves `reference` (as written in a model) against `base_dir`, refusing absolute paths,
-/// `package://` and other URL schemes, and any `..` that would leave `base_dir`.
+/// `package://` and other URL schemes, and any `..` that would leave `base_dir`. URDF files
+/// resolve through [`crate::options::MeshResolver`], which also knows `package://`.
 pub fn resolve_mesh_path(base_dir: &Path, reference: &str) -> Result<PathBuf, MeshError> {
-    let stripped = reference.strip_prefix("file://").unwrap_or(reference);
-    if stripped.contains("://") {
-        return Err(MeshError::Path(format!(
-            "the scheme of \"{reference}\" is not supported; give a path relative to the model's folder"
-        )));
-    }
-    let rel = Path::new(stripped);
-    let mut depth: i64 = 0;
-    for c in rel.components() {
-        match c {
-            Component::Normal(_) => depth += 1,
-            Component::CurDir => {}
-            Component::ParentDir => depth -= 1,
-            Component::RootDir | Component::Prefix(_) => {
-                return Err(MeshError::Path(format!(
-                    "\"{reference}\" is an absolute path; give a path relative to the model's folder"
-                )));
-            }
-        }
-        if depth < 0 {
-            return Err(MeshError::Path(format!(
-                "\"{reference}\" leaves the model's folder; meshes must lie in or below {}",
-                base_dir.display()
-            )));
-        }
-    }
-    Ok(base_dir.join(rel))
+    crate::options::resolve_relative(base_dir, reference)
 }
 
-/// Loads a mesh by extension (.stl, .obj, .gltf, .glb), scaled by `scale` per axis.
+/// Loads a mesh by extension (.dae, .stl, .obj, .gltf, .glb), scaled by `scale` per axis.
 ///
 /// Every scale factor must be finite and non-zero. A mirroring scale (an odd number of
 /// negative factors) reverses the triangles' winding so that their outward normals stay
@@ -78,12 +54,11 @@ pub fn load_mesh(file: &Path, scale: [f64; 3]) -> Result<TriMesh, MeshError> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     let (mut vertices, mut triangles) = match ext.as_deref() {
-        Some("stl") => parse_stl(&read(file)?).map_err(err)?,
-        Some("obj") => parse_obj(&String::from_utf8_lossy(&read(file)?)).map_err(err)?,
+        Some("stl" | "obj" | "dae") => load_with_mesh_loader(file, &read(file)?).map_err(err)?,
         Some("gltf" | "glb") => load_gltf(file).map_err(err)?,
         _ => {
             return Err(err(
-                "unknown mesh format; use .stl, .obj, .gltf or .glb".into()
+                "unknown mesh format; use .dae, .stl, .obj, .gltf or .glb".into(),
             ));
         }
     };
@@ -131,114 +106,73 @@ fn read(file: &Path) -> Result<Vec<u8>, MeshError> {
 
 type Geometry = (Vec<Point3<f64>>, Vec<[u32; 3]>);
 
-/// Parses binary or ASCII STL, merging no vertices (three per facet).
-pub fn parse_stl(bytes: &[u8]) -> Result<Geometry, String> {
-    let is_binary = bytes.len() >= 84 && {
-        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
-        84 + n * 50 == bytes.len()
-    };
-    if is_binary {
-        let n = (bytes.len() - 84) / 50;
-        let mut vertices = Vec::with_capacity(n * 3);
-        for f in 0..n {
-            let facet = &bytes[84 + f * 50..84 + f * 50 + 50];
-            for v in 0..3 {
-                let at = |k: usize| {
-                    let o = 12 + v * 12 + k * 4;
-                    f32::from_le_bytes([facet[o], facet[o + 1], facet[o + 2], facet[o + 3]]) as f64
-                };
-                vertices.push(Point3::new(at(0), at(1), at(2)));
-            }
+/// STL (ASCII or binary), Wavefront OBJ and Collada through mesh-loader: every mesh of the
+/// file, merged. Collada's `<unit meter>` is applied by mesh-loader and its `<up_axis>` here
+/// (Y_UP and X_UP files are turned so that their up axis becomes z, as ROS tools show them).
+/// OBJ material libraries are not read.
+fn load_with_mesh_loader(file: &Path, bytes: &[u8]) -> Result<Geometry, String> {
+    let loader = mesh_loader::Loader::default();
+    let is_dae = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("dae"));
+    let is_obj = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    // mesh-loader may panic on some malformed files; report that as a malformed file.
+    let scene = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        if is_obj {
+            loader.load_obj_from_slice_with_reader(bytes, file, |_| {
+                Err(std::io::Error::other("material libraries are not read"))
+            })
+        } else {
+            loader.load_from_slice(bytes, file)
         }
-        let triangles = (0..n as u32)
-            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
-            .collect();
-        return Ok((vertices, triangles));
-    }
-    let text = std::str::from_utf8(bytes).map_err(|_| {
-        "not a binary STL (size does not match its facet count) nor ASCII text".to_string()
-    })?;
-    if !text.trim_start().starts_with("solid") {
-        return Err(
-            "not an STL file: ASCII STL starts with `solid`, binary STL needs 84 + 50 n bytes"
-                .into(),
-        );
-    }
+    }))
+    .map_err(|_| "malformed mesh file (the parser gave up)".to_string())?
+    .map_err(|e| format!("malformed mesh file: {e}"))?;
+    let up = if is_dae { collada_up_axis(bytes) } else { 2 };
     let mut vertices = Vec::new();
-    for (line_no, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        if words.next() == Some("vertex") {
-            let coords: Result<Vec<f64>, _> = words.map(str::parse).collect();
-            match coords.as_deref() {
-                Ok([x, y, z]) => vertices.push(Point3::new(*x, *y, *z)),
-                _ => {
-                    return Err(format!(
-                        "line {}: a vertex needs three numbers",
-                        line_no + 1
-                    ));
-                }
+    let mut triangles = Vec::new();
+    for mesh in &scene.meshes {
+        let base = u32::try_from(vertices.len()).map_err(|_| "too many vertices".to_string())?;
+        let count = mesh.vertices.len() as u64;
+        for v in &mesh.vertices {
+            let [x, y, z] = v.map(f64::from);
+            vertices.push(match up {
+                // Y_UP: (right, up, in) = (x, y, z) becomes (x, -z, y).
+                1 => Point3::new(x, -z, y),
+                // X_UP: up x, right -y, in z become z, x, -y.
+                0 => Point3::new(-y, -z, x),
+                _ => Point3::new(x, y, z),
+            });
+        }
+        for f in &mesh.faces {
+            if f.iter().any(|&i| u64::from(i) >= count) {
+                return Err(format!(
+                    "mesh \"{}\" has a face using vertex {} of {count}",
+                    mesh.name,
+                    f.iter().max().copied().unwrap_or(0)
+                ));
             }
+            triangles.push(f.map(|i| base + i));
         }
     }
-    if vertices.len() % 3 != 0 {
-        return Err(format!(
-            "{} vertices do not make whole triangles",
-            vertices.len()
-        ));
-    }
-    let triangles = (0..(vertices.len() / 3) as u32)
-        .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
-        .collect();
     Ok((vertices, triangles))
 }
 
-/// Parses the positions (`v`) and faces (`f`, 1-based or negative indices, `v/vt/vn` forms) of
-/// a Wavefront OBJ file; polygons are fanned.
-pub fn parse_obj(text: &str) -> Result<Geometry, String> {
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::new();
-    for (line_no, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") => {
-                let c: Result<Vec<f64>, _> = words.take(3).map(str::parse).collect();
-                match c.as_deref() {
-                    Ok([x, y, z]) => vertices.push(Point3::new(*x, *y, *z)),
-                    _ => return Err(format!("line {}: `v` needs three numbers", line_no + 1)),
-                }
-            }
-            Some("f") => {
-                let idx: Result<Vec<u32>, String> = words
-                    .map(|w| {
-                        let first = w.split('/').next().unwrap_or("");
-                        let i: i64 = first
-                            .parse()
-                            .map_err(|_| format!("line {}: bad face index \"{w}\"", line_no + 1))?;
-                        let resolved = if i < 0 {
-                            vertices.len() as i64 + i
-                        } else {
-                            i - 1
-                        };
-                        u32::try_from(resolved).map_err(|_| {
-                            format!("line {}: face index {i} is out of range", line_no + 1)
-                        })
-                    })
-                    .collect();
-                let idx = idx?;
-                if idx.len() < 3 {
-                    return Err(format!(
-                        "line {}: a face needs at least three vertices",
-                        line_no + 1
-                    ));
-                }
-                for k in 1..idx.len() - 1 {
-                    triangles.push([idx[0], idx[k], idx[k + 1]]);
-                }
-            }
-            _ => {}
-        }
+/// The up axis a Collada file declares in its `<asset>` (0 = x, 1 = y, 2 = z; z when absent).
+fn collada_up_axis(bytes: &[u8]) -> usize {
+    let head = &bytes[..bytes.len().min(1 << 16)];
+    let text = String::from_utf8_lossy(head);
+    let Some(start) = text.find("<up_axis>") else {
+        return 2;
+    };
+    let rest = &text[start + "<up_axis>".len()..];
+    match rest.split('<').next().map(str::trim) {
+        Some("Y_UP") => 1,
+        Some("X_UP") => 0,
+        _ => 2,
     }
-    Ok((vertices, triangles))
 }
 
 fn load_gltf(file: &Path) -> Result<Geometry, String> {
@@ -320,21 +254,40 @@ mod tests {
         assert!(resolve_mesh_path(base, "package://robot/a.stl").is_err());
     }
 
+    fn temp_file(name: &str, bytes: &[u8]) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("artrack-mesh-{}", std::process::id()));
+        std::fs::create_dir_all(&d).expect("temp dir");
+        let f = d.join(name);
+        std::fs::write(&f, bytes).expect("write");
+        f
+    }
+
     #[test]
     fn obj_faces_are_fanned_and_indices_resolved() {
-        let (v, t) = parse_obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf -4/1/1 -3 -2\n")
-            .expect("valid obj");
-        assert_eq!(v.len(), 4);
-        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3], [0, 1, 2]]);
-        assert!(parse_obj("v 0 0\n").is_err());
-        assert!(parse_obj("v 0 0 0\nf 1 x 2\n").is_err());
+        let f = temp_file(
+            "quad.obj",
+            b"mtllib ../../etc/none.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf -4/1/1 -3 -2\n",
+        );
+        let m = load_mesh(&f, [1.0; 3]).expect("valid obj");
+        assert_eq!(m.triangles.len(), 3);
+        let area: f64 = m
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| m.vertices[i as usize]);
+                (b - a).cross(&(c - a)).norm() / 2.0
+            })
+            .sum();
+        assert!((area - 1.5).abs() < 1e-12, "{area}");
+        let bad = temp_file("bad.obj", b"v 0 0 0\nf 1 x 2\n");
+        assert!(load_mesh(&bad, [1.0; 3]).is_err());
     }
 
     #[test]
     fn ascii_and_binary_stl() {
         let ascii = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
-        let (v, t) = parse_stl(ascii.as_bytes()).expect("ascii stl");
-        assert_eq!((v.len(), t.len()), (3, 1));
+        let m = load_mesh(&temp_file("a.stl", ascii.as_bytes()), [1.0; 3]).expect("ascii stl");
+        assert_eq!((m.vertices.len(), m.triangles.len()), (3, 1));
         let mut bin = vec![0u8; 80];
         bin.extend_from_slice(&1u32.to_le_bytes());
         bin.extend_from_slice(&[0u8; 12]);
@@ -342,9 +295,49 @@ mod tests {
             bin.extend_from_slice(&c.to_le_bytes());
         }
         bin.extend_from_slice(&[0u8; 2]);
-        let (v, t) = parse_stl(&bin).expect("binary stl");
-        assert_eq!((v.len(), t.len()), (3, 1));
-        assert_eq!(v[1], Point3::new(1.0, 0.0, 0.0));
-        assert!(parse_stl(b"garbage").is_err());
+        let m = load_mesh(&temp_file("b.stl", &bin), [2.0; 3]).expect("binary stl");
+        assert_eq!(m.triangles.len(), 1);
+        assert!(m.vertices.contains(&Point3::new(2.0, 0.0, 0.0)));
+        let e = load_mesh(&temp_file("garbage.stl", b"garbage"), [1.0; 3]).expect_err("not an STL");
+        assert!(e.to_string().contains("garbage.stl"), "{e}");
+    }
+
+    /// A one-triangle Collada file in centimetres with the given up axis.
+    fn collada(up: &str) -> String {
+        format!(
+            r##"<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="centimeter" meter="0.01"/><up_axis>{up}</up_axis></asset>
+  <library_geometries><geometry id="g"><mesh>
+    <source id="p"><float_array id="pa" count="9">0 0 0 100 0 0 0 100 0</float_array>
+      <technique_common><accessor source="#pa" count="3" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>"##
+        )
+    }
+
+    #[test]
+    fn collada_units_and_up_axis_are_respected() {
+        let z =
+            load_mesh(&temp_file("z.dae", collada("Z_UP").as_bytes()), [1.0; 3]).expect("collada");
+        assert_eq!(z.triangles.len(), 1);
+        let far = |m: &TriMesh| {
+            m.vertices
+                .iter()
+                .map(|v| v.coords)
+                .fold(nalgebra::Vector3::zeros(), |a, v| a + v)
+        };
+        // 100 cm along x and y: one metre each.
+        assert!((far(&z) - nalgebra::Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-6);
+        // Y_UP: the file's y (up) becomes z.
+        let y =
+            load_mesh(&temp_file("y.dae", collada("Y_UP").as_bytes()), [1.0; 3]).expect("collada");
+        assert!((far(&y) - nalgebra::Vector3::new(1.0, 0.0, 1.0)).norm() < 1e-6);
     }
 }

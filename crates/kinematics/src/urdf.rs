@@ -1,20 +1,26 @@
 //! URDF reading (through urdf-rs) and writing.
 //!
-//! Supported: links with visual and collision boxes, cylinders, capsules, spheres and meshes
-//! (STL, OBJ, glTF; resolved relative to the URDF's folder and not allowed to leave it),
-//! materials with colours, inertials, and revolute, continuous, prismatic, fixed and mimic
-//! joints. A `floating` or `planar` joint from a root link named `world` becomes the model's
-//! floating or planar base. artrack's extension: `<keypoint name=".." xyz=".."/>` inside a
-//! `<link>` (or with a `link=".."` attribute under `<robot>`) declares a named keypoint; other
-//! URDF readers ignore it. Refused with a clear error: xacro, spherical joints, floating or
-//! planar joints elsewhere than at the root, and `package://` mesh paths.
+//! Supported: links with visual and collision boxes, cylinders, capsules (URDF 1.1), spheres
+//! and meshes (Collada, STL, OBJ, glTF; `package://` and relative references resolved and
+//! contained as [`crate::options`] describes), materials with colours, inertials, and
+//! revolute, continuous, prismatic, fixed and mimic joints (mimic chains compose). A `floating`
+//! or `planar` joint from a root link named `world` becomes the model's floating or planar
+//! base. Elements that are not kinematics (`<gazebo>`, `<transmission>`, `<ros2_control>`,
+//! any unknown element or attribute) are ignored, and so is a `xmlns:xacro` declaration on a
+//! file xacro generated: only real xacro content (`<xacro:...>` elements, `${...}` and `$(...)`
+//! substitutions) is refused, naming its line. artrack's extension: `<keypoint name=".."
+//! xyz=".."/>` inside a `<link>` (or with a `link=".."` attribute under `<robot>`) declares a
+//! named keypoint; other URDF readers ignore it. Refused with a clear error: spherical joints,
+//! floating or planar joints elsewhere than at the root.
 
+use crate::LoadedModel;
 use crate::error::ModelError;
-use crate::mesh::{load_mesh, resolve_mesh_path};
+use crate::mesh::load_mesh;
 use crate::model::{
     Inertial, JointLimits, JointSpec, JointType, KeypointSpec, LinkSpec, MimicSpec, Model,
     ModelBuilder,
 };
+use crate::options::{LoadOptions, MeshPolicy, MeshResolver};
 use crate::pose::{Pose, pose_from_xyz_rpy, rpy_of};
 use crate::shape::{Shape, ShapeKind};
 use crate::state::BaseKind;
@@ -22,34 +28,114 @@ use nalgebra::{Matrix3, Point3, Vector3};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Reads a URDF file.
+/// Reads a URDF file with the default [`LoadOptions`] (every mesh required).
 pub fn load_urdf(path: &Path) -> Result<Model, ModelError> {
+    load_urdf_with(path, &LoadOptions::default()).map(|l| l.model)
+}
+
+/// Reads a URDF file with `options`; skipped meshes are listed in the result's warnings.
+pub fn load_urdf_with(path: &Path, options: &LoadOptions) -> Result<LoadedModel, ModelError> {
     let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    parse_urdf(&text, path, &base_dir)
+    parse_urdf_with(&text, path, options)
 }
 
-/// Parses URDF text; `path` is used in messages and `base_dir` to resolve meshes.
+/// Parses URDF text; `path` is used in messages and `base_dir` to resolve relative meshes.
 pub fn parse_urdf(text: &str, path: &Path, base_dir: &Path) -> Result<Model, ModelError> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| ModelError::Urdf {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let root = doc.root_element();
-    let is_xacro = path.to_string_lossy().ends_with(".xacro")
-        || root.namespaces().any(|ns| ns.uri().contains("xacro"))
-        || doc.descendants().any(|n| {
-            n.tag_name().name().starts_with("xacro")
-                || n.tag_name()
-                    .namespace()
-                    .is_some_and(|ns| ns.contains("xacro"))
-        });
-    if is_xacro {
+    let name = path
+        .file_name()
+        .map_or_else(|| PathBuf::from("model.urdf"), PathBuf::from);
+    let model_file = base_dir.join(name);
+    parse_at(text, path, &model_file, &LoadOptions::default()).map(|l| l.model)
+}
+
+/// Parses URDF text read from `path` (its folder and ancestors resolve meshes) with `options`.
+pub fn parse_urdf_with(
+    text: &str,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<LoadedModel, ModelError> {
+    parse_at(text, path, path, options)
+}
+
+/// The first piece of xacro content in the document: its line and what it is.
+fn xacro_content(doc: &roxmltree::Document) -> Option<(usize, String)> {
+    let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row as usize;
+    for n in doc.descendants() {
+        if n.is_element() {
+            let tag = n.tag_name();
+            if tag.namespace().is_some_and(|ns| ns.contains("xacro")) {
+                return Some((line(n), format!("the element <xacro:{}>", tag.name())));
+            }
+            for a in n.attributes() {
+                if let Some(expr) = substitution(a.value()) {
+                    return Some((
+                        line(n),
+                        format!("the attribute {}=\"{}\" ({expr})", a.name(), a.value()),
+                    ));
+                }
+            }
+        } else if n.is_text()
+            && let Some(expr) = n.text().and_then(substitution)
+        {
+            return Some((
+                line(n),
+                format!("the text \"{}\" ({expr})", n.text().unwrap_or("").trim()),
+            ));
+        }
+    }
+    None
+}
+
+/// Whether a value holds a xacro expression `${...}` or substitution `$(...)`.
+fn substitution(value: &str) -> Option<&'static str> {
+    if value.contains("${") {
+        Some("a xacro expression")
+    } else if value.contains("$(") {
+        Some("a xacro substitution")
+    } else {
+        None
+    }
+}
+
+/// The line of the first `<xacro:` in text that does not parse (an undeclared prefix).
+fn xacro_prefix_line(text: &str) -> Option<usize> {
+    let at = text.find("<xacro:")?;
+    Some(text[..at].matches('\n').count() + 1)
+}
+
+fn parse_at(
+    text: &str,
+    path: &Path,
+    model_file: &Path,
+    options: &LoadOptions,
+) -> Result<LoadedModel, ModelError> {
+    if path.to_string_lossy().ends_with(".xacro") {
         return Err(ModelError::Xacro {
             path: path.to_path_buf(),
+            line: None,
+            what: "the file is a .xacro macro file".into(),
+        });
+    }
+    let doc = roxmltree::Document::parse(text).map_err(|e| match xacro_prefix_line(text) {
+        Some(line) => ModelError::Xacro {
+            path: path.to_path_buf(),
+            line: Some(line),
+            what: "a <xacro:...> element".into(),
+        },
+        None => ModelError::Urdf {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        },
+    })?;
+    let root = doc.root_element();
+    if let Some((line, what)) = xacro_content(&doc) {
+        return Err(ModelError::Xacro {
+            path: path.to_path_buf(),
+            line: Some(line),
+            what,
         });
     }
     if root.tag_name().name() != "robot" {
@@ -77,8 +163,15 @@ pub fn parse_urdf(text: &str, path: &Path, base_dir: &Path) -> Result<Model, Mod
             );
         }
     }
-    let ctx = Ctx { path, base_dir };
-    let base = base_of(&robot, &ctx)?;
+    let mut ctx = Ctx {
+        path,
+        resolver: MeshResolver {
+            model_file,
+            options,
+        },
+        warnings: Vec::new(),
+    };
+    let base = base_of(&robot, &ctx, &lines)?;
     b.base = base.kind;
     b.world_from_base = base.world_from_base;
     let skip_link = base.world_joint.map(|_| "world");
@@ -87,7 +180,7 @@ pub fn parse_urdf(text: &str, path: &Path, base_dir: &Path) -> Result<Model, Mod
         .iter()
         .filter(|l| Some(l.name.as_str()) != skip_link)
     {
-        let spec = link_spec(link, &ctx, &mut b, lines.line("link", &link.name))?;
+        let spec = link_spec(link, &mut ctx, &mut b, lines.line("link", &link.name))?;
         b.links.push(spec);
     }
     for (k, joint) in robot.joints.iter().enumerate() {
@@ -98,12 +191,17 @@ pub fn parse_urdf(text: &str, path: &Path, base_dir: &Path) -> Result<Model, Mod
             .push(joint_spec(joint, &ctx, lines.line("joint", &joint.name))?);
     }
     b.keypoints = keypoints(&doc, &ctx)?;
-    b.build()
+    Ok(LoadedModel {
+        model: b.build()?,
+        warnings: ctx.warnings,
+    })
 }
 
 struct Ctx<'a> {
     path: &'a Path,
-    base_dir: &'a Path,
+    resolver: MeshResolver<'a>,
+    /// Meshes skipped under [`MeshPolicy::SkipUnusable`].
+    warnings: Vec<String>,
 }
 
 /// Finds the source line of `<tag name="...">` for messages.
@@ -141,7 +239,7 @@ struct BaseOf {
 /// becomes the base (floating: the pose is the state; planar: the plane is the joint's origin;
 /// fixed: world_from_root is the joint's origin). Floating and planar joints anywhere else, and
 /// spherical joints, are refused.
-fn base_of(robot: &urdf_rs::Robot, ctx: &Ctx) -> Result<BaseOf, ModelError> {
+fn base_of(robot: &urdf_rs::Robot, ctx: &Ctx, lines: &LineIndex) -> Result<BaseOf, ModelError> {
     let world_is_root = robot
         .links
         .iter()
@@ -155,7 +253,7 @@ fn base_of(robot: &urdf_rs::Robot, ctx: &Ctx) -> Result<BaseOf, ModelError> {
         _ => None,
     };
     for (k, j) in robot.joints.iter().enumerate() {
-        let element = describe("joint", &j.name, None);
+        let element = describe("joint", &j.name, lines.line("joint", &j.name));
         match j.joint_type {
             urdf_rs::JointType::Spherical => {
                 return Err(unsupported(
@@ -169,8 +267,8 @@ fn base_of(robot: &urdf_rs::Robot, ctx: &Ctx) -> Result<BaseOf, ModelError> {
                 return Err(unsupported(
                     ctx,
                     element,
-                    "a floating or planar joint away from the root",
-                    "only a single floating or planar joint from a root link named \"world\" is allowed; it becomes the base",
+                    "a floating or planar joint inside the tree",
+                    "only a single floating or planar joint from a root link named \"world\" (a link without geometry) is allowed, and it becomes the base; model an inner 6-DOF or planar joint as prismatic and revolute joints with zero-length links between them",
                 ));
             }
             _ => {}
@@ -237,7 +335,7 @@ fn pose_of(p: &urdf_rs::Pose) -> Pose {
 
 fn link_spec(
     link: &urdf_rs::Link,
-    ctx: &Ctx,
+    ctx: &mut Ctx,
     b: &mut ModelBuilder,
     line: Option<usize>,
 ) -> Result<LinkSpec, ModelError> {
@@ -253,7 +351,9 @@ fn link_spec(
             ),
             None => b.material("default", None),
         };
-        let kind = shape_kind(&v.geometry, ctx, &element)?;
+        let Some(kind) = shape_kind(&v.geometry, ctx, &element)? else {
+            continue;
+        };
         visuals.push(Shape {
             kind,
             link_from_shape: pose_of(&v.origin),
@@ -263,7 +363,9 @@ fn link_spec(
     let default = b.material("default", None);
     let mut collisions = Vec::new();
     for c in &link.collision {
-        let kind = shape_kind(&c.geometry, ctx, &element)?;
+        let Some(kind) = shape_kind(&c.geometry, ctx, &element)? else {
+            continue;
+        };
         collisions.push(Shape {
             kind,
             link_from_shape: pose_of(&c.origin),
@@ -300,8 +402,13 @@ pub(crate) fn describe(kind: &str, name: &str, line: Option<usize>) -> String {
     }
 }
 
-fn shape_kind(g: &urdf_rs::Geometry, ctx: &Ctx, element: &str) -> Result<ShapeKind, ModelError> {
-    Ok(match g {
+/// The shape of a geometry; `None` for a mesh skipped under the options' [`MeshPolicy`].
+fn shape_kind(
+    g: &urdf_rs::Geometry,
+    ctx: &mut Ctx,
+    element: &str,
+) -> Result<Option<ShapeKind>, ModelError> {
+    Ok(Some(match g {
         urdf_rs::Geometry::Box { size } => ShapeKind::Box {
             half_extents: Vector3::from(size.0) / 2.0,
         },
@@ -315,18 +422,36 @@ fn shape_kind(g: &urdf_rs::Geometry, ctx: &Ctx, element: &str) -> Result<ShapeKi
         },
         urdf_rs::Geometry::Sphere { radius } => ShapeKind::Sphere { radius: *radius },
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            let mesh_err = |message: String| ModelError::Mesh {
-                path: ctx.path.to_path_buf(),
-                mesh: filename.clone(),
-                message: format!("{element}: {message}"),
-            };
-            let file =
-                resolve_mesh_path(ctx.base_dir, filename).map_err(|e| mesh_err(e.to_string()))?;
+            let policy = ctx.resolver.options.meshes;
+            if policy == MeshPolicy::Skip {
+                return Ok(None);
+            }
             let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
-            let mesh = load_mesh(&file, scale).map_err(|e| mesh_err(e.to_string()))?;
-            ShapeKind::Mesh(Arc::new(mesh))
+            let loaded = ctx
+                .resolver
+                .resolve(filename)
+                .and_then(|file| load_mesh(&file, scale));
+            match loaded {
+                Ok(mesh) => ShapeKind::Mesh(Arc::new(mesh)),
+                Err(e) if policy == MeshPolicy::SkipUnusable => {
+                    ctx.warnings.push(format!(
+                        "{}: {element}: mesh \"{filename}\" skipped: {e}; the kinematics do not need it",
+                        crate::error::display_source(ctx.path)
+                    ));
+                    return Ok(None);
+                }
+                Err(e) => {
+                    return Err(ModelError::Mesh {
+                        path: ctx.path.to_path_buf(),
+                        mesh: filename.clone(),
+                        message: format!(
+                            "{element}: {e}; or load without meshes (--no-meshes) for kinematics only"
+                        ),
+                    });
+                }
+            }
         }
-    })
+    }))
 }
 
 fn joint_spec(j: &urdf_rs::Joint, ctx: &Ctx, line: Option<usize>) -> Result<JointSpec, ModelError> {
@@ -433,9 +558,19 @@ fn keypoints(doc: &roxmltree::Document, ctx: &Ctx) -> Result<Vec<KeypointSpec>, 
 pub fn to_urdf_string(model: &Model) -> String {
     use std::fmt::Write;
     let mut s = String::new();
+    // Capsules are URDF 1.1: declare it so that urdfdom (ROS, Pinocchio) reads them.
+    let capsules = model.links().iter().any(|l| {
+        l.visuals.iter().chain(&l.collisions).any(|shape| {
+            matches!(
+                shape.kind,
+                ShapeKind::Capsule { .. } | ShapeKind::CappedCylinder { .. }
+            )
+        })
+    });
+    let version = if capsules { " version=\"1.1\"" } else { "" };
     let _ = writeln!(
         s,
-        "<?xml version=\"1.0\"?>\n<robot name=\"{}\">",
+        "<?xml version=\"1.0\"?>\n<robot name=\"{}\"{version}>",
         xml_escape(model.name())
     );
     for m in model.materials() {

@@ -53,9 +53,13 @@ fn urdf_errors_name_the_element_and_the_fix() {
     ));
     assert!(e.contains("not supported"), "{e}");
     let e = urdf_error(
-        r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:property name="x" value="1"/></robot>"#,
+        r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
+<xacro:property name="x" value="1"/></robot>"#,
     );
-    assert!(e.contains("xacro"), "{e}");
+    assert!(
+        e.contains("bad.urdf:2") && e.contains("<xacro:property>") && e.contains("expand it"),
+        "{e}"
+    );
     let e = urdf_error(&with_joint(
         r#"<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint><joint name="k" type="fixed"><parent link="b"/><child link="a"/></joint>"#,
     ));
@@ -67,7 +71,10 @@ fn urdf_errors_name_the_element_and_the_fix() {
     let e = urdf_error(
         r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="package://robot/x.stl"/></geometry></visual></link></robot>"#,
     );
-    assert!(e.contains("scheme"), "{e}");
+    assert!(
+        e.contains("package \"robot\" was not found") && e.contains("--package-path"),
+        "{e}"
+    );
     let e = urdf_error(
         r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="missing.stl"/></geometry></visual></link></robot>"#,
     );
@@ -205,7 +212,8 @@ fn meshes_beside_the_model_load_and_scale() {
         panic!("a mesh shape")
     };
     assert_eq!(mesh.triangles.len(), 4);
-    assert!((mesh.vertices[1].x - 0.1).abs() < 1e-12, "scale applied");
+    let (_, hi) = mesh.bounds().expect("vertices");
+    assert!((hi.x - 0.1).abs() < 1e-7, "scale applied");
     std::fs::write(dir.join("meshes/bad.obj"), "v 0 0 0\nf 1 2 3\n").expect("write obj");
     let e = parse_urdf(
         &urdf.replace("tri.obj", "bad.obj"),
@@ -214,7 +222,7 @@ fn meshes_beside_the_model_load_and_scale() {
     )
     .expect_err("bad face index");
     assert!(
-        e.to_string().contains("bad.obj") && e.to_string().contains("vertex"),
+        e.to_string().contains("bad.obj") && e.to_string().contains("face index"),
         "{e}"
     );
     for (scale, why) in [
@@ -259,12 +267,16 @@ fn meshes_beside_the_model_load_and_scale() {
     let kinematics::ShapeKind::Mesh(mirrored) = &mirrored.links()[0].visuals[0].kind else {
         panic!("a mesh shape")
     };
-    assert_eq!(
-        mirrored.triangles[0],
-        [0, 1, 2],
-        "winding reversed (file face 1 3 2)"
+    // The file's first face (1 3 2) faces -z; mirrored in x it must still face -z.
+    let normal_z = |m: &kinematics::TriMesh| {
+        let [a, b, c] = m.triangles[0].map(|i| m.vertices[i as usize]);
+        (b - a).cross(&(c - a)).z
+    };
+    assert!(normal_z(mesh) < 0.0, "winding kept");
+    assert!(
+        normal_z(mirrored) < 0.0,
+        "winding reversed by the mirroring scale"
     );
-    assert_eq!(mesh.triangles[0], [0, 2, 1], "winding kept");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -173,3 +173,48 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The compact spatial Jacobian gives every link's frame Jacobian (v + w x p summed over
+    /// the link's columns), and those agree with central finite differences of the link
+    /// origins; with no mimic joint its columns are exactly the state's columns.
+    #[test]
+    fn spatial_jacobian_gives_every_link_jacobian((model, q) in arb_model_and_state(10)) {
+        let poses = model.forward(&q).expect("valid");
+        for wrt in [Wrt::Raw, Wrt::Tangent] {
+            let mut s = kinematics::SpatialJacobian::new(&model, wrt);
+            let other = model.forward(&model.layout().neutral()).expect("valid");
+            model.spatial_jacobian_into(&other, &mut s);
+            model.spatial_jacobian_into(&poses, &mut s);
+            let cols = model.layout().columns(wrt);
+            if model.joints().iter().all(|j| j.mimic.is_none()) {
+                prop_assert_eq!(s.twists().ncols(), cols);
+                for (c, tc) in s.columns().iter().enumerate() {
+                    prop_assert_eq!(tc.state_column, c);
+                }
+            }
+            let mut from_twists = kinematics::FrameJacobian::zeros(cols);
+            for l in 0..model.links().len() {
+                s.link_frame_jacobian_into(&model, &poses, LinkId(l), &mut from_twists);
+                let dense = model.frame_jacobian(&poses, LinkId(l), wrt);
+                prop_assert!((&from_twists - &dense).abs().max() < 1e-12);
+            }
+            for c in 0..cols {
+                let (plus, minus) = perturb(&model, &q, wrt, c);
+                let (pp, pm) = (
+                    model.forward(&plus).expect("valid"),
+                    model.forward(&minus).expect("valid"),
+                );
+                for l in 0..model.links().len() {
+                    s.link_frame_jacobian_into(&model, &poses, LinkId(l), &mut from_twists);
+                    let fd = (pp.world_from_link(LinkId(l)).translation.vector
+                        - pm.world_from_link(LinkId(l)).translation.vector)
+                        / 2e-6;
+                    prop_assert!((from_twists.column(c).fixed_rows::<3>(0) - fd).abs().max() < TOL);
+                }
+            }
+        }
+    }
+}

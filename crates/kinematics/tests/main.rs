@@ -5,3 +5,4 @@ mod fk_invariants;
 mod golden;
 mod jacobians;
 mod limits;
+mod ros_descriptions;
