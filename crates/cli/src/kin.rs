@@ -1,9 +1,16 @@
 //! `artrack kin ...`: inspect a model, its forward kinematics and Jacobians, and check every
 //! analytic Jacobian against central finite differences.
+//!
+//! Robot descriptions as ROS users ship them load here: `package://` meshes are found through
+//! `--package-path`, `ROS_PACKAGE_PATH`, `AMENT_PREFIX_PATH` and the URDF's ancestors, and a
+//! mesh that cannot be used is skipped with a warning on stderr (none of these commands needs
+//! meshes); `--no-meshes` reads none.
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
-use kinematics::{LinkId, Model, Wrt, check_jacobians, load_model};
+use kinematics::{
+    LinkId, LoadOptions, MeshPolicy, Model, PackagePath, Wrt, check_jacobians, load_model_with,
+};
 use nalgebra::Point3;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -63,6 +70,8 @@ pub enum KinCommand {
     Check {
         /// Models to check (URDF or DH files).
         models: Vec<PathBuf>,
+        #[command(flatten)]
+        meshes: MeshArgs,
         /// Check every model in the robots/ folder.
         #[arg(long)]
         all: bool,
@@ -88,6 +97,42 @@ pub struct ModelArg {
     /// Mirror the model through its root's x-z plane (a left hand from a right hand).
     #[arg(long)]
     mirror: bool,
+    #[command(flatten)]
+    meshes: MeshArgs,
+}
+
+/// Where meshes are found and whether they are read.
+#[derive(Args)]
+pub struct MeshArgs {
+    /// Where `package://NAME/...` meshes are: NAME=DIR (DIR is package NAME's folder) or DIR
+    /// (a package folder, or a folder holding packages). Repeatable; searched before
+    /// ROS_PACKAGE_PATH, AMENT_PREFIX_PATH (PREFIX/share/NAME) and the URDF's ancestors.
+    #[arg(long = "package-path", value_name = "[NAME=]DIR")]
+    package_paths: Vec<PackagePath>,
+    /// Read no mesh file (kinematics only).
+    #[arg(long)]
+    no_meshes: bool,
+    /// Allow absolute mesh paths (/x.stl, file:///x.stl), refused by default.
+    #[arg(long)]
+    allow_absolute_mesh_paths: bool,
+}
+
+impl MeshArgs {
+    /// The load options; `lenient`: skip (and warn about) meshes that cannot be used.
+    fn options(&self, lenient: bool) -> LoadOptions {
+        LoadOptions {
+            package_paths: self.package_paths.clone(),
+            allow_absolute_mesh_paths: self.allow_absolute_mesh_paths,
+            meshes: if self.no_meshes {
+                MeshPolicy::Skip
+            } else if lenient {
+                MeshPolicy::SkipUnusable
+            } else {
+                MeshPolicy::Required
+            },
+        }
+        .with_ros_environment()
+    }
 }
 
 /// A state given on the command line.
@@ -109,9 +154,9 @@ pub enum WrtArg {
 
 pub fn run(cmd: KinCommand) -> Result<ExitCode> {
     match cmd {
-        KinCommand::Info { model, json } => info(&load_arg(&model)?, json),
+        KinCommand::Info { model, json } => info(&load_arg(&model, true)?, json),
         KinCommand::Fk { model, state, json } => {
-            let m = load_arg(&model)?;
+            let m = load_arg(&model, true)?;
             fk(&m, &state_of(&m, &state)?, json)
         }
         KinCommand::Jacobian {
@@ -122,7 +167,7 @@ pub fn run(cmd: KinCommand) -> Result<ExitCode> {
             wrt,
             json,
         } => {
-            let m = load_arg(&model)?;
+            let m = load_arg(&model, true)?;
             let q = state_of(&m, &state)?;
             let wrt = match wrt {
                 WrtArg::Raw => Wrt::Raw,
@@ -132,23 +177,31 @@ pub fn run(cmd: KinCommand) -> Result<ExitCode> {
         }
         KinCommand::Check {
             models,
+            meshes,
             all,
             samples,
             seed,
-        } => check(models, all, samples, seed),
+        } => check(models, &meshes.options(true), all, samples, seed),
         KinCommand::ExportUrdf { model } => {
-            crate::emit(&kinematics::urdf::to_urdf_string(&load_arg(&model)?))?;
+            crate::emit(&kinematics::urdf::to_urdf_string(&load_arg(&model, false)?))?;
             Ok(ExitCode::SUCCESS)
         }
     }
 }
 
-fn load(path: &Path) -> Result<Model> {
-    Ok(load_model(path)?)
+/// Loads a model, printing one warning on stderr per mesh that was skipped.
+fn load(path: &Path, options: &LoadOptions) -> Result<Model> {
+    let loaded = load_model_with(path, options)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(loaded.model)
 }
 
-fn load_arg(arg: &ModelArg) -> Result<Model> {
-    let m = load(&arg.model)?;
+/// `lenient`: meshes that cannot be used are skipped with a warning (commands that need
+/// only the kinematics).
+fn load_arg(arg: &ModelArg, lenient: bool) -> Result<Model> {
+    let m = load(&arg.model, &arg.meshes.options(lenient))?;
     Ok(if arg.mirror { m.mirrored() } else { m })
 }
 
@@ -441,7 +494,13 @@ pub fn shipped_models() -> Result<Vec<PathBuf>> {
     Ok(models)
 }
 
-fn check(mut models: Vec<PathBuf>, all: bool, samples: usize, seed: u64) -> Result<ExitCode> {
+fn check(
+    mut models: Vec<PathBuf>,
+    options: &LoadOptions,
+    all: bool,
+    samples: usize,
+    seed: u64,
+) -> Result<ExitCode> {
     if all {
         models.extend(shipped_models()?);
     }
@@ -450,7 +509,7 @@ fn check(mut models: Vec<PathBuf>, all: bool, samples: usize, seed: u64) -> Resu
     }
     let mut worst = 0.0_f64;
     for path in &models {
-        let m = load(path)?;
+        let m = load(path, options)?;
         let start = std::time::Instant::now();
         let r = check_jacobians(&m, samples, seed)?;
         let verdict = if r.worst_error <= CHECK_TOLERANCE {

@@ -186,3 +186,73 @@ fn bad_input_is_one_clear_message() {
     assert!(e.contains("cycle"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+const PANDA: &str = "crates/kinematics/tests/fixtures/ros/panda.urdf";
+
+#[test]
+fn ros_descriptions_load_and_missing_meshes_are_warnings() {
+    // The fixture ships without its meshes: kin info warns per mesh and goes on.
+    let out = artrack(&["kin", "info", PANDA, "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning:")
+            && err.contains("panda.urdf")
+            && err.contains("package://meshes/collision/link0.obj"),
+        "{err}"
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert_eq!(v["state"].as_array().expect("state").len(), 8);
+    // Kinematics only: no mesh read, no warning.
+    let out = artrack(&["kin", "fk", PANDA, "--no-meshes", "--json"]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // export-urdf writes meshes, so it needs them.
+    let e = failure(&["kin", "export-urdf", PANDA]);
+    assert!(e.contains("link0.obj") && e.contains("--no-meshes"), "{e}");
+    // Real xacro content is refused with its line.
+    let e = failure(&[
+        "kin",
+        "info",
+        "crates/kinematics/tests/fixtures/ros/husky.urdf",
+    ]);
+    assert!(e.contains("husky.urdf:97") && e.contains("xacro"), "{e}");
+}
+
+#[test]
+fn package_paths_resolve_package_meshes() {
+    let dir = std::env::temp_dir().join(format!("artrack-cli-pkg-{}", std::process::id()));
+    let pkg = dir.join("elsewhere/arm_meshes");
+    std::fs::create_dir_all(&pkg).expect("dirs");
+    let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1 0 0\nvertex 0 0.1 0\nendloop\nendfacet\nendsolid t\n";
+    std::fs::write(pkg.join("tri.stl"), stl).expect("write stl");
+    let urdf = dir.join("r.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="package://arm_support/tri.stl"/></geometry></visual></link></robot>"#,
+    )
+    .expect("write urdf");
+    let urdf = urdf.to_str().expect("utf-8 path");
+    let named = format!("arm_support={}", pkg.display());
+    let out = artrack(&["kin", "export-urdf", urdf, "--package-path", &named]);
+    assert!(
+        out.status.success() && out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("tri.stl"));
+    let e = failure(&["kin", "export-urdf", urdf]);
+    assert!(
+        e.contains("package \"arm_support\" was not found") && e.contains("--package-path"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
