@@ -294,6 +294,25 @@ impl Model {
 
     /// Forward kinematics into an existing [`Poses`] (no allocation).
     pub fn forward_into(&self, q: &[f64], poses: &mut Poses) -> Result<(), StateError> {
+        self.forward_plain(q, poses)
+    }
+
+    /// [`Model::forward_into`] without the hook, kept as its own function so that the FK-only
+    /// path is compiled on its own.
+    #[inline(never)]
+    fn forward_plain(&self, q: &[f64], poses: &mut Poses) -> Result<(), StateError> {
+        self.forward_with(q, poses, |_, _| {})
+    }
+
+    /// The FK pass, calling `on_joint(k, frame)` with each moving joint's world frame as soon
+    /// as it is known (the fused spatial Jacobian writes its twist there, while it is hot).
+    #[inline(always)]
+    pub(crate) fn forward_with(
+        &self,
+        q: &[f64],
+        poses: &mut Poses,
+        mut on_joint: impl FnMut(usize, &JointFrame),
+    ) -> Result<(), StateError> {
         self.layout.validate(q)?;
         assert_eq!(
             poses.world_from_link.len(),
@@ -326,10 +345,14 @@ impl Model {
                     a
                 }
             };
-            poses.joint_frames[k] = JointFrame {
+            let frame = JointFrame {
                 axis: axis_world,
                 origin,
             };
+            if !matches!(motion.kind, MotionKind::Fixed) {
+                on_joint(k, &frame);
+            }
+            poses.joint_frames[k] = frame;
             motion.tail.apply(&mut rotation, &mut translation);
             poses.world_from_link[joint.child.0] = Pose::from_parts(
                 Translation3::from(translation),

@@ -13,7 +13,8 @@
 //!
 //! This room only forms the matrix from [`Poses`]; it computes no transforms of its own.
 
-use crate::fk::Poses;
+use crate::error::StateError;
+use crate::fk::{JointFrame, Poses};
 use crate::jacobian::FrameJacobian;
 use crate::model::{JointId, JointType, LinkId, Model};
 use crate::state::{BaseKind, Wrt};
@@ -149,61 +150,102 @@ impl SpatialJacobian {
 impl Model {
     /// Forms every twist of `out` from `poses` (see [`crate::spatial`]).
     pub fn spatial_jacobian_into(&self, poses: &Poses, out: &mut SpatialJacobian) {
+        self.check_spatial(out);
+        let (base_columns, data) = (out.base_columns, out.twists.as_mut_slice());
+        self.base_twists(poses, out.wrt, data);
+        for (k, frame) in poses.joint_frames.iter().enumerate() {
+            if let Some(c) = out.joint_column[k] {
+                joint_twist(&out.joints[c - base_columns], frame, data, c);
+            }
+        }
+    }
+
+    /// [`Model::forward_into`] and [`Model::spatial_jacobian_into`] in one pass over the
+    /// joints, each twist written as soon as its joint's frame is known (the same values, bit
+    /// for bit, as the two calls).
+    pub fn forward_spatial_into(
+        &self,
+        q: &[f64],
+        poses: &mut Poses,
+        out: &mut SpatialJacobian,
+    ) -> Result<(), StateError> {
+        self.check_spatial(out);
+        let (base_columns, data) = (out.base_columns, out.twists.as_mut_slice());
+        let (joints, joint_column) = (&out.joints, &out.joint_column);
+        self.forward_with(q, poses, |k, frame| {
+            if let Some(c) = joint_column[k] {
+                joint_twist(&joints[c - base_columns], frame, data, c);
+            }
+        })?;
+        self.base_twists(poses, out.wrt, data);
+        Ok(())
+    }
+
+    fn check_spatial(&self, out: &SpatialJacobian) {
         assert_eq!(
             out.joint_column.len(),
             self.joints.len(),
             "SpatialJacobian belongs to another model"
         );
-        let data = out.twists.as_mut_slice();
-        let mut put = |c: usize, v: Vector3<f64>, w: Vector3<f64>| {
-            let d = &mut data[6 * c..6 * c + 6];
-            d[0] = v.x;
-            d[1] = v.y;
-            d[2] = v.z;
-            d[3] = w.x;
-            d[4] = w.y;
-            d[5] = w.z;
-        };
+    }
+
+    /// The base columns' twists.
+    fn base_twists(&self, poses: &Poses, wrt: Wrt, data: &mut [f64]) {
         let base = &poses.base;
         let o = base.origin;
         match self.base {
             BaseKind::Fixed => {}
             BaseKind::Planar => {
                 let axes = &base.plane_axes;
-                put(0, axes.column(0).into_owned(), Vector3::zeros());
-                put(1, axes.column(1).into_owned(), Vector3::zeros());
+                put(data, 0, axes.column(0).into_owned(), Vector3::zeros());
+                put(data, 1, axes.column(1).into_owned(), Vector3::zeros());
                 let n = axes.column(2).into_owned();
-                put(2, o.cross(&n), n);
+                put(data, 2, o.cross(&n), n);
             }
             BaseKind::Floating => {
                 for k in 0..3 {
-                    put(k, Vector3::ith(k, 1.0), Vector3::zeros());
+                    put(data, k, Vector3::ith(k, 1.0), Vector3::zeros());
                 }
-                match out.wrt {
+                match wrt {
                     Wrt::Raw => {
                         for j in 0..4 {
                             let w = base.quaternion_rates.column(j).into_owned();
-                            put(3 + j, o.cross(&w), w);
+                            put(data, 3 + j, o.cross(&w), w);
                         }
                     }
                     Wrt::Tangent => {
                         for k in 0..3 {
                             let w = Vector3::ith(k, 1.0);
-                            put(3 + k, o.cross(&w), w);
+                            put(data, 3 + k, o.cross(&w), w);
                         }
                     }
                 }
             }
         }
-        for (c, &(j, k, prismatic)) in out.joints.iter().enumerate() {
-            let frame = &poses.joint_frames[j];
-            let a = frame.axis * k;
-            if prismatic {
-                put(out.base_columns + c, a, Vector3::zeros());
-            } else {
-                put(out.base_columns + c, frame.origin.cross(&a), a);
-            }
-        }
+    }
+}
+
+/// Column `c` of the twists: linear `v` over angular `w`.
+#[inline(always)]
+fn put(data: &mut [f64], c: usize, v: Vector3<f64>, w: Vector3<f64>) {
+    let d = &mut data[6 * c..6 * c + 6];
+    d[0] = v.x;
+    d[1] = v.y;
+    d[2] = v.z;
+    d[3] = w.x;
+    d[4] = w.y;
+    d[5] = w.z;
+}
+
+/// A moving joint's twist: revolute `(o x a, a)`, prismatic `(a, 0)`, times its multiplier.
+#[inline(always)]
+fn joint_twist(joint: &(usize, f64, bool), frame: &JointFrame, data: &mut [f64], c: usize) {
+    let &(_, k, prismatic) = joint;
+    let a = frame.axis * k;
+    if prismatic {
+        put(data, c, a, Vector3::zeros());
+    } else {
+        put(data, c, frame.origin.cross(&a), a);
     }
 }
 

@@ -188,6 +188,12 @@ proptest! {
             let other = model.forward(&model.layout().neutral()).expect("valid");
             model.spatial_jacobian_into(&other, &mut s);
             model.spatial_jacobian_into(&poses, &mut s);
+            // The fused pass gives the same poses and twists, bit for bit.
+            let mut fused = kinematics::SpatialJacobian::new(&model, wrt);
+            let mut fused_poses = kinematics::Poses::for_model(&model);
+            model.forward_spatial_into(&q, &mut fused_poses, &mut fused).expect("valid");
+            prop_assert_eq!(&fused_poses, &poses);
+            prop_assert_eq!(fused.twists(), s.twists());
             let cols = model.layout().columns(wrt);
             if model.joints().iter().all(|j| j.mimic.is_none()) {
                 prop_assert_eq!(s.twists().ncols(), cols);
