@@ -40,18 +40,19 @@ struct Skip(String);
 
 /// Pinocchio's install prefix: `PINOCCHIO_PREFIX`, or the `cmeel.prefix` of python3's pip.
 fn pinocchio_prefix() -> Result<PathBuf, Skip> {
-    if let Some(p) = std::env::var_os("PINOCCHIO_PREFIX") {
-        return Ok(PathBuf::from(p));
-    }
-    let out = Command::new("python3")
-        .args([
-            "-c",
-            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
-        ])
-        .output()
-        .map_err(|e| Skip(format!("python3 does not run ({e}); set PINOCCHIO_PREFIX")))?;
-    let site = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-    let prefix = site.join("cmeel.prefix");
+    let prefix = match std::env::var_os("PINOCCHIO_PREFIX") {
+        Some(p) => PathBuf::from(p),
+        None => {
+            let out = Command::new("python3")
+                .args([
+                    "-c",
+                    "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+                ])
+                .output()
+                .map_err(|e| Skip(format!("python3 does not run ({e}); set PINOCCHIO_PREFIX")))?;
+            PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()).join("cmeel.prefix")
+        }
+    };
     for needed in [
         "include/pinocchio",
         "include/eigen3",
