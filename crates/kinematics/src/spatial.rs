@@ -38,8 +38,8 @@ pub struct SpatialJacobian {
     columns: Vec<TwistColumn>,
     /// Per joint: its twist column, if it moves.
     joint_column: Vec<Option<usize>>,
-    /// Per moving joint in joint order: (joint index, multiplier, prismatic).
-    joints: Vec<(usize, f64, bool)>,
+    /// Per joint: how its twist is written, if it moves.
+    twist_of_joint: Vec<Option<JointTwist>>,
     base_columns: usize,
 }
 
@@ -57,7 +57,7 @@ impl SpatialJacobian {
             })
             .collect();
         let mut joint_column = vec![None; model.joints.len()];
-        let mut joints = Vec::new();
+        let mut twist_of_joint = vec![None; model.joints.len()];
         for (k, joint) in model.joints.iter().enumerate() {
             let Some(drive) = model.drives[k] else {
                 continue;
@@ -70,18 +70,18 @@ impl SpatialJacobian {
                     Wrt::Tangent => model.layout.tangent_column_of_joint(drive.param),
                 },
             });
-            joints.push((
-                k,
-                drive.multiplier,
-                joint.joint_type == JointType::Prismatic,
-            ));
+            twist_of_joint[k] = Some(JointTwist {
+                column: columns.len() - 1,
+                multiplier: (drive.multiplier != 1.0).then_some(drive.multiplier),
+                prismatic: joint.joint_type == JointType::Prismatic,
+            });
         }
         Self {
             wrt,
             twists: FrameJacobian::zeros(columns.len()),
             columns,
             joint_column,
-            joints,
+            twist_of_joint,
             base_columns,
         }
     }
@@ -151,11 +151,11 @@ impl Model {
     /// Forms every twist of `out` from `poses` (see [`crate::spatial`]).
     pub fn spatial_jacobian_into(&self, poses: &Poses, out: &mut SpatialJacobian) {
         self.check_spatial(out);
-        let (base_columns, data) = (out.base_columns, out.twists.as_mut_slice());
+        let data = out.twists.as_mut_slice();
         self.base_twists(poses, out.wrt, data);
-        for (k, frame) in poses.joint_frames.iter().enumerate() {
-            if let Some(c) = out.joint_column[k] {
-                joint_twist(&out.joints[c - base_columns], frame, data, c);
+        for (twist, frame) in out.twist_of_joint.iter().zip(&poses.joint_frames) {
+            if let Some(t) = twist {
+                t.write(frame, data);
             }
         }
     }
@@ -170,11 +170,11 @@ impl Model {
         out: &mut SpatialJacobian,
     ) -> Result<(), StateError> {
         self.check_spatial(out);
-        let (base_columns, data) = (out.base_columns, out.twists.as_mut_slice());
-        let (joints, joint_column) = (&out.joints, &out.joint_column);
+        let data = out.twists.as_mut_slice();
+        let twist_of_joint = &out.twist_of_joint;
         self.forward_with(q, poses, |k, frame| {
-            if let Some(c) = joint_column[k] {
-                joint_twist(&joints[c - base_columns], frame, data, c);
+            if let Some(t) = &twist_of_joint[k] {
+                t.write(frame, data);
             }
         })?;
         self.base_twists(poses, out.wrt, data);
@@ -237,15 +237,27 @@ fn put(data: &mut [f64], c: usize, v: Vector3<f64>, w: Vector3<f64>) {
     d[5] = w.z;
 }
 
-/// A moving joint's twist: revolute `(o x a, a)`, prismatic `(a, 0)`, times its multiplier.
-#[inline(always)]
-fn joint_twist(joint: &(usize, f64, bool), frame: &JointFrame, data: &mut [f64], c: usize) {
-    let &(_, k, prismatic) = joint;
-    let a = frame.axis * k;
-    if prismatic {
-        put(data, c, a, Vector3::zeros());
-    } else {
-        put(data, c, frame.origin.cross(&a), a);
+/// How a moving joint's twist is written: revolute `(o x a, a)`, prismatic `(a, 0)`, times
+/// the mimic multiplier when there is one.
+#[derive(Clone, Copy, Debug)]
+struct JointTwist {
+    column: usize,
+    multiplier: Option<f64>,
+    prismatic: bool,
+}
+
+impl JointTwist {
+    #[inline(always)]
+    fn write(&self, frame: &JointFrame, data: &mut [f64]) {
+        let a = match self.multiplier {
+            Some(k) => frame.axis * k,
+            None => frame.axis,
+        };
+        if self.prismatic {
+            put(data, self.column, a, Vector3::zeros());
+        } else {
+            put(data, self.column, frame.origin.cross(&a), a);
+        }
     }
 }
 
