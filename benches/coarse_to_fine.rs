@@ -187,7 +187,9 @@ fn bench_frames(c: &mut Criterion) {
         .bounds(camera, &poses, 24)
         .unwrap_or_else(|| panic!("the body is in view"));
     let mut observed = ObservedEdges::new(Default::default());
-    let colour = &f.observation.views[0].colour;
+    let colour = f.observation.views[0]
+        .colour()
+        .expect("the fixture renders colour");
     group.bench_function("observed_edges", |b| {
         b.iter(|| {
             observed.detect(colour, observed_rect);

@@ -1,7 +1,8 @@
 //! `artrack`: the one binary of the workspace.
 //!
 //! Subcommands map one to one onto library entry points; this file only parses arguments,
-//! calls the libraries and prints. Errors are reported once, here, as one message naming the
+//! calls the libraries and prints. The CLI is the only room that draws on a terminal (one
+//! progress-bar style, `progress.rs`); the libraries report progress through callbacks. Errors are reported once, here, as one message naming the
 //! file, the element and the fix, with a non-zero exit code (never a panic or a backtrace).
 
 /// Prints a line to standard output; a closed pipe (`artrack ... | head`) ends the program

@@ -47,7 +47,7 @@ fn generate_writes_a_bop_dataset_that_score_reads_back() {
         "generate",
         "scenarios/mouse_hand_3d_mouse.toml",
         "--out",
-        s(&dir),
+        s(dir),
         "--frames",
         "4",
         "--seed",
@@ -81,7 +81,7 @@ fn generate_writes_a_bop_dataset_that_score_reads_back() {
             .to_string(),
     )
     .expect("write");
-    let out = ok(&["score", s(&dir), s(&estimates)]);
+    let out = ok(&["score", s(dir), s(&estimates)]);
     let line = out
         .lines()
         .find(|l| l.trim_start().starts_with("joint_err_deg_mean"))
@@ -97,20 +97,20 @@ fn generate_writes_a_bop_dataset_that_score_reads_back() {
         "generate",
         "scenarios/mouse_hand_3d_mouse.toml",
         "--out",
-        s(&dir),
+        s(dir),
     ]);
     assert!(
         !again.status.success(),
         "a non-empty output folder is refused"
     );
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
 fn export_gltf_writes_a_glb() {
     let dir_dir = temp("gltf");
     let dir = dir_dir.path();
-    std::fs::create_dir_all(&dir).expect("dir");
+    std::fs::create_dir_all(dir).expect("dir");
     let file = dir.join("scene.glb");
     ok(&[
         "export-gltf",
@@ -131,7 +131,7 @@ fn export_gltf_writes_a_glb() {
         s(&file),
     ]);
     assert!(!e.status.success());
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
@@ -147,7 +147,7 @@ fn run_then_compare_against_itself_and_a_worse_copy() {
         "--frames",
         "6",
         "--out",
-        s(&dir),
+        s(dir),
         "--quiet",
     ];
     let out = ok(&run);
@@ -197,7 +197,7 @@ fn run_then_compare_against_itself_and_a_worse_copy() {
     // --resume keeps both runs and runs nothing new.
     let out = ok(&[&run[..], &["--resume"]].concat());
     assert!(out.contains("0 runs done (0 failed, 2 kept"), "{out}");
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]

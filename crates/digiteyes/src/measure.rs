@@ -116,6 +116,7 @@ pub struct MeasureSettings {
     /// Rays per tip.
     pub tip_rays: usize,
     /// Smallest derivative peak accepted as an edge (grey levels per pixel).
+    #[serde(with = "vision::serde_f32")]
     pub min_gradient: f32,
     /// Axis points farther than this from the line fit are dropped, worst first (px).
     pub line_outlier_px: f64,

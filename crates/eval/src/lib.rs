@@ -15,6 +15,10 @@
 //!   JSON.
 //!
 //! RESULTS.md beside this crate documents the file formats and every metric.
+//!
+//! This room may read the truth it is handed (its own [`truth`] types) and the estimates and
+//! cards of `track-api`; it may not depend on the scene, detector or harness crates, render
+//! anything, or run a tracker: it only scores, stores and reports.
 pub mod articulated;
 pub mod assignment;
 pub mod compare;

@@ -143,7 +143,7 @@ fn dashboard_splits_by_direction_and_skips_failures() {
 fn dashboard_files_are_combined_and_split() {
     let dir_dir = crate::results::temp_dir("dashboard");
     let dir = dir_dir.path();
-    std::fs::create_dir_all(&dir).unwrap_or_default();
+    std::fs::create_dir_all(dir).unwrap_or_default();
     let paths = eval::write_dashboard(
         &dir.join("dashboard.json"),
         &file(vec![run("s", "t", 0, 2.0)]),
@@ -163,5 +163,5 @@ fn dashboard_files_are_combined_and_split() {
     );
     let smaller = read(&paths[1]);
     assert!(smaller[0].get("direction").is_none() && smaller[0]["unit"].is_string());
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }

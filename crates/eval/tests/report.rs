@@ -8,7 +8,7 @@ use eval::{Overlay, ReportInput, ResultsStore, build_report, write_report};
 fn reports_label_protocols_and_embed_everything() {
     let dir_dir = temp_dir("report");
     let dir = dir_dir.path();
-    let mut store = ResultsStore::create(&dir, "default").unwrap_or_else(|e| panic!("{e}"));
+    let mut store = ResultsStore::create(dir, "default").unwrap_or_else(|e| panic!("{e}"));
     let mut gt_init = run("grasp", "digiteyes", 0, 1.2);
     gt_init.protocol.labels = vec!["initialised from ground truth".into()];
     let mut failed = run("grasp", "broken", 0, 0.0);
@@ -57,9 +57,9 @@ fn reports_label_protocols_and_embed_everything() {
             .markdown
             .contains("](figures/grasp_error_over_time.svg)")
     );
-    let written = write_report(&dir, &report).unwrap_or_else(|e| panic!("{e}"));
+    let written = write_report(dir, &report).unwrap_or_else(|e| panic!("{e}"));
     assert!(written.iter().any(|p| p.ends_with("report.html")));
     assert!(dir.join("figures/runtime.svg").exists());
     assert!(dir.join("overlays/000.png").exists());
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -3,7 +3,7 @@
 use eval::results::{RunStatus, frames_csv, parse_frames_csv};
 use eval::{FrameRecord, Metrics, Protocol, ResultsStore, RunKey, RunRecord, read_results};
 use proptest::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A fresh temporary directory, removed when dropped.
 pub fn temp_dir(name: &str) -> tempfile::TempDir {
@@ -115,7 +115,7 @@ fn damaged_csv_names_the_line() {
 fn runs_are_written_one_by_one_sorted_and_resumable() {
     let dir_dir = temp_dir("store");
     let dir = dir_dir.path();
-    let mut store = ResultsStore::create(&dir, "default").unwrap_or_else(|e| panic!("{e}"));
+    let mut store = ResultsStore::create(dir, "default").unwrap_or_else(|e| panic!("{e}"));
     // an empty results.json exists from the start
     assert_eq!(
         read_results(&dir.join("results.json"))
@@ -144,7 +144,7 @@ fn runs_are_written_one_by_one_sorted_and_resumable() {
     assert_eq!(raw["runs"][0]["metrics"]["palm_err_cm_mean"], 5.0);
 
     drop(store);
-    let mut resumed = ResultsStore::resume(&dir, "default").unwrap_or_else(|e| panic!("{e}"));
+    let mut resumed = ResultsStore::resume(dir, "default").unwrap_or_else(|e| panic!("{e}"));
     let key = RunKey {
         scenario: "b_scene".into(),
         tracker: "oracle".into(),
@@ -164,11 +164,11 @@ fn runs_are_written_one_by_one_sorted_and_resumable() {
     assert!(csv.starts_with("scenario,tracker,seed,frame,"));
 
     assert!(matches!(
-        ResultsStore::resume(&dir, "other"),
+        ResultsStore::resume(dir, "other"),
         Err(eval::EvalError::SuiteMismatch { .. })
     ));
     // a fresh create forgets the old runs
-    let fresh = ResultsStore::create(&dir, "other").unwrap_or_else(|e| panic!("{e}"));
+    let fresh = ResultsStore::create(dir, "other").unwrap_or_else(|e| panic!("{e}"));
     assert!(fresh.results().runs.is_empty());
     assert_eq!(
         std::fs::read_dir(dir.join("frames"))
@@ -176,14 +176,14 @@ fn runs_are_written_one_by_one_sorted_and_resumable() {
             .unwrap_or(9),
         0
     );
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
 fn other_schema_versions_are_refused() {
     let dir_dir = temp_dir("schema");
     let dir = dir_dir.path();
-    std::fs::create_dir_all(&dir).unwrap_or_default();
+    std::fs::create_dir_all(dir).unwrap_or_default();
     let path = dir.join("results.json");
     std::fs::write(&path, r#"{"schema_version": 99, "suite": "x", "runs": []}"#)
         .unwrap_or_default();
@@ -200,7 +200,7 @@ fn other_schema_versions_are_refused() {
         read_results(&path),
         Err(eval::EvalError::Json { .. })
     ));
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 proptest! {

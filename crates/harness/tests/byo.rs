@@ -76,5 +76,5 @@ fn true_states_score_zero_and_mistakes_are_named() {
         .map(|e| e.to_string())
         .unwrap_or_default();
     assert!(e.contains("twice"), "{e}");
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -32,7 +32,7 @@ fn failures_are_recorded_and_the_other_runs_go_on() {
         ("error", Behaviour::ErrorAt(3)),
         ("detector_user", Behaviour::UsesDetector),
     ]);
-    let outcome = run_suite_with(&suite(SUITE), &registry, &source, &options(&out, 2))
+    let outcome = run_suite_with(&suite(SUITE), &registry, &source, &options(out, 2))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(outcome.runs_executed, 2 * 7);
     assert_eq!(outcome.runs_failed, 2 * 3);
@@ -108,7 +108,7 @@ fn failures_are_recorded_and_the_other_runs_go_on() {
     }
     let html = std::fs::read_to_string(out.join("report.html")).unwrap_or_default();
     assert!(html.contains("panicked at frame 2") && html.contains("oracle (reference)"));
-    let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(out);
 }
 
 #[test]
@@ -122,11 +122,11 @@ fn results_do_not_depend_on_the_thread_count() {
     let run = |threads: usize| {
         let out_dir = temp_dir(&format!("threads{threads}"));
         let out = out_dir.path();
-        let outcome = run_suite_with(&suite, &registry, &source, &options(&out, threads))
+        let outcome = run_suite_with(&suite, &registry, &source, &options(out, threads))
             .unwrap_or_else(|e| panic!("{e}"));
         let csv = std::fs::read_to_string(out.join("frames.csv"))
             .unwrap_or_else(|e| panic!("frames.csv: {e}"));
-        let _ = std::fs::remove_dir_all(&out);
+        let _ = std::fs::remove_dir_all(out);
         // drop the ms column (second to last) from the per-frame table
         let csv: Vec<String> = csv
             .lines()
@@ -170,12 +170,12 @@ fn resume_completes_an_interrupted_suite() {
     let registry = registry(&[("noisy", Behaviour::Noisy)]);
     let suite = suite(SUITE);
     // "interrupted": only the oracle ran
-    let mut first = options(&out, 2);
+    let mut first = options(out, 2);
     first.trackers = Some(vec!["oracle".into()]);
     let partial =
         run_suite_with(&suite, &registry, &source, &first).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(partial.results.runs.len(), 2);
-    let mut resume = options(&out, 2);
+    let mut resume = options(out, 2);
     resume.resume = true;
     let done =
         run_suite_with(&suite, &registry, &source, &resume).unwrap_or_else(|e| panic!("{e}"));
@@ -198,7 +198,7 @@ fn resume_completes_an_interrupted_suite() {
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!((redone.runs_executed, redone.runs_resumed), (6, 0));
     assert!(redone.results.runs.iter().all(|r| r.frames == 3));
-    let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(out);
 }
 
 #[test]
@@ -209,7 +209,7 @@ fn divergence_and_unknown_trackers() {
     let registry = registry(&[("noisy", Behaviour::Noisy)]);
     let strict = suite("[runner]\ndivergence_m = 0.05\n[[scenario]]\npath = \"a\"\n");
     let noisy_run = |source: &SyntheticSource| {
-        let outcome = run_suite_with(&strict, &registry, source, &options(&out, 1))
+        let outcome = run_suite_with(&strict, &registry, source, &options(out, 1))
             .unwrap_or_else(|e| panic!("{e}"));
         let run = outcome.results.runs.iter().find(|r| r.tracker == "noisy");
         run.map(|r| (r.status, r.reason.clone().unwrap_or_default()))
@@ -227,7 +227,7 @@ fn divergence_and_unknown_trackers() {
         reason.contains("diverged at frame 0: the mean keypoint"),
         "{reason}"
     );
-    let mut bad = options(&out, 1);
+    let mut bad = options(out, 1);
     bad.trackers = Some(vec!["nope".into()]);
     let e = run_suite_with(&strict, &registry, &source, &bad)
         .err()
@@ -237,7 +237,7 @@ fn divergence_and_unknown_trackers() {
         e.contains("nope") && e.contains("oracle, frozen, noisy"),
         "{e}"
     );
-    let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(out);
 }
 
 #[test]
@@ -248,7 +248,7 @@ fn suites_that_would_silently_change_the_benchmark_are_refused() {
     // a typo in a scenario's own tracker list
     let mut source = SyntheticSource::new(&[("a", 3), ("b", 3)]);
     source.infos[1].trackers = Some(vec!["noisy".to_string(), "noisey".to_string()]);
-    match run_suite_with(&suite(SUITE), &registry, &source, &options(&out, 1)) {
+    match run_suite_with(&suite(SUITE), &registry, &source, &options(out, 1)) {
         Err(harness::HarnessError::SuiteInvalid { field, value, .. }) => {
             assert_eq!(
                 (field.as_str(), value.as_str()),
@@ -259,7 +259,7 @@ fn suites_that_would_silently_change_the_benchmark_are_refused() {
     }
     // two scenarios of the same name would overwrite each other's results
     let twice = SyntheticSource::new(&[("a", 3), ("a", 4)]);
-    match run_suite_with(&suite(SUITE), &registry, &twice, &options(&out, 1)) {
+    match run_suite_with(&suite(SUITE), &registry, &twice, &options(out, 1)) {
         Err(harness::HarnessError::SuiteInvalid { field, value, .. }) => {
             assert_eq!((field.as_str(), value.as_str()), ("scenario.name", "a"));
         }
@@ -305,11 +305,11 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
     let run = |threads: usize| {
         let out_dir = temp_dir(&format!("real-threads{threads}"));
         let out = out_dir.path();
-        let mut o = options(&out, threads);
+        let mut o = options(out, threads);
         o.progress = None;
         let outcome =
             run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
-        let _ = std::fs::remove_dir_all(&out);
+        let _ = std::fs::remove_dir_all(out);
         outcome
             .results
             .runs

@@ -17,7 +17,9 @@
 //!
 //! Ground truth lives in this crate only. Trackers depend on `track-api`, never on `scene`, so
 //! they cannot name a ground-truth type; the harness builds their observations from the
-//! rendered images.
+//! rendered images. This room may not know trackers, detectors or scores, and draws no
+//! progress bars: long renders report through the callback of
+//! [`render_sequence_with_progress`].
 //!
 //! Modules: [`scenario`] (validated types), [`motion`] and [`trajectory`] (keyframes, scripts,
 //! interpolation), [`ik`] (reach targets), [`physics`] (objects), [`plausibility`],

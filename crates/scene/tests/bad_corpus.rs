@@ -93,10 +93,10 @@ fn unreadable_files_are_errors_naming_the_path() {
 fn binary_garbage_is_refused_without_panic() {
     let dir_dir = crate::common::scratch("garbage");
     let dir = dir_dir.path();
-    std::fs::create_dir_all(&dir).expect("scratch folder");
+    std::fs::create_dir_all(dir).expect("scratch folder");
     let path = dir.join("garbage.toml");
     std::fs::write(&path, [0xff_u8, 0xfe, 0x00, 0x41, 0x3d, 0x3d]).expect("write");
     let outcome = std::panic::catch_unwind(|| Scenario::load(&path));
     assert!(matches!(outcome, Ok(Err(_))), "garbage must give an error");
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }

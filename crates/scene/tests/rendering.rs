@@ -186,7 +186,7 @@ fn datasets_are_written_in_the_bop_layout() {
     let r = render(&s, 2);
     let dir_dir = scratch("bop");
     let dir = dir_dir.path();
-    let summary = scene::write_dataset(&dir, &s, &r).expect("writes");
+    let summary = scene::write_dataset(dir, &s, &r).expect("writes");
     assert_eq!((summary.frames, summary.cameras), (4, 2));
     // 2 cameras x 4 frames x (rgb + depth + 2 masks) + 1 + 2 x 3 JSON files
     assert_eq!(summary.files, 2 * 4 * 4 + 1 + 6);
@@ -242,7 +242,7 @@ fn datasets_are_written_in_the_bop_layout() {
     assert_eq!(header["cameras"][1]["name"], "side");
     // Writing again into the same folder is refused and changes nothing.
     let before = std::fs::read(dir.join("000000/rgb/000000.png")).expect("png");
-    let again = scene::write_dataset(&dir, &s, &r)
+    let again = scene::write_dataset(dir, &s, &r)
         .err()
         .map(|e| e.to_string())
         .unwrap_or_default();
@@ -251,7 +251,7 @@ fn datasets_are_written_in_the_bop_layout() {
         std::fs::read(dir.join("000000/rgb/000000.png")).expect("png"),
         before
     );
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
@@ -293,14 +293,14 @@ fn datasets_are_the_same_bytes_at_any_thread_count() {
             .expect("pool")
     };
     pool(1)
-        .install(|| scene::write_dataset(&a, &s, &r))
+        .install(|| scene::write_dataset(a, &s, &r))
         .expect("writes");
     pool(2)
-        .install(|| scene::write_dataset(&b, &s, &render(&s, 2)))
+        .install(|| scene::write_dataset(b, &s, &render(&s, 2)))
         .expect("writes");
-    assert_eq!(digest(&a), digest(&b));
-    let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
+    assert_eq!(digest(a), digest(b));
+    let _ = std::fs::remove_dir_all(a);
+    let _ = std::fs::remove_dir_all(b);
 }
 
 #[test]
@@ -311,7 +311,7 @@ fn a_frame_that_cannot_be_written_keeps_the_others() {
     r.frames[2].views[0].colour = std::sync::Arc::new(vision::Rgb8::new(0, 0, [0; 3]));
     let dir_dir = scratch("partial");
     let dir = dir_dir.path();
-    let e = scene::write_dataset(&dir, &s, &r).expect_err("frame 2 fails");
+    let e = scene::write_dataset(dir, &s, &r).expect_err("frame 2 fails");
     let message = e.to_string();
     assert!(
         message.contains("000002.png") && message.contains("3 frame(s) were written"),
@@ -326,7 +326,7 @@ fn a_frame_that_cannot_be_written_keeps_the_others() {
     assert!(dir.join("000000/rgb/000003.png").is_file());
     assert!(!dir.join("000000/rgb/000002.png").exists());
     assert!(!dir.join("000000/rgb/000002.png.partial").exists());
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
@@ -336,14 +336,14 @@ fn a_sequence_from_another_scenario_is_refused() {
     let r = render(&shorter, 1);
     let dir_dir = scratch("mismatch");
     let dir = dir_dir.path();
-    let e = scene::write_dataset(&dir, &s, &r)
+    let e = scene::write_dataset(dir, &s, &r)
         .err()
         .map(|e| e.to_string())
         .unwrap_or_default();
     assert!(e.contains("render it from this scenario"), "{e}");
     assert!(
         !dir.exists()
-            || std::fs::read_dir(&dir)
+            || std::fs::read_dir(dir)
                 .map(|mut d| d.next().is_none())
                 .unwrap_or(true)
     );
@@ -354,7 +354,7 @@ fn gltf_export_writes_a_binary_gltf() {
     let s = scenario(&small_scene(true)).expect("valid scenario");
     let dir_dir = scratch("gltf");
     let dir = dir_dir.path();
-    std::fs::create_dir_all(&dir).expect("folder");
+    std::fs::create_dir_all(dir).expect("folder");
     let path = dir.join("frame.glb");
     scene::export_gltf(&s, 2, &path).expect("exports");
     let bytes = std::fs::read(&path).expect("file");
@@ -364,7 +364,7 @@ fn gltf_export_writes_a_binary_gltf() {
         .map(|e| e.to_string())
         .unwrap_or_default();
     assert!(e.contains("frame 9 does not exist"), "{e}");
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]

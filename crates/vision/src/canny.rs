@@ -33,10 +33,13 @@ use crate::image::{GrayF32, Image, Mask};
 #[serde(deny_unknown_fields)]
 pub struct CannyParams {
     /// Standard deviation of the Gaussian pre-smoothing, pixels (<= 0: none).
+    #[serde(with = "crate::serde_f32")]
     pub sigma_px: f32,
     /// Hysteresis low threshold on gradient magnitude, grey units per pixel.
+    #[serde(with = "crate::serde_f32")]
     pub low_threshold: f32,
     /// Hysteresis high threshold (edge seeds), grey units per pixel; should be >= low.
+    #[serde(with = "crate::serde_f32")]
     pub high_threshold: f32,
 }
 

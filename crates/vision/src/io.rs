@@ -624,7 +624,7 @@ mod tests {
 
         let not_png = temp_path("not-a-png.png");
         fs::write(&not_png, b"P6\n2 2\n255\n").map_err(|source| PngError::Write {
-            path: not_png.clone(),
+            path: not_png.to_path_buf(),
             source,
         })?;
         assert!(matches!(read_rgb8(&not_png), Err(PngError::NotPng { .. })));
@@ -635,12 +635,12 @@ mod tests {
             &Image::from_fn(40, 30, |x, y| [(x * 6) as u8, (y * 8) as u8, (x ^ y) as u8]),
         )?;
         let bytes = fs::read(&good).map_err(|source| PngError::Read {
-            path: good.clone(),
+            path: good.to_path_buf(),
             source,
         })?;
         let truncated = temp_path("truncated.png");
         fs::write(&truncated, &bytes[..bytes.len() / 2]).map_err(|source| PngError::Write {
-            path: truncated.clone(),
+            path: truncated.to_path_buf(),
             source,
         })?;
         let error = read_rgb8(&truncated).expect_err("truncated");
@@ -683,14 +683,14 @@ mod tests {
         encoder.set_color(ColorType::Rgba);
         encoder.set_depth(BitDepth::Eight);
         let encode = |source| PngError::Encode {
-            path: path.clone(),
+            path: path.to_path_buf(),
             source,
         };
         let mut writer = encoder.write_header().map_err(encode)?;
         writer.write_image_data(&[1, 2, 3, 4]).map_err(encode)?;
         writer.finish().map_err(encode)?;
         fs::write(&path, &bytes).map_err(|source| PngError::Write {
-            path: path.clone(),
+            path: path.to_path_buf(),
             source,
         })?;
         let text = read_rgb8(&path).map_err(message).expect_err("RGBA");

@@ -37,5 +37,6 @@ pub mod histogram;
 pub mod image;
 pub mod io;
 pub mod profile;
+pub mod serde_f32;
 
 pub use image::{DepthImage, GrayF32, Image, LabelImage, Mask, NormalImage, Rect, Rgb8};

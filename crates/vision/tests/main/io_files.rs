@@ -1,8 +1,6 @@
 //! PNG files: a rendered frame survives the round trip, and damaged files give errors, never
 //! panics.
 
-use std::path::PathBuf;
-
 use proptest::prelude::*;
 use vision::io::{PngError, read_depth_mm, read_mask, read_rgb8, write_depth_mm, write_rgb8};
 use vision::{DepthImage, Rgb8};
