@@ -4,7 +4,8 @@ use crate::kin::{artrack, failure};
 
 #[test]
 fn gestures_writes_results_json_and_refuses_bad_input() {
-    let out = std::env::temp_dir().join(format!("artrack-gestures-{}", std::process::id()));
+    let out_dir = tempfile::tempdir().expect("temporary directory");
+    let out = out_dir.path().join("gestures");
     let out_arg = out.display().to_string();
     let run = artrack(&[
         "gestures",

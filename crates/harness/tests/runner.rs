@@ -243,7 +243,8 @@ fn divergence_and_unknown_trackers() {
 #[test]
 fn suites_that_would_silently_change_the_benchmark_are_refused() {
     let out_dir = temp_dir("refused");
-    let out = out_dir.path();
+    let results = out_dir.path().join("results");
+    let out = results.as_path();
     let registry = registry(&[("noisy", Behaviour::Noisy)]);
     // a typo in a scenario's own tracker list
     let mut source = SyntheticSource::new(&[("a", 3), ("b", 3)]);

@@ -613,7 +613,11 @@ mod tests {
 
     #[test]
     fn bad_files_give_errors_that_name_the_file_and_the_fix() -> Result<(), PngError> {
-        let missing = temp_path("does-not-exist.png");
+        let folder = tempfile::tempdir().map_err(|source| PngError::Write {
+            path: std::env::temp_dir(),
+            source,
+        })?;
+        let missing = folder.path().join("does-not-exist.png");
         let text = read_rgb8(&missing)
             .map_err(message)
             .expect_err("missing file");
