@@ -395,32 +395,36 @@ fn classify_all(
     Ok(())
 }
 
-fn method_result(
-    method: Method,
+/// The confusion matrix of `tally` and the bootstrap 95 % interval of its accuracy, drawn
+/// from the stream `gestures/<protocol>/bootstrap/<what>`.
+fn scored(
     tally: &Tally,
     lexicon: &[Gesture],
     config: &ProtocolConfig,
-) -> Result<MethodResult> {
+    what: &str,
+) -> Result<(Confusion, [f64; 2])> {
     let confusion = Confusion::new(lexicon, &tally.outcomes)?;
     let correct: Vec<bool> = tally
         .outcomes
         .iter()
         .map(|o| o.truth == o.predicted)
         .collect();
-    let name = format!(
-        "gestures/{}/bootstrap/{}",
-        config.protocol.id(),
-        method.id()
-    );
+    let name = format!("gestures/{}/bootstrap/{what}", config.protocol.id());
+    let ci = bootstrap_accuracy_ci(&correct, config.bootstrap_resamples, config.seed, &name)?;
+    Ok((confusion, ci))
+}
+
+fn method_result(
+    method: Method,
+    tally: &Tally,
+    lexicon: &[Gesture],
+    config: &ProtocolConfig,
+) -> Result<MethodResult> {
+    let (confusion, accuracy_ci95) = scored(tally, lexicon, config, method.id())?;
     Ok(MethodResult {
         method: method.id().to_owned(),
         accuracy: confusion.accuracy(),
-        accuracy_ci95: bootstrap_accuracy_ci(
-            &correct,
-            config.bootstrap_resamples,
-            config.seed,
-            &name,
-        )?,
+        accuracy_ci95,
         recall: confusion.recall(),
         ms_per_gesture: 1e3 * tally.elapsed_s / tally.outcomes.len().max(1) as f64,
         tests: tally.outcomes.len(),
@@ -434,25 +438,11 @@ fn window_point(
     lexicon: &[Gesture],
     config: &ProtocolConfig,
 ) -> Result<WindowPoint> {
-    let confusion = Confusion::new(lexicon, &tally.outcomes)?;
-    let correct: Vec<bool> = tally
-        .outcomes
-        .iter()
-        .map(|o| o.truth == o.predicted)
-        .collect();
-    let name = format!(
-        "gestures/{}/bootstrap/window/{window}",
-        config.protocol.id()
-    );
+    let (confusion, accuracy_ci95) = scored(tally, lexicon, config, &format!("window/{window}"))?;
     Ok(WindowPoint {
         window,
         accuracy: confusion.accuracy(),
-        accuracy_ci95: bootstrap_accuracy_ci(
-            &correct,
-            config.bootstrap_resamples,
-            config.seed,
-            &name,
-        )?,
+        accuracy_ci95,
         roc: lexicon
             .iter()
             .enumerate()
