@@ -73,15 +73,12 @@ pub(crate) fn check_range(
     hi: f64,
     expected: &'static str,
 ) -> Result<()> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(())
-    } else {
-        Err(GestureError::OutOfRange {
-            what,
-            value: value.to_string(),
-            expected,
-        })
-    }
+    within(
+        value.is_finite() && value >= lo && value <= hi,
+        what,
+        value,
+        expected,
+    )
 }
 
 /// `Err(OutOfRange)` unless `lo <= value <= hi`.
@@ -92,7 +89,17 @@ pub(crate) fn check_count(
     hi: usize,
     expected: &'static str,
 ) -> Result<()> {
-    if (lo..=hi).contains(&value) {
+    within((lo..=hi).contains(&value), what, value, expected)
+}
+
+/// `Ok` if `ok`, else `OutOfRange` for `what` = `value`.
+fn within(
+    ok: bool,
+    what: &'static str,
+    value: impl ToString,
+    expected: &'static str,
+) -> Result<()> {
+    if ok {
         Ok(())
     } else {
         Err(GestureError::OutOfRange {

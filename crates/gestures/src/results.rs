@@ -119,6 +119,11 @@ pub fn paper_figure(protocol: &str, method: &str) -> &'static str {
     }
 }
 
+/// The `accuracy % | lo - hi` cells of a report row.
+fn accuracy_cells(accuracy: f64, ci95: [f64; 2]) -> String {
+    format!("{} | {} - {}", pct(accuracy), pct(ci95[0]), pct(ci95[1]))
+}
+
 fn pct(x: f64) -> String {
     format!("{:.1}", 100.0 * x)
 }
@@ -160,11 +165,9 @@ pub fn markdown(r: &ProtocolResults) -> String {
     for m in &r.methods {
         let _ = writeln!(
             out,
-            "| {} | {} | {} - {} | {:.3} | {} | {} |",
+            "| {} | {} | {:.3} | {} | {} |",
             m.method,
-            pct(m.accuracy),
-            pct(m.accuracy_ci95[0]),
-            pct(m.accuracy_ci95[1]),
+            accuracy_cells(m.accuracy, m.accuracy_ci95),
             m.ms_per_gesture,
             m.tests,
             paper_figure(&r.protocol, &m.method)
@@ -217,11 +220,9 @@ pub fn markdown(r: &ProtocolResults) -> String {
                 .collect();
             let _ = writeln!(
                 out,
-                "| {} | {} | {} - {} | {} |",
+                "| {} | {} | {} |",
                 p.window,
-                pct(p.accuracy),
-                pct(p.accuracy_ci95[0]),
-                pct(p.accuracy_ci95[1]),
+                accuracy_cells(p.accuracy, p.accuracy_ci95),
                 cells.join(" | ")
             );
         }

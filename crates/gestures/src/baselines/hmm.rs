@@ -93,17 +93,20 @@ impl LeftRightHmm {
         (1.0 - self.stay[s]).ln()
     }
 
-    /// Log forward variables, `log_alpha[t][s] = ln p(x_0..x_t, state_t = s)`.
-    pub fn log_forward(&self, x: &[Frame]) -> Vec<Vec<f64>> {
-        let emission: Vec<Vec<f64>> = x
-            .iter()
+    /// `ln p(x_t | state s)` for every frame `t` and state `s`.
+    fn log_emissions(&self, x: &[Frame]) -> Vec<Vec<f64>> {
+        x.iter()
             .map(|f| {
                 (0..self.states())
                     .map(|s| self.log_emission(s, f))
                     .collect()
             })
-            .collect();
-        self.forward_from(&emission)
+            .collect()
+    }
+
+    /// Log forward variables, `log_alpha[t][s] = ln p(x_0..x_t, state_t = s)`.
+    pub fn log_forward(&self, x: &[Frame]) -> Vec<Vec<f64>> {
+        self.forward_from(&self.log_emissions(x))
     }
 
     fn forward_from(&self, emission: &[Vec<f64>]) -> Vec<Vec<f64>> {
@@ -159,14 +162,7 @@ impl LeftRightHmm {
     }
 
     fn lattice(&self, x: &[Frame]) -> Lattice {
-        let log_emission: Vec<Vec<f64>> = x
-            .iter()
-            .map(|f| {
-                (0..self.states())
-                    .map(|s| self.log_emission(s, f))
-                    .collect()
-            })
-            .collect();
+        let log_emission = self.log_emissions(x);
         let log_alpha = self.forward_from(&log_emission);
         let log_beta = self.backward_from(&log_emission);
         let log_likelihood = log_alpha
