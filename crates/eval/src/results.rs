@@ -229,22 +229,6 @@ pub fn frame_columns() -> Result<Vec<String>, EvalError> {
     Ok(header.iter().map(str::to_string).collect())
 }
 
-/// The cells of `record` as the per-frame CSV writes them.
-fn record_cells(record: &FrameRecord) -> Result<csv::StringRecord, EvalError> {
-    let mut writer = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_writer(Vec::new());
-    writer.serialize(record).map_err(csv_write_error)?;
-    let text = finish_writer(writer)?;
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .from_reader(text.as_bytes());
-    match reader.records().next() {
-        Some(row) => row.map_err(csv_write_error),
-        None => Ok(csv::StringRecord::new()),
-    }
-}
-
 fn finish_writer(writer: csv::Writer<Vec<u8>>) -> Result<String, EvalError> {
     let bytes = writer
         .into_inner()
@@ -376,17 +360,18 @@ impl ResultsStore {
 
     /// Writes the combined frames.csv; returns its path.
     pub fn finish(&self) -> Result<PathBuf, EvalError> {
-        let mut writer = csv::Writer::from_writer(Vec::new());
+        // The header is written by hand because the csv crate cannot derive one for a record
+        // nested in a tuple; the rows are (scenario, tracker, seed, record), serialised once.
+        let mut writer = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::new());
         let run_columns = ["scenario", "tracker", "seed"].map(str::to_string);
         let header = run_columns.into_iter().chain(frame_columns()?);
         writer.write_record(header).map_err(csv_write_error)?;
         for (key, records) in &self.frames {
-            let seed = key.seed.to_string();
             for r in records {
-                let run = [key.scenario.as_str(), key.tracker.as_str(), seed.as_str()];
-                let cells = record_cells(r)?;
-                let row = run.into_iter().chain(cells.iter());
-                writer.write_record(row).map_err(csv_write_error)?;
+                let row = (&key.scenario, &key.tracker, key.seed, r);
+                writer.serialize(row).map_err(csv_write_error)?;
             }
         }
         let out = finish_writer(writer)?;

@@ -162,6 +162,13 @@ fn runs_are_written_one_by_one_sorted_and_resumable() {
     let csv = std::fs::read_to_string(combined).unwrap_or_default();
     assert_eq!(csv.lines().count(), 1 + 3 + 3 + 2);
     assert!(csv.starts_with("scenario,tracker,seed,frame,"));
+    // each row is the run's key and then exactly the cells of the run's own CSV
+    let own = frames_csv(&frames(3, 5.0)).unwrap_or_else(|e| panic!("{e}"));
+    let own_first = own.lines().nth(1).unwrap_or_default();
+    assert_eq!(
+        csv.lines().nth(1),
+        Some(format!("a_scene,frozen,1,{own_first}").as_str())
+    );
 
     assert!(matches!(
         ResultsStore::resume(dir, "other"),
