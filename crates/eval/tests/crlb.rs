@@ -95,10 +95,12 @@ proptest! {
         let truth = kuka(seed, noise);
         let analytic = palm_floor_m(&truth)[0];
         let numeric = finite_difference_floor(&truth);
-        // two cameras 2 m away see enough keypoints to pin the arm: the palm is observable
+        // both sides must agree on observability as well as on the value: 3 states of seeds
+        // 0..1000 fold the hand out of both images (see `a_hand_out_of_view_has_no_floor`)
         match (analytic, numeric) {
             (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-4 * b, "{} vs {}", a, b),
-            (a, b) => prop_assert!(false, "no floor: analytic {:?}, finite differences {:?}", a, b),
+            (None, None) => {}
+            (a, b) => prop_assert!(false, "analytic {:?}, finite differences {:?}", a, b),
         }
     }
 
@@ -107,10 +109,15 @@ proptest! {
         let at = |sigma: f64| {
             palm_floor_m(&kuka(seed, ObservationNoise { keypoint_sigma_px: Some(sigma), depth: vec![] }))[0]
         };
-        let (a, b) = (at(1.0), at(scale));
-        prop_assert!(a.is_some() && b.is_some());
-        let ratio = b.unwrap_or(0.0) / a.unwrap_or(1.0);
-        prop_assert!((ratio - scale).abs() < 1e-6 * scale, "{} vs {}", ratio, scale);
+        // the noise scale changes the floor, never whether the palm is observable
+        match (at(1.0), at(scale)) {
+            (Some(a), Some(b)) => {
+                let ratio = b / a;
+                prop_assert!((ratio - scale).abs() < 1e-6 * scale, "{} vs {}", ratio, scale);
+            }
+            (None, None) => {}
+            (a, b) => prop_assert!(false, "sigma 1: {:?}, sigma {}: {:?}", a, scale, b),
+        }
     }
 }
 
@@ -125,6 +132,34 @@ fn depth_readings_lower_the_floor() {
     assert!(a > 0.0 && b < a, "pixels only {a}, with depth {b}");
     // at 2 m a 1.5 px error is about 3 mm laterally: the floor is millimetres, not metres
     assert!(a < 0.01, "{a}");
+}
+
+/// Random in-limit states nearly always show the hand to the two cameras: of seeds 0..1000
+/// only 367, 469 and 532 fold it out of both images, and then the palm has no floor.
+#[test]
+fn a_hand_out_of_view_has_no_floor() {
+    let pixels = || ObservationNoise {
+        keypoint_sigma_px: Some(1.0),
+        depth: vec![],
+    };
+    let unobservable: Vec<u64> = (0..1000)
+        .filter(|&seed| palm_floor_m(&kuka(seed, pixels()))[0].is_none())
+        .collect();
+    assert_eq!(unobservable, [367, 469, 532]);
+    let truth = kuka(469, pixels());
+    let palm = truth.palm_link.unwrap_or(truth.model.root());
+    let model = &truth.model;
+    let in_hand = |link| {
+        let (chain, palm_chain) = (model.ancestors(link), model.ancestors(palm));
+        link == palm || (chain.len() > palm_chain.len() && chain.starts_with(palm_chain))
+    };
+    for (c, row) in truth.frames[0].keypoints_px.iter().enumerate() {
+        for (k, keypoint) in model.keypoints().iter().enumerate() {
+            if in_hand(keypoint.link) {
+                assert!(!row[k].visible, "camera {c} sees hand keypoint {k}");
+            }
+        }
+    }
 }
 
 #[test]
