@@ -115,6 +115,9 @@ pub struct MeshArgs {
     /// Allow absolute mesh paths (/x.stl, file:///x.stl), refused by default.
     #[arg(long)]
     allow_absolute_mesh_paths: bool,
+    /// Most links a model may have (a guard against damaged or generated files).
+    #[arg(long, default_value_t = kinematics::limits::MAX_LINKS)]
+    max_links: usize,
 }
 
 impl MeshArgs {
@@ -129,6 +132,10 @@ impl MeshArgs {
                 MeshPolicy::SkipUnusable
             } else {
                 MeshPolicy::Required
+            },
+            limits: kinematics::options::ReaderLimits {
+                max_links: self.max_links,
+                ..Default::default()
             },
         }
         .with_ros_environment()

@@ -13,6 +13,7 @@ macro_rules! outln {
     };
 }
 
+mod check;
 mod gestures;
 mod kin;
 mod mouse;
@@ -54,6 +55,10 @@ enum Command {
     Score(suite::ScoreArgs),
     /// Compare results with a baseline; exits non-zero on a regression beyond tolerance.
     Compare(suite::CompareArgs),
+    /// Check input files (scenarios, suites, models, estimates, results, tolerances, images,
+    /// meshes, dataset folders) against their contract (docs/input-contract.md): `ok` or
+    /// the message the command reading them would stop with.
+    Check(check::CheckArgs),
     /// DigitEyes' 3D mouse: track the table-top hand of a scenario, map estimated and true
     /// states to the mouse pole and report the coupling between its controlled degrees of
     /// freedom over the four phases of the paper's sequence.
@@ -83,6 +88,7 @@ fn main() -> ExitCode {
         Command::List(args) => suite::list(args),
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
+        Command::Check(args) => check::run(args),
         Command::Mouse(args) => mouse::run(args),
         Command::Gestures(args) => gestures::run(args),
     };

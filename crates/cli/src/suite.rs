@@ -68,6 +68,9 @@ pub struct ScoreArgs {
     /// The body model, if the one the dataset names cannot be found.
     #[arg(long)]
     model: Option<PathBuf>,
+    /// Largest estimates file read, MiB (larger ones are refused before reading).
+    #[arg(long, default_value_t = eval::input::MAX_JSON_BYTES >> 20)]
+    max_input_mb: u64,
 }
 
 /// The nightly job's tolerances, used by `compare` when none are named.
@@ -203,6 +206,7 @@ pub fn score(args: ScoreArgs) -> Result<ExitCode> {
     let options = harness::ScoreDatasetOptions {
         model: args.model,
         out: args.out.clone(),
+        max_estimates_bytes: args.max_input_mb.saturating_mul(1 << 20),
         ..Default::default()
     };
     let scored = harness::score_dataset(&args.dataset, &args.estimates, &options)?;

@@ -118,6 +118,18 @@ impl Tolerances {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
+        // a name outside the catalogue is a custom metric only when it says which way is better
+        let custom = |k: &str, v: &Tolerance| metric_spec(k).is_none() && v.direction.is_none();
+        if let Some(unknown) = t.metrics.iter().find(|(k, v)| custom(k, v)).map(|(k, _)| k) {
+            return Err(EvalError::Toml {
+                path: path.to_path_buf(),
+                message: format!(
+                    "[metrics.{unknown}]: not a metric results.json carries; name one of \
+                     crates/eval/RESULTS.md's metrics (e.g. palm_err_cm_mean), or give \
+                     `direction` to declare a custom metric"
+                ),
+            });
+        }
         for (name, tol) in std::iter::once(("[default]", &t.default))
             .chain(std::iter::once(("[timing]", &t.timing)))
             .chain(t.metrics.iter().map(|(k, v)| (k.as_str(), v)))

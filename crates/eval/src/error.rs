@@ -60,6 +60,9 @@ pub enum EvalError {
         #[source]
         source: serde_json::Error,
     },
+    /// An input file is too large, or holds what JSON does not (`NaN`).
+    #[error(transparent)]
+    Input(#[from] crate::input::InputError),
     /// A TOML file does not parse or does not match the schema.
     #[error("{path}: {message}")]
     Toml {

@@ -25,6 +25,7 @@ pub mod compare;
 pub mod crlb;
 pub mod dashboard;
 pub mod error;
+pub mod input;
 pub mod loss;
 pub mod metrics;
 pub mod multi_target;
@@ -44,7 +45,8 @@ pub use metrics::{Direction, MetricSpec, Metrics, metric_spec};
 pub use multi_target::{MatchCriterion, MultiTargetConfig};
 pub use report::{Overlay, Report, ReportInput, build_report, write_report};
 pub use results::{
-    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION, read_results,
+    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION,
+    parse_results, read_results,
 };
 pub use score::{FrameRecord, RunScore, ScoreConfig, Scorer};
 pub use truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TargetTruth, TruthFrame};

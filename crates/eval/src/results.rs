@@ -166,15 +166,17 @@ impl ResultsFile {
 
 /// Reads and checks a results.json.
 pub fn read_results(path: &Path) -> Result<ResultsFile, EvalError> {
-    let text = std::fs::read_to_string(path).map_err(|e| EvalError::io(path, e))?;
+    let text = crate::input::read_text(path, crate::input::MAX_JSON_BYTES)?;
+    parse_results(&text, path)
+}
+
+/// Parses and checks results.json text (`path` names the file in errors).
+pub fn parse_results(text: &str, path: &Path) -> Result<ResultsFile, EvalError> {
     #[derive(Deserialize)]
     struct Version {
         schema_version: u32,
     }
-    let version: Version = serde_json::from_str(&text).map_err(|source| EvalError::Json {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let version: Version = crate::input::parse_json(text, path)?;
     if version.schema_version != SCHEMA_VERSION {
         return Err(EvalError::SchemaVersion {
             path: path.to_path_buf(),
@@ -182,7 +184,7 @@ pub fn read_results(path: &Path) -> Result<ResultsFile, EvalError> {
             supported: SCHEMA_VERSION,
         });
     }
-    let mut file: ResultsFile = serde_json::from_str(&text).map_err(|source| EvalError::Json {
+    let mut file: ResultsFile = serde_json::from_str(text).map_err(|source| EvalError::Json {
         path: path.to_path_buf(),
         source,
     })?;

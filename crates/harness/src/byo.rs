@@ -37,6 +37,8 @@ pub struct ScoreDatasetOptions {
     /// Where to write results.json, the per-frame CSV and the report (`None`: nothing is
     /// written).
     pub out: Option<PathBuf>,
+    /// Largest estimates file read, bytes (larger ones are refused before reading).
+    pub max_estimates_bytes: u64,
 }
 
 impl Default for ScoreDatasetOptions {
@@ -46,6 +48,7 @@ impl Default for ScoreDatasetOptions {
             pixel_sigma_px: 1.5,
             score: ScoreConfig::default(),
             out: None,
+            max_estimates_bytes: eval::input::MAX_JSON_BYTES,
         }
     }
 }
@@ -192,11 +195,80 @@ fn one() -> f64 {
     1.0
 }
 
+/// Reads a dataset file written by `artrack generate`.
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, HarnessError> {
-    let text = std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, e))?;
-    serde_json::from_str(&text).map_err(|e| HarnessError::Estimates {
+    eval::input::read_json(path).map_err(|e| HarnessError::DatasetFile {
         path: path.to_path_buf(),
-        message: format!("not in the expected format: {e}"),
+        message: format!("not what `artrack generate` writes: {}", e.message),
+    })
+}
+
+/// Reads the estimates file within the budget of `options`.
+fn read_estimates(
+    path: &Path,
+    options: &ScoreDatasetOptions,
+    model: &Model,
+    frames: usize,
+) -> Result<ParsedEstimates, HarnessError> {
+    let text = eval::input::read_text(path, options.max_estimates_bytes).map_err(|e| {
+        HarnessError::Estimates {
+            path: path.to_path_buf(),
+            message: e.message,
+        }
+    })?;
+    parse_estimates(&text, path, model, frames)
+}
+
+/// An estimates file, checked against a model and a frame count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParsedEstimates {
+    /// The tracker's name.
+    pub tracker: String,
+    /// What it implements.
+    pub paper: Option<String>,
+    /// Whether it was given the frame-0 state.
+    pub initialised_from_ground_truth: bool,
+    /// Whether it read the simulated detector.
+    pub uses_simulated_detector: bool,
+    /// One estimate per frame (frames the file leaves out have none).
+    pub estimates: Vec<Estimate>,
+    /// Per-frame times, when every frame has one.
+    pub ms: Option<Vec<f64>>,
+}
+
+/// Parses estimates-file text (read from `path`) for `model` over `frames` frames, holding
+/// every field to its documented range (crates/harness/ESTIMATES.md): the checks `score`
+/// runs, without a dataset.
+pub fn parse_estimates(
+    text: &str,
+    path: &Path,
+    model: &Model,
+    frames: usize,
+) -> Result<ParsedEstimates, HarnessError> {
+    let bad = |message: String| HarnessError::Estimates {
+        path: path.to_path_buf(),
+        message,
+    };
+    let file: EstimatesFile = eval::input::parse_json(text, path).map_err(|e| bad(e.message))?;
+    if file.format != ESTIMATES_FORMAT {
+        return Err(bad(format!(
+            "format `{}` is not `{ESTIMATES_FORMAT}`",
+            file.format
+        )));
+    }
+    if file.tracker.trim().is_empty() {
+        return Err(bad(
+            "`tracker` is empty: name the tracker (results.json and the report use it)".into(),
+        ));
+    }
+    let (estimates, ms) = estimates_per_frame(&file, model, frames).map_err(bad)?;
+    Ok(ParsedEstimates {
+        tracker: file.tracker,
+        paper: file.paper,
+        initialised_from_ground_truth: file.initialised_from_ground_truth,
+        uses_simulated_detector: file.uses_simulated_detector,
+        estimates,
+        ms,
     })
 }
 
@@ -213,9 +285,10 @@ pub fn score_dataset(
     estimates: &Path,
     options: &ScoreDatasetOptions,
 ) -> Result<ScoredDataset, HarnessError> {
+    scene::check_dataset(dataset)?;
     let header_path = dataset.join("dataset_artrack.json");
     let header: Header = read_json(&header_path)?;
-    let bad = |path: &Path, message: String| HarnessError::Estimates {
+    let bad = |path: &Path, message: String| HarnessError::DatasetFile {
         path: path.to_path_buf(),
         message,
     };
@@ -276,18 +349,11 @@ pub fn score_dataset(
                 .collect(),
         },
     };
-    let file: EstimatesFile = read_json(estimates)?;
-    if file.format != ESTIMATES_FORMAT {
-        return Err(bad(
-            estimates,
-            format!("format `{}` is not `{ESTIMATES_FORMAT}`", file.format),
-        ));
-    }
-    let (list, ms) =
-        estimates_per_frame(&file, &model, truth.frames.len()).map_err(|m| bad(estimates, m))?;
+    let file = read_estimates(estimates, options, &model, truth.frames.len())?;
+    let (list, ms) = (&file.estimates, &file.ms);
     let floor_model = truth.noise.describe();
     let scorer = Scorer::new(Arc::new(truth), options.score.clone())?;
-    let score = scorer.score(&list, ms.as_deref())?;
+    let score = scorer.score(list, ms.as_deref())?;
     let mut labels = vec![if file.initialised_from_ground_truth {
         "initialised from ground truth".to_string()
     } else {
@@ -518,7 +584,7 @@ fn estimates_per_frame(
     let mut list = vec![Estimate::default(); frames];
     let mut seen = vec![false; frames];
     let mut ms = vec![None; frames];
-    for e in &file.frames {
+    for (i, e) in file.frames.iter().enumerate() {
         let f = e.frame;
         if f >= frames {
             return Err(format!(
@@ -571,13 +637,22 @@ fn estimates_per_frame(
                 .validate(s)
                 .map_err(|err| format!("frame {f}: {err}"))?;
         }
-        list[f] = Estimate {
+        let estimate = Estimate {
             state,
             targets: e.targets.clone(),
             confidence: e.confidence,
             lost: e.lost,
             iterations: e.iterations,
         };
+        if let Some(v) = estimate.first_violation() {
+            return Err(format!("frames[{i}] (frame {f}): {v}"));
+        }
+        if let Some(t) = e.ms.filter(|t| !(t.is_finite() && *t >= 0.0)) {
+            return Err(format!(
+                "frames[{i}] (frame {f}): ms = {t}: allowed a finite number >= 0 (milliseconds)"
+            ));
+        }
+        list[f] = estimate;
         ms[f] = e.ms;
     }
     let ms: Option<Vec<f64>> = ms.into_iter().collect();

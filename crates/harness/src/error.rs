@@ -65,6 +65,17 @@ pub enum HarnessError {
     /// Scoring, results or report files failed.
     #[error(transparent)]
     Eval(#[from] eval::EvalError),
+    /// A dataset folder is incomplete or damaged (every problem, each with its file).
+    #[error(transparent)]
+    DamagedDataset(#[from] scene::DatasetDamage),
+    /// A dataset file does not hold what `artrack generate` writes.
+    #[error("dataset file {}: {message}", path.display())]
+    DatasetFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// Bring-your-own estimates do not match the format or the dataset.
     #[error("estimates file {}: {message}", path.display())]
     Estimates {

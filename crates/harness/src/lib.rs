@@ -27,6 +27,7 @@
 pub mod baselines;
 pub mod byo;
 pub mod error;
+pub mod fuzzing;
 pub mod mouse;
 pub mod overlay;
 pub mod registry;
@@ -36,7 +37,9 @@ pub mod sequence;
 pub mod suite;
 pub mod track;
 
-pub use byo::{ScoreDatasetOptions, ScoredDataset, score_dataset};
+pub use byo::{
+    ParsedEstimates, ScoreDatasetOptions, ScoredDataset, parse_estimates, score_dataset,
+};
 pub use error::HarnessError;
 pub use registry::{Entry, EntryKind, Registry};
 pub use runner::{

@@ -767,19 +767,10 @@ impl<'s> EstimateCheck<'s> {
                 ));
             }
         }
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if let Some(t) = estimate
-            .targets
-            .iter()
-            .find(|t| !(finite(&t.centre_px) && finite(&t.bbox_px)))
-        {
+        if let Some(violation) = estimate.first_violation() {
             return Err(format!(
-                "returned NaN or infinity at frame {frame} (target {})",
-                t.label
+                "returned an invalid estimate at frame {frame}: {violation}"
             ));
-        }
-        if !estimate.confidence.is_finite() {
-            return Err(format!("returned a non-finite confidence at frame {frame}"));
         }
         Ok(())
     }

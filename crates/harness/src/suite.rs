@@ -239,6 +239,15 @@ impl Suite {
                 "list at least one [[scenario]] with a `path`",
             ));
         }
+        for (i, entry) in file.scenario.iter().enumerate() {
+            if let Some(first) = file.scenario[..i].iter().position(|e| e.path == entry.path) {
+                return Err(invalid(
+                    &format!("scenario[{i}].path"),
+                    entry.path.display().to_string(),
+                    &format!("scenario[{first}] already lists it; list each scenario once"),
+                ));
+            }
+        }
         if file.seeds == Some(0) {
             return Err(invalid("seeds", "0".into(), "give at least 1 seed"));
         }

@@ -280,10 +280,7 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
 
 /// Reads a DH table file.
 pub fn load_dh(path: &Path) -> Result<Model, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::limits::read_model_text(path, crate::limits::MAX_MODEL_BYTES)?;
     parse_dh(&text, path)
 }
 
@@ -327,6 +324,9 @@ pub fn parse_dh(text: &str, path: &Path) -> Result<Model, ModelError> {
             AngleUnit::Deg => std::f64::consts::PI / 180.0,
         },
     };
+    // a tree of J joints has J + 1 links; [[link]] entries may also name links no joint has
+    let links = file.link.len().max(file.joint.len() + 1);
+    crate::limits::check_link_count(path, links, crate::limits::MAX_LINKS)?;
     let mut b = ModelBuilder::new(file.name.clone(), path);
     for m in &file.material {
         b.material(&m.name, Some(m.srgb));

@@ -25,6 +25,21 @@ pub enum ModelError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// The file asks for more than a reader's resource limit ([`crate::limits`]); refused
+    /// before anything proportional to it is allocated.
+    #[error("{}: {what} is {found} {unit}, beyond the limit of {limit} {unit}; the file is damaged or generated wrongly (raise the limit in LoadOptions if it really is that large)", display_source(.path))]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// What is counted.
+        what: &'static str,
+        /// The amount found.
+        found: u64,
+        /// The limit.
+        limit: u64,
+        /// Its unit.
+        unit: &'static str,
+    },
     /// The file's extension names no format artrack reads.
     #[error("{}: unknown model format; use a .urdf file or a DH table ending in .dh.toml", display_source(.path))]
     UnknownFormat {

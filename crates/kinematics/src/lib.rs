@@ -10,6 +10,7 @@ pub mod dh;
 pub mod error;
 pub mod fk;
 pub mod jacobian;
+pub mod limits;
 pub mod mesh;
 pub mod model;
 pub mod options;

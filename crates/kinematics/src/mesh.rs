@@ -6,6 +6,7 @@
 //! This room reads files it is handed; where a reference points (and which folders it may not
 //! leave) is decided in [`crate::options`].
 
+use crate::limits::{MAX_MESH_BYTES, MAX_MESH_TRIANGLES};
 use crate::shape::TriMesh;
 use nalgebra::{Matrix4, Point3};
 use std::path::{Path, PathBuf};
@@ -43,24 +44,61 @@ pub fn load_mesh(file: &Path, scale: [f64; 3]) -> Result<TriMesh, MeshError> {
         file: file.to_path_buf(),
         message,
     };
-    if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
-        return Err(err(format!(
-            "mesh scale {scale:?} is invalid; every factor must be finite and non-zero \
-             (e.g. \"0.001 0.001 0.001\" for a mesh in millimetres)"
-        )));
-    }
+    check_scale(scale).map_err(err)?;
     let ext = file
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let (mut vertices, mut triangles) = match ext.as_deref() {
-        Some("stl" | "obj" | "dae") => load_with_mesh_loader(file, &read(file)?).map_err(err)?,
+    let (vertices, triangles) = match ext.as_deref() {
+        Some("stl" | "obj" | "dae") => return mesh_from_bytes(file, &read(file)?, scale),
         Some("gltf" | "glb") => load_gltf(file).map_err(err)?,
         _ => {
             return Err(err(
                 "unknown mesh format; use .dae, .stl, .obj, .gltf or .glb".into(),
             ));
         }
+    };
+    finish_mesh(file, vertices, triangles, scale)
+}
+
+/// An STL, OBJ or Collada mesh from its bytes (`file` names it and gives its format); the
+/// checks and scaling of [`load_mesh`] except the file-size budget.
+pub fn mesh_from_bytes(file: &Path, bytes: &[u8], scale: [f64; 3]) -> Result<TriMesh, MeshError> {
+    let err = |message: String| MeshError::File {
+        file: file.to_path_buf(),
+        message,
+    };
+    check_scale(scale).map_err(err)?;
+    let is_stl = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
+    if let Some(declared) = binary_stl_triangles(bytes).filter(|_| is_stl) {
+        triangles_within_budget(declared).map_err(err)?;
+    }
+    let (vertices, triangles) = load_with_mesh_loader(file, bytes).map_err(err)?;
+    finish_mesh(file, vertices, triangles, scale)
+}
+
+fn check_scale(scale: [f64; 3]) -> Result<(), String> {
+    if scale.iter().all(|s| s.is_finite() && *s != 0.0) {
+        return Ok(());
+    }
+    Err(format!(
+        "mesh scale {scale:?} is invalid; every factor must be finite and non-zero \
+         (e.g. \"0.001 0.001 0.001\" for a mesh in millimetres)"
+    ))
+}
+
+/// Index, finiteness and count checks, scaling and winding of a parsed mesh.
+fn finish_mesh(
+    file: &Path,
+    mut vertices: Vec<Point3<f64>>,
+    mut triangles: Vec<[u32; 3]>,
+    scale: [f64; 3],
+) -> Result<TriMesh, MeshError> {
+    let err = |message: String| MeshError::File {
+        file: file.to_path_buf(),
+        message,
     };
     if triangles.is_empty() {
         return Err(err("the mesh has no triangles".into()));
@@ -97,11 +135,52 @@ pub fn load_mesh(file: &Path, scale: [f64; 3]) -> Result<TriMesh, MeshError> {
     })
 }
 
+/// Reads a mesh file within [`MAX_MESH_BYTES`] (a binary STL's declared triangle count is
+/// checked against [`MAX_MESH_TRIANGLES`] in [`mesh_from_bytes`], before the parser allocates).
 fn read(file: &Path) -> Result<Vec<u8>, MeshError> {
-    std::fs::read(file).map_err(|e| MeshError::File {
+    let err = |message: String| MeshError::File {
         file: file.to_path_buf(),
-        message: format!("cannot read: {e}"),
-    })
+        message,
+    };
+    within_mesh_budget(file)?;
+    std::fs::read(file).map_err(|e| err(format!("cannot read: {e}")))
+}
+
+/// `Err` for a file beyond [`MAX_MESH_BYTES`] (read from its metadata only).
+fn within_mesh_budget(file: &Path) -> Result<(), MeshError> {
+    let err = |message: String| MeshError::File {
+        file: file.to_path_buf(),
+        message,
+    };
+    let size = std::fs::metadata(file)
+        .map_err(|e| err(format!("cannot read: {e}")))?
+        .len();
+    if size > MAX_MESH_BYTES {
+        return Err(err(format!(
+            "{size} bytes is beyond the mesh reader's limit of {MAX_MESH_BYTES} bytes; decimate the mesh (a collision or visual mesh rarely needs a million triangles)"
+        )));
+    }
+    Ok(())
+}
+
+fn triangles_within_budget(declared: u64) -> Result<(), String> {
+    if declared > MAX_MESH_TRIANGLES {
+        return Err(format!(
+            "declares {declared} triangles, beyond the mesh reader's limit of {MAX_MESH_TRIANGLES}; decimate the mesh"
+        ));
+    }
+    Ok(())
+}
+
+/// The triangle count a binary STL header declares (`None` for ASCII STL and other files).
+fn binary_stl_triangles(bytes: &[u8]) -> Option<u64> {
+    let ascii = bytes.starts_with(b"solid")
+        && !bytes.get(80..84).is_some_and(|c| {
+            let n = u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as u64;
+            bytes.len() as u64 == 84 + 50 * n
+        });
+    let count = bytes.get(80..84)?;
+    (!ascii).then(|| u32::from_le_bytes([count[0], count[1], count[2], count[3]]) as u64)
 }
 
 type Geometry = (Vec<Point3<f64>>, Vec<[u32; 3]>);
@@ -175,7 +254,19 @@ fn collada_up_axis(bytes: &[u8]) -> usize {
     }
 }
 
+/// glTF: the file and the buffers it declares must fit [`MAX_MESH_BYTES`] and its index
+/// and position accessors [`MAX_MESH_TRIANGLES`], checked on the JSON before any buffer is read.
 fn load_gltf(file: &Path) -> Result<Geometry, String> {
+    within_mesh_budget(file).map_err(|e| e.to_string())?;
+    let header = gltf::Gltf::open(file).map_err(|e| format!("malformed glTF: {e}"))?;
+    let buffer_bytes: u64 = header.buffers().map(|b| b.length() as u64).sum();
+    if buffer_bytes > MAX_MESH_BYTES {
+        return Err(format!(
+            "declares {buffer_bytes} bytes of buffers, beyond the mesh reader's limit of {MAX_MESH_BYTES} bytes; decimate the mesh"
+        ));
+    }
+    let elements: u64 = header.accessors().map(|a| a.count() as u64).sum();
+    triangles_within_budget(elements / 3)?;
     let (doc, buffers, _) = gltf::import(file).map_err(|e| format!("malformed glTF: {e}"))?;
     let scene = doc
         .default_scene()

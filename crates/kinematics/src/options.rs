@@ -75,6 +75,26 @@ pub struct LoadOptions {
     pub allow_absolute_mesh_paths: bool,
     /// What to do with mesh shapes.
     pub meshes: MeshPolicy,
+    /// How large a model file may be.
+    pub limits: ReaderLimits,
+}
+
+/// Resource limits of a model load (defaults in [`crate::limits`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReaderLimits {
+    /// Largest model file read, bytes.
+    pub max_model_bytes: u64,
+    /// Most links a model may have.
+    pub max_links: usize,
+}
+
+impl Default for ReaderLimits {
+    fn default() -> Self {
+        Self {
+            max_model_bytes: crate::limits::MAX_MODEL_BYTES,
+            max_links: crate::limits::MAX_LINKS,
+        }
+    }
 }
 
 impl LoadOptions {

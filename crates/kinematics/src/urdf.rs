@@ -35,10 +35,7 @@ pub fn load_urdf(path: &Path) -> Result<Model, ModelError> {
 
 /// Reads a URDF file with `options`; skipped meshes are listed in the result's warnings.
 pub fn load_urdf_with(path: &Path, options: &LoadOptions) -> Result<LoadedModel, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::limits::read_model_text(path, options.limits.max_model_bytes)?;
     parse_urdf_with(&text, path, options)
 }
 
@@ -151,6 +148,7 @@ fn parse_at(
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
+    crate::limits::check_link_count(path, robot.links.len(), options.limits.max_links)?;
     let lines = LineIndex { doc: &doc };
     let mut b = ModelBuilder::new(robot.name.clone(), path);
     for m in &robot.materials {

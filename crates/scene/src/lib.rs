@@ -32,6 +32,7 @@
 
 pub mod bop;
 pub mod collision;
+pub mod dataset_check;
 pub mod error;
 pub mod export;
 pub mod ik;
@@ -48,6 +49,7 @@ pub mod truth;
 mod validate;
 
 pub use bop::{DatasetSummary, write_dataset};
+pub use dataset_check::{CheckedDataset, DatasetDamage, DatasetProblem, check_dataset};
 pub use error::{Collider, DatasetError, Location, Penetration, ScenarioError};
 pub use export::export_gltf;
 pub use plausibility::{PlausibilityReport, check_plausibility};

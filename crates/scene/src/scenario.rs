@@ -263,6 +263,12 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// The schema and range checks of scenario text (as if read from `path`) without
+    /// simulating its motion: what an editor or a fuzzer needs, in milliseconds.
+    pub fn check_toml(path: &Path, text: &str) -> Result<(), ScenarioError> {
+        crate::validate::validate(path, text).map(drop)
+    }
+
     /// Validates and simulates a scenario file *without* the plausibility check, returning the
     /// simulated sequence too: for authoring tools that show why a motion is refused. Use
     /// [`Scenario::load`] for anything that renders or scores.

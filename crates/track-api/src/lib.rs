@@ -29,4 +29,6 @@ pub mod tracker;
 pub use capabilities::{Estimates, Inputs, Target};
 pub use family::{Family, FamilyCard, ParamError, Variant, VariantCard, VariantError, VariantSpec};
 pub use observation::{Detections, JointDistributions, KeypointDetection, Observation, View};
-pub use tracker::{Estimate, InitProtocol, TargetEstimate, TrackError, Tracker, TrackerInit};
+pub use tracker::{
+    Estimate, EstimateViolation, InitProtocol, TargetEstimate, TrackError, Tracker, TrackerInit,
+};

@@ -69,23 +69,86 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    /// The first non-finite number of the estimate (state, confidence, target geometry), as
-    /// `(what, value)`; `None` when every number is finite.
-    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+    /// The first number of the estimate outside its documented range (state values finite,
+    /// confidence in [0, 1], target labels known, target geometry finite, boxes ordered);
+    /// `None` when the estimate keeps the contract. The harness, the conformance kit and
+    /// `artrack score` all hold estimates to this one check.
+    pub fn first_violation(&self) -> Option<EstimateViolation> {
         let state = self.state.iter().flatten().enumerate();
-        let bad_state = state
-            .map(|(i, v)| (format!("state[{i}]"), *v))
-            .find(|(_, v)| !v.is_finite());
-        let target_numbers = self.targets.iter().flat_map(|t| {
-            let position = t.position_m.into_iter().flatten();
-            let numbers = t.centre_px.into_iter().chain(t.bbox_px).chain(position);
-            numbers.map(move |v| (format!("target {}", t.label), v))
-        });
-        bad_state
-            .or_else(|| {
-                Some(("confidence".to_string(), self.confidence)).filter(|(_, v)| !v.is_finite())
-            })
-            .or_else(|| target_numbers.into_iter().find(|(_, v)| !v.is_finite()))
+        let state = state.map(|(i, v)| finite(format!("state[{i}]"), *v));
+        let confidence = within_unit(self.confidence);
+        let targets = self.targets.iter().enumerate();
+        state
+            .chain(std::iter::once(confidence))
+            .chain(targets.flat_map(|(k, t)| t.violations(&format!("targets[{k}]"))))
+            .flatten()
+            .next()
+    }
+}
+
+impl TargetEstimate {
+    /// Every check of this target, in field order (`prefix` names it, e.g. `targets[0]`).
+    fn violations(&self, prefix: &str) -> Vec<Option<EstimateViolation>> {
+        let known = crate::Target::from_label(&self.label).is_some();
+        let mut checks = vec![(!known).then(|| EstimateViolation {
+            field: format!("{prefix}.label"),
+            value: format!("`{}`", self.label),
+            allowed: "one of face, left_hand, right_hand",
+        })];
+        let position = self.position_m.as_ref().map_or(&[][..], |p| &p[..]);
+        let arrays = [
+            ("centre_px", &self.centre_px[..]),
+            ("bbox_px", &self.bbox_px[..]),
+            ("position_m", position),
+        ];
+        checks.extend(arrays.iter().flat_map(|(name, values)| {
+            let values = values.iter().enumerate();
+            values.map(move |(i, v)| finite(format!("{prefix}.{name}[{i}]"), *v))
+        }));
+        let [u_min, v_min, u_max, v_max] = self.bbox_px;
+        checks.push((u_min > u_max || v_min > v_max).then(|| EstimateViolation {
+            field: format!("{prefix}.bbox_px"),
+            value: format!("{:?}", self.bbox_px),
+            allowed: "[u_min, v_min, u_max, v_max] with u_min <= u_max and v_min <= v_max",
+        }));
+        checks
+    }
+}
+
+fn finite(field: String, value: f64) -> Option<EstimateViolation> {
+    (!value.is_finite()).then(|| EstimateViolation {
+        field,
+        value: value.to_string(),
+        allowed: "a finite number (report `lost` instead of NaN)",
+    })
+}
+
+fn within_unit(confidence: f64) -> Option<EstimateViolation> {
+    (!(0.0..=1.0).contains(&confidence)).then(|| EstimateViolation {
+        field: "confidence".into(),
+        value: confidence.to_string(),
+        allowed: "[0, 1]",
+    })
+}
+
+/// A field of an [`Estimate`] outside its documented range.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EstimateViolation {
+    /// The field, as a path (`state[3]`, `confidence`, `targets[0].bbox_px`).
+    pub field: String,
+    /// The value found, as text.
+    pub value: String,
+    /// The documented range.
+    pub allowed: &'static str,
+}
+
+impl std::fmt::Display for EstimateViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} = {}: allowed {}",
+            self.field, self.value, self.allowed
+        )
     }
 }
 
@@ -118,3 +181,74 @@ pub trait Tracker: Send {
 }
 
 use crate::observation::Observation;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hand() -> TargetEstimate {
+        TargetEstimate {
+            label: "left_hand".into(),
+            centre_px: [320.0, 240.0],
+            position_m: Some([0.1, 0.0, 1.0]),
+            bbox_px: [300.0, 220.0, 340.0, 260.0],
+        }
+    }
+
+    fn estimate() -> Estimate {
+        Estimate {
+            state: Some(vec![0.0, 1.0]),
+            targets: vec![hand()],
+            confidence: 0.5,
+            ..Estimate::default()
+        }
+    }
+
+    fn violation(e: &Estimate) -> String {
+        e.first_violation()
+            .map(|v| v.to_string())
+            .unwrap_or_default()
+    }
+
+    #[test]
+    fn a_valid_estimate_keeps_the_contract() {
+        assert_eq!(estimate().first_violation(), None);
+        let lost = Estimate {
+            lost: true,
+            ..Estimate::default()
+        };
+        assert_eq!(lost.first_violation(), None);
+    }
+
+    #[test]
+    fn each_field_out_of_range_is_named_with_its_value_and_range() {
+        let mut e = estimate();
+        e.confidence = 7.0;
+        assert_eq!(violation(&e), "confidence = 7: allowed [0, 1]");
+        let mut e = estimate();
+        e.state = Some(vec![0.0, f64::NAN]);
+        assert!(violation(&e).starts_with("state[1] = NaN: allowed a finite number"));
+        let mut e = estimate();
+        e.targets[0].bbox_px = [340.0, 220.0, 300.0, 260.0];
+        assert!(violation(&e).starts_with("targets[0].bbox_px = [340.0, 220.0, 300.0, 260.0]"));
+        let mut e = estimate();
+        e.targets[0].position_m = Some([0.0, f64::INFINITY, 1.0]);
+        assert!(violation(&e).starts_with("targets[0].position_m[1] = inf"));
+        let mut e = estimate();
+        e.targets[0].label = "tail".into();
+        assert!(violation(&e).starts_with("targets[0].label = `tail`: allowed one of face"));
+    }
+
+    #[test]
+    fn the_first_violation_in_field_order_is_reported() {
+        let mut e = estimate();
+        e.confidence = -1.0;
+        e.targets[0].centre_px = [f64::NAN, 0.0];
+        e.state = Some(vec![f64::NAN, f64::NAN]);
+        assert!(violation(&e).starts_with("state[0]"));
+        e.state = None;
+        assert!(violation(&e).starts_with("confidence"));
+        e.confidence = 1.0;
+        assert!(violation(&e).starts_with("targets[0].centre_px[0]"));
+    }
+}

@@ -382,7 +382,7 @@ fn within_png_budget(width: usize, height: usize, bytes_per_pixel: usize) -> Res
 }
 
 /// Decodes PNG bytes (read from `path`, named in errors) as pixels of `T`.
-fn decode_png<T: PngPixel>(bytes: &[u8], path: &Path) -> Result<Image<T>, PngError> {
+pub fn decode_png<T: PngPixel>(bytes: &[u8], path: &Path) -> Result<Image<T>, PngError> {
     if !bytes.starts_with(&PNG_SIGNATURE) {
         return Err(PngError::NotPng {
             path: path.to_owned(),

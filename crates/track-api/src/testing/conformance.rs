@@ -126,14 +126,9 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {
 
 fn check_estimate(variant: &Variant, fixture: &Fixture, frame: usize, estimate: &Estimate) {
     let id = variant.id();
-    if let Some((what, value)) = estimate.first_non_finite() {
-        panic!("conformance: {id}: frame {frame}: {what} is {value} (report lost instead)");
+    if let Some(violation) = estimate.first_violation() {
+        panic!("conformance: {id}: frame {frame}: {violation}");
     }
-    assert!(
-        (0.0..=1.0).contains(&estimate.confidence),
-        "conformance: {id}: frame {frame}: confidence {} outside [0, 1]",
-        estimate.confidence
-    );
     if variant.card().estimates.state {
         let n = fixture.init.model.layout().len();
         let got = estimate.state.as_ref().map(Vec::len);
@@ -249,8 +244,8 @@ fn check_degenerate_frames(variant: &Variant, fixture: &Fixture) {
             match guarded(step, || tracker.track(&observation)) {
                 Err(panic) => panic!("conformance: {id}: {what}: {panic}"),
                 Ok(Ok(estimate)) => {
-                    if let Some((field, value)) = estimate.first_non_finite() {
-                        panic!("conformance: {id}: {what}: {step}: {field} is {value}");
+                    if let Some(violation) = estimate.first_violation() {
+                        panic!("conformance: {id}: {what}: {step}: {violation}");
                     }
                 }
                 Ok(Err(_)) => {}
