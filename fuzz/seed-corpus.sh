@@ -2,7 +2,8 @@
 # Copies the shipped files of each format into fuzz/corpus/<target>/ as seed corpora.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seed() { mkdir -p "fuzz/corpus/$1"; shift; for f in "$@"; do [ -f "$f" ] && cp "$f" "fuzz/corpus/$target/$(echo "$f" | tr / _)"; done; }
+# (the oversized link-count files are left out: libFuzzer would mutate megabyte inputs)
+seed() { mkdir -p "fuzz/corpus/$1"; shift; for f in "$@"; do [ -f "$f" ] && [[ "$f" != *too-many-links* ]] && cp "$f" "fuzz/corpus/$target/$(echo "$f" | tr / _)"; done; }
 target=scenario; seed $target scenarios/*.toml tests/bad-inputs/scenario/*.toml
 target=suite; seed $target scenarios/default-suite.toml tests/bad-inputs/suite/*.toml
 target=urdf; seed $target robots/*.urdf tests/bad-inputs/urdf/*.urdf

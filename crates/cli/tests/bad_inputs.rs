@@ -368,3 +368,28 @@ fn tampered_datasets_name_the_file_and_the_flaw() {
         "{stderr}"
     );
 }
+
+/// Every fuzzer find and corpus file under tests/fuzz/<target>/ (fuzz/README.md) parses to
+/// a verdict, `Ok` or `Err`, without a panic: the finds stay fixed on stable CI.
+#[test]
+fn fuzz_finds_replay_without_panicking() {
+    let root = repo().join("tests/fuzz");
+    let mut replayed = 0;
+    for target in harness::fuzzing::TARGETS {
+        let Ok(entries) = std::fs::read_dir(root.join(target)) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let data = std::fs::read(entry.path()).unwrap_or_else(|e| panic!("{e}"));
+            let verdict = std::panic::catch_unwind(|| harness::fuzzing::parse(target, &data));
+            assert!(
+                verdict.is_ok(),
+                "{target}: {} panics",
+                entry.path().display()
+            );
+            replayed += 1;
+        }
+    }
+    // the committed corpus holds at least the seed files of every target
+    assert!(replayed >= harness::fuzzing::TARGETS.len(), "{replayed} files");
+}
