@@ -391,5 +391,8 @@ fn fuzz_finds_replay_without_panicking() {
         }
     }
     // the committed corpus holds at least the seed files of every target
-    assert!(replayed >= harness::fuzzing::TARGETS.len(), "{replayed} files");
+    assert!(
+        replayed >= harness::fuzzing::TARGETS.len(),
+        "{replayed} files"
+    );
 }

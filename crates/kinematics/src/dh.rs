@@ -393,6 +393,12 @@ pub fn parse_dh(text: &str, path: &Path) -> Result<Model, ModelError> {
     for j in &file.joint {
         let line = line_col(text, j.span().start).0;
         let spec = j.get_ref();
+        check_row(spec).map_err(|message| ModelError::Toml {
+            path: path.to_path_buf(),
+            line,
+            column: 1,
+            message: format!("joint \"{}\": {message}", spec.name),
+        })?;
         let joint = joint_spec(spec, file.convention, &units, line);
         let joint_from_link = joint.joint_from_child.inverse();
         let child = match links.iter_mut().position(|l| l.name == spec.child) {
@@ -442,6 +448,38 @@ struct Ctx<'a> {
     units: &'a Units,
     #[allow(dead_code)]
     text: &'a str,
+}
+
+/// The row's numbers in the file's own units: finite, limits ordered (the model builder
+/// checks them again after conversion, but would show radians and metres).
+fn check_row(j: &JointToml) -> Result<(), String> {
+    let origin = j.origin.as_ref();
+    let numbers = [
+        ("theta", j.theta),
+        ("d", j.d),
+        ("a", j.a),
+        ("alpha", j.alpha),
+    ];
+    let origin_numbers = origin.into_iter().flat_map(|o| {
+        let xyz = o.xyz.iter().map(|v| ("origin.xyz", *v));
+        xyz.chain(o.rpy.iter().map(|v| ("origin.rpy", *v)))
+    });
+    if let Some((field, v)) = numbers
+        .into_iter()
+        .chain(origin_numbers)
+        .find(|(_, v)| !v.is_finite())
+    {
+        return Err(format!("{field} = {v} is invalid; use a finite number"));
+    }
+    match j.limits {
+        Some([lower, upper]) if !(lower.is_finite() && upper.is_finite() && lower <= upper) => {
+            Err(format!(
+                "limits = [{lower}, {upper}] is invalid; give finite [lower, upper] with \
+                 lower <= upper, in the file's units"
+            ))
+        }
+        _ => Ok(()),
+    }
 }
 
 fn joint_spec(j: &JointToml, convention: Convention, u: &Units, line: usize) -> JointSpec {
