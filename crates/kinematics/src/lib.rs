@@ -7,6 +7,7 @@
 //! This room is pure geometry: it knows nothing of scenes, images, trackers or ground truth.
 pub mod camera;
 pub mod dh;
+pub mod dynamics;
 pub mod error;
 pub mod fk;
 pub mod jacobian;
