@@ -10,12 +10,14 @@
 
 use track_api::{Variant, VariantError};
 
-/// Every registered variant, in a stable order: DigitEyes (Rehg & Kanade 1993), then the
-/// coarse-to-fine arm tracker (Rauch et al. 2019). Each variant's parameters are validated.
+/// Every registered variant, in a stable order: DigitEyes (Rehg & Kanade 1993), the
+/// coarse-to-fine arm tracker (Rauch et al. 2019), then the multi-cue shading-flow hand
+/// tracker (Lu, Metaxas et al., seed 001). Each variant's parameters are validated.
 pub fn registry() -> Result<Vec<Variant>, VariantError> {
     let families = [
         Variant::all_of(digiteyes::DigitEyesFamily)?,
         Variant::all_of(coarse_to_fine::CoarseToFineFamily)?,
+        Variant::all_of(shading_flow::ShadingFlowFamily)?,
     ];
     Ok(families.into_iter().flatten().collect())
 }
@@ -34,8 +36,8 @@ mod tests {
         let all = registry().unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
             all.len(),
-            6,
-            "three DigitEyes and three coarse-to-fine variants"
+            11,
+            "three DigitEyes, three coarse-to-fine and five shading-flow variants"
         );
         let mut ids: Vec<&str> = all.iter().map(Variant::id).collect();
         ids.sort_unstable();

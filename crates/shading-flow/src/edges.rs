@@ -1,0 +1,78 @@
+//! Edge forces (seed 001, eq. 1): `f_edge(i) = p_{k+1}(i) - p_k(i)`.
+//!
+//! Difference from the paper, following the reading's [C]: the paper pairs image edges of
+//! frame k with those of frame k + 1 between finger base points found by a curvature operator;
+//! here `p_k` is the model's projected occluding contour ([`crate::segments`]) and `p_{k+1}`
+//! the nearest Canny edge pixel of frame k + 1, found through the exact distance transform
+//! with nearest-pixel indices (`vision::distance`) instead of a search along the contour
+//! normal: the pair is kept when it is within `search_px` and the edge's normal is within
+//! `orientation_tolerance_deg` of the contour normal (as undirected lines; polarity depends
+//! on the background). Only the normal component of the displacement is used (the tangential
+//! one is the aperture problem's unobservable part).
+
+use crate::params::EdgeSettings;
+use nalgebra::Vector2;
+use vision::GrayF32;
+use vision::canny::{Canny, CannyParams, EdgeMap, line_angle_between};
+use vision::distance::DistanceTransform;
+
+/// Canny edges of one frame and their distance transform.
+pub struct ObservedEdges {
+    canny: Canny,
+    edges: EdgeMap,
+    distance: DistanceTransform,
+    search_px: f64,
+    tolerance_rad: f32,
+}
+
+impl ObservedEdges {
+    /// A detector with `settings`.
+    pub fn new(settings: &EdgeSettings) -> Self {
+        Self {
+            canny: Canny::new(CannyParams {
+                sigma_px: settings.canny_sigma_px as f32,
+                low_threshold: settings.canny_low as f32,
+                high_threshold: settings.canny_high as f32,
+            }),
+            edges: EdgeMap::default(),
+            distance: DistanceTransform::new(),
+            search_px: settings.search_px,
+            tolerance_rad: settings.orientation_tolerance_deg.to_radians() as f32,
+        }
+    }
+
+    /// Detects the edges of `grey`.
+    pub fn detect(&mut self, grey: &GrayF32) {
+        self.canny.detect_into(grey, &mut self.edges);
+        self.distance.compute_into(self.edges.mask());
+    }
+
+    /// Number of edge pixels found.
+    pub fn len(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Whether no edge was found.
+    pub fn is_empty(&self) -> bool {
+        self.edges.is_empty()
+    }
+
+    /// The 2-D edge force on a model contour point at pixel `p` with outward normal
+    /// `normal`: the normal component of the displacement to its edge, if it has one.
+    pub fn force(&self, p: [f64; 2], normal: &Vector2<f64>) -> Option<Vector2<f64>> {
+        let (x, y) = (p[0].round(), p[1].round());
+        let (w, h) = self.distance.distance().size();
+        if x < 0.0 || y < 0.0 || x >= w as f64 || y >= h as f64 {
+            return None;
+        }
+        let (ex, ey) = self.distance.nearest_at(x as usize, y as usize)?;
+        let d = Vector2::new(ex as f64 - p[0], ey as f64 - p[1]);
+        if d.norm() > self.search_px {
+            return None;
+        }
+        let edge_normal = self.edges.normal_at(ex, ey)?;
+        let model_normal = normal.y.atan2(normal.x) as f32;
+        (line_angle_between(edge_normal, model_normal) <= self.tolerance_rad)
+            .then(|| normal * d.dot(normal))
+    }
+}

@@ -1,0 +1,58 @@
+//! One observed frame as the cues read it: linear intensity (sRGB undone, Rec. 709 luminance,
+//! `vision::convert::rgb_to_linear_luminance`) smoothed with a small Gaussian (8-bit `I_t` is
+//! noisy, the reading's pitfall), its central-difference gradient, its pyramid for
+//! Lucas-Kanade, and the encoded grey image for Canny (edge contrast is perceptual: the dark
+//! side of a side-lit finger is a few linear levels above the background but a clear step in
+//! the encoded grey).
+
+use track_api::{TrackError, View};
+use vision::GrayF32;
+use vision::filter::{GaussianBlur, GradientOperator, Gradients, Pyramid};
+
+/// Smoothing of the linear intensity before differentiation (px).
+pub const INTENSITY_SIGMA_PX: f32 = 1.0;
+
+/// The images of one frame.
+#[derive(Clone, Debug)]
+pub struct FrameImages {
+    /// Smoothed linear intensity in [0, 1].
+    pub intensity: GrayF32,
+    /// Its gradient (per px).
+    pub gradients: Gradients,
+    /// Its pyramid.
+    pub pyramid: Pyramid,
+    /// The encoded grey image, for Canny.
+    pub grey: GrayF32,
+}
+
+impl FrameImages {
+    /// The images of `view` (colour and grey required), with a `levels`-level pyramid.
+    pub fn of_view(view: &View, blur: &GaussianBlur, levels: usize) -> Result<Self, TrackError> {
+        let linear = vision::convert::rgb_to_linear_luminance(view.colour()?);
+        let mut intensity = GrayF32::new(0, 0, 0.0);
+        blur.apply(&linear, &mut intensity);
+        let gradients = Gradients::compute(&intensity, GradientOperator::CentralDifference);
+        let pyramid = Pyramid::new(&intensity, levels);
+        Ok(Self {
+            intensity,
+            gradients,
+            pyramid,
+            grey: view.grey()?.clone(),
+        })
+    }
+
+    /// Intensity at a sub-pixel position (None outside the image).
+    pub fn sample(&self, p: [f64; 2]) -> Option<f64> {
+        self.intensity
+            .bilinear(p[0] as f32, p[1] as f32)
+            .map(f64::from)
+    }
+
+    /// Gradient at a sub-pixel position (None outside the image).
+    pub fn gradient(&self, p: [f64; 2]) -> Option<[f64; 2]> {
+        let (x, y) = (p[0] as f32, p[1] as f32);
+        let gx = self.gradients.gx().bilinear(x, y)?;
+        let gy = self.gradients.gy().bilinear(x, y)?;
+        Some([f64::from(gx), f64::from(gy)])
+    }
+}

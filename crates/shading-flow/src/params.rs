@@ -1,0 +1,274 @@
+//! The typed, validated parameters of the family. Values marked [C] in the reading
+//! (notes-shading-flow.md) are choices the paper leaves open; the rest are stated by it.
+
+use serde::{Deserialize, Serialize};
+use track_api::ParamError;
+
+/// Where the generalized shading-flow constraint (eq. 9) is used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadingUse {
+    /// Not at all.
+    Off,
+    /// Only in regions the intensity-change monitor switches on, replacing Lucas-Kanade
+    /// there (the paper, sec. 4 and 7).
+    Monitored,
+    /// In every visible region, replacing Lucas-Kanade everywhere (no monitor).
+    Everywhere,
+}
+
+/// Which cues make forces.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cues {
+    /// Edge forces (eq. 1).
+    pub edges: bool,
+    /// Lucas-Kanade flow forces inside visible segments (eq. 2).
+    pub flow: bool,
+    /// The shading-flow constraint (eqs. 5-9).
+    pub shading: ShadingUse,
+}
+
+/// Stiffness of each cue, per unit mass (1 / frame^2): a link of mass m whose samples of a
+/// cue ask on average for a 3-D displacement d gets the force `m * gain * d` ([C]: the paper
+/// only sums forces; per-link averaging keeps the palm from swamping the fingers).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gains {
+    /// Edges.
+    pub edge: f64,
+    /// Lucas-Kanade flow.
+    pub flow: f64,
+    /// Shading flow (point force and torque).
+    pub shading: f64,
+    /// Capsule contact: displacement asked per metre of penetration (dimensionless).
+    pub contact: f64,
+}
+
+/// The dynamic model's settings ([C] all: the paper states none).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsSettings {
+    /// Integration substeps per frame (time is counted in frames).
+    pub substeps: usize,
+    /// Damping time constant (frames).
+    pub damping_frames: f64,
+    /// Density of the solids (kg/m^3).
+    pub density: f64,
+    /// Joint armature (kg m^2).
+    pub armature: f64,
+    /// Joint limits by lock-and-merge (false: limits ignored).
+    pub joint_limits: bool,
+}
+
+/// Edge cue settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeSettings {
+    /// Canny smoothing (px).
+    pub canny_sigma_px: f64,
+    /// Canny low threshold (grey per px, on the encoded grey image).
+    pub canny_low: f64,
+    /// Canny high threshold.
+    pub canny_high: f64,
+    /// Largest distance from a model contour point to its edge (px).
+    pub search_px: f64,
+    /// Largest angle between the model contour normal and the edge normal (deg).
+    pub orientation_tolerance_deg: f64,
+    /// One contour sample every this many contour pixels.
+    pub stride_px: usize,
+}
+
+/// Lucas-Kanade settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowSettings {
+    /// Window radius (px): the window is 2 r + 1 wide.
+    pub window_radius: usize,
+    /// Pyramid levels.
+    pub levels: usize,
+    /// Samples stay this far inside their segment (px; occlusion edges included).
+    pub band_px: usize,
+    /// Smallest |grad I| of a flow sample (linear intensity per px).
+    pub min_gradient: f64,
+    /// Interior sample grid step (px).
+    pub stride_px: usize,
+    /// At most this many interior samples per link (uniformly thinned).
+    pub max_samples_per_link: usize,
+}
+
+/// Shading-flow settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadingSettings {
+    /// Baumgarte stabilisation alpha (per frame; alpha * dt < 1).
+    pub alpha: f64,
+    /// Samples with n . l below this are dropped (grazing or unlit).
+    pub min_cos: f64,
+    /// Samples whose residual exceeds this (linear intensity) are dropped: cast shadows and
+    /// mismatched pixels.
+    pub residual_gate: f64,
+}
+
+/// The intensity-change monitor.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonitorSettings {
+    /// Relative change of a region's model-tracked mean intensity per frame that switches
+    /// shading on.
+    pub intensity_change: f64,
+    /// Mean Lucas-Kanade residual (linear intensity) that switches shading on.
+    pub lk_residual: f64,
+    /// Frames a region stays on after its last trigger.
+    pub hysteresis_frames: usize,
+}
+
+/// Every tunable of a shading-flow tracker.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Params {
+    /// Cues.
+    pub cues: Cues,
+    /// Cue stiffnesses.
+    pub gains: Gains,
+    /// Dynamics.
+    pub dynamics: DynamicsSettings,
+    /// Edges.
+    pub edges: EdgeSettings,
+    /// Flow.
+    pub flow: FlowSettings,
+    /// Shading.
+    pub shading: ShadingSettings,
+    /// Monitor.
+    pub monitor: MonitorSettings,
+}
+
+impl Default for Params {
+    /// All cues with the monitor; the reading's [C] values where it gives one.
+    fn default() -> Self {
+        Self {
+            cues: Cues {
+                edges: true,
+                flow: true,
+                shading: ShadingUse::Monitored,
+            },
+            gains: Gains {
+                edge: 12.0,
+                flow: 12.0,
+                shading: 6.0,
+                contact: 10.0,
+            },
+            dynamics: DynamicsSettings {
+                substeps: 10,
+                damping_frames: 0.25,
+                density: 1000.0,
+                armature: 1e-9,
+                joint_limits: true,
+            },
+            edges: EdgeSettings {
+                canny_sigma_px: 1.2,
+                canny_low: 0.02,
+                canny_high: 0.05,
+                search_px: 12.0,
+                orientation_tolerance_deg: 30.0,
+                stride_px: 3,
+            },
+            flow: FlowSettings {
+                window_radius: 3,
+                levels: 3,
+                band_px: 4,
+                min_gradient: 0.02,
+                stride_px: 2,
+                max_samples_per_link: 48,
+            },
+            shading: ShadingSettings {
+                alpha: 0.3,
+                min_cos: 0.1,
+                residual_gate: 0.15,
+            },
+            monitor: MonitorSettings {
+                intensity_change: 0.03,
+                lk_residual: 0.01,
+                hysteresis_frames: 2,
+            },
+        }
+    }
+}
+
+impl Params {
+    /// Refuses an invalid set, naming the field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let c = &self.cues;
+        ParamError::check(
+            c.edges || c.flow || c.shading != ShadingUse::Off,
+            "cues",
+            format!("{c:?}"),
+            "switch on at least one cue (edges, flow or shading)",
+        )?;
+        let g = &self.gains;
+        for (field, v) in [
+            ("gains.edge", g.edge),
+            ("gains.flow", g.flow),
+            ("gains.shading", g.shading),
+            ("gains.contact", g.contact),
+        ] {
+            ParamError::within(field, v, 0.0, 100.0)?;
+        }
+        let d = &self.dynamics;
+        ParamError::check(
+            (1..=1000).contains(&d.substeps),
+            "dynamics.substeps",
+            d.substeps,
+            "use 1 to 1000 substeps per frame",
+        )?;
+        ParamError::positive("dynamics.damping_frames", d.damping_frames)?;
+        ParamError::positive("dynamics.density", d.density)?;
+        ParamError::positive("dynamics.armature", d.armature)?;
+        let e = &self.edges;
+        ParamError::positive("edges.canny_sigma_px", e.canny_sigma_px)?;
+        ParamError::positive("edges.canny_low", e.canny_low)?;
+        ParamError::check(
+            e.canny_high.is_finite() && e.canny_high >= e.canny_low,
+            "edges.canny_high",
+            e.canny_high,
+            "use a finite value at least edges.canny_low",
+        )?;
+        ParamError::positive("edges.search_px", e.search_px)?;
+        ParamError::within(
+            "edges.orientation_tolerance_deg",
+            e.orientation_tolerance_deg,
+            0.0,
+            90.0,
+        )?;
+        ParamError::at_least("edges.stride_px", e.stride_px, 1)?;
+        let f = &self.flow;
+        ParamError::check(
+            (1..=15).contains(&f.window_radius),
+            "flow.window_radius",
+            f.window_radius,
+            "use a radius of 1 to 15 px",
+        )?;
+        ParamError::check(
+            (1..=6).contains(&f.levels),
+            "flow.levels",
+            f.levels,
+            "use 1 to 6 pyramid levels",
+        )?;
+        ParamError::non_negative("flow.min_gradient", f.min_gradient)?;
+        ParamError::at_least("flow.stride_px", f.stride_px, 1)?;
+        ParamError::at_least("flow.max_samples_per_link", f.max_samples_per_link, 1)?;
+        let s = &self.shading;
+        ParamError::check(
+            s.alpha.is_finite() && s.alpha >= 0.0 && s.alpha < 1.0,
+            "shading.alpha",
+            s.alpha,
+            "use 0 <= alpha < 1 (alpha * dt >= 1 oscillates; dt is one frame)",
+        )?;
+        ParamError::within("shading.min_cos", s.min_cos, 0.0, 1.0)?;
+        ParamError::positive("shading.residual_gate", s.residual_gate)?;
+        let m = &self.monitor;
+        ParamError::positive("monitor.intensity_change", m.intensity_change)?;
+        ParamError::positive("monitor.lk_residual", m.lk_residual)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,289 @@
+//! The model's own view of itself: the hand at the current estimate rendered (z-buffered,
+//! depth and link labels, with artrack's renderer) into the tracker's own buffers, and the
+//! samples the cues use, each fixed to the link that produced it:
+//!
+//! * **contour samples** (eq. 1's model side): body pixels on the projected occluding contour
+//!   (a 4-neighbour is background or a farther surface of another link), one every
+//!   `stride` contour pixels per link, with the outward image normal;
+//! * **interior samples** (eq. 2 and eq. 9): body pixels at least `band` pixels inside their
+//!   segment in each axis direction (so away from silhouettes and internal occlusion edges),
+//!   on a `stride` grid, with the surface normal of the model shape (the gradient of the
+//!   shape's signed distance, [`kinematics::ShapeKind::signed_distance`]).
+//!
+//! Only the tracker's model is rendered: never the sequence's label or normal buffers (the
+//! observation does not carry them). Occluded links get no samples, so no forces; they move
+//! with their parents (seed 001, sec. 3.1).
+
+use kinematics::{Camera, Model, Poses, Shape};
+use nalgebra::{Point3, Vector2, Vector3};
+use render::{BodyMeshes, Instance, LINK_LABEL_BASE, OBJECT_LABEL_BASE, Renderer, Tessellation};
+use vision::{DepthImage, LabelImage};
+
+/// A point on the model's occluding contour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContourSample {
+    /// Link index.
+    pub link: usize,
+    /// The surface point, link frame.
+    pub point_in_link: Point3<f64>,
+    /// Outward unit normal of the contour in the image.
+    pub normal_px: Vector2<f64>,
+}
+
+/// A visible point inside a projected segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InteriorSample {
+    /// Link index.
+    pub link: usize,
+    /// The surface point, link frame.
+    pub point_in_link: Point3<f64>,
+    /// Unit outward surface normal, link frame.
+    pub normal_in_link: Vector3<f64>,
+    /// Pixel where it was seen (x, y).
+    pub pixel: [f64; 2],
+    /// Monitor region (link, palm split into four quadrants).
+    pub region: usize,
+}
+
+/// Samples of one rendered estimate.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModelView {
+    /// Contour samples.
+    pub contour: Vec<ContourSample>,
+    /// Interior samples.
+    pub interior: Vec<InteriorSample>,
+    /// Pixel bounds of the body (x0, y0, x1, y1), inclusive; `None` when it is not in view.
+    pub bounds: Option<[usize; 4]>,
+}
+
+/// Renders the model and extracts samples; keep one per tracker (buffers are reused).
+pub struct SegmentRenderer {
+    body: BodyMeshes,
+    renderer: Renderer,
+    instances: Vec<Instance>,
+}
+
+/// How samples are taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sampling {
+    /// Contour stride (contour pixels).
+    pub contour_stride: usize,
+    /// Interior grid step (px).
+    pub interior_stride: usize,
+    /// Interior band (px).
+    pub band_px: usize,
+    /// Interior samples kept per link at most.
+    pub max_interior_per_link: usize,
+}
+
+/// Depth step (m) above which a neighbour of another link counts as behind.
+const OCCLUSION_STEP_M: f32 = 0.004;
+
+impl SegmentRenderer {
+    /// Tessellates the model once.
+    pub fn new(model: &Model) -> Self {
+        Self {
+            body: BodyMeshes::new(model, &Tessellation::default()),
+            renderer: Renderer::new(1, 1),
+            instances: Vec::new(),
+        }
+    }
+
+    /// Renders `model` at `poses` in `camera` and samples it.
+    pub fn view(
+        &mut self,
+        model: &Model,
+        poses: &Poses,
+        camera: &Camera,
+        sampling: &Sampling,
+    ) -> ModelView {
+        self.instances.clear();
+        self.body.instances(model, poses, &mut self.instances);
+        let (depth, labels) = self.renderer.render_depth_labels(camera, &self.instances);
+        let mut view = ModelView {
+            bounds: body_bounds(labels),
+            ..ModelView::default()
+        };
+        let Some(bounds) = view.bounds else {
+            return view;
+        };
+        let grid = Grid {
+            depth,
+            labels,
+            camera,
+            poses,
+        };
+        view.contour = contour_samples(&grid, bounds, sampling.contour_stride.max(1));
+        view.interior = interior_samples(model, &grid, bounds, sampling);
+        view
+    }
+}
+
+/// The rendered buffers and what turns a pixel into a link-frame point.
+struct Grid<'a> {
+    depth: &'a DepthImage,
+    labels: &'a LabelImage,
+    camera: &'a Camera,
+    poses: &'a Poses,
+}
+
+impl Grid<'_> {
+    fn link_at(&self, x: i64, y: i64) -> Option<usize> {
+        let label = *self.labels.get(x, y)?;
+        (LINK_LABEL_BASE..OBJECT_LABEL_BASE)
+            .contains(&label)
+            .then(|| usize::from(label - LINK_LABEL_BASE))
+    }
+
+    fn point_in_link(&self, link: usize, x: usize, y: usize) -> Point3<f64> {
+        let z = f64::from(*self.depth.at(x, y));
+        let in_camera = self.camera.backproject(x as f64, y as f64, z);
+        let world = self.camera.world_from_camera() * in_camera;
+        self.poses.world_from_link(kinematics::LinkId(link)).inverse() * world
+    }
+
+    /// Whether the neighbour at (nx, ny) is outside the segment of `link` at (x, y) for the
+    /// contour: background, or another link farther away.
+    fn outside(&self, link: usize, x: usize, y: usize, nx: i64, ny: i64) -> bool {
+        match self.link_at(nx, ny) {
+            None => true,
+            Some(other) if other == link => false,
+            Some(_) => {
+                let here = *self.depth.at(x, y);
+                let there = self.depth.get(nx, ny).copied().unwrap_or(f32::INFINITY);
+                there > here + OCCLUSION_STEP_M
+            }
+        }
+    }
+}
+
+fn body_bounds(labels: &LabelImage) -> Option<[usize; 4]> {
+    let (w, h) = labels.size();
+    let mut b = [usize::MAX, usize::MAX, 0, 0];
+    for y in 0..h {
+        for (x, &l) in labels.row(y).iter().enumerate() {
+            if (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&l) {
+                b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+            }
+        }
+    }
+    (b[0] <= b[2] && b[2] < w).then_some(b)
+}
+
+const NEIGHBOURS_4: [(i64, i64); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
+
+fn contour_samples(grid: &Grid, bounds: [usize; 4], stride: usize) -> Vec<ContourSample> {
+    let mut out = Vec::new();
+    let mut count_per_link: Vec<usize> = Vec::new();
+    for y in bounds[1]..=bounds[3] {
+        for x in bounds[0]..=bounds[2] {
+            let Some(link) = grid.link_at(x as i64, y as i64) else {
+                continue;
+            };
+            let mut normal = Vector2::zeros();
+            for (dx, dy) in NEIGHBOURS_4 {
+                if grid.outside(link, x, y, x as i64 + dx, y as i64 + dy) {
+                    normal += Vector2::new(dx as f64, dy as f64);
+                }
+            }
+            if normal == Vector2::zeros() {
+                continue;
+            }
+            if count_per_link.len() <= link {
+                count_per_link.resize(link + 1, 0);
+            }
+            count_per_link[link] += 1;
+            if count_per_link[link] % stride != 0 {
+                continue;
+            }
+            out.push(ContourSample {
+                link,
+                point_in_link: grid.point_in_link(link, x, y),
+                normal_px: normal.normalize(),
+            });
+        }
+    }
+    out
+}
+
+fn interior_samples(
+    model: &Model,
+    grid: &Grid,
+    bounds: [usize; 4],
+    sampling: &Sampling,
+) -> Vec<InteriorSample> {
+    let step = sampling.interior_stride.max(1);
+    let band = sampling.band_px as i64;
+    let mut per_link: Vec<Vec<InteriorSample>> = vec![Vec::new(); model.links().len()];
+    let y0 = bounds[1].div_ceil(step) * step;
+    let x0 = bounds[0].div_ceil(step) * step;
+    for y in (y0..=bounds[3]).step_by(step) {
+        for x in (x0..=bounds[2]).step_by(step) {
+            let Some(link) = grid.link_at(x as i64, y as i64) else {
+                continue;
+            };
+            let inside = NEIGHBOURS_4.iter().all(|(dx, dy)| {
+                (1..=band).all(|r| {
+                    grid.link_at(x as i64 + dx * r, y as i64 + dy * r) == Some(link)
+                })
+            });
+            if !inside {
+                continue;
+            }
+            let point_in_link = grid.point_in_link(link, x, y);
+            let Some(normal_in_link) = surface_normal(&model.links()[link].visuals, &point_in_link)
+            else {
+                continue;
+            };
+            per_link[link].push(InteriorSample {
+                link,
+                point_in_link,
+                normal_in_link,
+                pixel: [x as f64, y as f64],
+                region: region_of(link, &point_in_link),
+            });
+        }
+    }
+    per_link
+        .into_iter()
+        .flat_map(|s| thin(s, sampling.max_interior_per_link))
+        .collect()
+}
+
+/// At most `max` of `samples`, evenly spread over their order.
+fn thin<T: Copy>(samples: Vec<T>, max: usize) -> Vec<T> {
+    if samples.len() <= max {
+        return samples;
+    }
+    let n = samples.len();
+    (0..max).map(|i| samples[i * n / max]).collect()
+}
+
+/// Monitor region: one per link, the palm (the root, link 0) in four quadrants of its frame.
+pub fn region_of(link: usize, point_in_link: &Point3<f64>) -> usize {
+    if link == 0 {
+        usize::from(point_in_link.x > 0.0) + 2 * usize::from(point_in_link.y > 0.0)
+    } else {
+        link + 3
+    }
+}
+
+/// The outward normal (link frame) of the visual shape nearest to `p`: the central-difference
+/// gradient of its signed distance.
+fn surface_normal(visuals: &[Shape], p: &Point3<f64>) -> Option<Vector3<f64>> {
+    let (shape, local) = visuals
+        .iter()
+        .map(|s| (s, s.link_from_shape.inverse() * p))
+        .min_by(|a, b| {
+            let da = a.0.kind.signed_distance(&a.1).abs();
+            let db = b.0.kind.signed_distance(&b.1).abs();
+            da.total_cmp(&db)
+        })?;
+    let h = 1e-4;
+    let d = |v: Vector3<f64>| {
+        shape.kind.signed_distance(&(local + v * h)) - shape.kind.signed_distance(&(local - v * h))
+    };
+    let g = Vector3::new(d(Vector3::x()), d(Vector3::y()), d(Vector3::z()));
+    let n = shape.link_from_shape.rotation * g;
+    (n.norm() > 1e-9).then(|| n.normalize())
+}

@@ -1,0 +1,145 @@
+//! The generalized shading-flow constraint (seed 001, sec. 4) for a Lambertian surface under
+//! one directional light.
+//!
+//! Constraint at a model surface point: `C(q, t) = I(pi(X(q)), t) - L(n(q))`. Baumgarte
+//! (eq. 5): `C' + alpha C = 0`; expanded (eq. 6 [R], eq. 9):
+//! `grad I . (J_p J q') + I_t - L_q q' + alpha (I - L) = 0`. `L_t = 0`: the light is fixed
+//! and normals depend on q only.
+//!
+//! Discretised over one frame (dt = 1 frame) as the reading's [C] "warped" form, so that
+//! motions of more than a pixel stay exact: `C_{k+1}(q) = (1 - alpha) C_k(q_k)`, i.e. the
+//! residual of a sample is
+//!
+//! `r(q) = [I_{k+1}(pi(X(q))) - L(n(q))] - (1 - alpha) [I_k(pi(X(q_k))) - L(n(q_k))]`.
+//!
+//! Its two limiting cases (the paper's, tested on rendered images): with ambient light only
+//! `L` is constant and `C_k = 0`, so `r = I_{k+1}(x(q)) - I_k(x(q_k))`, brightness constancy;
+//! without motion (`I_{k+1} = I_k`, `q = q_k`) `r = alpha C_k`, the static shading constraint.
+//!
+//! Lambertian [R] with the renderer's ambient term: `L(n) = c + max(0, b . n)` with
+//! `b = rho E l` (albedo times irradiance times the unit direction towards the light) and
+//! `c = rho a`. `L_q q' = (n x b) . w_k` where lit (`w_k` the link's angular velocity).
+//!
+//! Forces [R] (the paper only says "integrated"): minimising `1/2 sum r^2` gives the point
+//! force `-r J_p^T grad I^T` (normal flow) and the torque `r (n x b)` on the sample's link.
+//! Difference from the reading: both are scaled Gauss-Newton style, `-r grad I / |grad I|^2`
+//! (pixels) and `r (n x b) / |n x b|^2` (radians), so that they are displacements on the same
+//! scale as the edge and flow cues ([`crate::projection`]); a small regulariser keeps flat
+//! patches (`grad I ~ 0`, the palm's faces) from asking for huge displacements: they get the
+//! torque only, as the reading says.
+//!
+//! Where the light comes from: neither the observation nor the camera carries the scene's
+//! light, so [`Lambertian::fit`] estimates `c` and `b` from the first frame at the known
+//! initial pose (the protocol hands the tracker that pose; the paper fits its model to the
+//! first images the same way, sec. 2), by least squares on the model's own normals at its
+//! visible interior samples, refit on the lit ones with outliers (cast shadows) removed. No
+//! truth buffer is read.
+
+use nalgebra::{Matrix4, Vector3, Vector4};
+
+/// Regulariser of `|grad I|^2` ((linear intensity per px)^2).
+pub const GRADIENT_FLOOR_SQ: f64 = 0.01 * 0.01;
+/// Regulariser of `|n x b|^2`.
+pub const TORQUE_FLOOR_SQ: f64 = 0.05 * 0.05;
+
+/// `L(n) = c + max(0, b . n)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lambertian {
+    /// Ambient term `c = rho a`.
+    pub ambient: f64,
+    /// `b = rho E l` (world frame, towards the light).
+    pub light: Vector3<f64>,
+}
+
+impl Lambertian {
+    /// Predicted intensity of a surface with world normal `n`.
+    pub fn intensity(&self, n: &Vector3<f64>) -> f64 {
+        self.ambient + self.light.dot(n).max(0.0)
+    }
+
+    /// Cosine between `n` and the light direction (0 without a directional term).
+    pub fn cosine(&self, n: &Vector3<f64>) -> f64 {
+        let b = self.light.norm();
+        if b > 0.0 { self.light.dot(n) / b } else { 0.0 }
+    }
+
+    /// Least-squares fit of `(c, b)` to `(normal, intensity)` pairs (module docs): a linear
+    /// fit on all, then three refits on the samples lit by the previous fit (`b . n > 0.1
+    /// |b|`, and the unlit ones for `c`) with residuals under 3 median absolute deviations.
+    /// `None` when fewer than 8 samples remain or the fit is singular.
+    pub fn fit(samples: &[(Vector3<f64>, f64)]) -> Option<Self> {
+        let mut fit = linear_fit(samples.iter().map(|(n, i)| (n, *i, true)))?;
+        for _ in 0..3 {
+            let residuals: Vec<f64> = samples
+                .iter()
+                .map(|(n, i)| (i - fit.intensity(n)).abs())
+                .collect();
+            let mad = median(&residuals).max(1e-3);
+            let b = fit.light.norm();
+            let kept = samples.iter().zip(&residuals).filter(|(_, r)| **r < 3.0 * mad);
+            let next = linear_fit(kept.map(|((n, i), _)| (n, *i, fit.light.dot(n) > 0.1 * b)));
+            match next {
+                Some(f) => fit = f,
+                None => break,
+            }
+        }
+        Some(fit)
+    }
+
+    /// The residual `r` of a sample now seen with intensity `observed` and normal `n`,
+    /// whose previous constraint value was `previous_c`, under Baumgarte `alpha`.
+    pub fn residual(&self, observed: f64, n: &Vector3<f64>, previous_c: f64, alpha: f64) -> f64 {
+        observed - self.intensity(n) - (1.0 - alpha) * previous_c
+    }
+
+    /// The rotation (rad, world) that reduces `r` on a surface with normal `n`:
+    /// `r (n x b) / (|n x b|^2 + floor)`; zero where unlit.
+    pub fn rotation_step(&self, n: &Vector3<f64>, r: f64) -> Vector3<f64> {
+        if self.light.dot(n) <= 0.0 {
+            return Vector3::zeros();
+        }
+        let axis = n.cross(&self.light);
+        axis * (r / (axis.norm_squared() + TORQUE_FLOOR_SQ))
+    }
+}
+
+/// The image displacement (px) that reduces `r` given the image gradient:
+/// `-r grad I / (|grad I|^2 + floor)`.
+pub fn normal_flow_step(gradient: [f64; 2], r: f64) -> [f64; 2] {
+    let g2 = gradient[0] * gradient[0] + gradient[1] * gradient[1] + GRADIENT_FLOOR_SQ;
+    [-r * gradient[0] / g2, -r * gradient[1] / g2]
+}
+
+/// Least squares of `i = c + b . n` (lit samples) and `i = c` (unlit).
+fn linear_fit<'a>(
+    samples: impl Iterator<Item = (&'a Vector3<f64>, f64, bool)>,
+) -> Option<Lambertian> {
+    let mut ata = Matrix4::zeros();
+    let mut atb = Vector4::zeros();
+    let mut count = 0;
+    for (n, i, lit) in samples {
+        let row = if lit {
+            Vector4::new(1.0, n.x, n.y, n.z)
+        } else {
+            Vector4::new(1.0, 0.0, 0.0, 0.0)
+        };
+        ata += row * row.transpose();
+        atb += row * i;
+        count += 1;
+    }
+    if count < 8 {
+        return None;
+    }
+    // a tiny ridge keeps a light direction that no sample constrains at zero
+    let x = (ata + Matrix4::identity() * 1e-9).cholesky()?.solve(&atb);
+    x.iter().all(|v| v.is_finite()).then(|| Lambertian {
+        ambient: x[0],
+        light: Vector3::new(x[1], x[2], x[3]),
+    })
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}

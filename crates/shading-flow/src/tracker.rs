@@ -1,0 +1,524 @@
+//! The tracker: per frame, cue forces on the model's own samples, lifted to link wrenches,
+//! drive the forward dynamics for `substeps` semi-implicit steps of one frame in total (time
+//! is counted in frames); the carried velocity predicts the next frame (second order, sec. 1).
+//!
+//! Per frame k -> k + 1:
+//! 1. the model at `q_k` is rendered and sampled ([`crate::segments`]);
+//! 2. Canny edges of frame k + 1 and their distance transform ([`crate::edges`]);
+//! 3. Lucas-Kanade from frame k to k + 1 at the interior samples with a strong gradient,
+//!    started from the motion the carried velocity predicts; each tracked sample becomes a
+//!    target pixel; its force at a substep is the remaining displacement to the target
+//!    (at the first substep, without prediction, exactly the flow (u, v) of eq. 2);
+//! 4. the monitor ([`crate::monitor`]) picks the regions where the shading constraint
+//!    replaces Lucas-Kanade;
+//! 5. substeps: at the current state every sample is re-projected, each cue's 2-D forces are
+//!    turned into 3-D displacements ([`crate::projection`]), averaged per link and cue, and
+//!    applied as link wrenches `m_link * gain * mean` (shading's rotation step as the torque
+//!    `I_link * gain * mean`); capsule penalties are added; one ABA step with lock-and-merge
+//!    limits follows.
+
+use crate::contact::{Capsules, Penetration};
+use crate::edges::ObservedEdges;
+use crate::images::{FrameImages, INTENSITY_SIGMA_PX};
+use crate::monitor::{Monitor, RegionEvidence};
+use crate::params::{Params, ShadingUse};
+use crate::projection::{displacement_of_pixel_force, wrench_of_point_force};
+use crate::segments::{ContourSample, InteriorSample, ModelView, Sampling, SegmentRenderer};
+use crate::shading::{Lambertian, normal_flow_step};
+use kinematics::dynamics::inertia::join;
+use kinematics::dynamics::{ArticulatedBody, DynState, DynamicsParams, Loads};
+use kinematics::{Camera, LinkId, Model, Poses};
+use nalgebra::{Point3, Vector2, Vector3, Vector6};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use track_api::{Estimate, Observation, TrackError, Tracker, TrackerInit};
+use vision::filter::GaussianBlur;
+use vision::flow::{LkParams, track_points_with_guesses};
+
+/// The body models the family tracks.
+pub const BODIES: [&str; 1] = ["hand20"];
+
+/// A shading-flow tracker (one per run).
+pub struct ShadingFlowTracker {
+    params: Params,
+    run: Option<Run>,
+}
+
+impl ShadingFlowTracker {
+    /// An uninitialised tracker with validated `params`.
+    pub fn new(params: Params) -> Self {
+        Self { params, run: None }
+    }
+}
+
+/// A Lucas-Kanade target: the sample and where frame k + 1 shows it.
+#[derive(Clone, Copy, Debug)]
+struct FlowTarget {
+    sample: InteriorSample,
+    target: [f64; 2],
+}
+
+/// A shading sample with its previous constraint value.
+#[derive(Clone, Copy, Debug)]
+struct ShadingSample {
+    sample: InteriorSample,
+    previous_c: f64,
+}
+
+/// Per-link sums of one cue.
+#[derive(Clone, Debug)]
+struct LinkSums {
+    wrench: Vec<Vector6<f64>>,
+    count: Vec<usize>,
+}
+
+impl LinkSums {
+    fn new(links: usize) -> Self {
+        Self {
+            wrench: vec![Vector6::zeros(); links],
+            count: vec![0; links],
+        }
+    }
+
+    fn clear(&mut self) {
+        self.wrench.fill(Vector6::zeros());
+        self.count.fill(0);
+    }
+
+    fn add(&mut self, link: usize, wrench: Vector6<f64>) {
+        self.wrench[link] += wrench;
+        self.count[link] += 1;
+    }
+
+    /// Adds `scale[link] * gain * mean` of every link into `out`.
+    fn apply_mean(&self, scale: &[f64], gain: f64, out: &mut [Vector6<f64>]) {
+        for (l, w) in out.iter_mut().enumerate() {
+            if self.count[l] > 0 {
+                *w += self.wrench[l] * (scale[l] * gain / self.count[l] as f64);
+            }
+        }
+    }
+}
+
+/// Everything a run keeps between frames.
+struct Run {
+    model: Arc<Model>,
+    body: ArticulatedBody,
+    camera: Arc<Camera>,
+    segments: SegmentRenderer,
+    edges: ObservedEdges,
+    blur: GaussianBlur,
+    capsules: Capsules,
+    monitor: Monitor,
+    state: DynState,
+    previous: Option<FrameImages>,
+    light: Option<Lambertian>,
+    masses: Vec<f64>,
+    rotational: Vec<f64>,
+    frame: usize,
+}
+
+impl Tracker for ShadingFlowTracker {
+    fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
+        let name = init.model.name();
+        if !BODIES.contains(&name) {
+            return Err(TrackError::Unsupported(format!(
+                "shading_flow tracks {}, not \"{name}\"",
+                BODIES.join(", ")
+            )));
+        }
+        let q0 = init.initial_state.as_ref().ok_or_else(|| {
+            TrackError::Unsupported("shading_flow starts from a known pose: no initial state".into())
+        })?;
+        let camera = init
+            .cameras
+            .first()
+            .cloned()
+            .ok_or_else(|| TrackError::Unsupported("shading_flow needs one camera".into()))?;
+        let d = &self.params.dynamics;
+        let body = ArticulatedBody::new(
+            Arc::clone(&init.model),
+            DynamicsParams {
+                density: d.density,
+                armature: d.armature,
+                damping_time: d.damping_frames,
+            },
+        )
+        .map_err(|e| TrackError::Unsupported(e.to_string()))?;
+        let state = body
+            .at_rest(q0)
+            .map_err(|e| TrackError::Unsupported(e.to_string()))?;
+        let masses = body.inertials().iter().map(|i| i.mass).collect();
+        let rotational = body.inertials().iter().map(|i| i.inertia.trace() / 3.0).collect();
+        self.run = Some(Run {
+            segments: SegmentRenderer::new(&init.model),
+            edges: ObservedEdges::new(&self.params.edges),
+            blur: GaussianBlur::new(INTENSITY_SIGMA_PX),
+            capsules: Capsules::of_model(&init.model),
+            monitor: Monitor::new(self.params.monitor),
+            model: Arc::clone(&init.model),
+            body,
+            camera,
+            state,
+            previous: None,
+            light: None,
+            masses,
+            rotational,
+            frame: 0,
+        });
+        Ok(())
+    }
+
+    fn track(&mut self, observation: &Observation) -> Result<Estimate, TrackError> {
+        let params = self.params;
+        let run = self
+            .run
+            .as_mut()
+            .ok_or_else(|| TrackError::Other("track before init".into()))?;
+        let view = observation
+            .views
+            .first()
+            .ok_or_else(|| TrackError::MissingInput(track_api::Inputs::COLOUR))?;
+        let images = FrameImages::of_view(view, &run.blur, params.flow.levels)?;
+        let matched = match run.previous.take() {
+            None => {
+                run.light = run.fit_light(&params, &images);
+                0.0
+            }
+            Some(previous) => {
+                let before = run.state.clone();
+                let matched = run.track_frame(&params, &previous, &images);
+                if matched.is_err() || run.state.q.iter().chain(&run.state.v).any(|v| !v.is_finite()) {
+                    // keep the last good pose, at rest
+                    run.state = DynState {
+                        q: before.q,
+                        v: vec![0.0; before.v.len()],
+                    };
+                }
+                matched.unwrap_or(0.0)
+            }
+        };
+        run.previous = Some(images);
+        run.frame += 1;
+        Ok(Estimate {
+            state: Some(run.state.q.clone()),
+            confidence: matched.clamp(0.0, 1.0),
+            iterations: params.dynamics.substeps as u32,
+            ..Estimate::default()
+        })
+    }
+}
+
+impl Run {
+    fn sampling(params: &Params) -> Sampling {
+        Sampling {
+            contour_stride: params.edges.stride_px,
+            interior_stride: params.flow.stride_px,
+            band_px: params.flow.band_px,
+            max_interior_per_link: params.flow.max_samples_per_link,
+        }
+    }
+
+    fn poses(&self, q: &[f64]) -> Result<Poses, TrackError> {
+        self.model
+            .forward(q)
+            .map_err(|e| TrackError::Diverged(e.to_string()))
+    }
+
+    fn view_at(&mut self, params: &Params, poses: &Poses) -> ModelView {
+        let sampling = Self::sampling(params);
+        self.segments
+            .view(&self.model, poses, &self.camera, &sampling)
+    }
+
+    /// The light from the first frame at the known pose (see [`crate::shading`]).
+    fn fit_light(&mut self, params: &Params, images: &FrameImages) -> Option<Lambertian> {
+        if params.cues.shading == ShadingUse::Off {
+            return None;
+        }
+        let poses = self.poses(&self.state.q).ok()?;
+        let view = self.view_at(params, &poses);
+        let samples: Vec<(Vector3<f64>, f64)> = view
+            .interior
+            .iter()
+            .filter_map(|s| {
+                let n = normal_world(&poses, s);
+                images.sample(s.pixel).map(|i| (n, i))
+            })
+            .collect();
+        Lambertian::fit(&samples)
+    }
+
+    fn project(&self, poses: &Poses, link: usize, p: &Point3<f64>) -> Option<(Point3<f64>, [f64; 2])> {
+        let world = poses.world_from_link(LinkId(link)) * p;
+        let px = self.camera.project(&world)?;
+        Some((world, [px.x, px.y]))
+    }
+
+    /// Tracks one frame; returns the share of contour samples with an edge.
+    fn track_frame(
+        &mut self,
+        params: &Params,
+        previous: &FrameImages,
+        next: &FrameImages,
+    ) -> Result<f64, TrackError> {
+        let poses_k = self.poses(&self.state.q)?;
+        let view = self.view_at(params, &poses_k);
+        if params.cues.edges {
+            self.edges.detect(&next.grey);
+        }
+        let predicted = {
+            let tangent = self.body.tangent_velocity(&self.state);
+            let q = self.model.layout().integrate(&self.state.q, &tangent, 1.0);
+            self.poses(&q)?
+        };
+        let flow_targets = if params.cues.flow {
+            self.flow_targets(params, &view, &poses_k, &predicted, previous, next)
+        } else {
+            Vec::new()
+        };
+        let shading_on = self.shading_regions(params, &view, &poses_k, &predicted, previous, next, &flow_targets);
+        let flow_targets: Vec<FlowTarget> = flow_targets
+            .into_iter()
+            .filter(|t| !shading_on(t.sample.region))
+            .collect();
+        let shading_samples = match self.light {
+            Some(light) if params.cues.shading != ShadingUse::Off => view
+                .interior
+                .iter()
+                .filter(|s| shading_on(s.region))
+                .filter_map(|s| {
+                    let i = previous.sample(s.pixel)?;
+                    let n = normal_world(&poses_k, s);
+                    Some(ShadingSample {
+                        sample: *s,
+                        previous_c: i - light.intensity(&n),
+                    })
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        let contour = if params.cues.edges { view.contour.as_slice() } else { &[] };
+        self.integrate(params, contour, &flow_targets, &shading_samples, next)
+    }
+
+    fn flow_targets(
+        &self,
+        params: &Params,
+        view: &ModelView,
+        poses_k: &Poses,
+        predicted: &Poses,
+        previous: &FrameImages,
+        next: &FrameImages,
+    ) -> Vec<FlowTarget> {
+        let strong: Vec<&InteriorSample> = view
+            .interior
+            .iter()
+            .filter(|s| {
+                previous.gradient(s.pixel).is_some_and(|g| g[0].hypot(g[1]) > params.flow.min_gradient)
+            })
+            .collect();
+        let mut points = Vec::with_capacity(strong.len());
+        let mut guesses = Vec::with_capacity(strong.len());
+        for s in &strong {
+            let guess = self
+                .project(predicted, s.link, &s.point_in_link)
+                .map_or([0.0; 2], |(_, p)| [p[0] - s.pixel[0], p[1] - s.pixel[1]]);
+            points.push([s.pixel[0] as f32, s.pixel[1] as f32]);
+            guesses.push([guess[0] as f32, guess[1] as f32]);
+        }
+        let _ = poses_k;
+        let lk = LkParams {
+            window_radius: params.flow.window_radius,
+            levels: params.flow.levels,
+            max_iterations: 10,
+            epsilon_px: 0.03,
+            min_eigenvalue: 1e-6,
+        };
+        let flows = track_points_with_guesses(&previous.pyramid, &next.pyramid, &points, &guesses, &lk);
+        strong
+            .iter()
+            .zip(flows)
+            .filter(|(_, f)| f.is_valid())
+            .map(|(s, f)| FlowTarget {
+                sample: **s,
+                target: [s.pixel[0] + f64::from(f.flow[0]), s.pixel[1] + f64::from(f.flow[1])],
+            })
+            .collect()
+    }
+
+    /// The regions that use shading this frame, as a predicate.
+    #[allow(clippy::too_many_arguments)]
+    fn shading_regions(
+        &mut self,
+        params: &Params,
+        view: &ModelView,
+        poses_k: &Poses,
+        predicted: &Poses,
+        previous: &FrameImages,
+        next: &FrameImages,
+        flow_targets: &[FlowTarget],
+    ) -> impl Fn(usize) -> bool + use<> {
+        let _ = poses_k;
+        let mode = if self.light.is_some() { params.cues.shading } else { ShadingUse::Off };
+        if mode == ShadingUse::Monitored {
+            let mut evidence: BTreeMap<usize, RegionEvidence> = BTreeMap::new();
+            for s in &view.interior {
+                let (Some(i0), Some((_, p))) = (previous.sample(s.pixel), self.project(predicted, s.link, &s.point_in_link)) else {
+                    continue;
+                };
+                let Some(i1) = next.sample(p) else { continue };
+                let e = evidence.entry(s.region).or_default();
+                e.previous_sum += i0;
+                e.next_sum += i1;
+                e.count += 1;
+            }
+            for t in flow_targets {
+                let (Some(i0), Some(i1)) = (previous.sample(t.sample.pixel), next.sample(t.target)) else {
+                    continue;
+                };
+                let e = evidence.entry(t.sample.region).or_default();
+                e.lk_residual_sum += (i1 - i0).abs();
+                e.lk_count += 1;
+            }
+            self.monitor.update(self.frame, &evidence);
+        }
+        let monitor = self.monitor.clone();
+        let frame = self.frame;
+        move |region| match mode {
+            ShadingUse::Off => false,
+            ShadingUse::Everywhere => true,
+            ShadingUse::Monitored => monitor.is_on(region, frame),
+        }
+    }
+
+    /// The substeps of one frame.
+    fn integrate(
+        &mut self,
+        params: &Params,
+        contour: &[ContourSample],
+        flow: &[FlowTarget],
+        shading: &[ShadingSample],
+        next: &FrameImages,
+    ) -> Result<f64, TrackError> {
+        let links = self.model.links().len();
+        let mut edge_sums = LinkSums::new(links);
+        let mut flow_sums = LinkSums::new(links);
+        let mut shading_sums = LinkSums::new(links);
+        let mut torque_sums = LinkSums::new(links);
+        let mut loads = Loads::zero(&self.body);
+        let mut penetrations: Vec<Penetration> = Vec::new();
+        let dt = 1.0 / params.dynamics.substeps as f64;
+        let mut matched = 0usize;
+        for _ in 0..params.dynamics.substeps {
+            let poses = self.poses(&self.state.q)?;
+            for s in [&mut edge_sums, &mut flow_sums, &mut shading_sums, &mut torque_sums] {
+                s.clear();
+            }
+            matched = self.edge_forces(&poses, contour, &mut edge_sums);
+            self.flow_forces(&poses, flow, &mut flow_sums);
+            self.shading_forces(params, &poses, shading, next, &mut shading_sums, &mut torque_sums);
+            loads.clear();
+            let g = &params.gains;
+            edge_sums.apply_mean(&self.masses, g.edge, &mut loads.link_wrenches);
+            flow_sums.apply_mean(&self.masses, g.flow, &mut loads.link_wrenches);
+            shading_sums.apply_mean(&self.masses, g.shading, &mut loads.link_wrenches);
+            torque_sums.apply_mean(&self.rotational, g.shading, &mut loads.link_wrenches);
+            self.contact_forces(params, &poses, &mut penetrations, &mut loads);
+            let stepped = if params.dynamics.joint_limits {
+                self.body.step(&mut self.state, &loads, dt).map(|_| ())
+            } else {
+                self.body.step_free(&mut self.state, &loads, dt)
+            };
+            stepped.map_err(|e| TrackError::Diverged(e.to_string()))?;
+        }
+        Ok(if contour.is_empty() {
+            0.0
+        } else {
+            matched as f64 / contour.len() as f64
+        })
+    }
+
+    fn edge_forces(&self, poses: &Poses, contour: &[ContourSample], sums: &mut LinkSums) -> usize {
+        let mut matched = 0;
+        for s in contour {
+            let Some((world, p)) = self.project(poses, s.link, &s.point_in_link) else {
+                continue;
+            };
+            let Some(f) = self.edges.force(p, &s.normal_px) else {
+                continue;
+            };
+            matched += 1;
+            let d = displacement_of_pixel_force(&self.camera, &world, &f);
+            sums.add(s.link, wrench_of_point_force(&world, &d));
+        }
+        matched
+    }
+
+    fn flow_forces(&self, poses: &Poses, flow: &[FlowTarget], sums: &mut LinkSums) {
+        for t in flow {
+            let Some((world, p)) = self.project(poses, t.sample.link, &t.sample.point_in_link) else {
+                continue;
+            };
+            let f = Vector2::new(t.target[0] - p[0], t.target[1] - p[1]);
+            let d = displacement_of_pixel_force(&self.camera, &world, &f);
+            sums.add(t.sample.link, wrench_of_point_force(&world, &d));
+        }
+    }
+
+    fn shading_forces(
+        &self,
+        params: &Params,
+        poses: &Poses,
+        shading: &[ShadingSample],
+        next: &FrameImages,
+        point_sums: &mut LinkSums,
+        torque_sums: &mut LinkSums,
+    ) {
+        let Some(light) = self.light else { return };
+        for s in shading {
+            let Some((world, p)) = self.project(poses, s.sample.link, &s.sample.point_in_link) else {
+                continue;
+            };
+            let n = normal_world(poses, &s.sample);
+            if light.cosine(&n) < params.shading.min_cos {
+                continue;
+            }
+            let (Some(i), Some(g)) = (next.sample(p), next.gradient(p)) else {
+                continue;
+            };
+            let r = light.residual(i, &n, s.previous_c, params.shading.alpha);
+            if r.abs() > params.shading.residual_gate {
+                continue;
+            }
+            let step = normal_flow_step(g, r);
+            let d = displacement_of_pixel_force(&self.camera, &world, &Vector2::new(step[0], step[1]));
+            point_sums.add(s.sample.link, wrench_of_point_force(&world, &d));
+            torque_sums.add(s.sample.link, join(&Vector3::zeros(), &light.rotation_step(&n, r)));
+        }
+    }
+
+    fn contact_forces(
+        &self,
+        params: &Params,
+        poses: &Poses,
+        penetrations: &mut Vec<Penetration>,
+        loads: &mut Loads,
+    ) {
+        if params.gains.contact <= 0.0 {
+            return;
+        }
+        self.capsules.penetrations(poses, penetrations);
+        for p in penetrations.iter() {
+            let mass = self.masses[p.link_a].min(self.masses[p.link_b]);
+            let f = p.force_on_a(mass * params.gains.edge.max(params.gains.flow) * params.gains.contact);
+            loads.link_wrenches[p.link_a] += wrench_of_point_force(&p.point_a, &f);
+            loads.link_wrenches[p.link_b] += wrench_of_point_force(&p.point_b, &(-f));
+        }
+    }
+}
+
+/// A sample's world normal at `poses`.
+fn normal_world(poses: &Poses, s: &InteriorSample) -> Vector3<f64> {
+    poses.world_from_link(LinkId(s.link)).rotation * s.normal_in_link
+}

@@ -1,0 +1,8 @@
+//! Integration tests of the shading-flow family (one binary, several modules).
+
+mod conformance;
+mod contact;
+mod params;
+mod projection;
+mod shading;
+mod support;
