@@ -45,6 +45,9 @@ pub struct ArticulatedFrameError {
     pub keypoint_err_mm: Vec<f64>,
     /// Mean of `keypoint_err_mm` (MPJPE of this frame).
     pub keypoint_err_mm_mean: Option<f64>,
+    /// Mean error of the fingertip keypoints (names ending in `_tip`), millimetres; `None`
+    /// for a body without fingertips.
+    pub fingertip_err_mm_mean: Option<f64>,
     /// Palm / end-effector origin error (cm).
     pub palm_err_cm: Option<f64>,
     /// Forearm origin error (cm).
@@ -110,6 +113,14 @@ impl<'a> ArticulatedScorer<'a> {
             .map(|(e, t)| (e - t).norm() * 1000.0)
             .collect();
         out.keypoint_err_mm_mean = mean(&out.keypoint_err_mm);
+        let tips: Vec<f64> = model
+            .keypoints()
+            .iter()
+            .zip(&out.keypoint_err_mm)
+            .filter(|(k, _)| k.name.ends_with("_tip"))
+            .map(|(_, e)| *e)
+            .collect();
+        out.fingertip_err_mm_mean = mean(&tips);
         let link_err_cm = |link: Option<kinematics::LinkId>| {
             link.map(|l| {
                 let e = self.poses.world_from_link(l).translation.vector;

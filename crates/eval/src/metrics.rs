@@ -48,6 +48,9 @@ pub struct Metrics {
     /// 95th percentile of the per-frame MPJPE (mm).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub keypoint_err_mm_p95: Option<f64>,
+    /// Mean fingertip position error (mm; keypoints named `*_tip`), for hands.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fingertip_err_mm_mean: Option<f64>,
     /// Mean palm / end-effector position error (cm).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub palm_err_cm_mean: Option<f64>,
@@ -258,6 +261,7 @@ pub const CATALOGUE: &[MetricSpec] = &[
     spec("base_rotation_err_deg_mean", "deg", Smaller),
     spec("keypoint_err_mm_mean", "mm", Smaller),
     spec("keypoint_err_mm_p95", "mm", Smaller),
+    spec("fingertip_err_mm_mean", "mm", Smaller),
     spec("palm_err_cm_mean", "cm", Smaller),
     spec("palm_err_cm_p95", "cm", Smaller),
     spec("palm_err_cm_rmse", "cm", Smaller),

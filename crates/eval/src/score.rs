@@ -329,6 +329,7 @@ impl Scorer {
         let keypoint = collect(|a| a.keypoint_err_mm_mean);
         m.keypoint_err_mm_mean = mean(&keypoint);
         m.keypoint_err_mm_p95 = percentile(&keypoint, 95.0);
+        m.fingertip_err_mm_mean = mean(&collect(|a| a.fingertip_err_mm_mean));
         let palm = collect(|a| a.palm_err_cm);
         m.palm_err_cm_mean = mean(&palm);
         m.palm_err_cm_p95 = percentile(&palm, 95.0);

@@ -60,9 +60,8 @@ impl Capsules {
         for (l, link) in model.links().iter().enumerate() {
             for shape in &link.visuals {
                 let (radius, length) = match shape.kind {
-                    ShapeKind::Cylinder { radius, length } | ShapeKind::Capsule { radius, length } => {
-                        (radius, length)
-                    }
+                    ShapeKind::Cylinder { radius, length }
+                    | ShapeKind::Capsule { radius, length } => (radius, length),
                     _ => continue,
                 };
                 let half = Point3::new(0.0, 0.0, length / 2.0);

@@ -19,6 +19,9 @@ use vision::distance::DistanceTransform;
 /// Canny edges of one frame and their distance transform.
 pub struct ObservedEdges {
     canny: Canny,
+    crop: GrayF32,
+    /// Full-image pixel of the crop's (0, 0).
+    origin: [usize; 2],
     edges: EdgeMap,
     distance: DistanceTransform,
     search_px: f64,
@@ -34,6 +37,8 @@ impl ObservedEdges {
                 low_threshold: settings.canny_low as f32,
                 high_threshold: settings.canny_high as f32,
             }),
+            crop: GrayF32::new(0, 0, 0.0),
+            origin: [0, 0],
             edges: EdgeMap::default(),
             distance: DistanceTransform::new(),
             search_px: settings.search_px,
@@ -41,9 +46,23 @@ impl ObservedEdges {
         }
     }
 
-    /// Detects the edges of `grey`.
-    pub fn detect(&mut self, grey: &GrayF32) {
-        self.canny.detect_into(grey, &mut self.edges);
+    /// Detects the edges of `grey` inside the full-image rectangle `bounds` (x0, y0, x1, y1,
+    /// inclusive) grown by the search distance: edges farther from the model cannot pair.
+    pub fn detect(&mut self, grey: &GrayF32, bounds: [usize; 4]) {
+        let (w, h) = grey.size();
+        if w == 0 || h == 0 {
+            self.crop = GrayF32::new(0, 0, 0.0);
+        } else {
+            let margin = self.search_px.ceil() as usize + 4;
+            let x0 = bounds[0].saturating_sub(margin);
+            let y0 = bounds[1].saturating_sub(margin);
+            let x1 = (bounds[2] + margin).min(w - 1);
+            let y1 = (bounds[3] + margin).min(h - 1);
+            self.origin = [x0, y0];
+            let (cw, ch) = ((x1 + 1).saturating_sub(x0), (y1 + 1).saturating_sub(y0));
+            self.crop = GrayF32::from_fn(cw, ch, |x, y| *grey.at(x0 + x, y0 + y));
+        }
+        self.canny.detect_into(&self.crop, &mut self.edges);
         self.distance.compute_into(self.edges.mask());
     }
 
@@ -60,13 +79,17 @@ impl ObservedEdges {
     /// The 2-D edge force on a model contour point at pixel `p` with outward normal
     /// `normal`: the normal component of the displacement to its edge, if it has one.
     pub fn force(&self, p: [f64; 2], normal: &Vector2<f64>) -> Option<Vector2<f64>> {
-        let (x, y) = (p[0].round(), p[1].round());
+        let x = p[0].round() - self.origin[0] as f64;
+        let y = p[1].round() - self.origin[1] as f64;
         let (w, h) = self.distance.distance().size();
         if x < 0.0 || y < 0.0 || x >= w as f64 || y >= h as f64 {
             return None;
         }
         let (ex, ey) = self.distance.nearest_at(x as usize, y as usize)?;
-        let d = Vector2::new(ex as f64 - p[0], ey as f64 - p[1]);
+        let d = Vector2::new(
+            (ex + self.origin[0]) as f64 - p[0],
+            (ey + self.origin[1]) as f64 - p[1],
+        );
         if d.norm() > self.search_px {
             return None;
         }

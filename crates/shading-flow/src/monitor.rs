@@ -73,7 +73,9 @@ impl Monitor {
 
     /// Whether `region` uses shading at `frame`.
     pub fn is_on(&self, region: usize, frame: usize) -> bool {
-        self.on_until.get(&region).is_some_and(|&until| frame <= until)
+        self.on_until
+            .get(&region)
+            .is_some_and(|&until| frame <= until)
     }
 
     /// Regions on at `frame`.

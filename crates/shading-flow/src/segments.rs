@@ -139,7 +139,10 @@ impl Grid<'_> {
         let z = f64::from(*self.depth.at(x, y));
         let in_camera = self.camera.backproject(x as f64, y as f64, z);
         let world = self.camera.world_from_camera() * in_camera;
-        self.poses.world_from_link(kinematics::LinkId(link)).inverse() * world
+        self.poses
+            .world_from_link(kinematics::LinkId(link))
+            .inverse()
+            * world
     }
 
     /// Whether the neighbour at (nx, ny) is outside the segment of `link` at (x, y) for the
@@ -223,9 +226,7 @@ fn interior_samples(
                 continue;
             };
             let inside = NEIGHBOURS_4.iter().all(|(dx, dy)| {
-                (1..=band).all(|r| {
-                    grid.link_at(x as i64 + dx * r, y as i64 + dy * r) == Some(link)
-                })
+                (1..=band).all(|r| grid.link_at(x as i64 + dx * r, y as i64 + dy * r) == Some(link))
             });
             if !inside {
                 continue;

@@ -76,7 +76,10 @@ impl Lambertian {
                 .collect();
             let mad = median(&residuals).max(1e-3);
             let b = fit.light.norm();
-            let kept = samples.iter().zip(&residuals).filter(|(_, r)| **r < 3.0 * mad);
+            let kept = samples
+                .iter()
+                .zip(&residuals)
+                .filter(|(_, r)| **r < 3.0 * mad);
             let next = linear_fit(kept.map(|((n, i), _)| (n, *i, fit.light.dot(n) > 0.1 * b)));
             match next {
                 Some(f) => fit = f,

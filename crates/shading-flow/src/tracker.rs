@@ -128,7 +128,9 @@ impl Tracker for ShadingFlowTracker {
             )));
         }
         let q0 = init.initial_state.as_ref().ok_or_else(|| {
-            TrackError::Unsupported("shading_flow starts from a known pose: no initial state".into())
+            TrackError::Unsupported(
+                "shading_flow starts from a known pose: no initial state".into(),
+            )
         })?;
         let camera = init
             .cameras
@@ -149,7 +151,11 @@ impl Tracker for ShadingFlowTracker {
             .at_rest(q0)
             .map_err(|e| TrackError::Unsupported(e.to_string()))?;
         let masses = body.inertials().iter().map(|i| i.mass).collect();
-        let rotational = body.inertials().iter().map(|i| i.inertia.trace() / 3.0).collect();
+        let rotational = body
+            .inertials()
+            .iter()
+            .map(|i| i.inertia.trace() / 3.0)
+            .collect();
         self.run = Some(Run {
             segments: SegmentRenderer::new(&init.model),
             edges: ObservedEdges::new(&self.params.edges),
@@ -188,7 +194,14 @@ impl Tracker for ShadingFlowTracker {
             Some(previous) => {
                 let before = run.state.clone();
                 let matched = run.track_frame(&params, &previous, &images);
-                if matched.is_err() || run.state.q.iter().chain(&run.state.v).any(|v| !v.is_finite()) {
+                if matched.is_err()
+                    || run
+                        .state
+                        .q
+                        .iter()
+                        .chain(&run.state.v)
+                        .any(|v| !v.is_finite())
+                {
                     // keep the last good pose, at rest
                     run.state = DynState {
                         q: before.q,
@@ -249,7 +262,12 @@ impl Run {
         Lambertian::fit(&samples)
     }
 
-    fn project(&self, poses: &Poses, link: usize, p: &Point3<f64>) -> Option<(Point3<f64>, [f64; 2])> {
+    fn project(
+        &self,
+        poses: &Poses,
+        link: usize,
+        p: &Point3<f64>,
+    ) -> Option<(Point3<f64>, [f64; 2])> {
         let world = poses.world_from_link(LinkId(link)) * p;
         let px = self.camera.project(&world)?;
         Some((world, [px.x, px.y]))
@@ -265,7 +283,11 @@ impl Run {
         let poses_k = self.poses(&self.state.q)?;
         let view = self.view_at(params, &poses_k);
         if params.cues.edges {
-            self.edges.detect(&next.grey);
+            let (w, h) = next.grey.size();
+            let bounds = view
+                .bounds
+                .unwrap_or([0, 0, w.saturating_sub(1), h.saturating_sub(1)]);
+            self.edges.detect(&next.grey, bounds);
         }
         let predicted = {
             let tangent = self.body.tangent_velocity(&self.state);
@@ -273,11 +295,12 @@ impl Run {
             self.poses(&q)?
         };
         let flow_targets = if params.cues.flow {
-            self.flow_targets(params, &view, &poses_k, &predicted, previous, next)
+            self.flow_targets(params, &view, &predicted, previous, next)
         } else {
             Vec::new()
         };
-        let shading_on = self.shading_regions(params, &view, &poses_k, &predicted, previous, next, &flow_targets);
+        let shading_on =
+            self.shading_regions(params, &view, &predicted, previous, next, &flow_targets);
         let flow_targets: Vec<FlowTarget> = flow_targets
             .into_iter()
             .filter(|t| !shading_on(t.sample.region))
@@ -298,7 +321,11 @@ impl Run {
                 .collect(),
             _ => Vec::new(),
         };
-        let contour = if params.cues.edges { view.contour.as_slice() } else { &[] };
+        let contour = if params.cues.edges {
+            view.contour.as_slice()
+        } else {
+            &[]
+        };
         self.integrate(params, contour, &flow_targets, &shading_samples, next)
     }
 
@@ -306,7 +333,6 @@ impl Run {
         &self,
         params: &Params,
         view: &ModelView,
-        poses_k: &Poses,
         predicted: &Poses,
         previous: &FrameImages,
         next: &FrameImages,
@@ -315,7 +341,9 @@ impl Run {
             .interior
             .iter()
             .filter(|s| {
-                previous.gradient(s.pixel).is_some_and(|g| g[0].hypot(g[1]) > params.flow.min_gradient)
+                previous
+                    .gradient(s.pixel)
+                    .is_some_and(|g| g[0].hypot(g[1]) > params.flow.min_gradient)
             })
             .collect();
         let mut points = Vec::with_capacity(strong.len());
@@ -327,7 +355,6 @@ impl Run {
             points.push([s.pixel[0] as f32, s.pixel[1] as f32]);
             guesses.push([guess[0] as f32, guess[1] as f32]);
         }
-        let _ = poses_k;
         let lk = LkParams {
             window_radius: params.flow.window_radius,
             levels: params.flow.levels,
@@ -335,36 +362,44 @@ impl Run {
             epsilon_px: 0.03,
             min_eigenvalue: 1e-6,
         };
-        let flows = track_points_with_guesses(&previous.pyramid, &next.pyramid, &points, &guesses, &lk);
+        let flows =
+            track_points_with_guesses(&previous.pyramid, &next.pyramid, &points, &guesses, &lk);
         strong
             .iter()
             .zip(flows)
             .filter(|(_, f)| f.is_valid())
             .map(|(s, f)| FlowTarget {
                 sample: **s,
-                target: [s.pixel[0] + f64::from(f.flow[0]), s.pixel[1] + f64::from(f.flow[1])],
+                target: [
+                    s.pixel[0] + f64::from(f.flow[0]),
+                    s.pixel[1] + f64::from(f.flow[1]),
+                ],
             })
             .collect()
     }
 
     /// The regions that use shading this frame, as a predicate.
-    #[allow(clippy::too_many_arguments)]
     fn shading_regions(
         &mut self,
         params: &Params,
         view: &ModelView,
-        poses_k: &Poses,
         predicted: &Poses,
         previous: &FrameImages,
         next: &FrameImages,
         flow_targets: &[FlowTarget],
     ) -> impl Fn(usize) -> bool + use<> {
-        let _ = poses_k;
-        let mode = if self.light.is_some() { params.cues.shading } else { ShadingUse::Off };
+        let mode = if self.light.is_some() {
+            params.cues.shading
+        } else {
+            ShadingUse::Off
+        };
         if mode == ShadingUse::Monitored {
             let mut evidence: BTreeMap<usize, RegionEvidence> = BTreeMap::new();
             for s in &view.interior {
-                let (Some(i0), Some((_, p))) = (previous.sample(s.pixel), self.project(predicted, s.link, &s.point_in_link)) else {
+                let (Some(i0), Some((_, p))) = (
+                    previous.sample(s.pixel),
+                    self.project(predicted, s.link, &s.point_in_link),
+                ) else {
                     continue;
                 };
                 let Some(i1) = next.sample(p) else { continue };
@@ -374,7 +409,8 @@ impl Run {
                 e.count += 1;
             }
             for t in flow_targets {
-                let (Some(i0), Some(i1)) = (previous.sample(t.sample.pixel), next.sample(t.target)) else {
+                let (Some(i0), Some(i1)) = (previous.sample(t.sample.pixel), next.sample(t.target))
+                else {
                     continue;
                 };
                 let e = evidence.entry(t.sample.region).or_default();
@@ -412,12 +448,24 @@ impl Run {
         let mut matched = 0usize;
         for _ in 0..params.dynamics.substeps {
             let poses = self.poses(&self.state.q)?;
-            for s in [&mut edge_sums, &mut flow_sums, &mut shading_sums, &mut torque_sums] {
+            for s in [
+                &mut edge_sums,
+                &mut flow_sums,
+                &mut shading_sums,
+                &mut torque_sums,
+            ] {
                 s.clear();
             }
             matched = self.edge_forces(&poses, contour, &mut edge_sums);
             self.flow_forces(&poses, flow, &mut flow_sums);
-            self.shading_forces(params, &poses, shading, next, &mut shading_sums, &mut torque_sums);
+            self.shading_forces(
+                params,
+                &poses,
+                shading,
+                next,
+                &mut shading_sums,
+                &mut torque_sums,
+            );
             loads.clear();
             let g = &params.gains;
             edge_sums.apply_mean(&self.masses, g.edge, &mut loads.link_wrenches);
@@ -457,7 +505,8 @@ impl Run {
 
     fn flow_forces(&self, poses: &Poses, flow: &[FlowTarget], sums: &mut LinkSums) {
         for t in flow {
-            let Some((world, p)) = self.project(poses, t.sample.link, &t.sample.point_in_link) else {
+            let Some((world, p)) = self.project(poses, t.sample.link, &t.sample.point_in_link)
+            else {
                 continue;
             };
             let f = Vector2::new(t.target[0] - p[0], t.target[1] - p[1]);
@@ -477,7 +526,8 @@ impl Run {
     ) {
         let Some(light) = self.light else { return };
         for s in shading {
-            let Some((world, p)) = self.project(poses, s.sample.link, &s.sample.point_in_link) else {
+            let Some((world, p)) = self.project(poses, s.sample.link, &s.sample.point_in_link)
+            else {
                 continue;
             };
             let n = normal_world(poses, &s.sample);
@@ -492,9 +542,13 @@ impl Run {
                 continue;
             }
             let step = normal_flow_step(g, r);
-            let d = displacement_of_pixel_force(&self.camera, &world, &Vector2::new(step[0], step[1]));
+            let d =
+                displacement_of_pixel_force(&self.camera, &world, &Vector2::new(step[0], step[1]));
             point_sums.add(s.sample.link, wrench_of_point_force(&world, &d));
-            torque_sums.add(s.sample.link, join(&Vector3::zeros(), &light.rotation_step(&n, r)));
+            torque_sums.add(
+                s.sample.link,
+                join(&Vector3::zeros(), &light.rotation_step(&n, r)),
+            );
         }
     }
 
@@ -511,7 +565,8 @@ impl Run {
         self.capsules.penetrations(poses, penetrations);
         for p in penetrations.iter() {
             let mass = self.masses[p.link_a].min(self.masses[p.link_b]);
-            let f = p.force_on_a(mass * params.gains.edge.max(params.gains.flow) * params.gains.contact);
+            let f = p
+                .force_on_a(mass * params.gains.edge.max(params.gains.flow) * params.gains.contact);
             loads.link_wrenches[p.link_a] += wrench_of_point_force(&p.point_a, &f);
             loads.link_wrenches[p.link_b] += wrench_of_point_force(&p.point_b, &(-f));
         }

@@ -16,17 +16,22 @@ fn every_variant_passes_the_conformance_kit() {
             if let Some(i) = model.layout().index_of("index_j3") {
                 q[i] += 0.03 * f as f64;
             }
-            rig.observe(f, f as f64 / 8.0, &q).unwrap_or_else(|e| panic!("{e}"))
+            rig.observe(f, f as f64 / 8.0, &q)
+                .unwrap_or_else(|e| panic!("{e}"))
         })
         .collect();
     let fixture = Fixture {
         init: rig.tracker_init(&q0, 8.0),
         frames,
     };
-    let variants = Variant::all_of(shading_flow::ShadingFlowFamily).unwrap_or_else(|e| panic!("{e}"));
+    let variants =
+        Variant::all_of(shading_flow::ShadingFlowFamily).unwrap_or_else(|e| panic!("{e}"));
     for variant in variants {
         let checked = check_variant(&variant, &fixture);
         assert_eq!(checked.frames, 3);
-        assert!(checked.refused_bodies.iter().any(|b| b == "hand27"), "{checked:?}");
+        assert!(
+            checked.refused_bodies.iter().any(|b| b == "hand27"),
+            "{checked:?}"
+        );
     }
 }

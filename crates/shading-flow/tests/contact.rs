@@ -17,7 +17,10 @@ fn squeezed() -> Vec<f64> {
     let mut q = start(&model);
     // index and middle turned towards each other about their abduction axes
     for (name, deg) in [("index_j1", -12.0), ("middle_j1", 12.0)] {
-        let i = model.layout().index_of(name).unwrap_or_else(|| panic!("{name}"));
+        let i = model
+            .layout()
+            .index_of(name)
+            .unwrap_or_else(|| panic!("{name}"));
         q[i] = f64::to_radians(deg);
     }
     q
@@ -27,14 +30,24 @@ fn squeezed() -> Vec<f64> {
 fn penalties_are_equal_opposite_and_separating() {
     let model = hand();
     let capsules = Capsules::of_model(&model);
-    assert!(capsules.pair_count() >= 90, "{} pairs", capsules.pair_count());
-    assert!(deepest(&capsules, &start(&model)).is_none(), "fingers apart at the start");
+    assert!(
+        capsules.pair_count() >= 90,
+        "{} pairs",
+        capsules.pair_count()
+    );
+    assert!(
+        deepest(&capsules, &start(&model)).is_none(),
+        "fingers apart at the start"
+    );
     let p = deepest(&capsules, &squeezed()).unwrap_or_else(|| panic!("squeezed fingers overlap"));
     assert!(p.depth > 1e-3, "{p:?}");
     let fa = p.force_on_a(1.0);
     // pushes a away from b
     assert!(fa.dot(&(p.point_b - p.point_a)) < 0.0 || fa.dot(&p.normal) < 0.0);
-    let (wa, wb) = (wrench_of_point_force(&p.point_a, &fa), wrench_of_point_force(&p.point_b, &(-fa)));
+    let (wa, wb) = (
+        wrench_of_point_force(&p.point_a, &fa),
+        wrench_of_point_force(&p.point_b, &(-fa)),
+    );
     assert!((wa + wb).rows(0, 3).norm() < 1e-12, "forces cancel");
 }
 
@@ -42,7 +55,10 @@ fn penalties_are_equal_opposite_and_separating() {
 fn the_penalty_separates_interpenetrating_fingers() {
     let model = hand();
     let capsules = Capsules::of_model(&model);
-    let params = DynamicsParams { damping_time: 0.3, ..DynamicsParams::default() };
+    let params = DynamicsParams {
+        damping_time: 0.3,
+        ..DynamicsParams::default()
+    };
     let body = ArticulatedBody::new(model, params).unwrap_or_else(|e| panic!("{e}"));
     let run = |with_contact: bool| {
         let mut state = body.at_rest(&squeezed()).unwrap_or_else(|e| panic!("{e}"));
@@ -59,11 +75,18 @@ fn the_penalty_separates_interpenetrating_fingers() {
                     loads.link_wrenches[p.link_b] += wrench_of_point_force(&p.point_b, &(-f));
                 }
             }
-            body.step(&mut state, &loads, 0.1).unwrap_or_else(|e| panic!("{e}"));
+            body.step(&mut state, &loads, 0.1)
+                .unwrap_or_else(|e| panic!("{e}"));
         }
         deepest(&capsules, &state.q).map_or(0.0, |p| p.depth)
     };
     let (without, with) = (run(false), run(true));
-    assert!(without > 1e-3, "without contact the overlap stays: {without}");
-    assert!(with < 0.25 * without, "with contact {with} vs without {without}");
+    assert!(
+        without > 1e-3,
+        "without contact the overlap stays: {without}"
+    );
+    assert!(
+        with < 0.25 * without,
+        "with contact {with} vs without {without}"
+    );
 }

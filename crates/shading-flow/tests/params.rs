@@ -27,20 +27,72 @@ fn invalid_parameters_are_refused_naming_the_field() {
     let cases: Vec<(Params, &str)> = vec![
         (
             Params {
-                cues: shading_flow::Cues { edges: false, flow: false, shading: ShadingUse::Off },
+                cues: shading_flow::Cues {
+                    edges: false,
+                    flow: false,
+                    shading: ShadingUse::Off,
+                },
                 ..base
             },
             "cues",
         ),
-        (Params { shading: shading_flow::params::ShadingSettings { alpha: 1.0, ..base.shading }, ..base }, "shading.alpha"),
-        (Params { dynamics: shading_flow::params::DynamicsSettings { substeps: 0, ..base.dynamics }, ..base }, "dynamics.substeps"),
-        (Params { gains: shading_flow::params::Gains { edge: f64::NAN, ..base.gains }, ..base }, "gains.edge"),
-        (Params { edges: shading_flow::params::EdgeSettings { canny_high: 0.001, ..base.edges }, ..base }, "edges.canny_high"),
-        (Params { flow: shading_flow::params::FlowSettings { window_radius: 0, ..base.flow }, ..base }, "flow.window_radius"),
+        (
+            Params {
+                shading: shading_flow::params::ShadingSettings {
+                    alpha: 1.0,
+                    ..base.shading
+                },
+                ..base
+            },
+            "shading.alpha",
+        ),
+        (
+            Params {
+                dynamics: shading_flow::params::DynamicsSettings {
+                    substeps: 0,
+                    ..base.dynamics
+                },
+                ..base
+            },
+            "dynamics.substeps",
+        ),
+        (
+            Params {
+                gains: shading_flow::params::Gains {
+                    edge: f64::NAN,
+                    ..base.gains
+                },
+                ..base
+            },
+            "gains.edge",
+        ),
+        (
+            Params {
+                edges: shading_flow::params::EdgeSettings {
+                    canny_high: 0.001,
+                    ..base.edges
+                },
+                ..base
+            },
+            "edges.canny_high",
+        ),
+        (
+            Params {
+                flow: shading_flow::params::FlowSettings {
+                    window_radius: 0,
+                    ..base.flow
+                },
+                ..base
+            },
+            "flow.window_radius",
+        ),
     ];
     for (params, field) in cases {
         let err = ShadingFlowFamily.validate(&params).err();
-        assert!(err.as_ref().is_some_and(|e| e.field == field), "{field}: {err:?}");
+        assert!(
+            err.as_ref().is_some_and(|e| e.field == field),
+            "{field}: {err:?}"
+        );
     }
     // as data: a misspelt field is refused by serde, naming it
     let variant = &Variant::all_of(ShadingFlowFamily).unwrap_or_else(|e| panic!("{e}"))[0];

@@ -84,9 +84,10 @@ fn ambient_light_and_pure_translation_give_brightness_constancy() {
         }))
     };
     let classical = |poses: &Poses| {
-        mean(s.iter().filter_map(|s| {
-            Some((i1.sample(pixel(poses, s))? - i0.sample(s.pixel)?).abs())
-        }))
+        mean(
+            s.iter()
+                .filter_map(|s| Some((i1.sample(pixel(poses, s))? - i0.sample(s.pixel)?).abs())),
+        )
     };
     let (g_true, c_true) = (generalized(&p1), classical(&p1));
     let g_wrong = generalized(&p0);
@@ -94,7 +95,10 @@ fn ambient_light_and_pure_translation_give_brightness_constancy() {
         (g_true - c_true).abs() < 0.1 * c_true.max(0.002),
         "generalized {g_true} vs brightness constancy {c_true}"
     );
-    assert!(g_true < 0.5 * g_wrong, "true pose {g_true}, unmoved pose {g_wrong}");
+    assert!(
+        g_true < 0.5 * g_wrong,
+        "true pose {g_true}, unmoved pose {g_wrong}"
+    );
 }
 
 #[test]
@@ -108,7 +112,10 @@ fn without_motion_the_constraint_is_the_static_shading_constraint() {
     // the light is recovered: the scene's light travels along (0, 1, -0.5)
     let towards = -Vector3::new(0.0, 1.0, -0.5).normalize();
     let cos = light.light.normalize().dot(&towards);
-    assert!(cos > 0.9, "fitted light {light:?}, cosine to the true direction {cos}");
+    assert!(
+        cos > 0.9,
+        "fitted light {light:?}, cosine to the true direction {cos}"
+    );
     // same image, same pose: r = alpha C, and C is small at the true pose
     let c: Vec<f64> = s
         .iter()
@@ -117,7 +124,11 @@ fn without_motion_the_constraint_is_the_static_shading_constraint() {
         .collect();
     let mut abs: Vec<f64> = c.iter().map(|v| v.abs()).collect();
     abs.sort_by(f64::total_cmp);
-    assert!(abs[abs.len() / 2] < 0.02, "median |C| {}", abs[abs.len() / 2]);
+    assert!(
+        abs[abs.len() / 2] < 0.02,
+        "median |C| {}",
+        abs[abs.len() / 2]
+    );
     for (s, cv) in s.iter().zip(&c).take(20) {
         let i = img.sample(s.pixel).unwrap_or_default();
         let r = light.residual(i, &normal(&p0, s), *cv, ALPHA);
