@@ -196,7 +196,7 @@ fn contour_samples(grid: &Grid, bounds: [usize; 4], stride: usize) -> Vec<Contou
                 count_per_link.resize(link + 1, 0);
             }
             count_per_link[link] += 1;
-            if count_per_link[link] % stride != 0 {
+            if !count_per_link[link].is_multiple_of(stride) {
                 continue;
             }
             out.push(ContourSample {

@@ -184,7 +184,7 @@ impl Tracker for ShadingFlowTracker {
         let view = observation
             .views
             .first()
-            .ok_or_else(|| TrackError::MissingInput(track_api::Inputs::COLOUR))?;
+            .ok_or(TrackError::MissingInput(track_api::Inputs::COLOUR))?;
         let images = FrameImages::of_view(view, &run.blur, params.flow.levels)?;
         let matched = match run.previous.take() {
             None => {
