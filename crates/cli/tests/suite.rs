@@ -223,8 +223,8 @@ fn list_json_describes_every_tracker_from_its_card() {
     let trackers = doc["trackers"].as_array().cloned().unwrap_or_default();
     assert_eq!(
         trackers.len(),
-        8,
-        "oracle, frozen and six published variants"
+        13,
+        "oracle, frozen and eleven published variants"
     );
     for t in &trackers {
         for key in [
