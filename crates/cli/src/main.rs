@@ -54,6 +54,12 @@ enum Command {
     Score(suite::ScoreArgs),
     /// Compare results with a baseline; exits non-zero on a regression beyond tolerance.
     Compare(suite::CompareArgs),
+    /// Join the result directories of `artrack run --shard I/N` into one results directory.
+    Merge(suite::MergeArgs),
+    /// The committed baseline: `artrack baseline update` rewrites results/baseline.json from a
+    /// run and prints which metrics moved.
+    #[command(subcommand)]
+    Baseline(suite::BaselineCommand),
     /// DigitEyes' 3D mouse: track the table-top hand of a scenario, map estimated and true
     /// states to the mouse pole and report the coupling between its controlled degrees of
     /// freedom over the four phases of the paper's sequence.
@@ -83,6 +89,8 @@ fn main() -> ExitCode {
         Command::List(args) => suite::list(args),
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
+        Command::Merge(args) => suite::merge(args),
+        Command::Baseline(cmd) => suite::baseline(cmd),
         Command::Mouse(args) => mouse::run(args),
         Command::Gestures(args) => gestures::run(args),
     };

@@ -41,6 +41,66 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Run only slice I of N of the planned (scenario, seed) groups (0 <= I < N), rendering
+    /// only the sequences that slice needs; join the N result directories with `artrack merge`.
+    /// For a Slurm array: `--shard $SLURM_ARRAY_TASK_ID/N`; a Kubernetes Indexed Job:
+    /// `--shard $JOB_COMPLETION_INDEX/N`.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    shard: Option<eval::Shard>,
+}
+
+/// `I/N` as a shard.
+fn parse_shard(text: &str) -> Result<eval::Shard, String> {
+    let fix = "give I/N with 0 <= I < N, e.g. 0/4";
+    let (i, n) = text
+        .split_once('/')
+        .ok_or_else(|| format!("`{text}` is not I/N: {fix}"))?;
+    let number = |v: &str| {
+        v.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("`{v}` in `{text}` is not a whole number: {fix}"))
+    };
+    let shard = eval::Shard {
+        index: number(i)?,
+        count: number(n)?,
+    };
+    if shard.count == 0 || shard.index >= shard.count {
+        return Err(format!("`{text}` is out of range: {fix}"));
+    }
+    Ok(shard)
+}
+
+/// `artrack merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The --out directories of `artrack run --shard I/N`, one per shard (any order).
+    #[arg(required = true)]
+    shards: Vec<PathBuf>,
+    /// Where the merged results.json, frames.csv and report go.
+    #[arg(long, default_value = "results/latest")]
+    out: PathBuf,
+}
+
+/// `artrack baseline`.
+#[derive(clap::Subcommand)]
+pub enum BaselineCommand {
+    /// Rewrite the committed baseline from a run's results and print which metrics moved (for
+    /// the pull request that changes it).
+    Update(BaselineUpdateArgs),
+}
+
+/// `artrack baseline update`.
+#[derive(Args)]
+pub struct BaselineUpdateArgs {
+    /// The results to become the baseline.
+    #[arg(long, default_value = "results/latest/results.json")]
+    results: PathBuf,
+    /// The baseline file to rewrite.
+    #[arg(long, default_value = "results/baseline.json")]
+    baseline: PathBuf,
+    /// Tolerances that classify the moves (default: results/tolerances.toml when present).
+    #[arg(long)]
+    tolerances: Option<PathBuf>,
 }
 
 /// `artrack list`.
@@ -85,9 +145,24 @@ pub struct CompareArgs {
     /// nightly tolerances), else every metric at the built-in tolerance.
     #[arg(long)]
     tolerances: Option<PathBuf>,
-    /// Also write the scores of RESULTS as benchmark-dashboard JSON to this file.
+    /// Also write the scores of RESULTS as benchmark-dashboard JSON to this file (and the
+    /// github-action-benchmark `customSmallerIsBetter` / `customBiggerIsBetter` lists beside
+    /// it: `<stem>-smaller.json`, `<stem>-bigger.json`).
     #[arg(long)]
     dashboard: Option<PathBuf>,
+    /// What a timing regression does: `fail` (exit non-zero, the default) or `warn` (printed;
+    /// the exit code follows accuracy and failed runs only).
+    #[arg(long, value_enum, default_value_t = TimingGate::Fail)]
+    timing: TimingGate,
+}
+
+/// What a timing regression does to `compare`'s exit code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TimingGate {
+    /// Exit non-zero.
+    Fail,
+    /// Print it only.
+    Warn,
 }
 
 pub fn run(args: RunArgs) -> Result<ExitCode> {
@@ -101,6 +176,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         out: args.out,
         resume: args.resume,
         progress: (!args.quiet).then(progress_callback),
+        shard: args.shard,
     };
     let outcome = run_suite(&options)?;
     outln!(
@@ -116,10 +192,13 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             .metrics
             .main_error()
             .map_or("-".to_string(), |(name, v)| format!("{name} {v:.3}"));
-        let ms = run
-            .metrics
-            .ms_per_frame_median
-            .map_or("-".to_string(), |v| format!("{v:.2}"));
+        let fixed = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
+        let ms = format!(
+            "{} (CPU {}, {} x ref)",
+            fixed(run.metrics.ms_per_frame_median, 2),
+            fixed(run.metrics.ms_cpu_median, 2),
+            fixed(run.metrics.xref_cpu_median, 4)
+        );
         let status = match &run.reason {
             Some(reason) => format!("FAILED: {reason}"),
             None => main,
@@ -230,24 +309,25 @@ fn read(path: &Path) -> Result<eval::ResultsFile> {
     eval::read_results(path).with_context(|| format!("reading {}", path.display()))
 }
 
-pub fn compare(args: CompareArgs) -> Result<ExitCode> {
-    let baseline = read(&args.baseline)?;
-    let results = read(&args.results)?;
+/// The tolerances named, else the committed ones when present, else the built-in ones.
+fn load_tolerances(named: Option<&Path>) -> Result<eval::Tolerances> {
     let committed = Path::new(COMMITTED_TOLERANCES);
-    let tolerances_file = args
-        .tolerances
-        .as_deref()
-        .or_else(|| committed.is_file().then_some(committed));
-    let tolerances = match tolerances_file {
+    match named.or_else(|| committed.is_file().then_some(committed)) {
         Some(path) => {
             outln!("tolerances: {}", path.display());
-            eval::Tolerances::load(path)?
+            Ok(eval::Tolerances::load(path)?)
         }
         None => {
             outln!("tolerances: built-in (no --tolerances, no {COMMITTED_TOLERANCES})");
-            eval::Tolerances::default()
+            Ok(eval::Tolerances::default())
         }
-    };
+    }
+}
+
+pub fn compare(args: CompareArgs) -> Result<ExitCode> {
+    let baseline = read(&args.baseline)?;
+    let results = read(&args.results)?;
+    let tolerances = load_tolerances(args.tolerances.as_deref())?;
     if baseline.runs.is_empty() {
         bail!(
             "{} holds no runs; regenerate it with `artrack run --out ...`",
@@ -261,9 +341,67 @@ pub fn compare(args: CompareArgs) -> Result<ExitCode> {
             outln!("wrote {}", file.display());
         }
     }
-    if comparison.regressed() {
+    if comparison.regressed_beyond_timing() {
         outln!("regression beyond tolerance");
         return Ok(ExitCode::FAILURE);
     }
+    if comparison.regressed() {
+        if args.timing == TimingGate::Fail {
+            outln!("timing regression beyond tolerance");
+            return Ok(ExitCode::FAILURE);
+        }
+        outln!("warning: timing regression beyond tolerance (--timing warn: not failing)");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn merge(args: MergeArgs) -> Result<ExitCode> {
+    let outcome = harness::merge_shards(&args.shards, &args.out)?;
+    outln!(
+        "{} runs of {} shards merged into {}",
+        outcome.results.runs.len(),
+        outcome.shards,
+        args.out.display()
+    );
+    for file in &outcome.files {
+        outln!("wrote {}", file.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn baseline(command: BaselineCommand) -> Result<ExitCode> {
+    let BaselineCommand::Update(args) = command;
+    let results = read(&args.results)?;
+    if results.runs.is_empty() {
+        bail!(
+            "{} holds no runs; run the suite first (`artrack run`)",
+            args.results.display()
+        );
+    }
+    let tolerances = load_tolerances(args.tolerances.as_deref())?;
+    match args.baseline.is_file().then(|| read(&args.baseline)) {
+        Some(Ok(old)) => {
+            let moved = eval::compare(&old, &results, &tolerances);
+            outln!("changes from {} to the new baseline:", args.baseline.display());
+            outln!("{moved}");
+        }
+        Some(Err(e)) => outln!(
+            "the old baseline is not comparable ({}); replacing it whole",
+            crate::error_text(&e)
+        ),
+        None => outln!("no baseline at {} yet", args.baseline.display()),
+    }
+    std::fs::copy(&args.results, &args.baseline).with_context(|| {
+        format!(
+            "copying {} to {}",
+            args.results.display(),
+            args.baseline.display()
+        )
+    })?;
+    outln!(
+        "wrote {} ({} runs); commit it in a pull request with the lines above",
+        args.baseline.display(),
+        results.runs.len()
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -16,8 +16,10 @@
 //! absolute = 0.0
 //! relative = 0.05                 # 5% of the baseline value
 //!
-//! [timing]                        # ms_per_frame_median, ms_per_frame_p95, fps
+//! [timing]                        # every timing metric (wall, CPU, normalised)
 //! relative = 1.0                  # machine-dependent: only a doubling is a regression
+//!
+//! same_machine_calibration = 0.25 # (top level) see "Timings" below
 //!
 //! [metrics.palm_err_cm_mean]      # per metric; unset fields fall back to the tables above
 //! absolute = 0.1
@@ -29,9 +31,18 @@
 //! [metrics.ms_per_frame_p95]
 //! ignore = true                   # never compared
 //! ```
+//!
+//! Timings: when both files carry a `machine` record of the same computer (host, CPU model,
+//! cores) whose calibration figures agree within `same_machine_calibration` (a share), the
+//! wall-clock and CPU timings are judged in milliseconds and the normalised ones are skipped;
+//! otherwise only the normalised timings (`xref_*`, CPU time in units of each run's own
+//! calibration workload) are judged, and the comparison says why. Files without a machine
+//! record (older schema, scored from outside) are judged in milliseconds. When the two files'
+//! suite fingerprints differ the comparison says which parts changed.
 
 use crate::error::EvalError;
-use crate::metrics::{Direction, metric_spec};
+use crate::metrics::{Direction, Timing, metric_spec};
+use crate::provenance::Machine;
 use crate::results::{ResultsFile, RunKey, RunStatus};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -59,6 +70,10 @@ pub struct Tolerances {
     /// Whether a baseline run missing from the results is acceptable.
     #[serde(default)]
     pub allow_missing_runs: bool,
+    /// How far (share) the calibration figures of two runs on the same computer may differ
+    /// for their timings to be judged in milliseconds.
+    #[serde(default = "default_same_machine_calibration")]
+    pub same_machine_calibration: f64,
     /// Defaults for every metric.
     #[serde(default = "default_tolerance")]
     pub default: Tolerance,
@@ -68,6 +83,10 @@ pub struct Tolerances {
     /// Per-metric tolerances.
     #[serde(default)]
     pub metrics: BTreeMap<String, Tolerance>,
+}
+
+fn default_same_machine_calibration() -> f64 {
+    0.25
 }
 
 fn default_tolerance() -> Tolerance {
@@ -90,6 +109,7 @@ impl Default for Tolerances {
     fn default() -> Self {
         Self {
             allow_missing_runs: false,
+            same_machine_calibration: default_same_machine_calibration(),
             default: default_tolerance(),
             timing: timing_tolerance(),
             metrics: BTreeMap::new(),
@@ -118,6 +138,12 @@ impl Tolerances {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
+        if !(t.same_machine_calibration.is_finite() && t.same_machine_calibration >= 0.0) {
+            return Err(EvalError::Toml {
+                path: path.to_path_buf(),
+                message: "`same_machine_calibration` must be a finite number >= 0".to_string(),
+            });
+        }
         for (name, tol) in std::iter::once(("[default]", &t.default))
             .chain(std::iter::once(("[timing]", &t.timing)))
             .chain(t.metrics.iter().map(|(k, v)| (k.as_str(), v)))
@@ -141,7 +167,7 @@ impl Tolerances {
         if own.and_then(|t| t.ignore).unwrap_or(false) {
             return None;
         }
-        let level = if spec.is_some_and(|s| s.timing) {
+        let level = if spec.is_some_and(|s| s.timing.is_some()) {
             &self.timing
         } else {
             &self.default
@@ -195,6 +221,13 @@ pub struct MetricChange {
     pub verdict: Verdict,
 }
 
+impl MetricChange {
+    /// Whether the metric is a timing.
+    pub fn is_timing(&self) -> bool {
+        metric_spec(&self.metric).is_some_and(|s| s.timing.is_some())
+    }
+}
+
 /// A change of a whole run.
 #[derive(Clone, Debug, PartialEq)]
 pub enum RunChange {
@@ -223,6 +256,76 @@ pub enum RunChange {
     },
 }
 
+/// The units timings are judged in.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum TimingBasis {
+    /// Wall-clock and CPU milliseconds (the same machine, or no machine records).
+    #[default]
+    Milliseconds,
+    /// CPU time in units of each run's calibration workload.
+    Normalised,
+}
+
+impl TimingBasis {
+    /// Whether metrics of `clock` are judged on this basis.
+    fn judges(&self, clock: Timing) -> bool {
+        match self {
+            TimingBasis::Milliseconds => clock != Timing::Normalised,
+            TimingBasis::Normalised => clock == Timing::Normalised,
+        }
+    }
+}
+
+/// The basis for two files' machine records, with the sentence that explains it.
+pub fn timing_basis(
+    baseline: Option<&Machine>,
+    current: Option<&Machine>,
+    same_machine_calibration: f64,
+) -> (TimingBasis, String) {
+    let (Some(b), Some(c)) = (baseline, current) else {
+        return (
+            TimingBasis::Milliseconds,
+            "timings judged in milliseconds: a file has no machine record".to_string(),
+        );
+    };
+    let (cb, cc) = (b.calibration.ms_cpu_median, c.calibration.ms_cpu_median);
+    if !(cb > 0.0 && cc > 0.0) {
+        return (
+            TimingBasis::Milliseconds,
+            "timings judged in milliseconds: a machine record has no calibration".to_string(),
+        );
+    }
+    let calibration = format!("calibration {cb:.3} ms -> {cc:.3} ms");
+    if !b.same_computer(c) {
+        return (
+            TimingBasis::Normalised,
+            format!(
+                "timings judged in units of each run's calibration (x reference): the machines \
+                 differ ({} -> {}; {calibration})",
+                b.label(),
+                c.label()
+            ),
+        );
+    }
+    if (cc / cb - 1.0).abs() > same_machine_calibration {
+        return (
+            TimingBasis::Normalised,
+            format!(
+                "timings judged in units of each run's calibration (x reference): same \
+                 machine, but its speed moved ({calibration}, beyond {:.0} %)",
+                same_machine_calibration * 100.0
+            ),
+        );
+    }
+    (
+        TimingBasis::Milliseconds,
+        format!(
+            "timings judged in milliseconds: the same machine ({}; {calibration})",
+            c.label()
+        ),
+    )
+}
+
 /// The outcome of a comparison.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Comparison {
@@ -232,6 +335,10 @@ pub struct Comparison {
     pub runs: Vec<RunChange>,
     /// Whether missing runs are acceptable.
     pub allow_missing_runs: bool,
+    /// The units timings were judged in.
+    pub timing_basis: TimingBasis,
+    /// What the reader must know first: the timing basis and why, fingerprint differences.
+    pub notes: Vec<String>,
 }
 
 impl Comparison {
@@ -240,6 +347,15 @@ impl Comparison {
         self.metrics
             .iter()
             .any(|m| m.verdict == Verdict::Regression)
+            || self.runs.iter().any(|r| self.is_regression(r))
+    }
+
+    /// Whether anything but a timing regressed beyond tolerance (accuracy, failed, missing
+    /// or incomparable runs).
+    pub fn regressed_beyond_timing(&self) -> bool {
+        self.metrics
+            .iter()
+            .any(|m| m.verdict == Verdict::Regression && !m.is_timing())
             || self.runs.iter().any(|r| self.is_regression(r))
     }
 
@@ -263,10 +379,18 @@ pub fn compare(
     results: &ResultsFile,
     tolerances: &Tolerances,
 ) -> Comparison {
+    let (timing_basis, basis_note) = timing_basis(
+        baseline.machine.as_ref(),
+        results.machine.as_ref(),
+        tolerances.same_machine_calibration,
+    );
     let mut out = Comparison {
         allow_missing_runs: tolerances.allow_missing_runs,
+        timing_basis,
+        notes: vec![basis_note],
         ..Default::default()
     };
+    out.notes.extend(fingerprint_note(baseline, results));
     for base in &baseline.runs {
         let key = base.key();
         let Some(current) = results.run(&key) else {
@@ -295,6 +419,10 @@ pub fn compare(
         }
         let now: BTreeMap<String, f64> = current.metrics.scalars().into_iter().collect();
         for (metric, before) in base.metrics.scalars() {
+            let clock = metric_spec(&metric).and_then(|s| s.timing);
+            if clock.is_some_and(|c| !out.timing_basis.judges(c)) {
+                continue;
+            }
             let Some(tol) = tolerances.resolve(&metric) else {
                 continue;
             };
@@ -309,6 +437,21 @@ pub fn compare(
         }
     }
     out
+}
+
+/// What the fingerprints say, when both files have one and they differ.
+fn fingerprint_note(baseline: &ResultsFile, results: &ResultsFile) -> Option<String> {
+    let (b, r) = (baseline.fingerprint.as_ref()?, results.fingerprint.as_ref()?);
+    let changes = b.differences(r);
+    (!changes.is_empty()).then(|| {
+        format!(
+            "the suite fingerprints differ ({} -> {}): {}; accuracy changes may come from the \
+             inputs, not the code",
+            b.hash,
+            r.hash,
+            changes.join(", ")
+        )
+    })
 }
 
 fn judge(
@@ -354,6 +497,9 @@ fn fmt_value(v: Option<f64>) -> String {
 
 impl fmt::Display for Comparison {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for note in &self.notes {
+            writeln!(f, "note: {note}")?;
+        }
         let sections = [
             (Verdict::Regression, "REGRESSIONS (beyond tolerance)"),
             (Verdict::WorseWithinTolerance, "worse, within tolerance"),

@@ -9,7 +9,8 @@
 //!   [`multi_target`] scores (with the [`assignment`] solver), [`runtime`] statistics and the
 //!   Cramér-Rao floor ([`crlb`]).
 //! - [`results`]: results.json and the per-frame CSV, written one run at a time and atomically,
-//!   and read back for `--resume`.
+//!   and read back for `--resume`; [`provenance`]: its `machine` record (with the calibration
+//!   figure the `xref_*` runtimes are in units of) and the suite `fingerprint`.
 //! - [`report`]: report.md and a self-contained report.html with plots.
 //! - [`compare`]: baseline comparison with a tolerances file; [`dashboard`]: benchmark-dashboard
 //!   JSON.
@@ -31,18 +32,23 @@ pub mod multi_target;
 pub mod occlusion;
 pub mod pck;
 pub mod report;
+pub mod provenance;
 pub mod results;
 pub mod runtime;
 pub mod score;
 pub mod stats;
 pub mod truth;
 
-pub use compare::{Comparison, Tolerances, compare};
+pub use compare::{Comparison, TimingBasis, Tolerances, compare, timing_basis};
 pub use dashboard::{dashboard, write_dashboard};
 pub use error::EvalError;
-pub use metrics::{Direction, MetricSpec, Metrics, metric_spec};
+pub use metrics::{Direction, MetricSpec, Metrics, Timing, metric_spec};
+pub use provenance::{Calibration, Fingerprint, Machine, Shard};
+pub use runtime::FrameTimes;
 pub use multi_target::{MatchCriterion, MultiTargetConfig};
-pub use report::{Overlay, Report, ReportInput, build_report, write_report};
+pub use report::{
+    Overlay, Report, ReportInput, build_report, load_overlays, save_overlays, write_report,
+};
 pub use results::{
     Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION, read_results,
 };

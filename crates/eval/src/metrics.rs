@@ -165,7 +165,19 @@ pub struct Metrics {
     /// 95th-percentile milliseconds per frame.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ms_per_frame_p95: Option<f64>,
-    /// Frames per second.
+    /// Median CPU milliseconds of the tracker's own thread per frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ms_cpu_median: Option<f64>,
+    /// 95th-percentile CPU milliseconds of the tracker's own thread per frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ms_cpu_p95: Option<f64>,
+    /// Median CPU time per frame in units of the run's calibration workload ("x reference").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub xref_cpu_median: Option<f64>,
+    /// 95th-percentile CPU time per frame in units of the calibration workload.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub xref_cpu_p95: Option<f64>,
+    /// Frames per second (wall clock).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fps: Option<f64>,
     /// Mean optimiser iterations per frame.
@@ -225,8 +237,20 @@ pub struct MetricSpec {
     pub unit: &'static str,
     /// Which way is better.
     pub direction: Direction,
-    /// Whether it measures time (machine-dependent; compared with looser tolerances).
-    pub timing: bool,
+    /// What kind of time it measures, if any (machine-dependent; compared with the `[timing]`
+    /// tolerances, and in milliseconds or normalised units as [`Timing`] says).
+    pub timing: Option<Timing>,
+}
+
+/// The clock a timing metric reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Timing {
+    /// Wall-clock milliseconds (or fps): what a user waits; inflated when runs share cores.
+    Wall,
+    /// CPU milliseconds of the tracker's own thread.
+    Cpu,
+    /// CPU time in units of the run's calibration workload: comparable across machines.
+    Normalised,
 }
 
 const fn spec(name: &'static str, unit: &'static str, direction: Direction) -> MetricSpec {
@@ -234,16 +258,20 @@ const fn spec(name: &'static str, unit: &'static str, direction: Direction) -> M
         name,
         unit,
         direction,
-        timing: false,
+        timing: None,
     }
 }
 
-const fn timing(name: &'static str, unit: &'static str, direction: Direction) -> MetricSpec {
+const fn timing(name: &'static str, unit: &'static str, clock: Timing) -> MetricSpec {
+    let direction = match unit.as_bytes() {
+        b"fps" => Direction::BiggerIsBetter,
+        _ => Direction::SmallerIsBetter,
+    };
     MetricSpec {
         name,
         unit,
         direction,
-        timing: true,
+        timing: Some(clock),
     }
 }
 
@@ -293,9 +321,13 @@ pub const CATALOGUE: &[MetricSpec] = &[
     spec("crlb_palm_cm_rms", "cm", Neither),
     spec("crlb_ratio", "ratio", Smaller),
     spec("crlb_frames", "frames", Neither),
-    timing("ms_per_frame_median", "ms", Smaller),
-    timing("ms_per_frame_p95", "ms", Smaller),
-    timing("fps", "fps", Bigger),
+    timing("ms_per_frame_median", "ms", Timing::Wall),
+    timing("ms_per_frame_p95", "ms", Timing::Wall),
+    timing("ms_cpu_median", "ms", Timing::Cpu),
+    timing("ms_cpu_p95", "ms", Timing::Cpu),
+    timing("xref_cpu_median", "x reference", Timing::Normalised),
+    timing("xref_cpu_p95", "x reference", Timing::Normalised),
+    timing("fps", "fps", Timing::Wall),
     spec("iterations_per_frame", "count", Neither),
 ];
 

@@ -15,13 +15,14 @@
 
 use crate::error::EvalError;
 use crate::metrics::Metrics;
+use crate::provenance::{Fingerprint, Machine, Shard};
 use crate::score::FrameRecord;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The schema version this build writes and reads.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// Whether a run completed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -135,6 +136,16 @@ pub struct ResultsFile {
     pub schema_version: u32,
     /// The suite's name.
     pub suite: String,
+    /// The machine and build of the (last) invocation that wrote the file; absent for
+    /// estimates scored from outside artrack.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub machine: Option<Machine>,
+    /// Hashes of the inputs that decide the scores.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingerprint: Option<Fingerprint>,
+    /// The slice of the planned runs this file holds (`--shard I/N`); absent for a whole suite.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
     /// Every run, sorted by (scenario, tracker, seed).
     pub runs: Vec<RunRecord>,
 }
@@ -145,6 +156,9 @@ impl ResultsFile {
         Self {
             schema_version: SCHEMA_VERSION,
             suite: suite.into(),
+            machine: None,
+            fingerprint: None,
+            shard: None,
             runs: Vec::new(),
         }
     }
@@ -336,6 +350,29 @@ impl ResultsStore {
             file,
             frames,
         })
+    }
+
+    /// Sets the file's header (the machine of this invocation, the suite's fingerprint, the
+    /// shard) and rewrites results.json.
+    pub fn set_header(
+        &mut self,
+        machine: Option<Machine>,
+        fingerprint: Option<Fingerprint>,
+        shard: Option<Shard>,
+    ) -> Result<(), EvalError> {
+        self.file.machine = machine;
+        self.file.fingerprint = fingerprint;
+        self.file.shard = shard;
+        self.write_results()
+    }
+
+    /// Rewrites the normalised runtimes (`xref_*`) of the runs `keys` with the calibration
+    /// figure `calibration_ms` (the final one of the invocation that ran them).
+    pub fn normalise_runs(&mut self, keys: &[RunKey], calibration_ms: f64) -> Result<(), EvalError> {
+        for run in self.file.runs.iter_mut().filter(|r| keys.contains(&r.key())) {
+            crate::runtime::normalise(&mut run.metrics, calibration_ms);
+        }
+        self.write_results()
     }
 
     /// The results directory.

@@ -22,7 +22,7 @@ use crate::occlusion::{
     DEFAULT_OCCLUSION_EDGES, HEAVY_OCCLUSION, OcclusionSample, bin_by_occlusion, validate_edges,
 };
 use crate::pck::{pck_auc, pck_curve};
-use crate::runtime::runtime_summary;
+use crate::runtime::{FrameTimes, runtime_summary};
 use crate::stats::{mean, percentile, rms, share_at_most};
 use crate::truth::SequenceTruth;
 use std::sync::Arc;
@@ -142,6 +142,8 @@ pub struct FrameRecord {
     pub confidence: f64,
     /// Wall-clock time of the `track` call (ms).
     pub ms: Option<f64>,
+    /// CPU time of the tracker's thread during the `track` call (ms).
+    pub ms_cpu: Option<f64>,
     /// Iterations spent.
     pub iterations: u32,
 }
@@ -191,21 +193,24 @@ impl Scorer {
         &self.palm_floor_m
     }
 
-    /// Scores one run: `estimates[f]` for frame `f`, and optionally the time of each `track`
+    /// Scores one run: `estimates[f]` for frame `f`, and optionally the times of each `track`
     /// call (ms).
     pub fn score(
         &self,
         estimates: &[Estimate],
-        frame_ms: Option<&[f64]>,
+        times: Option<FrameTimes<'_>>,
     ) -> Result<RunScore, EvalError> {
         let n = self.truth.frames.len();
         check_count("estimates", n, estimates.len())?;
-        if let Some(ms) = frame_ms {
-            check_count("frame timings", n, ms.len())?;
+        if let Some(t) = times {
+            check_count("frame timings", n, t.wall_ms.len())?;
+            if let Some(cpu) = t.cpu_ms {
+                check_count("frame CPU timings", n, cpu.len())?;
+            }
         }
         let articulated = self.articulated_errors(estimates)?;
         let targets = self.multi_target(estimates);
-        let mut records = self.frame_records(estimates, frame_ms, &articulated, &targets);
+        let mut records = self.frame_records(estimates, times, &articulated, &targets);
         let mut metrics = Metrics::default();
         if articulated.iter().any(Option::is_some) {
             self.fill_articulated(&mut metrics, &articulated);
@@ -215,13 +220,10 @@ impl Scorer {
         }
         self.fill_loss(&mut metrics, &mut records, &articulated, targets.as_ref());
         self.fill_occlusion(&mut metrics, &records);
-        let ms: Vec<f64> = records.iter().filter_map(|r| r.ms).collect();
+        let wall: Vec<f64> = records.iter().filter_map(|r| r.ms).collect();
+        let cpu: Vec<f64> = records.iter().filter_map(|r| r.ms_cpu).collect();
         let iterations: Vec<u32> = estimates.iter().map(|e| e.iterations).collect();
-        let rt = runtime_summary(&ms, &iterations);
-        metrics.ms_per_frame_median = rt.ms_per_frame_median;
-        metrics.ms_per_frame_p95 = rt.ms_per_frame_p95;
-        metrics.fps = rt.fps;
-        metrics.iterations_per_frame = rt.iterations_per_frame;
+        runtime_summary(&wall, &cpu, &iterations).fill(&mut metrics);
         Ok(RunScore {
             metrics,
             frames: records,
@@ -267,7 +269,7 @@ impl Scorer {
     fn frame_records(
         &self,
         estimates: &[Estimate],
-        frame_ms: Option<&[f64]>,
+        times: Option<FrameTimes<'_>>,
         articulated: &[Option<ArticulatedFrameError>],
         targets: &Option<crate::multi_target::MultiTargetSummary>,
     ) -> Vec<FrameRecord> {
@@ -296,7 +298,8 @@ impl Scorer {
                     lost: false,
                     flagged_lost: estimates[f].lost,
                     confidence: estimates[f].confidence,
-                    ms: frame_ms.map(|ms| ms[f]),
+                    ms: times.map(|t| t.wall_ms[f]),
+                    ms_cpu: times.and_then(|t| t.cpu_ms).map(|ms| ms[f]),
                     iterations: estimates[f].iterations,
                 }
             })

@@ -165,3 +165,77 @@ fn dashboard_files_are_combined_and_split() {
     assert!(smaller[0].get("direction").is_none() && smaller[0]["unit"].is_string());
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// A results file of one timed run on `host` whose calibration takes `calibration_ms`, the
+/// run's CPU time being `cpu_ms` a frame.
+fn timed(host: &str, calibration_ms: f64, cpu_ms: f64) -> ResultsFile {
+    let mut r = run("s", "t", 0, 2.0);
+    r.metrics.ms_per_frame_median = Some(cpu_ms * 1.1);
+    r.metrics.ms_cpu_median = Some(cpu_ms);
+    eval::runtime::normalise(&mut r.metrics, calibration_ms);
+    let mut f = file(vec![r]);
+    f.machine = Some(eval::Machine {
+        host: host.into(),
+        cpu_model: "Test CPU".into(),
+        logical_cores: 2,
+        calibration: eval::Calibration {
+            ms_cpu_median: calibration_ms,
+            samples: 5,
+            ..Default::default()
+        },
+        ..Default::default()
+    });
+    f
+}
+
+#[test]
+fn timings_are_judged_in_milliseconds_on_one_machine_and_normalised_across_machines() {
+    let t = Tolerances::default(); // timings: only a doubling regresses
+    let base = timed("a", 10.0, 5.0);
+    // the same machine, a tracker three times slower: flagged in milliseconds
+    let c = compare(&base, &timed("a", 10.0, 15.0), &t);
+    assert_eq!(c.timing_basis, eval::TimingBasis::Milliseconds);
+    assert!(c.notes[0].contains("the same machine"), "{}", c.notes[0]);
+    let flagged: Vec<&str> = c
+        .with_verdict(Verdict::Regression)
+        .map(|m| m.metric.as_str())
+        .collect();
+    assert!(flagged.contains(&"ms_cpu_median"), "{c}");
+    assert!(!flagged.contains(&"xref_cpu_median"), "normalised figures are not judged: {c}");
+    assert!(!c.regressed_beyond_timing());
+    // a machine 2.5 times slower, everything else equal: judged in x reference, no regression
+    let c = compare(&base, &timed("b", 25.0, 12.5), &t);
+    assert_eq!(c.timing_basis, eval::TimingBasis::Normalised);
+    assert!(!c.regressed(), "{c}");
+    assert!(c.to_string().contains("the machines differ"), "{c}");
+    // and a tracker three times slower on that machine is still flagged
+    let c = compare(&base, &timed("b", 25.0, 37.5), &t);
+    assert!(
+        c.with_verdict(Verdict::Regression)
+            .any(|m| m.metric == "xref_cpu_median"),
+        "{c}"
+    );
+    // the same machine under another load (calibration 40 % slower): normalised, and said so
+    let c = compare(&base, &timed("a", 14.0, 7.0), &t);
+    assert_eq!(c.timing_basis, eval::TimingBasis::Normalised);
+    assert!(c.notes[0].contains("its speed moved"), "{}", c.notes[0]);
+    // no machine record (an older file): milliseconds
+    let mut bare = base.clone();
+    bare.machine = None;
+    assert_eq!(compare(&bare, &base, &t).timing_basis, eval::TimingBasis::Milliseconds);
+}
+
+#[test]
+fn differing_fingerprints_are_reported() {
+    let mut a = file(vec![run("s", "t", 0, 2.0)]);
+    let mut b = a.clone();
+    a.fingerprint = Some(eval::Fingerprint::of([("scenario:s".to_string(), &b"1"[..])]));
+    b.fingerprint = Some(eval::Fingerprint::of([("scenario:s".to_string(), &b"2"[..])]));
+    let text = compare(&a, &b, &Tolerances::default()).to_string();
+    assert!(
+        text.contains("the suite fingerprints differ") && text.contains("scenario:s changed"),
+        "{text}"
+    );
+    let same = compare(&a, &a, &Tolerances::default()).to_string();
+    assert!(!same.contains("fingerprints differ"), "{same}");
+}

@@ -66,13 +66,14 @@ prop_compose! {
     fn record()(frame in 0usize..10_000, time_s in 0.0f64..100.0, occ in 0.0f64..=1.0,
                 a in opt(), b in opt(), c in opt(), d in opt(), e in opt(), f in opt(),
                 g in opt(), h in opt(), i in opt(), j in opt(), lost in any::<bool>(),
-                flagged in any::<bool>(), confidence in 0.0f64..=1.0, ms in opt(), iterations in any::<u32>())
+                flagged in any::<bool>(), confidence in 0.0f64..=1.0, ms in opt(), ms_cpu in opt(),
+                iterations in any::<u32>())
         -> FrameRecord {
         FrameRecord {
             frame, time_s, occluded_fraction: occ, joint_err_deg: a, base_translation_err_mm: b,
             base_rotation_err_deg: c, keypoint_err_mm: d, palm_err_cm: e, forearm_err_cm: f,
             reproj_err_px: g, crlb_palm_cm: h, ote_px: i, overlap: j, lost, flagged_lost: flagged,
-            confidence, ms, iterations,
+            confidence, ms, ms_cpu, iterations,
         }
     }
 }
@@ -200,7 +201,7 @@ fn other_schema_versions_are_refused() {
     ));
     std::fs::write(
         &path,
-        r#"{"schema_version": 1, "suite": "x", "runs": [{"scenario": 3}]}"#,
+        r#"{"schema_version": 2, "suite": "x", "runs": [{"scenario": 3}]}"#,
     )
     .unwrap_or_default();
     assert!(matches!(

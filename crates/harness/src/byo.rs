@@ -287,7 +287,7 @@ pub fn score_dataset(
         estimates_per_frame(&file, &model, truth.frames.len()).map_err(|m| bad(estimates, m))?;
     let floor_model = truth.noise.describe();
     let scorer = Scorer::new(Arc::new(truth), options.score.clone())?;
-    let score = scorer.score(&list, ms.as_deref())?;
+    let score = scorer.score(&list, ms.as_deref().map(eval::FrameTimes::wall))?;
     let mut labels = vec![if file.initialised_from_ground_truth {
         "initialised from ground truth".to_string()
     } else {

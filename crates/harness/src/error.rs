@@ -106,6 +106,45 @@ pub enum HarnessError {
     /// The 3D-mouse analysis refused its input.
     #[error(transparent)]
     Mouse(#[from] crate::mouse::MouseAnalysisError),
+    /// `--resume` found results of another suite fingerprint.
+    #[error(
+        "{} was written by a different suite ({}); its runs cannot be mixed with this one's: \
+         run without --resume (or with another --out) to start afresh, or restore the inputs",
+        path.display(), changes.join(", ")
+    )]
+    FingerprintMismatch {
+        /// The results file.
+        path: PathBuf,
+        /// What changed (`scenario:x changed`, `tracker:y is new`).
+        changes: Vec<String>,
+    },
+    /// `--resume` found results of another shard.
+    #[error(
+        "{} holds {found}, not {expected}; resume with the same --shard, or use another --out",
+        path.display()
+    )]
+    ShardMismatch {
+        /// The results file.
+        path: PathBuf,
+        /// What it holds.
+        found: String,
+        /// What is being run.
+        expected: String,
+    },
+    /// `artrack merge` refused its shard directories.
+    #[error("merge: {}: {message}", path.display())]
+    Merge {
+        /// The shard's results file.
+        path: PathBuf,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+    /// `--shard I/N` out of range.
+    #[error("--shard {value}: give I/N with N >= 1 and 0 <= I < N (e.g. --shard 0/4)")]
+    InvalidShard {
+        /// The value given.
+        value: String,
+    },
     /// An overlay image could not be made.
     #[error("overlay of scenario {scenario}: {message}")]
     Overlay {

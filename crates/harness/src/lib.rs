@@ -19,6 +19,10 @@
 //! - [`sequence`]: a rendered sequence, observations kept apart from the truth.
 //! - [`scenes`]: the scene crate as a sequence source, and [`run_suite`] (`artrack run`).
 //! - [`overlay`]: overlay images for the report.
+//! - [`machine`]: the `machine` record of results.json and the calibration workload the
+//!   normalised (`xref_*`) runtimes are in units of; [`fingerprint`]: the suite fingerprint
+//!   `--resume` and `merge` check.
+//! - [`merge`]: [`merge_shards`] joins the directories of `artrack run --shard I/N`.
 //! - [`track`]: [`track_scenario`] runs one tracker over one scenario file and returns the
 //!   estimated and true states per frame (for analyses such as `artrack mouse`).
 //! - [`byo`]: [`score_dataset`] scores estimates made outside artrack (format in ESTIMATES.md).
@@ -27,6 +31,9 @@
 pub mod baselines;
 pub mod byo;
 pub mod error;
+pub mod fingerprint;
+pub mod machine;
+pub mod merge;
 pub mod mouse;
 pub mod overlay;
 pub mod registry;
@@ -38,6 +45,7 @@ pub mod track;
 
 pub use byo::{ScoreDatasetOptions, ScoredDataset, score_dataset};
 pub use error::HarnessError;
+pub use merge::{MergeOutcome, merge_shards};
 pub use registry::{Entry, EntryKind, Registry};
 pub use runner::{
     Progress, ProgressUpdate, RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome,

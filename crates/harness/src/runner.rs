@@ -19,11 +19,14 @@
 
 use crate::baselines::oracle_estimates;
 use crate::error::HarnessError;
+use crate::fingerprint::suite_fingerprint;
+use crate::machine::{Calibrator, SAMPLES_BEFORE_RUNS, describe_machine, robots_dir, thread_cpu_ms};
 use crate::overlay::{OverlayBase, OverlayEstimate, draw_overlays};
 use crate::registry::{Entry, EntryKind, Registry};
 use crate::sequence::RenderedSequence;
 use crate::suite::Suite;
 use eval::results::RunStatus;
+use eval::{Fingerprint, Machine, Shard};
 use eval::{ReportInput, ResultsFile, ResultsStore, RunKey, RunRecord, build_report, write_report};
 use kinematics::Poses;
 use rayon::prelude::*;
@@ -56,6 +59,8 @@ pub struct RunOptions {
     pub resume: bool,
     /// Told of every tracked frame and finished run (the CLI draws its bar from it).
     pub progress: Option<Progress>,
+    /// Run only this slice of the planned (scenario, seed) groups (`--shard I/N`).
+    pub shard: Option<Shard>,
 }
 
 /// How far a suite has come, as [`Progress`] callbacks are told.
@@ -154,6 +159,7 @@ impl RunOptions {
             out: out.into(),
             resume: false,
             progress: None,
+            shard: None,
         }
     }
 }
@@ -182,6 +188,19 @@ pub trait SequenceSource: Sync {
 
     /// Renders scenario `index` at `seed`.
     fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError>;
+
+    /// What decides each scenario's sequences, by scenario name, for the suite fingerprint
+    /// (the scene source: each scenario file's bytes). By default the scenario's description
+    /// without its frame count.
+    fn scenario_inputs(&self) -> Vec<(String, Vec<u8>)> {
+        self.scenarios()
+            .iter()
+            .map(|s| {
+                let text = format!("{} {} {} {:?}", s.name, s.model, s.base_seed, s.trackers);
+                (s.name.clone(), text.into_bytes())
+            })
+            .collect()
+    }
 }
 
 /// What a suite run did.
@@ -231,17 +250,22 @@ pub fn run_suite_with(
     let started = Instant::now();
     let trackers = selected_trackers(suite, registry, options)?;
     check_scenarios(suite, registry, source.scenarios())?;
+    check_shard(options.shard)?;
     let seeds = options.seeds.unwrap_or(suite.seeds).max(1);
-    let store = if options.resume {
-        ResultsStore::resume(&options.out, &suite.name)?
-    } else {
-        ResultsStore::create(&options.out, &suite.name)?
-    };
-    let (jobs, resumed) = plan(source.scenarios(), &trackers, seeds, &store);
+    // the whole suite's, whatever --trackers and --scenarios select
+    let fingerprint = suite_fingerprint(suite, &entries_named(registry, suite.trackers.as_ref()), source);
+    let mut store = open_store(suite, options, &fingerprint)?;
+    let (jobs, resumed) = plan(source.scenarios(), &trackers, seeds, &store, options.shard);
     let threads = options
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
+    let mut machine = describe_machine(threads);
+    store.set_header(
+        Some(machine.clone()),
+        Some(fingerprint.clone()),
+        options.shard,
+    )?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -255,7 +279,9 @@ pub fn run_suite_with(
         .map(|j| j.runs.len() * source.scenarios()[j.scenario].frames)
         .sum();
     let progress = ProgressCounter::new(options.progress.clone(), total_frames as u64, total_runs);
+    let (calibrator, calibration_note) = start_calibration(suite, &pool);
     let shared = Shared {
+        calibrator,
         store: Mutex::new(store),
         error: Mutex::new(None),
         overlays: Mutex::new(OverlayCollector::default()),
@@ -271,7 +297,16 @@ pub fn run_suite_with(
     if let Some(e) = shared.error.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }
-    let store = shared.store.into_inner().unwrap_or_else(|p| p.into_inner());
+    let mut store = shared.store.into_inner().unwrap_or_else(|p| p.into_inner());
+    if let Some(calibrator) = &shared.calibrator {
+        machine.calibration = calibrator.calibration();
+        let executed: Vec<RunKey> = jobs
+            .iter()
+            .flat_map(|j| j.runs.iter().map(|r| r.key.clone()))
+            .collect();
+        store.normalise_runs(&executed, machine.calibration.ms_cpu_median)?;
+    }
+    store.set_header(Some(machine.clone()), Some(fingerprint), options.shard)?;
     let mut files = vec![store.finish()?];
     // Overlays are illustrations: failing to draw them must not cost the report.
     let (overlays, overlay_note) = match shared
@@ -286,13 +321,18 @@ pub fn run_suite_with(
             Some(format!("Overlay images were not drawn: {e}")),
         ),
     };
+    if options.shard.is_some() {
+        // `artrack merge` puts a shard's overlays in the merged report
+        files.push(eval::save_overlays(&options.out, &overlays)?);
+    }
     let elapsed_s = started.elapsed().as_secs_f64();
     let mut notes = vec![
         format!(
             "{total_runs} run(s) executed in {elapsed_s:.1} s wall time on {threads} worker thread(s); {resumed} run(s) kept from an earlier invocation (--resume)"
         ),
-        "Timings are wall-clock times of each tracker's per-frame call in this run, on this machine; runs shared the cores.".to_string(),
+        timing_note(&machine),
     ];
+    notes.extend(calibration_note);
     notes.extend(overlay_note);
     let report = build_report(&ReportInput {
         results: store.results(),
@@ -317,6 +357,90 @@ pub fn run_suite_with(
     })
 }
 
+/// Opens the results directory: fresh, or (`--resume`) the one there if its fingerprint is
+/// this suite's.
+fn open_store(
+    suite: &Suite,
+    options: &RunOptions,
+    fingerprint: &Fingerprint,
+) -> Result<ResultsStore, HarnessError> {
+    if !options.resume {
+        return Ok(ResultsStore::create(&options.out, &suite.name)?);
+    }
+    let store = ResultsStore::resume(&options.out, &suite.name)?;
+    let recorded = store.results();
+    if let Some(before) = recorded.fingerprint.as_ref() {
+        let changes = before.differences(fingerprint);
+        if !changes.is_empty() && !recorded.runs.is_empty() {
+            return Err(HarnessError::FingerprintMismatch {
+                path: options.out.join("results.json"),
+                changes,
+            });
+        }
+    }
+    if recorded.shard != options.shard && !recorded.runs.is_empty() {
+        let name = |s: Option<Shard>| s.map_or("the whole suite".to_string(), |s| format!("shard {s}"));
+        return Err(HarnessError::ShardMismatch {
+            path: options.out.join("results.json"),
+            found: name(recorded.shard),
+            expected: name(options.shard),
+        });
+    }
+    Ok(store)
+}
+
+/// Refuses a shard index outside its count.
+fn check_shard(shard: Option<Shard>) -> Result<(), HarnessError> {
+    match shard {
+        Some(s) if s.count == 0 || s.index >= s.count => Err(HarnessError::InvalidShard {
+            value: format!("{}/{}", s.index, s.count),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The calibrator (with its first samples taken on a worker of `pool`), or why there is none.
+fn start_calibration(
+    suite: &Suite,
+    pool: &rayon::ThreadPool,
+) -> (Option<Calibrator>, Option<String>) {
+    let Some(dir) = robots_dir(&suite.path) else {
+        return (
+            None,
+            Some("No calibration: robots/kuka_lwr4_sdh2.urdf was not found beside the suite; runtimes are not normalised.".to_string()),
+        );
+    };
+    match Calibrator::new(&dir) {
+        Ok(c) => {
+            pool.install(|| (0..SAMPLES_BEFORE_RUNS).for_each(|_| c.sample()));
+            (Some(c), None)
+        }
+        Err(e) => (
+            None,
+            Some(format!("No calibration ({e}); runtimes are not normalised.")),
+        ),
+    }
+}
+
+/// How the report's timings must be read.
+fn timing_note(machine: &Machine) -> String {
+    let c = &machine.calibration;
+    let calibration = if c.samples > 0 {
+        format!(
+            "; x ref = CPU time over the calibration workload ({}), {:.3} ms median CPU (min {:.3}, max {:.3}, {} samples, taken before and between the runs)",
+            c.workload, c.ms_cpu_median, c.ms_cpu_min, c.ms_cpu_max, c.samples
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "Timings: wall-clock and thread CPU time of each tracker's per-frame call, on {} ({} threads; {}){calibration}. Runs shared the cores: wall times grow with --threads, CPU times much less.",
+        machine.label(),
+        machine.threads,
+        machine.os
+    )
+}
+
 /// The registry entries to run, in registry order.
 fn selected_trackers<'r>(
     suite: &Suite,
@@ -324,10 +448,7 @@ fn selected_trackers<'r>(
     options: &RunOptions,
 ) -> Result<Vec<&'r Entry>, HarnessError> {
     let wanted = options.trackers.as_ref().or(suite.trackers.as_ref());
-    let Some(wanted) = wanted else {
-        return Ok(registry.entries().iter().collect());
-    };
-    for name in wanted {
+    for name in wanted.into_iter().flatten() {
         if registry.get(name).is_none() {
             return Err(HarnessError::UnknownTracker {
                 name: name.clone(),
@@ -335,11 +456,16 @@ fn selected_trackers<'r>(
             });
         }
     }
-    Ok(registry
+    Ok(entries_named(registry, wanted))
+}
+
+/// The registry entries named in `wanted` (every entry for `None`), in registry order.
+fn entries_named<'r>(registry: &'r Registry, wanted: Option<&Vec<String>>) -> Vec<&'r Entry> {
+    registry
         .entries()
         .iter()
-        .filter(|e| wanted.iter().any(|w| w == e.id()))
-        .collect())
+        .filter(|e| wanted.is_none_or(|w| w.iter().any(|id| id == e.id())))
+        .collect()
 }
 
 /// Refuses what would silently change the benchmark: two scenarios of the same name (their
@@ -387,18 +513,26 @@ fn keeps(store: &ResultsStore, key: &RunKey, frames: usize) -> bool {
         .is_some_and(|r| r.status == RunStatus::Ok && r.frames == frames)
 }
 
-/// Every (scenario, seed) with the runs it still needs; also how many runs are kept.
+/// Every (scenario, seed) with the runs it still needs; also how many runs are kept. With a
+/// shard `I/N`, only the groups whose position in (scenario, seed) order is `I` modulo `N`
+/// (whether or not they still have runs to do, so the slices do not depend on `--resume`).
 fn plan<'r>(
     scenarios: &[ScenarioInfo],
     trackers: &[&'r Entry],
     seeds: u64,
     store: &ResultsStore,
+    shard: Option<Shard>,
 ) -> (Vec<SequenceJob<'r>>, usize) {
     let mut jobs = Vec::new();
     let mut resumed = 0;
+    let mut position = 0usize;
     for (index, scenario) in scenarios.iter().enumerate() {
         for k in 0..seeds {
             let seed = scenario.base_seed.wrapping_add(k);
+            position += 1;
+            if shard.is_some_and(|s| (position - 1) % s.count != s.index) {
+                continue;
+            }
             let mut runs = Vec::new();
             for &entry in trackers {
                 let allowed = scenario
@@ -434,6 +568,7 @@ fn plan<'r>(
 
 /// State shared by the workers.
 struct Shared {
+    calibrator: Option<Calibrator>,
     store: Mutex<ResultsStore>,
     error: Mutex<Option<HarnessError>>,
     overlays: Mutex<OverlayCollector>,
@@ -502,6 +637,10 @@ fn run_job(job: &SequenceJob, source: &dyn SequenceSource, shared: &Shared) {
             return;
         }
     };
+    if let Some(c) = &shared.calibrator {
+        // one sample per group, on a worker, under the load the runs see
+        c.sample();
+    }
     let overlay = shared.overlays_wanted && job.first_seed;
     if overlay {
         shared.add_overlay_base(&sequence);
@@ -537,9 +676,9 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
     let n = sequence.frames() as u64;
     let tracked = match &entry.kind {
         EntryKind::Oracle { pixel_sigma_px } => {
-            let out = oracle_estimates(sequence, seed, *pixel_sigma_px);
+            let (estimates, wall_ms) = oracle_estimates(sequence, seed, *pixel_sigma_px);
             shared.progress.frames(n);
-            Ok(out)
+            Ok((estimates, Timings::wall_only(wall_ms)))
         }
         EntryKind::Tracker(variant) => track_sequence(
             sequence,
@@ -550,7 +689,7 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
         ),
     };
     let floor_model = Some(sequence.truth().noise.describe());
-    let (estimates, ms) = match tracked {
+    let (estimates, times) = match tracked {
         Ok(t) => t,
         Err(f) => {
             shared
@@ -572,7 +711,7 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
     let protocol = entry.protocol(sequence.detector_label.as_deref(), floor_model);
     // A scorer panic fails this run only, like a tracker's.
     let scored = match catch_unwind(AssertUnwindSafe(|| {
-        sequence.scorer.score(&estimates, Some(&ms))
+        sequence.scorer.score(&estimates, Some(times.frame_times()))
     })) {
         Ok(Ok(score)) => Ok(score),
         Ok(Err(e)) => Err(format!("its estimates could not be scored: {e}")),
@@ -592,7 +731,10 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
                 status: RunStatus::Ok,
                 reason: None,
                 frames: estimates.len(),
-                metrics: score.metrics,
+                metrics: normalised(
+                    score.metrics,
+                    shared.calibrator.as_ref().map(|c| c.calibration().ms_cpu_median),
+                ),
                 protocol,
             },
             frames: score.frames,
@@ -639,15 +781,48 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "(no message)".to_string())
 }
 
-/// Runs a fresh tracker of `variant` over every frame, timing each `track` call. Each frame
-/// is restricted to the inputs the variant declares.
+/// A run's metrics with the normalised CPU times of the calibration so far (rewritten with
+/// the final calibration when the suite ends).
+fn normalised(mut metrics: eval::Metrics, calibration_ms: Option<f64>) -> eval::Metrics {
+    if let Some(c) = calibration_ms {
+        eval::runtime::normalise(&mut metrics, c);
+    }
+    metrics
+}
+
+/// Per-frame times of a run's `track` calls (ms).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Timings {
+    pub(crate) wall_ms: Vec<f64>,
+    /// CPU time of the calling thread (absent for the oracle, which is no tracker).
+    pub(crate) cpu_ms: Option<Vec<f64>>,
+}
+
+impl Timings {
+    fn wall_only(wall_ms: Vec<f64>) -> Self {
+        Self {
+            wall_ms,
+            cpu_ms: None,
+        }
+    }
+
+    fn frame_times(&self) -> eval::FrameTimes<'_> {
+        eval::FrameTimes {
+            wall_ms: &self.wall_ms,
+            cpu_ms: self.cpu_ms.as_deref(),
+        }
+    }
+}
+
+/// Runs a fresh tracker of `variant` over every frame, timing each `track` call in wall-clock
+/// and thread CPU time. Each frame is restricted to the inputs the variant declares.
 pub(crate) fn track_sequence(
     sequence: &RenderedSequence,
     variant: &Variant,
     seed: u64,
     divergence_m: f64,
     progress: &ProgressCounter,
-) -> Result<(Vec<Estimate>, Vec<f64>), Failure> {
+) -> Result<(Vec<Estimate>, Timings), Failure> {
     let fail = |frames_done: usize, reason: String| Failure {
         frames_done,
         reason,
@@ -667,12 +842,18 @@ pub(crate) fn track_sequence(
     }
     let mut check = EstimateCheck::new(sequence, divergence_m);
     let mut estimates = Vec::with_capacity(sequence.frames());
-    let mut ms = Vec::with_capacity(sequence.frames());
+    let mut times = Timings {
+        wall_ms: Vec::with_capacity(sequence.frames()),
+        cpu_ms: Some(Vec::with_capacity(sequence.frames())),
+    };
     for (f, observation) in sequence.observations.iter().enumerate() {
         let observation = observation.restricted_to(card.inputs);
         let start = Instant::now();
+        let cpu_start = thread_cpu_ms();
         let result = catch_unwind(AssertUnwindSafe(|| tracker.track(&observation)));
-        ms.push(start.elapsed().as_secs_f64() * 1000.0);
+        let cpu = thread_cpu_ms() - cpu_start;
+        times.wall_ms.push(start.elapsed().as_secs_f64() * 1000.0);
+        times.cpu_ms.get_or_insert_with(Vec::new).push(cpu);
         let estimate = match result {
             Err(p) => {
                 return Err(fail(
@@ -689,7 +870,7 @@ pub(crate) fn track_sequence(
         estimates.push(estimate);
         progress.frames(1);
     }
-    Ok((estimates, ms))
+    Ok((estimates, times))
 }
 
 /// Validity and divergence checks of estimates (reads the truth; never seen by trackers).

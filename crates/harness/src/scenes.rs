@@ -37,6 +37,9 @@ pub fn run_suite(options: &RunOptions) -> Result<SuiteOutcome, HarnessError> {
 /// Scenarios of a suite, loaded and validated, rendered on demand.
 pub struct SceneSource {
     scenarios: Vec<Scenario>,
+    /// Each scenario file's bytes, by scenario name, for every scenario of the suite (those a
+    /// `--scenarios` selection leaves out too): the suite fingerprint.
+    inputs: Vec<(String, Vec<u8>)>,
     infos: Vec<ScenarioInfo>,
     bodies: Vec<BodySection>,
     detector: SimulatedDetector,
@@ -52,12 +55,15 @@ impl SceneSource {
         frames: Option<usize>,
     ) -> Result<Self, HarnessError> {
         let mut scenarios = Vec::new();
+        let mut inputs = Vec::new();
         for entry in &suite.scenarios {
             let scenario = Scenario::load(&entry.path)?;
             let scenario = match suite.frames_of(entry, frames) {
                 Some(n) if n != scenario.frames() => scenario.with_frames(n)?,
                 _ => scenario,
             };
+            let bytes = std::fs::read(&entry.path).map_err(|e| HarnessError::io(&entry.path, e))?;
+            inputs.push((scenario.name().to_string(), bytes));
             scenarios.push((scenario, entry.trackers.clone()));
         }
         if let Some(only) = only {
@@ -91,6 +97,7 @@ impl SceneSource {
             .collect::<Result<_, _>>()?;
         Ok(Self {
             scenarios: scenarios.into_iter().map(|(s, _)| s).collect(),
+            inputs,
             infos,
             bodies,
             detector: SimulatedDetector::new(suite.detector.clone())?,
@@ -133,6 +140,10 @@ fn body_section(suite: &Suite, model: &Model) -> Result<BodySection, HarnessErro
 impl SequenceSource for SceneSource {
     fn scenarios(&self) -> &[ScenarioInfo] {
         &self.infos
+    }
+
+    fn scenario_inputs(&self) -> Vec<(String, Vec<u8>)> {
+        self.inputs.clone()
     }
 
     fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError> {

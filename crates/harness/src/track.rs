@@ -127,8 +127,10 @@ pub fn track_rendered(
         EntryKind::Oracle { pixel_sigma_px } => oracle_estimates(sequence, seed, *pixel_sigma_px),
         EntryKind::Tracker(variant) => {
             let progress = ProgressCounter::new(None, 0, 0);
-            track_sequence(sequence, variant, seed, divergence_m, &progress)
-                .map_err(|f| failure(f.frames_done, f.reason))?
+            let (estimates, times) =
+                track_sequence(sequence, variant, seed, divergence_m, &progress)
+                    .map_err(|f| failure(f.frames_done, f.reason))?;
+            (estimates, times.wall_ms)
         }
     };
     Ok(TrackedSequence {

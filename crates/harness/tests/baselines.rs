@@ -14,7 +14,7 @@ fn the_oracle_sits_at_the_floor() {
     assert_eq!((estimates.len(), ms.len()), (40, 40));
     let m = sequence
         .scorer
-        .score(&estimates, Some(&ms))
+        .score(&estimates, Some(eval::FrameTimes::wall(&ms)))
         .map(|s| s.metrics)
         .unwrap_or_default();
     let ratio = m.crlb_ratio.unwrap_or(0.0);

@@ -232,6 +232,9 @@ pub enum Behaviour {
     /// Declares no input, and reports in its state whether it was handed detector output or
     /// images anyway (state value 6: 1 if so, else 0).
     ReportsDetections,
+    /// Like `Noisy`, after spending this many milliseconds of its thread's CPU time per frame
+    /// (an injected delay that the CPU clock sees whatever the load).
+    BusyMs(u32),
 }
 
 pub struct TestTracker {
@@ -321,6 +324,7 @@ impl Tracker for TestTracker {
             Behaviour::PanicAt(k) if k == f => panic!("test tracker gave up at frame {f}"),
             Behaviour::NanAt(k) if k == f => state[2] = f64::NAN,
             Behaviour::ErrorAt(k) if k == f => return Err(TrackError::Diverged("lost it".into())),
+            Behaviour::BusyMs(ms) => burn_cpu_ms(f64::from(ms)),
             Behaviour::UsesDetector => {
                 let n = observation
                     .detections
@@ -351,6 +355,15 @@ impl Tracker for TestTracker {
     }
 }
 
+/// Spins until this thread has spent `ms` more milliseconds of CPU time.
+fn burn_cpu_ms(ms: f64) {
+    let until = harness::machine::thread_cpu_ms() + ms;
+    let mut x = 0u64;
+    while harness::machine::thread_cpu_ms() < until {
+        x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
+    }
+}
+
 /// The baselines plus test trackers.
 pub fn registry(trackers: &[(&'static str, Behaviour)]) -> harness::Registry {
     let mut r = harness::Registry::baselines(1.5).unwrap_or_else(|e| panic!("{e}"));
@@ -377,4 +390,38 @@ pub fn temp_dir(name: &str) -> tempfile::TempDir {
 pub fn suite(text: &str) -> harness::Suite {
     harness::Suite::parse(text, &PathBuf::from("/nonexistent/test-suite.toml"))
         .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A run record without its timing metrics (the only thing allowed to differ between runs of
+/// the same suite).
+pub fn without_timings(mut r: eval::RunRecord) -> eval::RunRecord {
+    let m = &mut r.metrics;
+    for v in [
+        &mut m.ms_per_frame_median,
+        &mut m.ms_per_frame_p95,
+        &mut m.ms_cpu_median,
+        &mut m.ms_cpu_p95,
+        &mut m.xref_cpu_median,
+        &mut m.xref_cpu_p95,
+        &mut m.fps,
+    ] {
+        *v = None;
+    }
+    r
+}
+
+/// A per-frame CSV's lines without its timing columns (`ms`, `ms_cpu`).
+pub fn without_timing_columns(csv: &str) -> Vec<String> {
+    let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
+    let keep: Vec<bool> = header.iter().map(|c| !matches!(*c, "ms" | "ms_cpu")).collect();
+    csv.lines()
+        .map(|l| {
+            l.split(',')
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(c, _)| c)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
 }

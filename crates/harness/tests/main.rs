@@ -5,4 +5,5 @@ mod fixtures;
 mod baselines;
 mod byo;
 mod runner;
+mod provenance;
 mod track;

@@ -12,13 +12,6 @@ fn options(out: &std::path::Path, threads: usize) -> RunOptions {
     o
 }
 
-/// A run record without its timing metrics (the only thing allowed to differ).
-fn without_timings(mut r: eval::RunRecord) -> eval::RunRecord {
-    r.metrics.ms_per_frame_median = None;
-    r.metrics.ms_per_frame_p95 = None;
-    r.metrics.fps = None;
-    r
-}
 
 #[test]
 fn failures_are_recorded_and_the_other_runs_go_on() {
@@ -127,16 +120,7 @@ fn results_do_not_depend_on_the_thread_count() {
         let csv = std::fs::read_to_string(out.join("frames.csv"))
             .unwrap_or_else(|e| panic!("frames.csv: {e}"));
         let _ = std::fs::remove_dir_all(out);
-        // drop the ms column (second to last) from the per-frame table
-        let csv: Vec<String> = csv
-            .lines()
-            .map(|l| {
-                let mut cells: Vec<&str> = l.split(',').collect();
-                let n = cells.len();
-                cells.remove(n - 2);
-                cells.join(",")
-            })
-            .collect();
+        let csv = without_timing_columns(&csv);
         let runs: Vec<eval::RunRecord> = outcome
             .results
             .runs

@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use svg::{Bar, BarChart, LineChart, Series, escape};
 
 /// An image of estimates drawn over a frame, made by the harness.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Overlay {
     /// Scenario shown.
     pub scenario: String,
@@ -36,8 +36,47 @@ pub struct Overlay {
     pub tracker: String,
     /// Caption (frame, what is drawn).
     pub caption: String,
-    /// PNG bytes.
+    /// PNG bytes (base64 in JSON).
+    #[serde(with = "png_base64")]
     pub png: Vec<u8>,
+}
+
+/// The file a shard keeps its overlays in, so `artrack merge` can put them in the report.
+pub const OVERLAYS_FILE: &str = "overlays.json";
+
+/// Writes `overlays` to `dir/overlays.json`; returns its path.
+pub fn save_overlays(dir: &Path, overlays: &[Overlay]) -> Result<PathBuf, EvalError> {
+    let path = dir.join(OVERLAYS_FILE);
+    let json = serde_json::to_string(overlays).map_err(|source| EvalError::Json {
+        path: path.clone(),
+        source,
+    })?;
+    write_atomic(&path, json.as_bytes())?;
+    Ok(path)
+}
+
+/// Reads `dir/overlays.json` (no overlays when the file is absent).
+pub fn load_overlays(dir: &Path) -> Result<Vec<Overlay>, EvalError> {
+    let path = dir.join(OVERLAYS_FILE);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str(&text).map_err(|source| EvalError::Json { path, source }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(e) => Err(EvalError::io(&path, e)),
+    }
+}
+
+mod png_base64 {
+    use base64::Engine as _;
+    use base64::engine::general_purpose::STANDARD;
+
+    pub fn serialize<S: serde::Serializer>(bytes: &[u8], s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&STANDARD.encode(bytes))
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<u8>, D::Error> {
+        let text = <String as serde::Deserialize>::deserialize(d)?;
+        STANDARD.decode(text).map_err(serde::de::Error::custom)
+    }
 }
 
 /// What a report is made from.
