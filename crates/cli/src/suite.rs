@@ -192,7 +192,8 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             .metrics
             .main_error()
             .map_or("-".to_string(), |(name, v)| format!("{name} {v:.3}"));
-        let fixed = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
+        let fixed =
+            |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
         let ms = format!(
             "{} (CPU {}, {} x ref)",
             fixed(run.metrics.ms_per_frame_median, 2),
@@ -382,7 +383,10 @@ pub fn baseline(command: BaselineCommand) -> Result<ExitCode> {
     match args.baseline.is_file().then(|| read(&args.baseline)) {
         Some(Ok(old)) => {
             let moved = eval::compare(&old, &results, &tolerances);
-            outln!("changes from {} to the new baseline:", args.baseline.display());
+            outln!(
+                "changes from {} to the new baseline:",
+                args.baseline.display()
+            );
             outln!("{moved}");
         }
         Some(Err(e)) => outln!(

@@ -36,7 +36,10 @@ fn the_recipes_agree_on_the_shards() {
     assert_eq!(spec["completions"].as_i64(), Some(SHARDS));
     assert_eq!(spec["parallelism"].as_i64(), Some(SHARDS));
     let container = &spec["template"]["spec"]["containers"][0];
-    assert_eq!(container["command"][0].as_str(), Some("deploy/run-shard.sh"));
+    assert_eq!(
+        container["command"][0].as_str(),
+        Some("deploy/run-shard.sh")
+    );
     let env = container["env"].as_vec().cloned().unwrap_or_default();
     let count = env
         .iter()
@@ -46,7 +49,10 @@ fn the_recipes_agree_on_the_shards() {
     assert_eq!(count, Some(SHARDS));
     // Slurm: an array 0..N-1, SHARD_COUNT = N, run-shard.sh
     let sbatch = text("deploy/slurm/artrack-shards.sbatch");
-    assert!(sbatch.contains(&format!("#SBATCH --array=0-{}", SHARDS - 1)), "{sbatch}");
+    assert!(
+        sbatch.contains(&format!("#SBATCH --array=0-{}", SHARDS - 1)),
+        "{sbatch}"
+    );
     assert!(sbatch.contains(&format!("export SHARD_COUNT={SHARDS}")));
     assert!(sbatch.contains("deploy/run-shard.sh"));
     // GitHub Actions: a matrix 0..N-1, SHARD_COUNT = N, run-shard.sh, then artrack merge
@@ -61,11 +67,19 @@ fn the_recipes_agree_on_the_shards() {
     let runs = |job: &Yaml| -> Vec<String> {
         job["steps"]
             .as_vec()
-            .map(|s| s.iter().filter_map(|s| s["run"].as_str().map(str::to_string)).collect())
+            .map(|s| {
+                s.iter()
+                    .filter_map(|s| s["run"].as_str().map(str::to_string))
+                    .collect()
+            })
             .unwrap_or_default()
     };
     assert!(runs(shard).iter().any(|r| r == "deploy/run-shard.sh"));
-    assert!(runs(&w["jobs"]["merge"]).iter().any(|r| r.contains(" merge results/shards/shard-*")));
+    assert!(
+        runs(&w["jobs"]["merge"])
+            .iter()
+            .any(|r| r.contains(" merge results/shards/shard-*"))
+    );
 }
 
 fn artrack_in(dir: &Path, args: &[&str]) -> String {

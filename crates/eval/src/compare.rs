@@ -441,7 +441,10 @@ pub fn compare(
 
 /// What the fingerprints say, when both files have one and they differ.
 fn fingerprint_note(baseline: &ResultsFile, results: &ResultsFile) -> Option<String> {
-    let (b, r) = (baseline.fingerprint.as_ref()?, results.fingerprint.as_ref()?);
+    let (b, r) = (
+        baseline.fingerprint.as_ref()?,
+        results.fingerprint.as_ref()?,
+    );
     let changes = b.differences(r);
     (!changes.is_empty()).then(|| {
         format!(

@@ -31,8 +31,8 @@ pub mod metrics;
 pub mod multi_target;
 pub mod occlusion;
 pub mod pck;
-pub mod report;
 pub mod provenance;
+pub mod report;
 pub mod results;
 pub mod runtime;
 pub mod score;
@@ -43,14 +43,14 @@ pub use compare::{Comparison, TimingBasis, Tolerances, compare, timing_basis};
 pub use dashboard::{dashboard, write_dashboard};
 pub use error::EvalError;
 pub use metrics::{Direction, MetricSpec, Metrics, Timing, metric_spec};
-pub use provenance::{Calibration, Fingerprint, Machine, Shard};
-pub use runtime::FrameTimes;
 pub use multi_target::{MatchCriterion, MultiTargetConfig};
+pub use provenance::{Calibration, Fingerprint, Machine, Shard};
 pub use report::{
     Overlay, Report, ReportInput, build_report, load_overlays, save_overlays, write_report,
 };
 pub use results::{
     Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION, read_results,
 };
+pub use runtime::FrameTimes;
 pub use score::{FrameRecord, RunScore, ScoreConfig, Scorer};
 pub use truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TargetTruth, TruthFrame};

@@ -174,7 +174,10 @@ mod tests {
         assert!(a.differences(&a.clone()).is_empty());
         assert_eq!(
             a.differences(&b),
-            vec!["scenario:a changed".to_string(), "tracker:t is new".to_string()]
+            vec![
+                "scenario:a changed".to_string(),
+                "tracker:t is new".to_string()
+            ]
         );
     }
 }

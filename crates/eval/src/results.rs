@@ -368,8 +368,17 @@ impl ResultsStore {
 
     /// Rewrites the normalised runtimes (`xref_*`) of the runs `keys` with the calibration
     /// figure `calibration_ms` (the final one of the invocation that ran them).
-    pub fn normalise_runs(&mut self, keys: &[RunKey], calibration_ms: f64) -> Result<(), EvalError> {
-        for run in self.file.runs.iter_mut().filter(|r| keys.contains(&r.key())) {
+    pub fn normalise_runs(
+        &mut self,
+        keys: &[RunKey],
+        calibration_ms: f64,
+    ) -> Result<(), EvalError> {
+        for run in self
+            .file
+            .runs
+            .iter_mut()
+            .filter(|r| keys.contains(&r.key()))
+        {
             crate::runtime::normalise(&mut run.metrics, calibration_ms);
         }
         self.write_results()

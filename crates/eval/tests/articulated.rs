@@ -227,11 +227,17 @@ fn bad_estimates_and_counts_are_errors_not_panics() {
     let ok = vec![estimate(vec![0.0; 14]), estimate(vec![0.0; 14])];
     assert!(s.score(&ok, Some(eval::FrameTimes::wall(&[1.0]))).is_err());
     assert!(
-        s.score(&ok, Some(eval::FrameTimes::wall_and_cpu(&[1.0, 3.0], &[1.0])))
-            .is_err()
+        s.score(
+            &ok,
+            Some(eval::FrameTimes::wall_and_cpu(&[1.0, 3.0], &[1.0]))
+        )
+        .is_err()
     );
     let timed = s
-        .score(&ok, Some(eval::FrameTimes::wall_and_cpu(&[1.0, 3.0], &[0.5, 1.5])))
+        .score(
+            &ok,
+            Some(eval::FrameTimes::wall_and_cpu(&[1.0, 3.0], &[0.5, 1.5])),
+        )
         .map(|r| r.metrics)
         .unwrap_or_default();
     assert_eq!(timed.ms_per_frame_median, Some(2.0));

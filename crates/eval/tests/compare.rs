@@ -201,7 +201,10 @@ fn timings_are_judged_in_milliseconds_on_one_machine_and_normalised_across_machi
         .map(|m| m.metric.as_str())
         .collect();
     assert!(flagged.contains(&"ms_cpu_median"), "{c}");
-    assert!(!flagged.contains(&"xref_cpu_median"), "normalised figures are not judged: {c}");
+    assert!(
+        !flagged.contains(&"xref_cpu_median"),
+        "normalised figures are not judged: {c}"
+    );
     assert!(!c.regressed_beyond_timing());
     // a machine 2.5 times slower, everything else equal: judged in x reference, no regression
     let c = compare(&base, &timed("b", 25.0, 12.5), &t);
@@ -222,15 +225,24 @@ fn timings_are_judged_in_milliseconds_on_one_machine_and_normalised_across_machi
     // no machine record (an older file): milliseconds
     let mut bare = base.clone();
     bare.machine = None;
-    assert_eq!(compare(&bare, &base, &t).timing_basis, eval::TimingBasis::Milliseconds);
+    assert_eq!(
+        compare(&bare, &base, &t).timing_basis,
+        eval::TimingBasis::Milliseconds
+    );
 }
 
 #[test]
 fn differing_fingerprints_are_reported() {
     let mut a = file(vec![run("s", "t", 0, 2.0)]);
     let mut b = a.clone();
-    a.fingerprint = Some(eval::Fingerprint::of([("scenario:s".to_string(), &b"1"[..])]));
-    b.fingerprint = Some(eval::Fingerprint::of([("scenario:s".to_string(), &b"2"[..])]));
+    a.fingerprint = Some(eval::Fingerprint::of([(
+        "scenario:s".to_string(),
+        &b"1"[..],
+    )]));
+    b.fingerprint = Some(eval::Fingerprint::of([(
+        "scenario:s".to_string(),
+        &b"2"[..],
+    )]));
     let text = compare(&a, &b, &Tolerances::default()).to_string();
     assert!(
         text.contains("the suite fingerprints differ") && text.contains("scenario:s changed"),

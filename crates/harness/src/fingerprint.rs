@@ -12,7 +12,11 @@ use crate::suite::Suite;
 use eval::Fingerprint;
 
 /// The fingerprint of `suite` run with `trackers` on `source`'s scenarios.
-pub fn suite_fingerprint(suite: &Suite, trackers: &[&Entry], source: &dyn SequenceSource) -> Fingerprint {
+pub fn suite_fingerprint(
+    suite: &Suite,
+    trackers: &[&Entry],
+    source: &dyn SequenceSource,
+) -> Fingerprint {
     // A suite parsed from text in a test has no file: its parsed settings stand in.
     let suite_bytes =
         std::fs::read(&suite.path).unwrap_or_else(|_| format!("{suite:?}").into_bytes());

@@ -175,7 +175,11 @@ impl Calibrator {
         Calibration {
             workload: WORKLOAD.to_string(),
             ms_cpu_median: eval::stats::median(&cpu).unwrap_or(0.0),
-            ms_cpu_min: if cpu.is_empty() { 0.0 } else { fold(f64::min, f64::INFINITY) },
+            ms_cpu_min: if cpu.is_empty() {
+                0.0
+            } else {
+                fold(f64::min, f64::INFINITY)
+            },
             ms_cpu_max: fold(f64::max, 0.0),
             ms_wall_median: eval::stats::median(&wall).unwrap_or(0.0),
             samples: samples.len(),

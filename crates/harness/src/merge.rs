@@ -76,7 +76,12 @@ fn check_shards(shards: &[ShardDir]) -> Result<(), HarnessError> {
         if r.suite != head.suite {
             return Err(invalid(
                 &s.dir,
-                format!("is of suite `{}`, {} of `{}`", r.suite, first.dir.display(), head.suite),
+                format!(
+                    "is of suite `{}`, {} of `{}`",
+                    r.suite,
+                    first.dir.display(),
+                    head.suite
+                ),
             ));
         }
         let changes = match (&head.fingerprint, &r.fingerprint) {
@@ -99,7 +104,9 @@ fn check_shards(shards: &[ShardDir]) -> Result<(), HarnessError> {
                 &s.dir,
                 format!(
                     "is shard {} but {} is shard {}: every shard must be of the same N",
-                    s.shard, first.dir.display(), first.shard
+                    s.shard,
+                    first.dir.display(),
+                    first.shard
                 ),
             ));
         }
@@ -110,7 +117,10 @@ fn check_shards(shards: &[ShardDir]) -> Result<(), HarnessError> {
         if holders.len() > 1 {
             return Err(invalid(
                 &holders[1].dir,
-                format!("shard {index}/{count} is given twice (also {})", holders[0].dir.display()),
+                format!(
+                    "shard {index}/{count} is given twice (also {})",
+                    holders[0].dir.display()
+                ),
             ));
         }
     }
@@ -144,7 +154,11 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeOutcome, Harnes
     let mut notes = vec![format!("Merged from {} shards:", shards.len())];
     for s in &shards {
         for run in &s.store.results().runs {
-            let frames = s.store.frames(&run.key()).map(<[_]>::to_vec).unwrap_or_default();
+            let frames = s
+                .store
+                .frames(&run.key())
+                .map(<[_]>::to_vec)
+                .unwrap_or_default();
             store.record(run.clone(), frames)?;
         }
         overlays.extend(load_overlays(&s.dir)?);
@@ -170,9 +184,16 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeOutcome, Harnes
 /// `shard 0/2 (DIR): 24 runs on HOST (CPU, N cores), calibration X ms`.
 fn shard_note(s: &ShardDir) -> String {
     let r = s.store.results();
-    let machine = r.machine.as_ref().map_or("an unrecorded machine".to_string(), |m| {
-        format!("{}, calibration {:.3} ms", m.label(), m.calibration.ms_cpu_median)
-    });
+    let machine = r
+        .machine
+        .as_ref()
+        .map_or("an unrecorded machine".to_string(), |m| {
+            format!(
+                "{}, calibration {:.3} ms",
+                m.label(),
+                m.calibration.ms_cpu_median
+            )
+        });
     format!(
         "shard {} ({}): {} runs on {machine}; its timings (and x ref figures) are that machine's",
         s.shard,

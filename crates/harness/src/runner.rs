@@ -20,7 +20,9 @@
 use crate::baselines::oracle_estimates;
 use crate::error::HarnessError;
 use crate::fingerprint::suite_fingerprint;
-use crate::machine::{Calibrator, SAMPLES_BEFORE_RUNS, describe_machine, robots_dir, thread_cpu_ms};
+use crate::machine::{
+    Calibrator, SAMPLES_BEFORE_RUNS, describe_machine, robots_dir, thread_cpu_ms,
+};
 use crate::overlay::{OverlayBase, OverlayEstimate, draw_overlays};
 use crate::registry::{Entry, EntryKind, Registry};
 use crate::sequence::RenderedSequence;
@@ -253,7 +255,11 @@ pub fn run_suite_with(
     check_shard(options.shard)?;
     let seeds = options.seeds.unwrap_or(suite.seeds).max(1);
     // the whole suite's, whatever --trackers and --scenarios select
-    let fingerprint = suite_fingerprint(suite, &entries_named(registry, suite.trackers.as_ref()), source);
+    let fingerprint = suite_fingerprint(
+        suite,
+        &entries_named(registry, suite.trackers.as_ref()),
+        source,
+    );
     let mut store = open_store(suite, options, &fingerprint)?;
     let (jobs, resumed) = plan(source.scenarios(), &trackers, seeds, &store, options.shard);
     let threads = options
@@ -379,7 +385,8 @@ fn open_store(
         }
     }
     if recorded.shard != options.shard && !recorded.runs.is_empty() {
-        let name = |s: Option<Shard>| s.map_or("the whole suite".to_string(), |s| format!("shard {s}"));
+        let name =
+            |s: Option<Shard>| s.map_or("the whole suite".to_string(), |s| format!("shard {s}"));
         return Err(HarnessError::ShardMismatch {
             path: options.out.join("results.json"),
             found: name(recorded.shard),
@@ -417,7 +424,9 @@ fn start_calibration(
         }
         Err(e) => (
             None,
-            Some(format!("No calibration ({e}); runtimes are not normalised.")),
+            Some(format!(
+                "No calibration ({e}); runtimes are not normalised."
+            )),
         ),
     }
 }
@@ -733,7 +742,10 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
                 frames: estimates.len(),
                 metrics: normalised(
                     score.metrics,
-                    shared.calibrator.as_ref().map(|c| c.calibration().ms_cpu_median),
+                    shared
+                        .calibrator
+                        .as_ref()
+                        .map(|c| c.calibration().ms_cpu_median),
                 ),
                 protocol,
             },

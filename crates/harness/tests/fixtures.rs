@@ -413,7 +413,10 @@ pub fn without_timings(mut r: eval::RunRecord) -> eval::RunRecord {
 /// A per-frame CSV's lines without its timing columns (`ms`, `ms_cpu`).
 pub fn without_timing_columns(csv: &str) -> Vec<String> {
     let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
-    let keep: Vec<bool> = header.iter().map(|c| !matches!(*c, "ms" | "ms_cpu")).collect();
+    let keep: Vec<bool> = header
+        .iter()
+        .map(|c| !matches!(*c, "ms" | "ms_cpu"))
+        .collect();
     csv.lines()
         .map(|l| {
             l.split(',')

@@ -4,6 +4,6 @@ mod fixtures;
 
 mod baselines;
 mod byo;
-mod runner;
 mod provenance;
+mod runner;
 mod track;

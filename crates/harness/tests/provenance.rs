@@ -46,16 +46,32 @@ fn results_carry_cpu_times_the_machine_and_the_fingerprint() {
     let c = &machine.calibration;
     // before the runs, and once per (scenario, seed) group
     assert_eq!(c.samples, harness::machine::SAMPLES_BEFORE_RUNS + 2);
-    assert!(c.ms_cpu_min > 0.0 && c.ms_cpu_min <= c.ms_cpu_median && c.ms_cpu_median <= c.ms_cpu_max);
+    assert!(
+        c.ms_cpu_min > 0.0 && c.ms_cpu_min <= c.ms_cpu_median && c.ms_cpu_median <= c.ms_cpu_max
+    );
     let xref = busy.metrics.xref_cpu_median.unwrap_or(0.0);
     let expected = busy.metrics.ms_cpu_median.unwrap_or(0.0) / c.ms_cpu_median;
-    assert!((xref - expected).abs() <= 1e-12 * expected, "{xref} vs {expected}");
+    assert!(
+        (xref - expected).abs() <= 1e-12 * expected,
+        "{xref} vs {expected}"
+    );
     let fingerprint = outcome.results.fingerprint.clone().unwrap_or_default();
-    for part in ["suite", "detector", "scoring", "artrack_version", "scenario:a", "tracker:busy"] {
-        assert!(fingerprint.parts.contains_key(part), "{part}: {fingerprint:?}");
+    for part in [
+        "suite",
+        "detector",
+        "scoring",
+        "artrack_version",
+        "scenario:a",
+        "tracker:busy",
+    ] {
+        assert!(
+            fingerprint.parts.contains_key(part),
+            "{part}: {fingerprint:?}"
+        );
     }
     // and the file says so too
-    let file = eval::read_results(&dir.path().join("results.json")).unwrap_or_else(|e| panic!("{e}"));
+    let file =
+        eval::read_results(&dir.path().join("results.json")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(file.machine, outcome.results.machine);
     assert_eq!(file.fingerprint, outcome.results.fingerprint);
 }
@@ -76,7 +92,10 @@ fn resume_refuses_results_of_another_fingerprint() {
         .unwrap_or_else(|| panic!("mixed two fingerprints"));
     assert!(matches!(e, HarnessError::FingerprintMismatch { .. }), "{e}");
     let text = e.to_string();
-    assert!(text.contains("tracker:t changed") && text.contains("without --resume"), "{text}");
+    assert!(
+        text.contains("tracker:t changed") && text.contains("without --resume"),
+        "{text}"
+    );
     // the same inputs resume fine
     let resumed = run(&registry(&[("t", Behaviour::Noisy)]), &source, &again);
     assert_eq!(resumed.runs_resumed, 1);
@@ -89,15 +108,25 @@ fn on_slower_machine(results: &eval::ResultsFile, factor: f64) -> eval::ResultsF
     if let Some(m) = slow.machine.as_mut() {
         m.host = format!("{}-slower", m.host);
         let c = &mut m.calibration;
-        for v in [&mut c.ms_cpu_median, &mut c.ms_cpu_min, &mut c.ms_cpu_max, &mut c.ms_wall_median] {
+        for v in [
+            &mut c.ms_cpu_median,
+            &mut c.ms_cpu_min,
+            &mut c.ms_cpu_max,
+            &mut c.ms_wall_median,
+        ] {
             *v *= factor;
         }
     }
     for r in &mut slow.runs {
         let m = &mut r.metrics;
-        for v in [&mut m.ms_per_frame_median, &mut m.ms_per_frame_p95, &mut m.ms_cpu_median, &mut m.ms_cpu_p95]
-            .into_iter()
-            .flatten()
+        for v in [
+            &mut m.ms_per_frame_median,
+            &mut m.ms_per_frame_p95,
+            &mut m.ms_cpu_median,
+            &mut m.ms_cpu_p95,
+        ]
+        .into_iter()
+        .flatten()
         {
             *v *= factor;
         }
@@ -111,17 +140,29 @@ fn a_three_times_slower_tracker_is_flagged_a_slower_machine_is_not() {
     let source = SyntheticSource::new(&[("a", 6)]);
     let tolerances = committed_tolerances();
     let base_dir = temp_dir("timing-base");
-    let baseline = run(&registry(&[("work", Behaviour::BusyMs(4))]), &source, &options(base_dir.path())).results;
+    let baseline = run(
+        &registry(&[("work", Behaviour::BusyMs(4))]),
+        &source,
+        &options(base_dir.path()),
+    )
+    .results;
     // the same tracker with an injected delay three times as long
     let slow_dir = temp_dir("timing-slow");
-    let slower_tracker = run(&registry(&[("work", Behaviour::BusyMs(12))]), &source, &options(slow_dir.path())).results;
+    let slower_tracker = run(
+        &registry(&[("work", Behaviour::BusyMs(12))]),
+        &source,
+        &options(slow_dir.path()),
+    )
+    .results;
     let c = eval::compare(&baseline, &slower_tracker, &tolerances);
     let flagged: Vec<&eval::compare::MetricChange> = c
         .with_verdict(eval::compare::Verdict::Regression)
         .filter(|m| m.is_timing())
         .collect();
     assert!(
-        flagged.iter().any(|m| m.run.tracker == "work" && m.metric.contains("cpu_median")),
+        flagged
+            .iter()
+            .any(|m| m.run.tracker == "work" && m.metric.contains("cpu_median")),
         "{c}"
     );
     assert!(flagged.iter().all(|m| m.run.tracker == "work"), "{c}");
@@ -151,23 +192,33 @@ fn comparable(dir: &Path) -> (Vec<eval::RunRecord>, Vec<String>) {
 #[test]
 fn sharded_and_merged_equals_unsharded() {
     let source = SyntheticSource::new(&[("a", 5), ("b", 4), ("c", 3)]);
-    let registry = registry(&[("noisy", Behaviour::Noisy), ("panicky", Behaviour::PanicAt(2))]);
+    let registry = registry(&[
+        ("noisy", Behaviour::Noisy),
+        ("panicky", Behaviour::PanicAt(2)),
+    ]);
     let text = "seeds = 2\n[[scenario]]\npath = \"a\"\n";
     let suite = suite(text);
     let whole_dir = temp_dir("unsharded");
-    run_suite_with(&suite, &registry, &source, &options(whole_dir.path())).unwrap_or_else(|e| panic!("{e}"));
-    let shard_dirs: Vec<tempfile::TempDir> = (0..3).map(|i| temp_dir(&format!("shard{i}"))).collect();
+    run_suite_with(&suite, &registry, &source, &options(whole_dir.path()))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let shard_dirs: Vec<tempfile::TempDir> =
+        (0..3).map(|i| temp_dir(&format!("shard{i}"))).collect();
     let mut planned = 0;
     for (i, dir) in shard_dirs.iter().enumerate() {
         let mut o = options(dir.path());
         o.shard = Some(eval::Shard { index: i, count: 3 });
-        let outcome = run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
+        let outcome =
+            run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
         // 6 (scenario, seed) groups of 4 runs: two groups per shard
         assert_eq!(outcome.runs_executed, 8, "shard {i}");
         planned += outcome.runs_executed;
     }
     assert_eq!(planned, 3 * 2 * 4);
-    let paths: Vec<PathBuf> = shard_dirs.iter().rev().map(|d| d.path().to_path_buf()).collect();
+    let paths: Vec<PathBuf> = shard_dirs
+        .iter()
+        .rev()
+        .map(|d| d.path().to_path_buf())
+        .collect();
     let merged_dir = temp_dir("merged");
     let merged = merge_shards(&paths, merged_dir.path()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(merged.shards, 3);
@@ -175,22 +226,45 @@ fn sharded_and_merged_equals_unsharded() {
     let report = |dir: &Path| std::fs::read_to_string(dir.join("report.md")).unwrap_or_default();
     assert!(report(merged_dir.path()).contains("Merged from 3 shards"));
     // a missing shard, a shard given twice and another suite's shard are refused
-    let e = merge_shards(&paths[..2], merged_dir.path()).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = merge_shards(&paths[..2], merged_dir.path())
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
     assert!(e.contains("shard(s) 0/3 missing"), "{e}");
     let twice = [paths[0].clone(), paths[0].clone(), paths[1].clone()];
-    let e = merge_shards(&twice, merged_dir.path()).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = merge_shards(&twice, merged_dir.path())
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
     assert!(e.contains("given twice"), "{e}");
-    let e = merge_shards(&[whole_dir.path().to_path_buf()], merged_dir.path()).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = merge_shards(&[whole_dir.path().to_path_buf()], merged_dir.path())
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
     assert!(e.contains("not a shard"), "{e}");
     let other_dir = temp_dir("other-shard");
     let mut o = options(other_dir.path());
     o.shard = Some(eval::Shard { index: 0, count: 3 });
-    run_suite_with(&suite, &registry_with_other_noisy(), &source, &o).unwrap_or_else(|e| panic!("{e}"));
-    let mixed = [other_dir.path().to_path_buf(), paths[0].clone(), paths[1].clone()];
-    let e = merge_shards(&mixed, merged_dir.path()).err().map(|e| e.to_string()).unwrap_or_default();
-    assert!(e.contains("another suite fingerprint") && e.contains("tracker:noisy changed"), "{e}");
+    run_suite_with(&suite, &registry_with_other_noisy(), &source, &o)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mixed = [
+        other_dir.path().to_path_buf(),
+        paths[0].clone(),
+        paths[1].clone(),
+    ];
+    let e = merge_shards(&mixed, merged_dir.path())
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("another suite fingerprint") && e.contains("tracker:noisy changed"),
+        "{e}"
+    );
 }
 
 fn registry_with_other_noisy() -> Registry {
-    registry(&[("noisy", Behaviour::BusyMs(0)), ("panicky", Behaviour::PanicAt(2))])
+    registry(&[
+        ("noisy", Behaviour::BusyMs(0)),
+        ("panicky", Behaviour::PanicAt(2)),
+    ])
 }

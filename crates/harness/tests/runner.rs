@@ -12,7 +12,6 @@ fn options(out: &std::path::Path, threads: usize) -> RunOptions {
     o
 }
 
-
 #[test]
 fn failures_are_recorded_and_the_other_runs_go_on() {
     let out_dir = temp_dir("failures");
