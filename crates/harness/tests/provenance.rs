@@ -154,6 +154,10 @@ fn a_three_times_slower_tracker_is_flagged_a_slower_machine_is_not() {
         &options(slow_dir.path()),
     )
     .results;
+    // judged in CPU milliseconds (same machine record): the injected CPU time is exact, so
+    // the ratio is 3 whatever the load of the test machine
+    let mut slower_tracker = slower_tracker;
+    slower_tracker.machine = baseline.machine.clone();
     let c = eval::compare(&baseline, &slower_tracker, &tolerances);
     let flagged: Vec<&eval::compare::MetricChange> = c
         .with_verdict(eval::compare::Verdict::Regression)
