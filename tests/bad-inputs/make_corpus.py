@@ -218,7 +218,7 @@ def estimates():
         put('estimates', name, text)
 
 def results():
-    base = {'schema_version': 1, 'suite': 'corpus', 'runs': []}
+    base = {'schema_version': 2, 'suite': 'corpus', 'runs': []}
     cases = {
         'future-schema.json': json.dumps(dict(base, schema_version=99)),
         'no-schema.json': json.dumps({'suite': 'x', 'runs': []}),
@@ -227,10 +227,10 @@ def results():
         'runs-not-list.json': json.dumps(dict(base, runs={})),
         'empty.json': '',
         'array.json': '[]',
-        'schema-string.json': json.dumps(dict(base, schema_version='1')),
+        'schema-string.json': json.dumps(dict(base, schema_version='2')),
         'binary.json': '\x00\x01',
         'run-without-fields.json': json.dumps(dict(base, runs=[{'scenario': 'x'}])),
-        'infinity.json': '{"schema_version": 1, "suite": "x", "runs": [], "x": -Infinity}',
+        'infinity.json': '{"schema_version": 2, "suite": "x", "runs": [], "x": -Infinity}',
     }
     for name, text in cases.items():
         put('results', name, text)

@@ -59,6 +59,12 @@ enum Command {
     /// meshes, dataset folders) against their contract (docs/input-contract.md): `ok` or
     /// the message the command reading them would stop with.
     Check(check::CheckArgs),
+    /// Join the result directories of `artrack run --shard I/N` into one results directory.
+    Merge(suite::MergeArgs),
+    /// The committed baseline: `artrack baseline update` rewrites results/baseline.json from a
+    /// run and prints which metrics moved.
+    #[command(subcommand)]
+    Baseline(suite::BaselineCommand),
     /// DigitEyes' 3D mouse: track the table-top hand of a scenario, map estimated and true
     /// states to the mouse pole and report the coupling between its controlled degrees of
     /// freedom over the four phases of the paper's sequence.
@@ -89,6 +95,8 @@ fn main() -> ExitCode {
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
         Command::Check(args) => check::run(args),
+        Command::Merge(args) => suite::merge(args),
+        Command::Baseline(cmd) => suite::baseline(cmd),
         Command::Mouse(args) => mouse::run(args),
         Command::Gestures(args) => gestures::run(args),
     };

@@ -2,7 +2,9 @@
 //! giving one clear message and a non-zero exit, never a panic.
 
 mod bad_inputs;
+mod deploy;
 mod gestures;
 mod kin;
 mod mouse;
+mod nightly;
 mod suite;

@@ -4,5 +4,6 @@ mod fixtures;
 
 mod baselines;
 mod byo;
+mod provenance;
 mod runner;
 mod track;
