@@ -83,7 +83,9 @@ pub struct CheckedDataset {
 struct Header {
     format: String,
     frames: usize,
-    frames_complete: usize,
+    /// Written since interrupted datasets are recorded; older ones wrote every frame or none.
+    #[serde(default)]
+    frames_complete: Option<usize>,
     cameras: Vec<HeaderCamera>,
 }
 
@@ -116,12 +118,13 @@ pub fn check_dataset(dir: impl AsRef<Path>) -> Result<CheckedDataset, DatasetDam
             format!("format `{}` is not `{FORMAT}`", header.format),
         ));
     }
-    if header.frames_complete != header.frames {
+    let complete = header.frames_complete.unwrap_or(header.frames);
+    if complete != header.frames {
         problems.push(problem(
             &header_path,
             format!(
-                "only {} of {} frames were written (generate stopped early)",
-                header.frames_complete, header.frames
+                "only {complete} of {} frames were written (generate stopped early)",
+                header.frames
             ),
         ));
     }
