@@ -3,13 +3,11 @@
 //! deploy/run-shard.sh, which is run here as each scheduler would (its index variable set),
 //! and whose shards `artrack merge` joins into the unsharded run's results.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use yaml_rust2::{Yaml, YamlLoader};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use crate::repo;
 
 fn text(path: &str) -> String {
     std::fs::read_to_string(repo().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"))

@@ -1,12 +1,9 @@
 //! `artrack kin ...`.
 
 use serde_json::Value;
-use std::path::PathBuf;
 use std::process::{Command, Output};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use crate::repo;
 
 pub(crate) fn artrack(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_artrack"))

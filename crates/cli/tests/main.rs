@@ -8,3 +8,8 @@ mod kin;
 mod mouse;
 mod nightly;
 mod suite;
+
+/// The repository root: the binary runs there, as a user's shell would.
+pub(crate) fn repo() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}

@@ -1,13 +1,10 @@
 //! The nightly job: .github/workflows/nightly.yml is a valid workflow (the parts of GitHub's
 //! workflow schema it uses) and runs exactly the commands of the justfile's `nightly` recipe.
 
-use std::path::PathBuf;
 use yaml_rust2::{Yaml, YamlLoader};
 
 fn repo_file(path: &str) -> String {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(path);
+    let path = crate::repo().join(path);
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 

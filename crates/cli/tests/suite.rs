@@ -1,12 +1,10 @@
 //! `artrack generate`, `export-gltf`, `run`, `score`, `compare` end to end on small inputs.
 
 use serde_json::{Value, json};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use crate::repo;
 
 fn artrack(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_artrack"))
