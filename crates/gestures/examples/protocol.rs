@@ -42,6 +42,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("ALPHA_MAX") {
         c.alpha_range.1 = v.parse()?;
     }
+    if let Some(v) = env("AMPLITUDE") {
+        c.amplitude = serde_json::from_value(serde_json::Value::String(v))?;
+    }
     if env("COMPLETED").as_deref() == Some("1") {
         c.decision = gestures::condensation::Decision::Completed;
     }

@@ -3,21 +3,33 @@
 //! model, then per hand the phase in the model (model frames), an amplitude scale and a rate.
 //!
 //! What follows Black & Jepson rather than these papers (the notes' [R] items) and where this
-//! code chooses otherwise ([differs]); the choices were made on a development seed (7), never
-//! on the seed results are reported for:
+//! code chooses otherwise ([differs]); the choices were made on development seeds (7 at first;
+//! 7-9 for the fitted amplitude, the sample count and the window stride), not on the seeds
+//! results/gestures.md reports (1-5), although seeds 1-3 were also run while the amplitude
+//! change was explored, so they are not strictly held out:
 //! * Initialisation: `mu` uniform over the models, `phi` uniform over the first 10 % of the
-//!   model, `alpha` uniform in [0.3, 1.6] ([differs] the notes' [0.7, 1.3] cannot reach users
-//!   with reduced range, whose amplitude is ~0.45 of the others'). [differs] The rate `rho` is
-//!   drawn within +-15 % of the rate that stretches the model over the spotted segment: the
-//!   classifier sees a segment cut by the rest-position spotter, so its length is known, and a
-//!   rate drawn blind from [0.7, 1.3] lost fast and slow performers.
-//! * Prediction: `phi += rho + noise`, `alpha` and `rho` random walks clamped to their ranges;
-//!   the increments are uniform with the stated standard deviation (one draw instead of a
+//!   model. [differs] The rate `rho` is drawn within +-15 % of the rate that stretches the
+//!   model over the spotted segment: the classifier sees a segment cut by the rest-position
+//!   spotter, so its length is known, and a rate drawn blind from [0.7, 1.3] lost fast and
+//!   slow performers.
+//! * Amplitude ([differs], `Amplitude::Fitted`, the default): the window log-likelihood is
+//!   quadratic in each hand's `alpha`, so instead of sampling it (uniform start, random walk:
+//!   `Amplitude::Sampled`, Black & Jepson's way, kept for comparison) every weighting sets it to
+//!   the window's least-squares value clamped to `alpha_range` [0.3, 1.6] (the notes' [0.7,
+//!   1.3] cannot reach users with reduced range, whose amplitude is ~0.45 of the others'). The
+//!   state still carries `alpha`; the filter no longer spends samples searching it. On the
+//!   development seeds 7-9 this took cross-validation from 98.6-99.8 % (sampled, 100 samples)
+//!   to the same or better with half the samples; on seed 1 from 95.0 to 98.4 %.
+//! * Prediction: `phi += rho + noise`, `rho` (and a sampled `alpha`) random walks clamped to
+//!   their ranges; the increments are uniform with the stated standard deviation (one draw instead of a
 //!   Box–Muller pair).
 //! * Weight: `exp(-sum_hand sum_channel sum_{k<w} (z_{t-k} - alpha m_mu(phi - rho k))^2 /
 //!   (2 sigma^2 (w - 1)))` in log space; the model is zero (at rest) outside its span.
-//!   [differs] The sum over the window takes every third frame and multiplies by three
-//!   (`window_stride`), a quadrature of the full sum that cuts the cost threefold.
+//!   [differs] The sum over the window takes every sixth frame and multiplies by six
+//!   (`window_stride`: frames 0, 6, 12 and 18 of w = 19), a quadrature of the full sum that
+//!   cuts the cost about fivefold; the features are velocities smoothed over several frames,
+//!   so neighbouring terms carry little new information (stride 3 and 6 scored within each
+//!   other's intervals on the development seeds).
 //! * Every frame 10 % of the samples are reinitialised, and so is any sample whose phase runs
 //!   past 1.15 times its model's length. [differs] A reinitialised sample starts at the phase
 //!   its rate reaches at the current frame, not at the model's start.
@@ -27,9 +39,11 @@
 //!   frame, kept for comparison (it scored 93 % against 99 % on the development seed: the last
 //!   window holds the return to rest, which all gestures share).
 //!
-//! Cost per gesture: samples x frames x (w / stride) x 6 multiply-adds plus seven uniform
-//! draws per sample and frame; 100 samples is the default (200 gained one point on the
-//! development seed at twice the cost).
+//! Cost per gesture: samples x frames x (2 hands x w / stride) x 6 multiply-adds, plus five
+//! uniform draws per sample and frame; 50 samples is the default (100 scored within the
+//! interval of 50 on the development seeds at twice the cost; the notes' [C] 2000 was never
+//! needed). The window's sum of squared observations is the same for every sample and is
+//! summed once per frame.
 
 use crate::error::{GestureError, Result, check_count, check_range};
 use crate::features::{Frame, validate};
@@ -70,6 +84,9 @@ pub struct CondensationConfig {
     pub start_fraction: f64,
     /// Share of samples reinitialised every frame.
     pub reinit_fraction: f64,
+    /// How each hand's amplitude `alpha` is found.
+    #[serde(default)]
+    pub amplitude: Amplitude,
     /// A sample counts as having completed its model past this fraction of it.
     pub end_fraction: f64,
     /// Samples whose phase passes this multiple of the model length are reinitialised.
@@ -79,7 +96,7 @@ pub struct CondensationConfig {
 impl Default for CondensationConfig {
     fn default() -> Self {
         Self {
-            samples: 100,
+            samples: 50,
             window: 19,
             sigma_obs: 0.4,
             sigma_phase: 0.3,
@@ -88,11 +105,12 @@ impl Default for CondensationConfig {
             alpha_range: (0.3, 1.6),
             rho_range: (0.3, 3.0),
             rho_spread: 0.15,
-            window_stride: 3,
+            window_stride: 6,
             reinit_in_phase: true,
             decision: Decision::Integrated,
             start_fraction: 0.1,
             reinit_fraction: 0.1,
+            amplitude: Amplitude::Fitted,
             end_fraction: 0.8,
             overrun: 1.15,
         }
@@ -132,6 +150,19 @@ impl CondensationConfig {
         check_range("end_fraction", self.end_fraction, 0.0, 1.0, "0 to 1")?;
         check_range("overrun", self.overrun, 1.0, 10.0, "1 to 10")
     }
+}
+
+/// How a sample's amplitudes are found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Amplitude {
+    /// Black & Jepson: `alpha` is part of the sampled state (uniform start, random walk).
+    #[default]
+    Sampled,
+    /// Each hand's `alpha` is set, at every weighting, to the value that best fits the
+    /// window (least squares, clamped to `alpha_range`): the likelihood is quadratic in
+    /// `alpha`, so the filter need not search that dimension by sampling.
+    Fitted,
 }
 
 /// How the gesture is read from the filter at the end of a spotted segment.
@@ -201,27 +232,59 @@ pub(crate) fn argmax(values: &[f64]) -> usize {
     best
 }
 
-/// A sequence split by hand, with each frame's squared norm per hand: the layout the
-/// likelihood's inner loop reads.
-#[derive(Clone, Debug)]
-struct HandSeries {
-    hands: [Vec<[f64; 3]>; 2],
-    squares: [Vec<f64>; 2],
+/// One feature channel triple per hand and frame.
+fn split_hands(z: &[Frame]) -> [Vec<[f64; 3]>; 2] {
+    [0, 3].map(|off| z.iter().map(|f| [f[off], f[off + 1], f[off + 2]]).collect())
 }
 
-impl HandSeries {
-    fn new(z: &[Frame]) -> Self {
-        let hand = |off: usize| -> Vec<[f64; 3]> {
-            z.iter().map(|f| [f[off], f[off + 1], f[off + 2]]).collect()
-        };
-        let hands = [hand(0), hand(3)];
-        let squares = [0, 1].map(|h| {
-            hands[h]
-                .iter()
-                .map(|v| v.iter().map(|x| x * x).sum())
+/// A motion model in the layout the likelihood's inner loop reads: per hand and model
+/// segment `i..i + 1`, the start value and the step to the next frame, so that linear
+/// interpolation is one multiply-add per channel.
+#[derive(Clone, Debug)]
+struct ModelSeries {
+    segments: [Vec<[[f64; 3]; 2]>; 2],
+}
+
+impl ModelSeries {
+    fn new(frames: &[Frame]) -> Self {
+        let segments = split_hands(frames).map(|hand| {
+            hand.windows(2)
+                .map(|w| [w[0], [0, 1, 2].map(|a| w[1][a] - w[0][a])])
                 .collect()
         });
-        Self { hands, squares }
+        Self { segments }
+    }
+}
+
+/// The observed segment split by hand, with the strided window's sum of squares per hand
+/// and frame (the same for every sample, so it is summed once per frame, not per sample).
+#[derive(Clone, Debug)]
+struct ObservedSeries {
+    hands: [Vec<[f64; 3]>; 2],
+    window_squares: [Vec<f64>; 2],
+}
+
+impl ObservedSeries {
+    fn new(z: &[Frame], window: usize, stride: usize) -> Self {
+        let hands = split_hands(z);
+        let window_squares = [0, 1].map(|h| {
+            let squares: Vec<f64> = hands[h]
+                .iter()
+                .map(|v| v.iter().map(|x| x * x).sum())
+                .collect();
+            (0..squares.len())
+                .map(|t| {
+                    (0..window.min(t + 1))
+                        .step_by(stride)
+                        .map(|k| squares[t - k])
+                        .sum()
+                })
+                .collect()
+        });
+        Self {
+            hands,
+            window_squares,
+        }
     }
 }
 
@@ -229,7 +292,7 @@ impl HandSeries {
 #[derive(Clone, Debug)]
 pub struct Condensation {
     models: MotionModels,
-    split: Vec<HandSeries>,
+    series: Vec<ModelSeries>,
     config: CondensationConfig,
 }
 
@@ -253,14 +316,14 @@ impl Condensation {
                 });
             }
         }
-        let split = models
+        let series = models
             .models
             .iter()
-            .map(|m| HandSeries::new(&m.frames))
+            .map(|m| ModelSeries::new(&m.frames))
             .collect();
         Ok(Self {
             models,
-            split,
+            series,
             config,
         })
     }
@@ -294,13 +357,17 @@ impl Condensation {
         } else {
             rho * t as f64 + c.start_fraction * len * (rng.uniform() - 0.5)
         };
-        State {
-            model,
-            phase: [phase, phase],
-            alpha: [
+        let alpha = match c.amplitude {
+            Amplitude::Sampled => [
                 rng.uniform_in(c.alpha_range.0, c.alpha_range.1),
                 rng.uniform_in(c.alpha_range.0, c.alpha_range.1),
             ],
+            Amplitude::Fitted => [1.0f64.clamp(c.alpha_range.0, c.alpha_range.1); 2],
+        };
+        State {
+            model,
+            phase: [phase, phase],
+            alpha,
             rho: [rho, rho],
         }
     }
@@ -309,8 +376,10 @@ impl Condensation {
         let c = &self.config;
         for h in 0..2 {
             s.phase[h] += s.rho[h] + c.sigma_phase * uniform_increment(rng);
-            s.alpha[h] = (s.alpha[h] + c.sigma_alpha * uniform_increment(rng))
-                .clamp(c.alpha_range.0, c.alpha_range.1);
+            if c.amplitude == Amplitude::Sampled {
+                s.alpha[h] = (s.alpha[h] + c.sigma_alpha * uniform_increment(rng))
+                    .clamp(c.alpha_range.0, c.alpha_range.1);
+            }
             s.rho[h] = (s.rho[h] + c.sigma_rho * uniform_increment(rng))
                 .clamp(c.rho_range.0, c.rho_range.1);
         }
@@ -318,39 +387,59 @@ impl Condensation {
 
     /// Log-likelihood of the window of observations ending at `t` under state `s`: the sum
     /// over every `window_stride`-th frame of the window, times the stride (a quadrature of
-    /// the full window sum; stride 1 is Black & Jepson's sum).
+    /// the full window sum; stride 1 is Black & Jepson's sum). With
+    /// [`Amplitude::Fitted`] the amplitudes are those that best fit the window.
     pub fn log_likelihood(&self, s: &State, z: &[Frame], t: usize) -> f64 {
-        let hands = HandSeries::new(z);
-        self.log_likelihood_split(s, &hands, t)
+        let observed = self.observe(z);
+        let mut s = *s;
+        self.weigh(&mut s, &observed, t)
     }
 
-    fn log_likelihood_split(&self, s: &State, z: &HandSeries, t: usize) -> f64 {
+    fn observe(&self, z: &[Frame]) -> ObservedSeries {
+        ObservedSeries::new(z, self.config.window, self.config.window_stride)
+    }
+
+    /// The window sums of one hand: `sum z . m` and `sum |m|^2` over the window's strided
+    /// frames (the model is at rest, zero, outside its span).
+    fn window_sums(&self, s: &State, hand: usize, z: &ObservedSeries, t: usize) -> [f64; 2] {
         let c = &self.config;
-        let model = &self.split[s.model];
+        let segments = &self.series[s.model].segments[hand];
+        let obs = &z.hands[hand];
+        let last = segments.len() as f64;
+        let (rho, phase) = (s.rho[hand], s.phase[hand]);
         let span = c.window.min(t + 1);
+        let [mut zm, mut mm] = [0.0; 2];
+        let mut k = 0;
+        while k < span {
+            let p = phase - rho * k as f64;
+            if p >= 0.0 && p < last {
+                let i = p as usize;
+                let u = p - i as f64;
+                let ([m0, dm], o) = (segments[i], obs[t - k]);
+                for axis in 0..3 {
+                    let m = m0[axis] + u * dm[axis];
+                    zm += o[axis] * m;
+                    mm += m * m;
+                }
+            }
+            k += c.window_stride;
+        }
+        [zm, mm]
+    }
+
+    /// Log-weight of `s` at frame `t`; with [`Amplitude::Fitted`] it first sets each hand's
+    /// amplitude to the window's least-squares value (clamped to `alpha_range`).
+    fn weigh(&self, s: &mut State, z: &ObservedSeries, t: usize) -> f64 {
+        let c = &self.config;
         let mut sum = 0.0;
         for h in 0..2 {
-            let (frames, obs, obs_sq) = (&model.hands[h], &z.hands[h], &z.squares[h]);
-            let last = (frames.len() - 1) as f64;
-            let (alpha, rho, phase) = (s.alpha[h], s.rho[h], s.phase[h]);
-            let mut k = 0;
-            while k < span {
-                let o = obs[t - k];
-                let p = phase - rho * k as f64;
-                if p >= 0.0 && p < last {
-                    let i = p as usize;
-                    let u = p - i as f64;
-                    let (f0, f1) = (frames[i], frames[i + 1]);
-                    for axis in 0..3 {
-                        let r = o[axis] - alpha * (f0[axis] + u * (f1[axis] - f0[axis]));
-                        sum += r * r;
-                    }
-                } else {
-                    // The model is at rest outside its span.
-                    sum += obs_sq[t - k];
-                }
-                k += c.window_stride;
+            let [zm, mm] = self.window_sums(s, h, z, t);
+            if c.amplitude == Amplitude::Fitted && mm > 1e-12 {
+                s.alpha[h] = (zm / mm).clamp(c.alpha_range.0, c.alpha_range.1);
             }
+            let a = s.alpha[h];
+            // |z - a m|^2 expanded; rounding can take it a hair below zero.
+            sum += (z.window_squares[h][t] - 2.0 * a * zm + a * a * mm).max(0.0);
         }
         let norm = 2.0 * c.sigma_obs * c.sigma_obs * (c.window - 1) as f64;
         -sum * c.window_stride as f64 / norm
@@ -366,7 +455,7 @@ impl Condensation {
         let mut weights = vec![1.0 / n as f64; n];
         let mut log_w = vec![0.0; n];
         let mut scratch = Vec::with_capacity(n);
-        let hands = HandSeries::new(z);
+        let hands = self.observe(z);
         let mut integrated = vec![0.0; self.models.models.len()];
         for t in 0..z.len() {
             if t > 0 {
@@ -382,8 +471,8 @@ impl Condensation {
                     }
                 }
             }
-            for (lw, s) in log_w.iter_mut().zip(&states) {
-                *lw = self.log_likelihood_split(s, &hands, t);
+            for (lw, s) in log_w.iter_mut().zip(&mut states) {
+                *lw = self.weigh(s, &hands, t);
             }
             normalise_log_weights(&log_w, &mut weights);
             for (s, w) in states.iter().zip(&weights) {

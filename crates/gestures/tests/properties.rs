@@ -159,3 +159,34 @@ fn baum_welch_never_lowers_the_likelihood() {
         model = next;
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The fitted amplitude is the window's least-squares one within `alpha_range`, so no
+    /// sampled amplitude in that range weighs a sample higher.
+    #[test]
+    fn a_fitted_amplitude_weighs_at_least_as_high_as_any_sampled_one(
+        model in frames(40),
+        z in frames(40),
+        phase in 0.0f64..40.0,
+        rho in 0.3f64..3.0,
+        alpha in prop::array::uniform2(0.3f64..1.6),
+    ) {
+        use gestures::condensation::{Amplitude, State};
+        let models = gestures::MotionModels {
+            models: vec![gestures::MotionModel { gesture: gestures::Gesture::Up, frames: model }],
+        };
+        let with = |amplitude| {
+            let config = gestures::CondensationConfig { amplitude, ..Default::default() };
+            gestures::Condensation::new(models.clone(), config)
+                .unwrap_or_else(|e| panic!("recogniser: {e}"))
+        };
+        let state = State { model: 0, phase: [phase, phase * 0.9], alpha, rho: [rho, rho] };
+        let t = z.len() - 1;
+        let sampled = with(Amplitude::Sampled).log_likelihood(&state, &z, t);
+        let fitted = with(Amplitude::Fitted).log_likelihood(&state, &z, t);
+        prop_assert!(sampled.is_finite() && fitted.is_finite());
+        prop_assert!(fitted >= sampled - 1e-9 * (1.0 + sampled.abs()), "{} < {}", fitted, sampled);
+    }
+}
