@@ -17,7 +17,10 @@
 //! * Scripted user: decides from what they see, performs the gesture (its duration is the
 //!   generated recording's), and the command lands when the spotter has seen the rest after
 //!   it. In continuous mode the user starts the stop gesture early by their own typical
-//!   gesture duration; a command that comes out wrong is corrected by the next decision.
+//!   gesture duration, and ends a turn with the forward gesture itself (any command replaces
+//!   the running motion; a stop and then a forward gesture cost one gesture more, which made
+//!   continuous slower than hybrid); a command that comes out wrong is corrected by the next
+//!   decision.
 //!   Hybrid users drive continuously and switch to discrete steps within 0.6 m of a target
 //!   (the papers' advice).
 //!
@@ -318,7 +321,8 @@ fn want(
     };
     // From the moment a command lands, the quickest stop lands a decision, a stop gesture and
     // the spotter's rest run later.
-    let stop_lead_s = user.decision_s + typical(c.commands.gesture_for(Command::Stop)) + 0.35;
+    let lead_s = |command| user.decision_s + typical(c.commands.gesture_for(command)) + 0.35;
+    let (stop_lead_s, forward_lead_s) = (lead_s(Command::Stop), lead_s(Command::Forward));
     // The smallest continuous turn is the turn rate times that lead: a user does not try
     // to correct a heading error below half of it.
     let heading_tolerance = if w.discrete {
@@ -352,9 +356,16 @@ fn want(
     }
     // Continuous: start the next gesture early enough that it lands on time.
     match w.motion {
+        // A turn is ended by the forward command itself (any command replaces the running
+        // motion), timed to land when the heading is right; a user who has arrived stops.
         Motion::Turn(dir, _) => {
             let remaining = dir * e;
-            (remaining <= c.turn_rad_s * (stop_lead_s - user.decision_s)).then_some(Command::Stop)
+            let (end, lead_s) = if arrived {
+                (Command::Stop, stop_lead_s)
+            } else {
+                (Command::Forward, forward_lead_s)
+            };
+            (remaining <= c.turn_rad_s * (lead_s - user.decision_s)).then_some(end)
         }
         Motion::Drive(dir, _) => {
             let along = dir * (d * e.cos());
