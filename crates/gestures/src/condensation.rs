@@ -413,7 +413,10 @@ impl Condensation {
         while k < span {
             let p = phase - rho * k as f64;
             if p >= 0.0 && p < last {
-                let i = p as usize;
+                // p is in [0, last) and no model has 2^31 frames (it would not fit in memory):
+                // through i32 the conversion is one instruction and a short saturation check
+                // instead of usize's longer one.
+                let i = p as i32 as usize;
                 let u = p - i as f64;
                 let ([m0, dm], o) = (segments[i], obs[t - k]);
                 for axis in 0..3 {
