@@ -1,7 +1,9 @@
 //! Classification time per gesture on one thread: `cargo bench -p gestures`.
 //!
 //! Models are learned from 9 subjects of the default data set; the benchmark classifies one
-//! spotted test gesture (subject 9's S) with each method.
+//! spotted test gesture (subject 9's S) with each method, and with CONDENSATION's earlier
+//! configuration (sampled amplitude, 100 samples, window stride 3, a step every frame) for the
+//! ratio in the same run.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gestures::features::{FeatureScale, velocities};
@@ -56,6 +58,35 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The configuration before the fitted amplitude and the frame stride (sampled amplitude,
+    // 100 samples, every third window frame, a step every frame), measured in the same run.
+    let before = RecogniserConfig {
+        condensation: gestures::CondensationConfig {
+            amplitude: gestures::condensation::Amplitude::Sampled,
+            samples: 100,
+            window_stride: 3,
+            frame_stride: 1,
+            ..Default::default()
+        },
+        ..RecogniserConfig::default()
+    };
+    let r = Recogniser::train(
+        gestures::Method::Condensation,
+        &train,
+        &models,
+        &LEXICON,
+        &before,
+    )
+    .expect("train");
+    group.bench_function("condensation_sampled_100_stride3", |b| {
+        b.iter(|| {
+            let mut rng = seeded::Stream::new(1, "bench");
+            black_box(
+                r.classify(black_box(&probe.features), &mut rng)
+                    .expect("classify"),
+            )
+        })
+    });
     group.finish();
 }
 

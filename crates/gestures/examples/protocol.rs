@@ -33,6 +33,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("STRIDE") {
         c.window_stride = v.parse()?;
     }
+    if let Some(v) = env("FRAME_STRIDE") {
+        c.frame_stride = v.parse()?;
+    }
     if let Some(v) = env("W") {
         c.window = v.parse()?;
     }

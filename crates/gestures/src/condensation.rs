@@ -4,7 +4,7 @@
 //!
 //! What follows Black & Jepson rather than these papers (the notes' [R] items) and where this
 //! code chooses otherwise ([differs]); the choices were made on development seeds (7 at first;
-//! 7-9 for the fitted amplitude, the sample count and the window stride), not on the seeds
+//! 7-9 for the fitted amplitude, the sample count, the window and frame strides), not on the seeds
 //! results/gestures.md reports (1-5), although seeds 1-3 were also run while the amplitude
 //! change was explored, so they are not strictly held out:
 //! * Initialisation: `mu` uniform over the models, `phi` uniform over the first 10 % of the
@@ -30,17 +30,25 @@
 //!   cuts the cost about fivefold; the features are velocities smoothed over several frames,
 //!   so neighbouring terms carry little new information (stride 3 and 6 scored within each
 //!   other's intervals on the development seeds).
+//! * [differs] The filter steps every fourth frame of the segment and at its last
+//!   (`frame_stride`; Black & Jepson step every frame): a step of `dt` frames moves the phase
+//!   by `rho dt` and the random walks by `sqrt(dt)` times their per-frame deviation, and
+//!   reinitialises the share `1 - (1 - 0.1)^dt` of the samples. The likelihood window still
+//!   reaches back over the frames skipped. On the development seeds 7-9 cross-validation went
+//!   from 99.2 / 98.4 / 99.4 % (stride 1) to 99.5 / 99.9 / 99.8 % (stride 4) and one-shot from
+//!   90.0 / 91.5 / 90.7 % to 91.2 / 92.9 / 91.4 % at a quarter of the steps (fewer resamplings
+//!   also mean less sample impoverishment); stride 6 scored 99.1-99.8 % (cross-validation).
 //! * Every frame 10 % of the samples are reinitialised, and so is any sample whose phase runs
 //!   past 1.15 times its model's length. [differs] A reinitialised sample starts at the phase
 //!   its rate reaches at the current frame, not at the model's start.
 //! * Decision ([differs], the papers do not state one; the notes' [R] rule is "P > 0.5 with
-//!   phi in the last 10 %"): the model probability summed over every frame of the segment
+//!   phi in the last 10 %"): the model probability summed over every step of the segment
 //!   (`Decision::Integrated`); `Decision::Completed` is the completed-weight rule at the last
 //!   frame, kept for comparison (it scored 93 % against 99 % on the development seed: the last
 //!   window holds the return to rest, which all gestures share).
 //!
-//! Cost per gesture: samples x frames x (2 hands x w / stride) x 6 multiply-adds, plus five
-//! uniform draws per sample and frame; 50 samples is the default (100 scored within the
+//! Cost per gesture: samples x steps x (2 hands x w / window_stride) x 6 multiply-adds, plus
+//! five uniform draws per sample and step (steps = frames / frame_stride); 50 samples is the default (100 scored within the
 //! interval of 50 on the development seeds at twice the cost; the notes' [C] 2000 was never
 //! needed). The window's sum of squared observations is the same for every sample and is
 //! summed once per frame.
@@ -75,6 +83,10 @@ pub struct CondensationConfig {
     pub rho_spread: f64,
     /// Every how many frames of the window enter the likelihood (1: all).
     pub window_stride: usize,
+    /// The filter steps every `frame_stride` frames of the segment (and at its last frame);
+    /// 1 steps at every frame.
+    #[serde(default = "one")]
+    pub frame_stride: usize,
     /// Reinitialised samples start at the phase their rate reaches at the current frame
     /// instead of at the model's start (Black & Jepson).
     pub reinit_in_phase: bool,
@@ -106,6 +118,7 @@ impl Default for CondensationConfig {
             rho_range: (0.3, 3.0),
             rho_spread: 0.15,
             window_stride: 6,
+            frame_stride: 4,
             reinit_in_phase: true,
             decision: Decision::Integrated,
             start_fraction: 0.1,
@@ -145,11 +158,16 @@ impl CondensationConfig {
             self.window,
             "1 to the window",
         )?;
+        check_count("frame_stride", self.frame_stride, 1, 100, "1 to 100 frames")?;
         check_range("start_fraction", self.start_fraction, 0.0, 1.0, "0 to 1")?;
         check_range("reinit_fraction", self.reinit_fraction, 0.0, 1.0, "0 to 1")?;
         check_range("end_fraction", self.end_fraction, 0.0, 1.0, "0 to 1")?;
         check_range("overrun", self.overrun, 1.0, 10.0, "1 to 10")
     }
+}
+
+fn one() -> usize {
+    1
 }
 
 /// How a sample's amplitudes are found.
@@ -372,17 +390,29 @@ impl Condensation {
         }
     }
 
-    fn predict(&self, s: &mut State, rng: &mut Stream) {
+    /// Moves `s` on by `dt` frames: the phase by `rho dt`, the random walks by `sqrt(dt)`
+    /// times their per-frame deviation.
+    fn predict(&self, s: &mut State, dt: usize, rng: &mut Stream) {
         let c = &self.config;
+        let (steps, root) = (dt as f64, (dt as f64).sqrt());
         for h in 0..2 {
-            s.phase[h] += s.rho[h] + c.sigma_phase * uniform_increment(rng);
+            s.phase[h] += s.rho[h] * steps + c.sigma_phase * root * uniform_increment(rng);
             if c.amplitude == Amplitude::Sampled {
-                s.alpha[h] = (s.alpha[h] + c.sigma_alpha * uniform_increment(rng))
+                s.alpha[h] = (s.alpha[h] + c.sigma_alpha * root * uniform_increment(rng))
                     .clamp(c.alpha_range.0, c.alpha_range.1);
             }
-            s.rho[h] = (s.rho[h] + c.sigma_rho * uniform_increment(rng))
+            s.rho[h] = (s.rho[h] + c.sigma_rho * root * uniform_increment(rng))
                 .clamp(c.rho_range.0, c.rho_range.1);
         }
+    }
+
+    /// The frames the filter steps at: every `frame_stride`-th and the last.
+    fn steps(&self, frames: usize) -> Vec<usize> {
+        let mut steps: Vec<usize> = (0..frames).step_by(self.config.frame_stride).collect();
+        if frames > 0 && steps.last() != Some(&(frames - 1)) {
+            steps.push(frames - 1);
+        }
+        steps
     }
 
     /// Log-likelihood of the window of observations ending at `t` under state `s`: the sum
@@ -460,16 +490,18 @@ impl Condensation {
         let mut scratch = Vec::with_capacity(n);
         let hands = self.observe(z);
         let mut integrated = vec![0.0; self.models.models.len()];
-        for t in 0..z.len() {
+        let mut previous = 0;
+        for t in self.steps(z.len()) {
             if t > 0 {
+                let dt = t - previous;
+                // The per-frame reinitialisation share, compounded over the step.
+                let reinit = 1.0 - (1.0 - self.config.reinit_fraction).powi(dt as i32);
                 resample_systematic(&states, &weights, rng, &mut scratch);
                 std::mem::swap(&mut states, &mut scratch);
                 for s in &mut states {
-                    self.predict(s, rng);
+                    self.predict(s, dt, rng);
                     let overrun = self.config.overrun * self.model_len(s.model);
-                    if rng.bernoulli(self.config.reinit_fraction)
-                        || s.phase.iter().any(|&p| p > overrun)
-                    {
+                    if rng.bernoulli(reinit) || s.phase.iter().any(|&p| p > overrun) {
                         *s = self.initial_state(t, z.len(), rng);
                     }
                 }
@@ -481,6 +513,7 @@ impl Condensation {
             for (s, w) in states.iter().zip(&weights) {
                 integrated[s.model] += w;
             }
+            previous = t;
         }
         Ok(self.posterior(&states, &weights, integrated))
     }
@@ -614,6 +647,40 @@ mod tests {
             c.classify(&stroke(24, 1, 1.2), &mut rng).expect("up"),
             Gesture::Up
         );
+    }
+
+    #[test]
+    fn the_filter_steps_every_stride_frames_and_at_the_last() {
+        let with = |frame_stride| {
+            let config = CondensationConfig {
+                frame_stride,
+                ..CondensationConfig::default()
+            };
+            Condensation::new(two_models(), config).expect("c")
+        };
+        assert_eq!(with(4).steps(10), vec![0, 4, 8, 9]);
+        assert_eq!(with(4).steps(9), vec![0, 4, 8]);
+        assert_eq!(with(1).steps(3), vec![0, 1, 2]);
+        assert_eq!(with(4).steps(1), vec![0]);
+        assert!(with(4).steps(0).is_empty());
+    }
+
+    #[test]
+    fn a_step_of_dt_frames_moves_the_phase_by_rate_times_dt() {
+        let c = Condensation::new(two_models(), CondensationConfig::default()).expect("c");
+        let mut rng = Stream::new(5, "predict");
+        let n = 4000;
+        let mut advance = 0.0;
+        for _ in 0..n {
+            let mut s = c.initial_state(0, 30, &mut rng);
+            let (phase, rho) = (s.phase[0], s.rho[0]);
+            c.predict(&mut s, 4, &mut rng);
+            advance += s.phase[0] - phase - 4.0 * rho;
+        }
+        // The noise is zero-mean with deviation 2 sigma_phase per step; the mean of 4000
+        // draws lies within 4 standard errors of zero.
+        let tolerance = 4.0 * 2.0 * c.config.sigma_phase / (n as f64).sqrt();
+        assert!((advance / n as f64).abs() < tolerance, "{advance}");
     }
 
     #[test]
