@@ -19,8 +19,10 @@
 //!   it. In continuous mode the user starts the stop gesture early by their own typical
 //!   gesture duration, and ends a turn with the forward gesture itself (any command replaces
 //!   the running motion; a stop and then a forward gesture cost one gesture more, which made
-//!   continuous slower than hybrid); a command that comes out wrong is corrected by the next
-//!   decision.
+//!   continuous slower than hybrid); a target less than 1 m behind is reached by driving
+//!   backward instead of turning round (a motion lasts at least the gesture that stops it, so
+//!   slow users overshot and turned round again and again: two runs of 125 did not finish in
+//!   900 s); a command that comes out wrong is corrected by the next decision.
 //!   Hybrid users drive continuously and switch to discrete steps within 0.6 m of a target
 //!   (the papers' advice).
 //!
@@ -146,6 +148,10 @@ pub struct RobotConfig {
     pub tolerance_m: f64,
     /// Hybrid users switch to discrete steps this close to a target (m).
     pub near_m: f64,
+    /// Continuous users back up to a target behind them that is this close instead of
+    /// turning round (m).
+    #[serde(default = "default_reverse_m")]
+    pub reverse_m: f64,
     /// A run that takes longer has failed (s).
     pub max_time_s: f64,
     /// Gesture to command.
@@ -164,10 +170,15 @@ impl Default for RobotConfig {
             station_m: [3.2, 1.2],
             tolerance_m: 0.3,
             near_m: 0.6,
+            reverse_m: 1.0,
             max_time_s: 900.0,
             commands: CommandMap::default(),
         }
     }
+}
+
+fn default_reverse_m() -> f64 {
+    1.0
 }
 
 /// What the base is doing.
@@ -313,6 +324,14 @@ fn want(
 ) -> Option<Command> {
     let d = w.distance_to(target);
     let e = w.bearing_error(target);
+    // A continuous user backs up to a close target behind them; `e_drive` is the bearing
+    // error seen along the way the base will drive.
+    let reverse = !w.discrete && d < c.reverse_m && e.abs() > PI / 2.0;
+    let (drive, e_drive) = if reverse {
+        (Command::Backward, wrap(e - PI))
+    } else {
+        (Command::Forward, e)
+    };
     let arrived = d <= c.tolerance_m * 0.75;
     let typical = |g: Option<Gesture>| {
         g.and_then(|g| user.typical_s.get(&g))
@@ -322,7 +341,7 @@ fn want(
     // From the moment a command lands, the quickest stop lands a decision, a stop gesture and
     // the spotter's rest run later.
     let lead_s = |command| user.decision_s + typical(c.commands.gesture_for(command)) + 0.35;
-    let (stop_lead_s, forward_lead_s) = (lead_s(Command::Stop), lead_s(Command::Forward));
+    let (stop_lead_s, drive_lead_s) = (lead_s(Command::Stop), lead_s(drive));
     // The smallest continuous turn is the turn rate times that lead: a user does not try
     // to correct a heading error below half of it.
     let heading_tolerance = if w.discrete {
@@ -330,7 +349,7 @@ fn want(
     } else {
         (0.5 * c.turn_rad_s * stop_lead_s).max(4f64.to_radians())
     };
-    let heading_ok = e.abs() <= heading_tolerance;
+    let heading_ok = e_drive.abs() <= heading_tolerance;
     if mode == ControlMode::Hybrid {
         let near = d < c.near_m;
         if near != w.discrete && !arrived {
@@ -345,7 +364,7 @@ fn want(
             return None;
         }
         return Some(if !heading_ok {
-            if e > 0.0 {
+            if e_drive > 0.0 {
                 Command::TurnLeft
             } else {
                 Command::TurnRight
@@ -356,21 +375,22 @@ fn want(
     }
     // Continuous: start the next gesture early enough that it lands on time.
     match w.motion {
-        // A turn is ended by the forward command itself (any command replaces the running
+        // A turn is ended by the drive command itself (any command replaces the running
         // motion), timed to land when the heading is right; a user who has arrived stops.
         Motion::Turn(dir, _) => {
-            let remaining = dir * e;
+            let remaining = dir * e_drive;
             let (end, lead_s) = if arrived {
                 (Command::Stop, stop_lead_s)
             } else {
-                (Command::Forward, forward_lead_s)
+                (drive, drive_lead_s)
             };
             (remaining <= c.turn_rad_s * (lead_s - user.decision_s)).then_some(end)
         }
         Motion::Drive(dir, _) => {
             let along = dir * (d * e.cos());
+            let off_course = if dir > 0.0 { e } else { wrap(e - PI) };
             if along <= c.speed_mps * (stop_lead_s - user.decision_s)
-                || e.abs() > 2.0 * heading_tolerance.max(10f64.to_radians())
+                || off_course.abs() > 2.0 * heading_tolerance.max(10f64.to_radians())
             {
                 Some(Command::Stop)
             } else {
@@ -378,12 +398,12 @@ fn want(
             }
         }
         Motion::Still if arrived => None,
-        Motion::Still if !heading_ok => Some(if e > 0.0 {
+        Motion::Still if !heading_ok => Some(if e_drive > 0.0 {
             Command::TurnLeft
         } else {
             Command::TurnRight
         }),
-        Motion::Still => Some(Command::Forward),
+        Motion::Still => Some(drive),
     }
 }
 
@@ -706,6 +726,28 @@ mod tests {
         let mut h = World::new(ControlMode::Hybrid);
         h.apply(Command::ChangeMode, ControlMode::Hybrid, &c);
         assert!(h.discrete);
+    }
+
+    #[test]
+    fn a_continuous_user_backs_up_to_a_close_target_behind_and_turns_round_for_a_far_one() {
+        let c = RobotConfig::default();
+        let lexicon = LexiconConfig::default();
+        let user = User {
+            subject: 0,
+            lexicon: &lexicon,
+            typical_s: BTreeMap::new(),
+            decision_s: 1.0,
+            performed: 0,
+        };
+        let w = World::new(ControlMode::Continuous);
+        let want_for = |target| want(&w, target, ControlMode::Continuous, &c, &user);
+        assert_eq!(want_for([-0.6, 0.02]), Some(Command::Backward));
+        assert_eq!(want_for([-0.6, 0.4]), Some(Command::TurnRight));
+        assert_eq!(want_for([-3.0, 0.1]), Some(Command::TurnLeft));
+        assert_eq!(want_for([0.6, 0.0]), Some(Command::Forward));
+        let discrete = World::new(ControlMode::Discrete);
+        let discrete_wants = want(&discrete, [-0.6, 0.02], ControlMode::Discrete, &c, &user);
+        assert_eq!(discrete_wants, Some(Command::TurnLeft));
     }
 
     #[test]
