@@ -15,8 +15,8 @@ pub struct GesturesArgs {
     /// runs, gestures recognised by CONDENSATION).
     #[arg(long, default_value = "cv")]
     protocol: String,
-    /// Where the hand trajectories come from: `truth` (tracker sources need the seated-user
-    /// scenes of issue 11).
+    /// Where the hand trajectories come from: `truth` (a tracker source needs the lexicon
+    /// rendered as seated-user sequences, which does not exist yet).
     #[arg(long, default_value = "truth")]
     source: String,
     /// Results directory (results.json and report.md).

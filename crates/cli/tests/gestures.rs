@@ -39,7 +39,7 @@ fn gestures_writes_results_json_and_refuses_bad_input() {
     assert!(out.join("report.md").exists());
     let _ = std::fs::remove_dir_all(&out);
     assert!(failure(&["gestures", "--protocol", "leave-one-out"]).contains("unknown protocol"));
-    assert!(failure(&["gestures", "--source", "cpmc"]).contains("issue 11"));
+    assert!(failure(&["gestures", "--source", "cpmc"]).contains("seated-user sequences"));
     assert!(failure(&["gestures", "--methods", "svm"]).contains("unknown method"));
     assert!(failure(&["gestures", "--subjects", "0"]).contains("subjects"));
 }

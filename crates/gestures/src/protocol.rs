@@ -92,7 +92,7 @@ impl Source {
             _ => Err(GestureError::Unknown {
                 kind: "trajectory source",
                 name: id.to_owned(),
-                known: "truth (tracker sources need the seated-user scenes of issue 11)".to_owned(),
+                known: "truth (a tracker source needs the lexicon rendered as seated-user sequences, not built yet)".to_owned(),
             }),
         }
     }
