@@ -8,10 +8,20 @@
 //!     scene_gt.json                     cam_R_m2c, cam_t_m2c (mm): body root (obj_id 1),
 //!                                       objects (obj_id 1000 + k)
 //!     scene_gt_artrack.json             state, link poses, keypoints, pixel counts, occlusion
+//!     scene_gt_info.json                bbox_obj, bbox_visib, px_count_all/valid/visib,
+//!                                       visib_fract per scene_gt entry
 //!     rgb/NNNNNN.png                    8-bit sRGB
 //!     depth/NNNNNN.png                  16-bit, millimetres (depth_scale 1.0), 0 = no return
+//!     mask/NNNNNN_MMMMMM.png            full (unoccluded) mask of annotation M: the object alone
 //!     mask_visib/NNNNNN_MMMMMM.png      visible mask of annotation M of scene_gt (0 = body)
+//! DIR/models/obj_NNNNNN.ply             one model per obj_id (mm), models_info.json
+//! DIR/camera.json                       camera 0 (fx, fy, cx, cy, width, height, depth_scale)
+//! DIR/dataset_params.json               what the toolkit's dataset_params.py would say
+//! DIR/test_targets_bop19.json           every visible object of every image
 //! ```
+//!
+//! With [`DatasetOptions::bop_links`] every link with visual shapes is also a BOP object
+//! (obj_id 100 + link index) after the body and the scenario objects: see [`crate::bop_objects`].
 //!
 //! Safety of what is on disk: the writer refuses a folder that already holds files (nothing
 //! is overwritten); every file is written under a temporary name and renamed into place, so
@@ -19,17 +29,21 @@
 //! fails the JSON files are still written for every frame that completed, and the error
 //! says how many did. The bytes depend only on the sequence, not on the thread count.
 
+use crate::bop_objects::{
+    BopEntry, DatasetOptions, GtInfo, bop_entries, camera_params_json, model_info, model_mesh,
+    object_masks, ply_text,
+};
 use crate::error::DatasetError;
-use crate::rendering::RenderedSequence;
+use crate::rendering::{RenderedSequence, SceneAssets};
 use crate::scenario::Scenario;
 use crate::truth::{CameraTruth, FrameTruth, PixelCounts};
 use kinematics::{Camera, Pose, Projection};
 use rayon::prelude::*;
-use render::scene::{link_of_label, object_label};
+use render::scene::object_label;
 use serde::Serialize;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
-use vision::{Image, Mask};
+use vision::Image;
 
 /// BOP object id of the articulated body (its root link's pose).
 pub const BODY_OBJ_ID: u32 = 1;
@@ -51,18 +65,39 @@ pub struct DatasetSummary {
     pub files: usize,
 }
 
-/// Writes `rendered` (from `scenario`) into `dir`, which must not exist or be empty.
+/// Writes `rendered` (from `scenario`) into `dir`, which must not exist or be empty, with the
+/// default [`DatasetOptions`] (no per-link objects).
 pub fn write_dataset(
     dir: impl AsRef<Path>,
     scenario: &Scenario,
     rendered: &RenderedSequence,
 ) -> Result<DatasetSummary, DatasetError> {
+    write_dataset_with(dir, scenario, rendered, &DatasetOptions::default())
+}
+
+/// Per frame, per camera, the `scene_gt_info.json` entries.
+type FrameInfos = Vec<Vec<GtInfo>>;
+
+/// [`write_dataset`] with options (per-link BOP objects, the tessellation of the models).
+pub fn write_dataset_with(
+    dir: impl AsRef<Path>,
+    scenario: &Scenario,
+    rendered: &RenderedSequence,
+    options: &DatasetOptions,
+) -> Result<DatasetSummary, DatasetError> {
     let dir = dir.as_ref();
     check_shape(scenario, rendered)?;
     prepare_dir(dir)?;
+    let assets = SceneAssets::new(scenario, &options.tessellation);
+    let bop = Bop {
+        scenario,
+        rendered,
+        assets: &assets,
+        entries: bop_entries(scenario, options.bop_links),
+    };
     let cameras = scenario.cameras().len();
     for c in 0..cameras {
-        for sub in ["rgb", "depth", "mask_visib"] {
+        for sub in ["rgb", "depth", "mask", "mask_visib"] {
             let path = scene_dir(dir, c).join(sub);
             std::fs::create_dir_all(&path).map_err(|source| DatasetError::Io {
                 path: path.clone(),
@@ -72,9 +107,12 @@ pub fn write_dataset(
         }
     }
     // Images, frame by frame in parallel; each frame's result says whether all its files made it.
-    let results: Vec<Result<usize, DatasetError>> = (0..rendered.frames.len())
+    let results: Vec<Result<(usize, FrameInfos), DatasetError>> = (0..rendered.frames.len())
         .into_par_iter()
-        .map(|f| write_frame_images(dir, scenario, rendered, f))
+        .map_init(
+            || render::Renderer::new(1, 1),
+            |renderer, f| write_frame_images(dir, &bop, f, renderer),
+        )
         .collect();
     let complete: Vec<usize> = results
         .iter()
@@ -82,9 +120,17 @@ pub fn write_dataset(
         .filter(|(_, r)| r.is_ok())
         .map(|(f, _)| f)
         .collect();
-    let mut files: usize = results.iter().filter_map(|r| r.as_ref().ok()).sum();
+    let mut files: usize = results
+        .iter()
+        .filter_map(|r| r.as_ref().ok().map(|(n, _)| n))
+        .sum();
+    let infos: Vec<Option<&FrameInfos>> = results
+        .iter()
+        .map(|r| r.as_ref().ok().map(|(_, i)| i))
+        .collect();
     // The JSON files cover the complete frames, even when another frame failed.
-    files += write_json_files(dir, scenario, rendered, &complete)
+    files += write_json_files(dir, &bop, &complete)
+        .and_then(|n| Ok(n + write_bop_files(dir, &bop, &complete, &infos)?))
         .map_err(|e| with_frames(e, complete.len()))?;
     if let Some(Err(e)) = results.into_iter().find(|r| r.is_err()) {
         return Err(with_frames(e, complete.len()));
@@ -205,15 +251,27 @@ fn text(path: &Path, contents: &str) -> Result<(), DatasetError> {
     })
 }
 
-/// rgb, depth and masks of frame `f` for every camera; returns the number of files.
+/// What the writer works from.
+struct Bop<'a> {
+    scenario: &'a Scenario,
+    rendered: &'a RenderedSequence,
+    assets: &'a SceneAssets,
+    /// The BOP objects in scene_gt order.
+    entries: Vec<BopEntry>,
+}
+
+/// rgb, depth and masks of frame `f` for every camera; returns the number of files and the
+/// scene_gt_info entries per camera.
 fn write_frame_images(
     dir: &Path,
-    scenario: &Scenario,
-    rendered: &RenderedSequence,
+    bop: &Bop<'_>,
     f: usize,
-) -> Result<usize, DatasetError> {
+    renderer: &mut render::Renderer,
+) -> Result<(usize, FrameInfos), DatasetError> {
     let mut files = 0;
-    for (c, view) in rendered.frames[f].views.iter().enumerate() {
+    let mut infos = Vec::new();
+    let truth = &bop.rendered.truth.frames[f];
+    for (c, view) in bop.rendered.frames[f].views.iter().enumerate() {
         let scene = scene_dir(dir, c);
         png(
             &scene.join("rgb").join(format!("{f:06}.png")),
@@ -223,16 +281,26 @@ fn write_frame_images(
         let millimetres = depth_millimetres(&view.depth, &depth_path)?;
         png(&depth_path, &millimetres)?;
         files += 2;
-        for (m, mask) in masks(scenario, &view.labels).iter().enumerate() {
-            let gray = mask.map(|&v| if v { 255u8 } else { 0 });
-            png(
-                &scene.join("mask_visib").join(format!("{f:06}_{m:06}.png")),
-                &gray,
-            )?;
-            files += 1;
+        let camera = &bop.scenario.cameras()[c].camera;
+        let masks = object_masks(
+            bop.assets,
+            &bop.entries,
+            camera,
+            truth,
+            &view.labels,
+            &millimetres,
+            renderer,
+        );
+        for (m, mask) in masks.iter().enumerate() {
+            let name = format!("{f:06}_{m:06}.png");
+            let grey = |mask: &vision::Mask| mask.map(|&v| if v { 255u8 } else { 0 });
+            png(&scene.join("mask").join(&name), &grey(&mask.full))?;
+            png(&scene.join("mask_visib").join(&name), &grey(&mask.visible))?;
+            files += 2;
         }
+        infos.push(masks.iter().map(|m| m.info).collect());
     }
-    Ok(files)
+    Ok((files, infos))
 }
 
 /// Depth in whole millimetres; no return, non-finite and out-of-range values become 0 (the
@@ -248,16 +316,6 @@ fn depth_millimetres(depth: &vision::DepthImage, path: &Path) -> Result<Image<u1
         },
         frames_written: 0,
     })
-}
-
-/// Visible masks in scene_gt order: the body (all link labels), then each object.
-fn masks(scenario: &Scenario, labels: &vision::LabelImage) -> Vec<Mask> {
-    let mut out = vec![labels.map(|&l| link_of_label(l).is_some())];
-    for k in 0..scenario.objects().len() {
-        let label = object_label(k);
-        out.push(labels.map(|&l| l == label));
-    }
-    out
 }
 
 /// A rotation as BOP writes it: 9 numbers, row-major.
@@ -318,21 +376,15 @@ fn camera_json(camera: &Camera) -> Value {
     })
 }
 
-fn gt_json(camera: &Camera, truth: &FrameTruth) -> Value {
-    let m2c = |world_from_model: &Pose| {
-        let p = camera.camera_from_world() * world_from_model;
-        let t = p.translation.vector * 1e3;
-        (rotation_rows(&p), [t.x, t.y, t.z])
-    };
-    let mut list = Vec::new();
-    if let Some(root) = truth.world_from_link.first() {
-        let (r, t) = m2c(root);
-        list.push(json!({"obj_id": BODY_OBJ_ID, "cam_R_m2c": r, "cam_t_m2c": t}));
-    }
-    for (k, pose) in truth.world_from_object.iter().enumerate() {
-        let (r, t) = m2c(pose);
-        list.push(json!({"obj_id": OBJECT_OBJ_ID_BASE + k as u32, "cam_R_m2c": r, "cam_t_m2c": t}));
-    }
+fn gt_json(entries: &[BopEntry], camera: &Camera, truth: &FrameTruth) -> Value {
+    let list = entries
+        .iter()
+        .filter_map(|e| {
+            let p = camera.camera_from_world() * e.world_from_model(truth)?;
+            let t = p.translation.vector * 1e3;
+            Some(json!({"obj_id": e.obj_id, "cam_R_m2c": rotation_rows(&p), "cam_t_m2c": [t.x, t.y, t.z]}))
+        })
+        .collect();
     Value::Array(list)
 }
 
@@ -410,12 +462,8 @@ fn artrack_json(scenario: &Scenario, truth: &FrameTruth, camera: &CameraTruth) -
 
 /// dataset_artrack.json and, per camera, scene_camera.json, scene_gt.json and
 /// scene_gt_artrack.json over the frames `complete`. Returns the number of files.
-fn write_json_files(
-    dir: &Path,
-    scenario: &Scenario,
-    rendered: &RenderedSequence,
-    complete: &[usize],
-) -> Result<usize, DatasetError> {
+fn write_json_files(dir: &Path, bop: &Bop<'_>, complete: &[usize]) -> Result<usize, DatasetError> {
+    let (scenario, rendered) = (bop.scenario, bop.rendered);
     let seq = &rendered.truth;
     let cameras: Vec<Value> = scenario
         .cameras()
@@ -445,10 +493,12 @@ fn write_json_files(
         "floor_label": crate::rendering::floor_label(scenario),
         "body_obj_id": BODY_OBJ_ID,
         "object_obj_id_base": OBJECT_OBJ_ID_BASE,
+        "link_obj_ids": bop.entries.iter().filter_map(|e| match e.kind {
+            crate::bop_objects::BopKind::Link(i) => Some(json!({"link": seq.link_names.get(i), "obj_id": e.obj_id})),
+            _ => None,
+        }).collect::<Vec<_>>(),
         "cameras": cameras,
     });
-    let pretty =
-        |v: &Value| serde_json::to_string_pretty(v).unwrap_or_else(|_| v.to_string()) + "\n";
     text(&dir.join("dataset_artrack.json"), &pretty(&header))?;
     let mut files = 1;
     for (c, spec) in scenario.cameras().iter().enumerate() {
@@ -463,7 +513,7 @@ fn write_json_files(
             &frame_map(
                 complete
                     .iter()
-                    .map(|&f| (f, gt_json(camera, &seq.frames[f]))),
+                    .map(|&f| (f, gt_json(&bop.entries, camera, &seq.frames[f]))),
             ),
         )?;
         let artrack = frame_map(complete.iter().map(|&f| {
@@ -474,4 +524,143 @@ fn write_json_files(
         files += 3;
     }
     Ok(files)
+}
+
+fn pretty(v: &Value) -> String {
+    serde_json::to_string_pretty(v).unwrap_or_else(|_| v.to_string()) + "\n"
+}
+
+/// The files only the BOP toolkit reads: per camera scene_gt_info.json over the frames
+/// `complete`; models/, models_info.json, camera.json, dataset_params.json and
+/// test_targets_bop19.json. Returns the number of files.
+fn write_bop_files(
+    dir: &Path,
+    bop: &Bop<'_>,
+    complete: &[usize],
+    infos: &[Option<&FrameInfos>],
+) -> Result<usize, DatasetError> {
+    let mut files = 0;
+    let cameras = bop.scenario.cameras();
+    for c in 0..cameras.len() {
+        let per_frame = complete.iter().filter_map(|&f| {
+            let list = infos.get(f).copied().flatten()?.get(c)?;
+            Some((f, Value::Array(list.iter().map(GtInfo::to_json).collect())))
+        });
+        text(
+            &scene_dir(dir, c).join("scene_gt_info.json"),
+            &frame_map(per_frame),
+        )?;
+        files += 1;
+    }
+    let models = dir.join("models");
+    std::fs::create_dir_all(&models).map_err(|source| DatasetError::Io {
+        path: models.clone(),
+        source,
+        frames_written: 0,
+    })?;
+    let mut models_info = serde_json::Map::new();
+    if let Some(first) = bop.rendered.truth.frames.first() {
+        for entry in &bop.entries {
+            let mesh = model_mesh(bop.assets, entry, first);
+            text(
+                &models.join(format!("obj_{:06}.ply", entry.obj_id)),
+                &ply_text(&mesh),
+            )?;
+            models_info.insert(
+                entry.obj_id.to_string(),
+                model_info(bop.scenario, entry, &mesh),
+            );
+            files += 1;
+        }
+    }
+    text(
+        &models.join("models_info.json"),
+        &pretty(&Value::Object(models_info.clone())),
+    )?;
+    if let Some(spec) = cameras.first() {
+        text(
+            &dir.join("camera.json"),
+            &pretty(&camera_params_json(&spec.camera)),
+        )?;
+        files += 1;
+    }
+    let symmetric: Vec<u32> = bop
+        .entries
+        .iter()
+        .filter(|e| {
+            models_info.get(&e.obj_id.to_string()).is_some_and(|i| {
+                i.get("symmetries_discrete").is_some() || i.get("symmetries_continuous").is_some()
+            })
+        })
+        .map(|e| e.obj_id)
+        .collect();
+    let depth_range = depth_range_mm(bop.rendered);
+    let params = json!({
+        "format": FORMAT,
+        "name": bop.scenario.name(),
+        "split": "test",
+        "split_path": ".",
+        "obj_ids": bop.entries.iter().map(|e| e.obj_id).collect::<Vec<_>>(),
+        "symmetric_obj_ids": symmetric,
+        "scene_ids": (0..cameras.len()).collect::<Vec<_>>(),
+        "im_ids": complete,
+        "im_size": cameras.first().map(|c| [c.camera.intrinsics().width, c.camera.intrinsics().height]),
+        "depth_range": depth_range,
+        "azimuth_range": Value::Null,
+        "elev_range": Value::Null,
+        "model_tpath": "models/obj_{obj_id:06d}.ply",
+        "models_info_path": "models/models_info.json",
+        "scene_gt_tpath": "{scene_id:06d}/scene_gt.json",
+        "scene_gt_info_tpath": "{scene_id:06d}/scene_gt_info.json",
+        "scene_camera_tpath": "{scene_id:06d}/scene_camera.json",
+        "rgb_tpath": "{scene_id:06d}/rgb/{im_id:06d}.png",
+        "depth_tpath": "{scene_id:06d}/depth/{im_id:06d}.png",
+        "mask_tpath": "{scene_id:06d}/mask/{im_id:06d}_{gt_id:06d}.png",
+        "mask_visib_tpath": "{scene_id:06d}/mask_visib/{im_id:06d}_{gt_id:06d}.png",
+    });
+    text(&dir.join("dataset_params.json"), &pretty(&params))?;
+    text(
+        &dir.join("test_targets_bop19.json"),
+        &pretty(&test_targets(bop, complete, infos)),
+    )?;
+    Ok(files + 3)
+}
+
+/// The smallest and largest depth reading over every image (mm), `null` without any.
+fn depth_range_mm(rendered: &RenderedSequence) -> Value {
+    let readings = rendered
+        .frames
+        .iter()
+        .flat_map(|f| &f.views)
+        .flat_map(|v| v.depth.as_slice().iter().copied())
+        .filter(|d| d.is_finite() && *d > 0.0);
+    let range = readings.fold(None, |acc: Option<(f32, f32)>, d| {
+        Some(acc.map_or((d, d), |(lo, hi)| (lo.min(d), hi.max(d))))
+    });
+    range.map_or(Value::Null, |(lo, hi)| {
+        json!([(f64::from(lo) * 1e3).floor(), (f64::from(hi) * 1e3).ceil()])
+    })
+}
+
+/// test_targets_bop19.json: per image, every object with a visible pixel and its instance
+/// count.
+fn test_targets(bop: &Bop<'_>, complete: &[usize], infos: &[Option<&FrameInfos>]) -> Value {
+    let mut out = Vec::new();
+    for c in 0..bop.scenario.cameras().len() {
+        for &f in complete {
+            let Some(list) = infos.get(f).copied().flatten().and_then(|i| i.get(c)) else {
+                continue;
+            };
+            let mut counts: std::collections::BTreeMap<u32, usize> = Default::default();
+            for (entry, info) in bop.entries.iter().zip(list) {
+                if info.px_count_visib > 0 {
+                    *counts.entry(entry.obj_id).or_default() += 1;
+                }
+            }
+            out.extend(counts.into_iter().map(
+                |(obj_id, n)| json!({"im_id": f, "inst_count": n, "obj_id": obj_id, "scene_id": c}),
+            ));
+        }
+    }
+    Value::Array(out)
 }

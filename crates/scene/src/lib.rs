@@ -23,14 +23,15 @@
 //!
 //! Modules: [`scenario`] (validated types), [`motion`] and [`trajectory`] (keyframes, scripts,
 //! interpolation), [`ik`] (reach targets), [`physics`] (objects), [`plausibility`],
-//! [`collision`] (the glam/parry boundary), [`simulate`](mod@simulate), [`truth`], [`rendering`], [`bop`],
-//! [`export`], [`error`].
+//! [`collision`] (the glam/parry boundary), [`simulate`](mod@simulate), [`truth`], [`rendering`], [`bop`] and
+//! [`bop_objects`] (the BOP toolkit's files), [`export`], [`error`].
 //!
 //! The scenario schema and the dataset format follow (they are `scenarios/README.md`).
 //!
 #![doc = include_str!("../../../scenarios/README.md")]
 
 pub mod bop;
+pub mod bop_objects;
 pub mod collision;
 pub mod dataset_check;
 pub mod error;
@@ -48,7 +49,8 @@ pub mod trajectory;
 pub mod truth;
 mod validate;
 
-pub use bop::{DatasetSummary, write_dataset};
+pub use bop::{DatasetSummary, write_dataset, write_dataset_with};
+pub use bop_objects::DatasetOptions;
 pub use dataset_check::{CheckedDataset, DatasetDamage, DatasetProblem, check_dataset};
 pub use error::{Collider, DatasetError, Location, Penetration, ScenarioError};
 pub use export::export_gltf;

@@ -6,7 +6,7 @@ use crate::common::{scenario, scratch};
 use scene::{RenderSettings, RenderedSequence, Scenario};
 use std::hash::Hasher;
 
-fn small_scene(occluder: bool) -> String {
+pub(crate) fn small_scene(occluder: bool) -> String {
     let object = if occluder {
         r#"
 [[object]]
@@ -95,7 +95,7 @@ fn hash(rendered: &RenderedSequence) -> u64 {
     h.finish()
 }
 
-fn render(s: &Scenario, threads: usize) -> RenderedSequence {
+pub(crate) fn render(s: &Scenario, threads: usize) -> RenderedSequence {
     scene::render_sequence(
         s,
         &RenderSettings {
@@ -188,8 +188,10 @@ fn datasets_are_written_in_the_bop_layout() {
     let dir = dir_dir.path();
     let summary = scene::write_dataset(dir, &s, &r).expect("writes");
     assert_eq!((summary.frames, summary.cameras), (4, 2));
-    // 2 cameras x 4 frames x (rgb + depth + 2 masks) + 1 + 2 x 3 JSON files
-    assert_eq!(summary.files, 2 * 4 * 4 + 1 + 6);
+    // 2 cameras x 4 frames x (rgb + depth + 2 x (mask + mask_visib)) + 1 + 2 x 3 JSON files
+    // + 2 scene_gt_info.json + 2 models + camera.json + models_info.json, dataset_params.json,
+    // test_targets_bop19.json
+    assert_eq!(summary.files, 2 * 4 * 6 + 1 + 6 + 2 + 2 + 1 + 3);
     for c in ["000000", "000001"] {
         let scene_dir = dir.join(c);
         for f in [
