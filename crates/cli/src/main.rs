@@ -14,6 +14,7 @@ macro_rules! outln {
 }
 
 mod check;
+mod datasets;
 mod gestures;
 mod kin;
 mod mouse;
@@ -59,6 +60,9 @@ enum Command {
     /// meshes, dataset folders) against their contract (docs/input-contract.md): `ok` or
     /// the message the command reading them would stop with.
     Check(check::CheckArgs),
+    /// Check a dataset folder: the artrack layout (what `score` and `run --dataset` read) and
+    /// the files the BOP toolkit's scripts read (scene_gt_info, mask/, models/, camera.json).
+    CheckDataset(datasets::CheckDatasetArgs),
     /// Join the result directories of `artrack run --shard I/N` into one results directory.
     Merge(suite::MergeArgs),
     /// The committed baseline: `artrack baseline update` rewrites results/baseline.json from a
@@ -95,6 +99,7 @@ fn main() -> ExitCode {
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
         Command::Check(args) => check::run(args),
+        Command::CheckDataset(args) => datasets::check(args),
         Command::Merge(args) => suite::merge(args),
         Command::Baseline(cmd) => suite::baseline(cmd),
         Command::Mouse(args) => mouse::run(args),

@@ -2,7 +2,10 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use scene::{RenderSettings, Scenario, export_gltf, render_sequence_with_progress, write_dataset};
+use scene::{
+    DatasetOptions, RenderSettings, Scenario, export_gltf, render_sequence_with_progress,
+    write_dataset_with,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -24,6 +27,11 @@ pub struct GenerateArgs {
     /// Worker threads (the bytes written do not depend on it).
     #[arg(long)]
     threads: Option<usize>,
+    /// Also write every link with shapes as a BOP object of its own (obj_id 100 + link
+    /// index: pose in scene_gt.json, model, masks, scene_gt_info), after the whole-body and
+    /// object entries, so 6-D pose methods and the BOP pose errors run per link.
+    #[arg(long)]
+    bop_links: bool,
 }
 
 /// `artrack export-gltf`.
@@ -65,7 +73,11 @@ pub fn generate(args: GenerateArgs) -> Result<ExitCode> {
     })
     .with_context(|| format!("rendering {}", args.scenario.display()))?;
     bar.finish_and_clear();
-    let summary = write_dataset(&args.out, &scenario, &rendered)?;
+    let options = DatasetOptions {
+        bop_links: args.bop_links,
+        tessellation: settings.tessellation.clone(),
+    };
+    let summary = write_dataset_with(&args.out, &scenario, &rendered, &options)?;
     outln!(
         "wrote {} ({} frames x {} cameras, {} files, seed {}) in {:.1} s",
         summary.dir.display(),

@@ -31,6 +31,7 @@
 #![doc = include_str!("../../../scenarios/README.md")]
 
 pub mod bop;
+pub mod bop_check;
 pub mod bop_objects;
 pub mod collision;
 pub mod dataset_check;
@@ -50,6 +51,7 @@ pub mod truth;
 mod validate;
 
 pub use bop::{DatasetSummary, write_dataset, write_dataset_with};
+pub use bop_check::{BopFiles, check_bop_files};
 pub use bop_objects::DatasetOptions;
 pub use dataset_check::{CheckedDataset, DatasetDamage, DatasetProblem, check_dataset};
 pub use error::{Collider, DatasetError, Location, Penetration, ScenarioError};
