@@ -63,19 +63,25 @@ pub struct ScoredDataset {
 }
 
 #[derive(Deserialize)]
-struct Header {
-    scenario: String,
-    model: String,
-    model_file: PathBuf,
-    seed: u64,
-    frame_rate_hz: f64,
-    cameras: Vec<CameraEntry>,
+pub(crate) struct Header {
+    pub scenario: String,
+    pub model: String,
+    pub model_file: PathBuf,
+    pub seed: u64,
+    pub frame_rate_hz: f64,
+    pub cameras: Vec<CameraEntry>,
+    /// Object names (the scene_gt entries after the body), when the dataset has objects.
+    #[serde(default)]
+    pub object_names: Vec<String>,
+    /// Their roles (`occluder`, `distractor`), in datasets written since they were added.
+    #[serde(default)]
+    pub object_roles: Vec<String>,
 }
 
 #[derive(Deserialize)]
-struct CameraEntry {
-    name: String,
-    scene_folder: String,
+pub(crate) struct CameraEntry {
+    pub name: String,
+    pub scene_folder: String,
     /// The sensor as text (datasets of every version).
     depth_sensor: String,
     /// The depth model as data (datasets written since it was added).
@@ -107,7 +113,7 @@ impl CameraEntry {
 
 #[derive(Deserialize)]
 #[allow(non_snake_case)]
-struct CameraJson {
+pub(crate) struct CameraJson {
     cam_K: [f64; 9],
     cam_R_w2c: [f64; 9],
     cam_t_w2c: [f64; 3],
@@ -136,19 +142,25 @@ struct LinkJson {
 }
 
 #[derive(Deserialize)]
-struct KeypointJson {
-    world_m: [f64; 3],
-    pixel: Option<[f64; 2]>,
-    visible: bool,
+pub(crate) struct KeypointJson {
+    pub world_m: [f64; 3],
+    pub pixel: Option<[f64; 2]>,
+    pub visible: bool,
+    /// Depth in the camera (m); absent in converted datasets that do not know it.
+    #[serde(default)]
+    pub depth_m: Option<f64>,
+    /// Whether the projection is inside the image (default: it has a pixel).
+    #[serde(default)]
+    pub in_image: Option<bool>,
 }
 
 #[derive(Deserialize)]
-struct FrameJson {
-    time_s: f64,
-    state_raw: Vec<f64>,
+pub(crate) struct FrameJson {
+    pub time_s: f64,
+    pub state_raw: Vec<f64>,
     body: Counts,
     links: Vec<LinkJson>,
-    keypoints: Vec<KeypointJson>,
+    pub keypoints: Vec<KeypointJson>,
 }
 
 /// The estimates file.
@@ -279,12 +291,21 @@ fn pose(rows: &[f64; 9], t: Vector3<f64>) -> Pose {
     )
 }
 
-/// Scores `estimates` (an estimates file) on the dataset in `dataset`.
-pub fn score_dataset(
+/// A dataset read back: its header, per camera its frames' ground truth, and the scorer's
+/// truth built from them (the body model placed and checked against the link poses).
+pub(crate) struct LoadedDataset {
+    pub header: Header,
+    pub per_camera: Vec<BTreeMap<usize, FrameJson>>,
+    pub truth: SequenceTruth,
+}
+
+/// Reads the dataset in `dataset` (after [`scene::check_dataset`]) with the palm and forearm
+/// links of `bodies` (by model name).
+pub(crate) fn load_dataset(
     dataset: &Path,
-    estimates: &Path,
     options: &ScoreDatasetOptions,
-) -> Result<ScoredDataset, HarnessError> {
+    bodies: &BTreeMap<String, crate::suite::BodySection>,
+) -> Result<LoadedDataset, HarnessError> {
     scene::check_dataset(dataset)?;
     let header_path = dataset.join("dataset_artrack.json");
     let header: Header = read_json(&header_path)?;
@@ -330,7 +351,6 @@ pub fn score_dataset(
         .map(|&f| truth_frame(&model, &per_camera, f))
         .collect::<Result<Vec<_>, String>>()
         .map_err(|m| bad(&header_path, m))?;
-    let bodies = default_bodies();
     let body = bodies.get(&header.model);
     let link = |name: Option<&String>| name.and_then(|n| model.link_id(n).ok());
     let truth = SequenceTruth {
@@ -349,6 +369,21 @@ pub fn score_dataset(
                 .collect(),
         },
     };
+    Ok(LoadedDataset {
+        header,
+        per_camera,
+        truth,
+    })
+}
+
+/// Scores `estimates` (an estimates file) on the dataset in `dataset`.
+pub fn score_dataset(
+    dataset: &Path,
+    estimates: &Path,
+    options: &ScoreDatasetOptions,
+) -> Result<ScoredDataset, HarnessError> {
+    let LoadedDataset { header, truth, .. } = load_dataset(dataset, options, &default_bodies())?;
+    let model = truth.model.clone();
     let file = read_estimates(estimates, options, &model, truth.frames.len())?;
     let (list, ms) = (&file.estimates, &file.ms);
     let floor_model = truth.noise.describe();
@@ -401,7 +436,7 @@ pub fn score_dataset(
     })
 }
 
-fn camera_of(name: &str, c: &CameraJson) -> Result<Camera, String> {
+pub(crate) fn camera_of(name: &str, c: &CameraJson) -> Result<Camera, String> {
     let camera_from_world = pose(&c.cam_R_w2c, Vector3::from(c.cam_t_w2c) / 1000.0);
     let projection = match c.artrack_projection.as_deref() {
         Some("orthographic") => Projection::Orthographic,

@@ -26,10 +26,16 @@
 //! - [`track`]: [`track_scenario`] runs one tracker over one scenario file and returns the
 //!   estimated and true states per frame (for analyses such as `artrack mouse`).
 //! - [`byo`]: [`score_dataset`] scores estimates made outside artrack (format in ESTIMATES.md).
+//! - [`bop_score`]: [`score_bop_csv`] scores 6-D pose estimates per BOP object (a link in
+//!   `--bop-links` datasets) with the toolkit's errors ([`bop_errors`]: ADD, MSSD, MSPD).
+//! - [`dataset_run`]: [`run_dataset`] runs trackers over a dataset folder (`run --dataset`).
 //!
 //! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
 pub mod baselines;
+pub mod bop_errors;
+pub mod bop_score;
 pub mod byo;
+pub mod dataset_run;
 pub mod error;
 pub mod fingerprint;
 pub mod fuzzing;
@@ -44,9 +50,11 @@ pub mod sequence;
 pub mod suite;
 pub mod track;
 
+pub use bop_score::{BopScore, ObjectErrors, score_bop_csv};
 pub use byo::{
     ParsedEstimates, ScoreDatasetOptions, ScoredDataset, parse_estimates, score_dataset,
 };
+pub use dataset_run::{DatasetSource, run_dataset};
 pub use error::HarnessError;
 pub use merge::{MergeOutcome, merge_shards};
 pub use registry::{Entry, EntryKind, Registry};

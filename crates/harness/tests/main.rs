@@ -3,7 +3,9 @@
 mod fixtures;
 
 mod baselines;
+mod bop_score;
 mod byo;
+mod dataset_run;
 mod provenance;
 mod runner;
 mod track;

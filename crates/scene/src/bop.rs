@@ -488,6 +488,10 @@ fn write_json_files(dir: &Path, bop: &Bop<'_>, complete: &[usize]) -> Result<usi
         "link_labels": (0..seq.link_names.len()).map(render::scene::link_label).collect::<Vec<_>>(),
         "keypoint_names": seq.keypoint_names,
         "object_names": seq.object_names,
+        "object_roles": scenario.objects().iter().map(|o| match o.role {
+            crate::ObjectRole::Occluder => "occluder",
+            crate::ObjectRole::Distractor => "distractor",
+        }).collect::<Vec<_>>(),
         "object_labels": (0..seq.object_names.len()).map(object_label).collect::<Vec<_>>(),
         "table_label": crate::rendering::table_label(scenario),
         "floor_label": crate::rendering::floor_label(scenario),

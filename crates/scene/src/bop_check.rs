@@ -157,10 +157,10 @@ pub fn check_bop_files(dir: impl AsRef<Path>) -> Result<BopFiles, DatasetDamage>
                 format!("no PLY model for obj_id {id} of scene_gt.json"),
             );
         }
-        if let Some(info) = &models_info {
-            if !info[id.to_string()]["diameter"].is_number() {
-                p.add(&info_path, format!("obj_id {id}: no `diameter`"));
-            }
+        if let Some(info) = &models_info
+            && !info[id.to_string()]["diameter"].is_number()
+        {
+            p.add(&info_path, format!("obj_id {id}: no `diameter`"));
         }
     }
     if p.0.is_empty() {
