@@ -1,7 +1,7 @@
 //! Scoring 6-D pose estimates of a dataset's BOP objects (a BOP19 results CSV) with the BOP
 //! toolkit's pose errors ([`crate::bop_errors`]), per object: in `--bop-links` datasets each
 //! rigid link of the body is one (obj_id 100 + link index), so a 6-D pose method is scored
-//! link by link beside the articulated metrics of `artrack score`.
+//! link by link beside the articulated metrics of [`crate::score_dataset`].
 //!
 //! What is evaluated is what BOP19 evaluates: the targets of `test_targets_bop19.json` (every
 //! object with a visible pixel in an image). Each artrack image holds each object once, so a

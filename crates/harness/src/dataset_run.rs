@@ -1,4 +1,4 @@
-//! Datasets as a [`SequenceSource`]: `artrack run --dataset DIR` runs the suite's trackers over
+//! Datasets as a [`SequenceSource`]: [`run_dataset`] runs the suite's trackers over
 //! a folder in artrack's dataset layout (what `artrack generate` writes, or a recording
 //! converted to it: docs/datasets.md) with the body model it names, scored with the same
 //! metrics and report as a rendered scenario.
@@ -28,7 +28,8 @@ use track_api::{Observation, View};
 use vision::LabelImage;
 
 /// Runs the suite's trackers (or `options.trackers`) on the dataset in `dir`, with the
-/// suite's detector and scoring parameters: the entry point behind `artrack run --dataset`.
+/// suite's detector and scoring parameters (the command-line flag `artrack run --dataset`
+/// is not wired yet).
 pub fn run_dataset(dir: &Path, options: &RunOptions) -> Result<SuiteOutcome, HarnessError> {
     let suite = Suite::load(&options.suite)?;
     let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;

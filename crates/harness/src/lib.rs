@@ -28,7 +28,7 @@
 //! - [`byo`]: [`score_dataset`] scores estimates made outside artrack (format in ESTIMATES.md).
 //! - [`bop_score`]: [`score_bop_csv`] scores 6-D pose estimates per BOP object (a link in
 //!   `--bop-links` datasets) with the toolkit's errors ([`bop_errors`]: ADD, MSSD, MSPD).
-//! - [`dataset_run`]: [`run_dataset`] runs trackers over a dataset folder (`run --dataset`).
+//! - [`dataset_run`]: [`run_dataset`] runs trackers over a dataset folder.
 //!
 //! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
 pub mod baselines;
