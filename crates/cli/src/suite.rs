@@ -47,6 +47,11 @@ pub struct RunArgs {
     /// `--shard $JOB_COMPLETION_INDEX/N`.
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     shard: Option<eval::Shard>,
+    /// Run the trackers over this dataset folder (artrack's layout: what `generate` writes, or a
+    /// recording converted to it, docs/datasets.md) instead of the suite's scenarios; the
+    /// suite gives the trackers, detector and scoring parameters.
+    #[arg(long, conflicts_with_all = ["scenarios", "frames", "seeds", "shard"])]
+    dataset: Option<PathBuf>,
 }
 
 /// `I/N` as a shard.
@@ -120,8 +125,12 @@ pub struct ListArgs {
 pub struct ScoreArgs {
     /// A dataset written by `artrack generate`.
     dataset: PathBuf,
-    /// Estimates produced outside artrack (format: crates/harness/ESTIMATES.md).
-    estimates: PathBuf,
+    /// Estimates produced outside artrack: an estimates file (`.json`, format:
+    /// crates/harness/ESTIMATES.md) for the articulated metrics, and/or a BOP19 results file
+    /// (`.csv`: scene_id,im_id,obj_id,score,R,t,time) for the BOP pose errors per object
+    /// (per link in `generate --bop-links` datasets); one of each at most.
+    #[arg(required = true, num_args = 1..=2)]
+    estimates: Vec<PathBuf>,
     /// Write results.json, the per-frame CSV and a report here.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -181,7 +190,10 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         progress: (!args.quiet).then(progress_callback),
         shard: args.shard,
     };
-    let outcome = run_suite(&options)?;
+    let outcome = match &args.dataset {
+        Some(dir) => harness::run_dataset(dir, &options)?,
+        None => run_suite(&options)?,
+    };
     outln!(
         "{} runs done ({} failed, {} kept from an earlier run) in {:.1} s; results in {}",
         outcome.runs_executed,
@@ -283,13 +295,42 @@ pub fn list(args: ListArgs) -> Result<ExitCode> {
 }
 
 pub fn score(args: ScoreArgs) -> Result<ExitCode> {
+    let (csv, json): (Vec<&PathBuf>, Vec<&PathBuf>) = args
+        .estimates
+        .iter()
+        .partition(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")));
+    if csv.len() > 1 || json.len() > 1 {
+        bail!(
+            "give at most one estimates file (.json) and one BOP19 results file (.csv), not {}",
+            args.estimates
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let max_bytes = args.max_input_mb.saturating_mul(1 << 20);
+    if let Some(estimates) = json.first() {
+        score_articulated(&args, estimates, max_bytes)?;
+    }
+    if let Some(csv) = csv.first() {
+        score_bop(&args, csv, max_bytes)?;
+    }
+    if let Some(out) = &args.out {
+        outln!("wrote {}", out.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The articulated metrics of an estimates file.
+fn score_articulated(args: &ScoreArgs, estimates: &Path, max_bytes: u64) -> Result<()> {
     let options = harness::ScoreDatasetOptions {
-        model: args.model,
+        model: args.model.clone(),
         out: args.out.clone(),
-        max_estimates_bytes: args.max_input_mb.saturating_mul(1 << 20),
+        max_estimates_bytes: max_bytes,
         ..Default::default()
     };
-    let scored = harness::score_dataset(&args.dataset, &args.estimates, &options)?;
+    let scored = harness::score_dataset(&args.dataset, estimates, &options)?;
     let record = &scored.record;
     outln!(
         "{} on {} (seed {}): {} frames",
@@ -304,10 +345,56 @@ pub fn score(args: ScoreArgs) -> Result<ExitCode> {
             outln!("  {name:<24} {value}");
         }
     }
-    if let Some(out) = &args.out {
-        outln!("wrote {}", out.display());
+    Ok(())
+}
+
+/// The BOP pose errors per object of a BOP19 results file (and `bop_pose_errors.csv` in
+/// `--out`).
+fn score_bop(args: &ScoreArgs, csv: &Path, max_bytes: u64) -> Result<()> {
+    let score = harness::score_bop_csv(&args.dataset, csv, max_bytes)?;
+    outln!(
+        "BOP pose errors of {} ({} rows, {} of no target); ADD/MSSD mm, MSPD px, recalls as BOP19:",
+        csv.display(),
+        score.rows,
+        score.rows_ignored
+    );
+    outln!(
+        "  {:>6}  {:<28} {:>7} {:>9} {:>8} {:>6} {:>8} {:>6} {:>8} {:>6}",
+        "obj_id",
+        "object",
+        "targets",
+        "estimated",
+        "ADD",
+        "<0.1d",
+        "MSSD",
+        "AR",
+        "MSPD",
+        "AR"
+    );
+    let cell = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2}"));
+    for o in &score.objects {
+        outln!(
+            "  {:>6}  {:<28} {:>7} {:>9} {:>8} {:>6.3} {:>8} {:>6.3} {:>8} {:>6.3}",
+            o.obj_id,
+            o.name,
+            o.targets,
+            o.estimated,
+            cell(o.add_mm_mean),
+            o.add_recall,
+            cell(o.mssd_mm_mean),
+            o.mssd_ar,
+            cell(o.mspd_px_mean),
+            o.mspd_ar
+        );
     }
-    Ok(ExitCode::SUCCESS)
+    outln!("  (VSD is not computed: it needs the models rendered as depth maps at each pose)");
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        let path = out.join("bop_pose_errors.csv");
+        std::fs::write(&path, score.to_csv())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
 }
 
 fn read(path: &Path) -> Result<eval::ResultsFile> {
