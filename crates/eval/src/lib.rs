@@ -26,6 +26,7 @@ pub mod compare;
 pub mod crlb;
 pub mod dashboard;
 pub mod error;
+pub mod inference;
 pub mod input;
 pub mod loss;
 pub mod metrics;
