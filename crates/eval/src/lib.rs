@@ -32,6 +32,7 @@ pub mod loss;
 pub mod metrics;
 pub mod multi_target;
 pub mod occlusion;
+pub mod pairwise;
 pub mod pck;
 pub mod provenance;
 pub mod report;
@@ -51,7 +52,7 @@ pub use report::{
     Overlay, Report, ReportInput, build_report, load_overlays, save_overlays, write_report,
 };
 pub use results::{
-    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION,
+    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION, Sweep,
     parse_results, read_results,
 };
 pub use runtime::FrameTimes;

@@ -146,8 +146,52 @@ pub struct ResultsFile {
     /// The slice of the planned runs this file holds (`--shard I/N`); absent for a whole suite.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<Shard>,
+    /// Scenario families the suite declares as sweeps (the report draws each as one curve);
+    /// absent when the suite declares none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sweeps: Vec<Sweep>,
     /// Every run, sorted by (scenario, tracker, seed).
     pub runs: Vec<RunRecord>,
+}
+
+/// A family of scenarios that differ in one parameter, as a suite declares it:
+/// `scenarios[i]` is the member at `values[i]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    /// The sweep's name (a heading and figure name in the report).
+    pub name: String,
+    /// The parameter that varies, with its unit (`occluder_radius_m`).
+    pub parameter: String,
+    /// The parameter's values, increasing.
+    pub values: Vec<f64>,
+    /// The member scenarios' names, one per value.
+    pub scenarios: Vec<String>,
+}
+
+impl Sweep {
+    /// Why the declaration is unusable, as a fix to print (`None`: it is fine).
+    pub fn problem(&self) -> Option<String> {
+        if self.name.trim().is_empty() || self.parameter.trim().is_empty() {
+            return Some("give the sweep a `name` and the swept `parameter`".into());
+        }
+        if self.values.len() < 2 || self.values.len() != self.scenarios.len() {
+            return Some(format!(
+                "give at least 2 `values` and one scenario per value (found {} values, {} scenarios)",
+                self.values.len(),
+                self.scenarios.len()
+            ));
+        }
+        if !self.values.iter().all(|v| v.is_finite())
+            || self.values.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Some("give finite, strictly increasing `values`".into());
+        }
+        let mut names = self.scenarios.clone();
+        names.sort();
+        names.dedup();
+        (names.len() != self.scenarios.len()).then(|| "list each member scenario once".to_string())
+    }
 }
 
 impl ResultsFile {
@@ -159,6 +203,7 @@ impl ResultsFile {
             machine: None,
             fingerprint: None,
             shard: None,
+            sweeps: Vec::new(),
             runs: Vec::new(),
         }
     }
@@ -365,6 +410,12 @@ impl ResultsStore {
         self.file.machine = machine;
         self.file.fingerprint = fingerprint;
         self.file.shard = shard;
+        self.write_results()
+    }
+
+    /// Records the suite's sweeps and rewrites results.json.
+    pub fn set_sweeps(&mut self, sweeps: Vec<Sweep>) -> Result<(), EvalError> {
+        self.file.sweeps = sweeps;
         self.write_results()
     }
 

@@ -63,3 +63,128 @@ fn reports_label_protocols_and_embed_everything() {
     assert!(dir.join("overlays/000.png").exists());
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// A two-scenario sweep and one other scenario, three trackers at three seeds: tracker `good`
+/// is 1 cm better than `bad` on every frame.
+fn study_store(dir: &std::path::Path) -> ResultsStore {
+    let mut store = ResultsStore::create(dir, "study").unwrap_or_else(|e| panic!("{e}"));
+    store
+        .set_sweeps(vec![eval::Sweep {
+            name: "post".into(),
+            parameter: "radius_m".into(),
+            values: vec![0.0, 0.05],
+            scenarios: vec!["post_0".into(), "post_1".into()],
+        }])
+        .unwrap_or_else(|e| panic!("{e}"));
+    for scenario in ["post_0", "post_1", "grasp"] {
+        for seed in 1..=3u64 {
+            for (tracker, palm) in [("oracle", 0.1), ("good", 1.0), ("bad", 2.0)] {
+                let level = palm + seed as f64 * 0.1;
+                store
+                    .record(run(scenario, tracker, seed, level), frames(12, level))
+                    .unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
+    }
+    store
+}
+
+#[test]
+fn a_study_report_opens_with_the_overview_and_draws_the_sweep_as_one_curve() {
+    let tmp = temp_dir("study");
+    let store = study_store(tmp.path());
+    let report = build_report(&ReportInput {
+        results: store.results(),
+        frames: store.all_frames(),
+        overlays: &[],
+        notes: &[],
+    });
+    let md = &report.markdown;
+    let at = |needle: &str| {
+        md.find(needle)
+            .unwrap_or_else(|| panic!("{needle} missing:\n{md}"))
+    };
+    // the overview figure comes first, then the leaderboards, then the details
+    assert!(at("figures/overview.svg") < at("## Leaderboards"));
+    assert!(at("## Leaderboards") < at("## Pairwise comparisons"));
+    assert!(at("## Pairwise comparisons") < at("## Summary"));
+    assert!(at("![figures/sweep_post.svg]") < at("## Summary"));
+    // `good` ranks first among the non-reference trackers in both groups, `oracle` unranked
+    assert!(md.contains("| 1 | good | 2/2 |"), "{md}");
+    assert!(md.contains("| 1 | good | 1/1 |"), "{md}");
+    assert!(md.contains("| ref | oracle (reference) |"), "{md}");
+    // good beats bad on both sweep members, bad loses both
+    assert!(
+        md.contains("| good | 2/0/0 |") || md.contains("| good | 2/0/0"),
+        "{md}"
+    );
+    // every figure has its data, every table its CSV and LaTeX
+    let file = |name: &str| {
+        report
+            .files
+            .iter()
+            .find(|(f, _)| f == name)
+            .map(|(_, b)| String::from_utf8_lossy(b).to_string())
+            .unwrap_or_else(|| panic!("{name} not written"))
+    };
+    let sweep_csv = file("figures/sweep_post.csv");
+    assert!(sweep_csv.starts_with("series,x,y,lo,hi\n"), "{sweep_csv}");
+    // good at radius 0.05: mean over 3 seeds x 12 frames of (1 + 0.1 s + f) = 1.2 + 5.5
+    assert!(sweep_csv.contains("good,0.05,6.7"), "{sweep_csv}");
+    let overview = file("figures/overview.csv");
+    assert!(overview.lines().count() > 9, "{overview}");
+    let tex = file("tables/summary.tex");
+    assert!(
+        tex.contains("\\toprule") && tex.contains("\\bottomrule"),
+        "{tex}"
+    );
+    assert!(file("tables/summary.csv").starts_with("scenario,tracker,seeds ok,"));
+    let detail = file("tables/pairwise_detail.csv");
+    assert!(
+        detail.contains(",post_1,bad,good,palm_err_cm,cm,36,3,"),
+        "{detail}"
+    );
+    // CIs over seeds and frames: the summary's main error carries an interval
+    assert!(md.contains("seeds and blocks of frames"), "{md}");
+    // same input, same bytes
+    let again = build_report(&ReportInput {
+        results: store.results(),
+        frames: store.all_frames(),
+        overlays: &[],
+        notes: &[],
+    });
+    assert_eq!(again, report);
+}
+
+#[test]
+fn single_point_plots_are_left_out_with_a_note() {
+    let tmp = temp_dir("single-point");
+    let mut store = ResultsStore::create(tmp.path(), "one").unwrap_or_else(|e| panic!("{e}"));
+    let mut one = run("still", "good", 1, 1.0);
+    one.frames = 1;
+    store
+        .record(one, frames(1, 1.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let report = build_report(&ReportInput {
+        results: store.results(),
+        frames: store.all_frames(),
+        overlays: &[],
+        notes: &[],
+    });
+    assert!(
+        report
+            .markdown
+            .contains("Left out, as a single point is no curve")
+            && report
+                .markdown
+                .contains("still: palm error over time (seed 1)"),
+        "{}",
+        report.markdown
+    );
+    assert!(
+        !report
+            .files
+            .iter()
+            .any(|(f, _)| f.contains("still_error_over_time"))
+    );
+}

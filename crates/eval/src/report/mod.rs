@@ -1,11 +1,17 @@
 //! report.md and report.html from a suite's results.
 //!
-//! Both documents are rendered from one list of [`Block`]s, so they say the same thing: a
-//! summary table (one row per scenario and tracker, averaged over seeds: main error and its
-//! 95th percentile, PCK AUC, error under heavy occlusion, the Cramér-Rao ratio, ms per frame),
+//! Both documents are rendered from one list of [`Block`]s, so they say the same thing. They
+//! open with the study view (`study`): the overview figure (every tracker's main error per
+//! scenario with its 95% CI, scenario groups as panels, references as bands), a leaderboard per
+//! scenario group, the matrix of pairwise comparisons (`crate::pairwise`) and every declared
+//! sweep as one curve with CI bands. Then the details: a summary table (one row per scenario
+//! and tracker: main error with its CI over seeds and blocks of frames, then means over seeds
+//! of its 95th percentile, PCK AUC, error under heavy occlusion, Cramér-Rao ratio, ms/frame),
 //! a multi-target table where it applies, the failed runs with their reasons, plots per
 //! scenario (main error over time with the Cramér-Rao floor, error vs occluded fraction, PCK
-//! curves), a runtime chart, and the overlay images the harness passes in.
+//! curves; a chart with fewer than 2 distinct x values is left out with a note), a runtime
+//! chart, and the overlay images the harness passes in. Every figure's data is also written as
+//! CSV beside its SVG, every table as CSV and as a LaTeX `booktabs` table under `tables/`.
 //!
 //! Every run is named with its protocol wherever it appears: reference baselines carry
 //! "(reference)", trackers initialised from ground truth "(GT init)", trackers fed by a
@@ -15,7 +21,9 @@
 //! no script) so that it renders anywhere, including headless browsers; report.md links the
 //! same figures written as files under `figures/` and `overlays/`.
 
+mod study;
 pub mod svg;
+mod tables;
 
 use crate::error::EvalError;
 use crate::metrics::Metrics;
@@ -103,9 +111,10 @@ pub struct Report {
     pub files: Vec<(String, Vec<u8>)>,
 }
 
-/// A table: header and rows of cells.
+/// A table: its file name (tables/NAME.csv and .tex), header and rows of cells.
 #[derive(Clone, Debug, PartialEq)]
 struct Table {
+    name: String,
     header: Vec<String>,
     rows: Vec<Vec<String>>,
 }
@@ -117,9 +126,17 @@ enum Block {
     Paragraph(String),
     List(Vec<String>),
     Table(Table),
+    /// A chart: its SVG file and the plotted data, written as CSV beside it.
     Figure {
         file: String,
         svg: String,
+        csv: String,
+    },
+    /// A data file written beside the report and linked from it.
+    File {
+        file: String,
+        caption: String,
+        bytes: Vec<u8>,
     },
     Image {
         file: String,
@@ -134,7 +151,16 @@ pub fn build_report(input: &ReportInput) -> Report {
     let mut files = Vec::new();
     for b in &blocks {
         match b {
-            Block::Figure { file, svg } => files.push((file.clone(), svg.as_bytes().to_vec())),
+            Block::Figure { file, svg, csv } => {
+                files.push((file.clone(), svg.as_bytes().to_vec()));
+                files.push((data_file(file), csv.as_bytes().to_vec()));
+            }
+            Block::Table(t) => {
+                let (csv, tex) = table_files(t);
+                files.push((csv, tables::to_csv(t).into_bytes()));
+                files.push((tex, tables::to_latex(t).into_bytes()));
+            }
+            Block::File { file, bytes, .. } => files.push((file.clone(), bytes.clone())),
             Block::Image { file, png, .. } => files.push((file.clone(), png.clone())),
             _ => {}
         }
@@ -144,6 +170,19 @@ pub fn build_report(input: &ReportInput) -> Report {
         html: to_html(&blocks, &input.results.suite),
         files,
     }
+}
+
+/// The CSV written beside a figure (`figures/x.svg` -> `figures/x.csv`).
+fn data_file(figure: &str) -> String {
+    format!("{}.csv", figure.strip_suffix(".svg").unwrap_or(figure))
+}
+
+/// The CSV and LaTeX files of a table.
+fn table_files(t: &Table) -> (String, String) {
+    (
+        format!("tables/{}.csv", t.name),
+        format!("tables/{}.tex", t.name),
+    )
 }
 
 /// Writes report.md, report.html and the linked files into `dir`; returns the paths written.
@@ -218,6 +257,7 @@ fn cell(v: Option<f64>, decimals: usize) -> String {
 }
 
 /// The main error of a family: metric name, its p95 twin, the per-frame column, unit.
+#[derive(Debug)]
 struct MainError {
     mean: fn(&Metrics) -> Option<f64>,
     p95: fn(&Metrics) -> Option<f64>,
@@ -282,11 +322,18 @@ fn blocks(input: &ReportInput) -> Vec<Block> {
             results.schema_version
         )),
     ];
+    let cells = study::cells(results, input.frames);
+    let groups = study::groups(&cells, &results.sweeps);
+    out.extend(study::overview_blocks(&cells, &groups));
+    out.extend(study::leaderboard_blocks(&cells, &groups));
+    out.extend(study::pairwise_blocks(results, input.frames, &groups));
+    out.extend(study::sweep_blocks(&cells, &results.sweeps));
     if !input.notes.is_empty() {
+        out.push(Block::Heading(2, "How the suite ran".into()));
         out.push(Block::List(input.notes.to_vec()));
     }
     out.extend(protocol_blocks(results));
-    out.extend(summary_blocks(results));
+    out.extend(summary_blocks(results, &cells));
     out.extend(multi_target_blocks(results));
     out.extend(failure_blocks(results));
     out.extend(plot_blocks(input));
@@ -368,6 +415,7 @@ fn parameter_blocks(trackers: &BTreeMap<&str, &RunRecord>) -> Vec<Block> {
     vec![
         Block::Heading(3, "Parameters".into()),
         Block::Table(Table {
+            name: "parameters".into(),
             header: ["tracker", "family", "parameter", "value"]
                 .map(String::from)
                 .to_vec(),
@@ -376,11 +424,17 @@ fn parameter_blocks(trackers: &BTreeMap<&str, &RunRecord>) -> Vec<Block> {
     ]
 }
 
-fn summary_blocks(results: &ResultsFile) -> Vec<Block> {
+fn summary_blocks(results: &ResultsFile, cells: &[study::Cell]) -> Vec<Block> {
     let mut rows = Vec::new();
     for (scenario, trackers) in grouped(results) {
-        for runs in trackers.values() {
-            let main = main_error_of(runs);
+        for (tracker, runs) in &trackers {
+            let Some(c) = cells
+                .iter()
+                .find(|c| c.scenario == scenario && c.tracker == *tracker)
+            else {
+                continue;
+            };
+            let main = c.main;
             let ok: Vec<&RunRecord> = runs
                 .iter()
                 .copied()
@@ -390,7 +444,8 @@ fn summary_blocks(results: &ResultsFile) -> Vec<Block> {
                 scenario.to_string(),
                 display_name(runs[0]),
                 format!("{}/{}", ok.len(), runs.len()),
-                format!("{} ({})", cell(seed_mean(runs, main.mean), 2), main.unit),
+                format!("{} ({})", study::ci_label(c.ci.as_ref(), 2), main.unit),
+                c.basis.to_string(),
                 cell(seed_mean(runs, main.p95), 2),
                 cell(seed_mean(runs, |m| m.pck_auc_50mm), 3),
                 cell(seed_mean(runs, main.occluded), 2),
@@ -403,14 +458,16 @@ fn summary_blocks(results: &ResultsFile) -> Vec<Block> {
     vec![
         Block::Heading(2, "Summary".into()),
         Block::Paragraph(
-            "Means over the seeds that ran (ok/all). Main error: palm position (cm) where the body has a palm, else the mean 3-D keypoint error (mm), else the object tracking error (px). Occluded: the main error over frames with at least 30% of the body hidden. CRLB ratio: palm RMSE over the Cramér-Rao floor of the keypoint observation model (1 = an efficient estimator with those observations; below 1 means the tracker uses information the keypoint model leaves out, such as edges).".into(),
+            "Means over the seeds that ran (ok/all); the main error is the mean over all their frames with its 95% bootstrap CI (CI over: `seeds and blocks of frames` = two-level bootstrap, seeds drawn with replacement, then moving blocks of frames within each drawn seed; `seeds` = over the runs' means when no per-frame records were kept; `none` = one run without per-frame records). The other columns are means over seeds. Main error: palm position (cm) where the body has a palm, else the mean 3-D keypoint error (mm), else the object tracking error (px). Occluded: the main error over frames with at least 30% of the body hidden. CRLB ratio: palm RMSE over the Cramér-Rao floor of the keypoint observation model (1 = an efficient estimator with those observations; below 1 means the tracker uses information the keypoint model leaves out, such as edges).".into(),
         ),
         Block::Table(Table {
+            name: "summary".into(),
             header: [
                 "scenario",
                 "tracker",
                 "seeds ok",
-                "main error",
+                "main error [95% CI]",
+                "CI over",
                 "p95",
                 "PCK AUC 0-50 mm",
                 "occluded ≥30%",
@@ -452,6 +509,7 @@ fn multi_target_blocks(results: &ResultsFile) -> Vec<Block> {
     vec![
         Block::Heading(2, "Multi-target scores".into()),
         Block::Table(Table {
+            name: "multi_target".into(),
             header: [
                 "scenario",
                 "tracker",
@@ -492,6 +550,7 @@ fn failure_blocks(results: &ResultsFile) -> Vec<Block> {
     vec![
         Block::Heading(2, "Failed runs".into()),
         Block::Table(Table {
+            name: "failed_runs".into(),
             header: ["scenario", "tracker", "seed", "frames done", "reason"]
                 .map(String::from)
                 .to_vec(),
@@ -515,8 +574,23 @@ fn figure_file(scenario: &str, what: &str) -> String {
     format!("figures/{clean}_{what}.svg")
 }
 
+/// A line chart as a figure, or (a chart with fewer than 2 distinct x values carries no curve)
+/// nothing, its title added to `left_out`.
+fn line_figure(file: String, chart: LineChart, left_out: &mut Vec<String>) -> Option<Block> {
+    if chart.distinct_x() < 2 {
+        left_out.push(chart.title);
+        return None;
+    }
+    Some(Block::Figure {
+        file,
+        svg: chart.to_svg(),
+        csv: chart.to_csv(),
+    })
+}
+
 fn plot_blocks(input: &ReportInput) -> Vec<Block> {
     let mut out = vec![Block::Heading(2, "Plots".into())];
+    let mut left_out = Vec::new();
     for (scenario, trackers) in grouped(input.results) {
         let all: Vec<&RunRecord> = trackers.values().flatten().copied().collect();
         let main = main_error_of(&all);
@@ -525,20 +599,29 @@ fn plot_blocks(input: &ReportInput) -> Vec<Block> {
             .values()
             .filter_map(|runs| runs.iter().copied().find(|r| r.status == RunStatus::Ok))
             .collect();
-        out.push(Block::Figure {
-            file: figure_file(scenario, "error_over_time"),
-            svg: error_over_time(input, scenario, main, &first_runs).to_svg(),
-        });
-        out.push(Block::Figure {
-            file: figure_file(scenario, "error_vs_occlusion"),
-            svg: error_vs_occlusion(scenario, main, &trackers).to_svg(),
-        });
+        out.extend(line_figure(
+            figure_file(scenario, "error_over_time"),
+            error_over_time(input, scenario, main, &first_runs),
+            &mut left_out,
+        ));
+        out.extend(line_figure(
+            figure_file(scenario, "error_vs_occlusion"),
+            error_vs_occlusion(scenario, main, &trackers),
+            &mut left_out,
+        ));
         if all.iter().any(|r| !r.metrics.pck_curve.is_empty()) {
-            out.push(Block::Figure {
-                file: figure_file(scenario, "pck"),
-                svg: pck_chart(scenario, &trackers).to_svg(),
-            });
+            out.extend(line_figure(
+                figure_file(scenario, "pck"),
+                pck_chart(scenario, &trackers),
+                &mut left_out,
+            ));
         }
+    }
+    if !left_out.is_empty() {
+        out.push(Block::Paragraph(format!(
+            "Left out, as a single point is no curve (every frame in one occlusion bin, or one frame): {}.",
+            left_out.join("; ")
+        )));
     }
     out
 }
@@ -560,6 +643,7 @@ fn error_over_time(
                     .map(|f| (f.time_s, (main.frame)(f).unwrap_or(f64::NAN)))
                     .collect(),
                 dashed: run.protocol.reference,
+                band: Vec::new(),
             })
         })
         .collect();
@@ -575,6 +659,7 @@ fn error_over_time(
                     .map(|f| (f.time_s, f.crlb_palm_cm.unwrap_or(f64::NAN)))
                     .collect(),
                 dashed: true,
+                band: Vec::new(),
             })
     });
     if main.unit == "cm" {
@@ -622,6 +707,7 @@ fn error_vs_occlusion(
                 name: display_name(first),
                 points,
                 dashed: first.protocol.reference,
+                band: Vec::new(),
             })
         })
         .collect();
@@ -662,6 +748,7 @@ fn pck_chart(scenario: &str, trackers: &BTreeMap<&str, Vec<&RunRecord>>) -> Line
                 name: display_name(first),
                 points,
                 dashed: first.protocol.reference,
+                band: Vec::new(),
             })
         })
         .collect();
@@ -705,6 +792,11 @@ fn runtime_blocks(results: &ResultsFile) -> Vec<Block> {
     if bars.is_empty() {
         return Vec::new();
     }
+    let chart = BarChart {
+        title: "ms per frame".into(),
+        value_label: "milliseconds per frame".into(),
+        bars,
+    };
     vec![
         Block::Heading(2, "Runtime".into()),
         Block::Paragraph(
@@ -712,12 +804,8 @@ fn runtime_blocks(results: &ResultsFile) -> Vec<Block> {
         ),
         Block::Figure {
             file: "figures/runtime.svg".into(),
-            svg: BarChart {
-                title: "ms per frame".into(),
-                value_label: "milliseconds per frame".into(),
-                bars,
-            }
-            .to_svg(),
+            svg: chart.to_svg(),
+            csv: chart.to_csv(),
         },
     ]
 }
@@ -766,10 +854,15 @@ fn to_markdown(blocks: &[Block]) -> String {
                     let cells: Vec<String> = row.iter().map(|c| md_cell(c)).collect();
                     let _ = writeln!(md, "| {} |", cells.join(" | "));
                 }
-                md.push('\n');
+                let (csv, tex) = table_files(t);
+                let _ = writeln!(md, "\nTable as [CSV]({csv}) and [LaTeX]({tex}).\n");
             }
             Block::Figure { file, .. } => {
-                let _ = writeln!(md, "![{file}]({file})\n");
+                let csv = data_file(file);
+                let _ = writeln!(md, "![{file}]({file})\n\nData: [{csv}]({csv})\n");
+            }
+            Block::File { file, caption, .. } => {
+                let _ = writeln!(md, "Data: [{file}]({file}) ({caption})\n");
             }
             Block::Image { file, caption, .. } => {
                 let _ = writeln!(md, "![{caption}]({file})\n\n*{caption}*\n");
@@ -846,9 +939,26 @@ fn to_html(blocks: &[Block], suite: &str) -> String {
                     html.push_str("</tr>");
                 }
                 html.push_str("</tbody></table>\n");
+                let (csv, tex) = table_files(t);
+                let _ = writeln!(
+                    html,
+                    "<p class=\"files\">Table as <a href=\"{csv}\">CSV</a> and <a href=\"{tex}\">LaTeX</a>.</p>"
+                );
             }
-            Block::Figure { svg, .. } => {
-                let _ = writeln!(html, "<figure>{svg}</figure>");
+            Block::File { file, caption, .. } => {
+                let _ = writeln!(
+                    html,
+                    "<p class=\"files\">Data: <a href=\"{f}\">{f}</a> ({})</p>",
+                    escape(caption),
+                    f = escape(file)
+                );
+            }
+            Block::Figure { svg, file, .. } => {
+                let _ = writeln!(
+                    html,
+                    "<figure>{svg}<figcaption>Data: <a href=\"{csv}\">{csv}</a></figcaption></figure>",
+                    csv = escape(&data_file(file))
+                );
             }
             Block::Image { caption, png, .. } => {
                 let _ = writeln!(

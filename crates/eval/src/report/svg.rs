@@ -27,6 +27,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Drawn dashed (reference baselines, floors).
     pub dashed: bool,
+    /// A confidence band: `(lo, hi)` per point, drawn shaded (empty: no band).
+    pub band: Vec<(f64, f64)>,
 }
 
 /// A line chart.
@@ -86,7 +88,14 @@ impl LineChart {
         let finite: Vec<(f64, f64)> = self
             .series
             .iter()
-            .flat_map(|s| s.points.iter().copied())
+            .flat_map(|s| {
+                let band = s
+                    .points
+                    .iter()
+                    .zip(&s.band)
+                    .flat_map(|((x, _), (lo, hi))| [(*x, *lo), (*x, *hi)]);
+                s.points.iter().copied().chain(band)
+            })
             .filter(|(x, y)| x.is_finite() && y.is_finite())
             .collect();
         let mut svg = open_svg(&self.title);
@@ -130,6 +139,7 @@ impl LineChart {
             } else {
                 ""
             };
+            draw_band(&mut svg, s, colour, &sx, &sy);
             for run in finite_runs(&s.points) {
                 let path: Vec<String> = run
                     .iter()
@@ -155,6 +165,93 @@ impl LineChart {
         }
         svg.push_str("</svg>");
         svg
+    }
+}
+
+impl LineChart {
+    /// Distinct finite x values over all series: a chart with fewer than 2 carries no curve.
+    pub fn distinct_x(&self) -> usize {
+        let mut xs: Vec<f64> = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .map(|p| p.0)
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        xs.len()
+    }
+
+    /// The plotted data as CSV: `series,x,y,lo,hi` (lo and hi empty without a band).
+    pub fn to_csv(&self) -> String {
+        let mut csv = String::from("series,x,y,lo,hi\n");
+        for s in &self.series {
+            for (i, (x, y)) in s.points.iter().enumerate() {
+                let (lo, hi) = s
+                    .band
+                    .get(i)
+                    .map_or((String::new(), String::new()), |(l, h)| (num(*l), num(*h)));
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{lo},{hi}",
+                    csv_field(&s.name),
+                    num(*x),
+                    num(*y)
+                );
+            }
+        }
+        csv
+    }
+}
+
+/// A number for CSV: empty when not finite.
+pub fn num(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
+}
+
+/// A CSV field, quoted when it holds a comma, quote or newline.
+pub fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// The shaded band of a series (one polygon per run of finite points).
+fn draw_band(
+    svg: &mut String,
+    s: &Series,
+    colour: &str,
+    sx: &dyn Fn(f64) -> f64,
+    sy: &dyn Fn(f64) -> f64,
+) {
+    let points: Vec<(f64, f64, f64)> = s
+        .points
+        .iter()
+        .zip(&s.band)
+        .map(|((x, _), (lo, hi))| (*x, *lo, *hi))
+        .collect();
+    for run in points
+        .split(|(x, lo, hi)| !(x.is_finite() && lo.is_finite() && hi.is_finite()))
+        .filter(|r| r.len() > 1)
+    {
+        let upper = run.iter().map(|(x, _, hi)| (*x, *hi));
+        let lower = run.iter().rev().map(|(x, lo, _)| (*x, *lo));
+        let path: Vec<String> = upper
+            .chain(lower)
+            .map(|(x, y)| format!("{:.1},{:.1}", sx(x), sy(y)))
+            .collect();
+        let _ = write!(
+            svg,
+            r#"<polygon fill="{colour}" fill-opacity="0.18" stroke="none" points="{}"/>"#,
+            path.join(" ")
+        );
     }
 }
 
@@ -257,6 +354,295 @@ impl BarChart {
         }
         svg.push_str("</svg>");
         svg
+    }
+}
+
+impl BarChart {
+    /// The plotted data as CSV: `label,value,whisker`.
+    pub fn to_csv(&self) -> String {
+        let mut csv = String::from("label,value,whisker\n");
+        for b in &self.bars {
+            let _ = writeln!(
+                csv,
+                "{},{},{}",
+                csv_field(&b.label),
+                num(b.value),
+                b.whisker.map_or_else(String::new, num)
+            );
+        }
+        csv
+    }
+}
+
+/// One estimate with its interval on a row of an [`IntervalChart`] panel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntervalPoint {
+    /// Row (index into the panel's rows).
+    pub row: usize,
+    /// Series (index into the chart's series).
+    pub series: usize,
+    /// Estimate.
+    pub estimate: f64,
+    /// Lower end of the interval.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+/// A panel of an [`IntervalChart`]: rows that share one axis (one unit).
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntervalPanel {
+    /// Heading of the panel.
+    pub title: String,
+    /// Axis label (with unit).
+    pub value_label: String,
+    /// Row labels, top to bottom.
+    pub rows: Vec<String>,
+    /// The estimates.
+    pub points: Vec<IntervalPoint>,
+}
+
+/// A dot-and-whisker chart in stacked panels: every series a colour, reference series drawn
+/// as shaded bands across the row (lo to hi, a line at the estimate); an axis spanning more
+/// than a factor 20 is logarithmic.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntervalChart {
+    /// Title.
+    pub title: String,
+    /// Series names and whether each is a reference (drawn as a band).
+    pub series: Vec<(String, bool)>,
+    /// Panels, top to bottom.
+    pub panels: Vec<IntervalPanel>,
+}
+
+const LABEL_W: f64 = 210.0;
+const LEGEND_W: f64 = 200.0;
+
+impl IntervalChart {
+    fn row_height(&self) -> f64 {
+        let dots = self.series.iter().filter(|s| !s.1).count().max(1);
+        (8.0 + 4.0 * dots as f64).max(18.0)
+    }
+
+    /// The chart as an `<svg>` element.
+    pub fn to_svg(&self) -> String {
+        let row_h = self.row_height();
+        let panel_heights: Vec<f64> = self
+            .panels
+            .iter()
+            .map(|p| 28.0 + row_h * p.rows.len().max(1) as f64 + 36.0)
+            .collect();
+        let legend_h = 16.0 * self.series.len() as f64 + 16.0;
+        let height = (TOP + panel_heights.iter().sum::<f64>()).max(TOP + legend_h);
+        let mut svg = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{height}" viewBox="0 0 {WIDTH} {height}" font-family="sans-serif" font-size="11"><title>{t}</title><text x="{cx}" y="18" text-anchor="middle" font-size="13">{t}</text>"#,
+            t = escape(&self.title),
+            cx = WIDTH / 2.0
+        );
+        let mut top = TOP;
+        for (panel, h) in self.panels.iter().zip(&panel_heights) {
+            self.panel(&mut svg, panel, top, row_h);
+            top += h;
+        }
+        let x = WIDTH - LEGEND_W + 10.0;
+        for (i, (name, reference)) in self.series.iter().enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            let y = TOP + 12.0 + 16.0 * i as f64;
+            let mark = if *reference {
+                format!(
+                    r#"<rect x="{x}" y="{:.1}" width="18" height="10" fill="{colour}" fill-opacity="0.25"/>"#,
+                    y - 5.0
+                )
+            } else {
+                format!(
+                    r#"<circle cx="{:.1}" cy="{y:.1}" r="3" fill="{colour}"/>"#,
+                    x + 9.0
+                )
+            };
+            let _ = write!(
+                svg,
+                r#"{mark}<text x="{:.1}" y="{:.1}">{}</text>"#,
+                x + 24.0,
+                y + 4.0,
+                escape(name)
+            );
+        }
+        svg.push_str("</svg>");
+        svg
+    }
+
+    fn panel(&self, svg: &mut String, panel: &IntervalPanel, top: f64, row_h: f64) {
+        let left = LABEL_W;
+        let right = WIDTH - LEGEND_W - 10.0;
+        let plot_top = top + 24.0;
+        let plot_bottom = plot_top + row_h * panel.rows.len().max(1) as f64;
+        let _ = write!(
+            svg,
+            r#"<text x="8" y="{:.1}" font-size="12" font-weight="bold">{}</text>"#,
+            top + 16.0,
+            escape(&panel.title)
+        );
+        let values = panel
+            .points
+            .iter()
+            .flat_map(|p| [p.lo, p.hi, p.estimate])
+            .filter(|v| v.is_finite());
+        let (lo, hi) = min_max(values);
+        let scale = Scale::new(lo, hi);
+        let sx = |v: f64| left + scale.fraction(v) * (right - left);
+        for (t, label) in scale.ticks() {
+            let _ = write!(
+                svg,
+                r##"<line x1="{x:.1}" y1="{plot_top:.1}" x2="{x:.1}" y2="{plot_bottom:.1}" stroke="#e4e4e4"/><text x="{x:.1}" y="{ty:.1}" text-anchor="middle">{label}</text>"##,
+                x = sx(t),
+                ty = plot_bottom + 14.0
+            );
+        }
+        let _ = write!(
+            svg,
+            r##"<rect x="{left}" y="{plot_top:.1}" width="{w:.1}" height="{h:.1}" fill="none" stroke="#444"/><text x="{cx:.1}" y="{ly:.1}" text-anchor="middle">{l}</text>"##,
+            w = right - left,
+            h = plot_bottom - plot_top,
+            cx = (left + right) / 2.0,
+            ly = plot_bottom + 30.0,
+            l = escape(&format!("{}{}", panel.value_label, scale.note()))
+        );
+        for (r, label) in panel.rows.iter().enumerate() {
+            let _ = write!(
+                svg,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
+                left - 6.0,
+                plot_top + row_h * (r as f64 + 0.5) + 4.0,
+                escape(label)
+            );
+        }
+        let dots: Vec<usize> = (0..self.series.len())
+            .filter(|i| !self.series[*i].1)
+            .collect();
+        for p in panel.points.iter().filter(|p| p.estimate.is_finite()) {
+            let colour = PALETTE[p.series % PALETTE.len()];
+            let row_top = plot_top + row_h * p.row as f64;
+            let (lo, hi) = (sx(p.lo.min(p.estimate)), sx(p.hi.max(p.estimate)));
+            if self.series.get(p.series).is_some_and(|s| s.1) {
+                let _ = write!(
+                    svg,
+                    r#"<rect x="{lo:.1}" y="{y:.1}" width="{w:.1}" height="{h:.1}" fill="{colour}" fill-opacity="0.2"/><line x1="{e:.1}" y1="{y:.1}" x2="{e:.1}" y2="{y2:.1}" stroke="{colour}" stroke-dasharray="3 2"/>"#,
+                    y = row_top + 1.0,
+                    w = (hi - lo).max(1.0),
+                    h = row_h - 2.0,
+                    e = sx(p.estimate),
+                    y2 = row_top + row_h - 1.0
+                );
+                continue;
+            }
+            let slot = dots.iter().position(|d| *d == p.series).unwrap_or(0);
+            let y = row_top + 6.0 + 4.0 * slot as f64;
+            let _ = write!(
+                svg,
+                r#"<line x1="{lo:.1}" y1="{y:.1}" x2="{hi:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="1.5"/><circle cx="{e:.1}" cy="{y:.1}" r="2.5" fill="{colour}"/>"#,
+                e = sx(p.estimate)
+            );
+        }
+    }
+
+    /// The plotted data as CSV: `panel,row,series,reference,estimate,lo,hi`.
+    pub fn to_csv(&self) -> String {
+        let mut csv = String::from("panel,row,series,reference,estimate,lo,hi\n");
+        for panel in &self.panels {
+            for p in &panel.points {
+                let (name, reference) = self
+                    .series
+                    .get(p.series)
+                    .map_or(("", false), |(n, r)| (n.as_str(), *r));
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{},{},{},{}",
+                    csv_field(&panel.title),
+                    csv_field(panel.rows.get(p.row).map_or("", String::as_str)),
+                    csv_field(name),
+                    u8::from(reference),
+                    num(p.estimate),
+                    num(p.lo),
+                    num(p.hi)
+                );
+            }
+        }
+        csv
+    }
+}
+
+/// A value axis from zero (linear) or, when the values span more than a factor 20 and are
+/// positive, logarithmic.
+#[derive(Clone, Copy, Debug)]
+struct Scale {
+    lo: f64,
+    hi: f64,
+    log: bool,
+}
+
+impl Scale {
+    fn new(lo: f64, hi: f64) -> Self {
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Scale {
+                lo: 0.0,
+                hi: 1.0,
+                log: false,
+            };
+        }
+        if lo > 0.0 && hi / lo > 20.0 {
+            return Scale {
+                lo: 10f64.powf(lo.log10().floor()),
+                hi: 10f64.powf(hi.log10().ceil()),
+                log: true,
+            };
+        }
+        let (mut a, mut b) = (lo.min(0.0), hi);
+        widen(&mut a, &mut b);
+        let ticks = nice_ticks(a, b);
+        Scale {
+            lo: ticks[0].min(a),
+            hi: ticks.last().copied().unwrap_or(b).max(b),
+            log: false,
+        }
+    }
+
+    fn fraction(&self, v: f64) -> f64 {
+        let f = if self.log {
+            (v.max(self.lo).log10() - self.lo.log10()) / (self.hi.log10() - self.lo.log10())
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        };
+        f.clamp(0.0, 1.0)
+    }
+
+    fn ticks(&self) -> Vec<(f64, String)> {
+        if !self.log {
+            let ticks = nice_ticks(self.lo, self.hi);
+            let step = if ticks.len() > 1 {
+                ticks[1] - ticks[0]
+            } else {
+                1.0
+            };
+            return ticks
+                .into_iter()
+                .filter(|t| *t <= self.hi + 1e-9)
+                .map(|t| (t, tick_label(t, step)))
+                .collect();
+        }
+        let (first, last) = (
+            self.lo.log10().round() as i32,
+            self.hi.log10().round() as i32,
+        );
+        (first..=last)
+            .map(|e| {
+                let v = 10f64.powi(e);
+                (v, tick_label(v, v))
+            })
+            .collect()
+    }
+
+    fn note(&self) -> &'static str {
+        if self.log { ", log scale" } else { "" }
     }
 }
 
@@ -405,6 +791,7 @@ mod tests {
                 name: "x".into(),
                 points: vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 3.0), (3.0, 2.0)],
                 dashed: true,
+                band: Vec::new(),
             }],
             y_from_zero: true,
             markers: true,
