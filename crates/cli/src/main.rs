@@ -19,6 +19,7 @@ mod kin;
 mod mouse;
 mod progress;
 mod scenes;
+mod studies;
 mod suite;
 
 use clap::{Parser, Subcommand};
@@ -55,6 +56,9 @@ enum Command {
     Score(suite::ScoreArgs),
     /// Compare results with a baseline; exits non-zero on a regression beyond tolerance.
     Compare(suite::CompareArgs),
+    /// Paired comparison of two trackers on the frames they share: mean difference with a
+    /// block-bootstrap CI, Wilcoxon signed-rank p, effect sizes, win/tie/loss per scenario.
+    CompareTrackers(studies::CompareTrackersArgs),
     /// Check input files (scenarios, suites, models, estimates, results, tolerances, images,
     /// meshes, dataset folders) against their contract (docs/input-contract.md): `ok` or
     /// the message the command reading them would stop with.
@@ -94,6 +98,7 @@ fn main() -> ExitCode {
         Command::List(args) => suite::list(args),
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
+        Command::CompareTrackers(args) => studies::compare(args),
         Command::Check(args) => check::run(args),
         Command::Merge(args) => suite::merge(args),
         Command::Baseline(cmd) => suite::baseline(cmd),

@@ -7,6 +7,7 @@ mod gestures;
 mod kin;
 mod mouse;
 mod nightly;
+mod studies;
 mod suite;
 
 /// The repository root: the binary runs there, as a user's shell would.

@@ -261,6 +261,7 @@ pub fn run_suite_with(
         source,
     );
     let mut store = open_store(suite, options, &fingerprint)?;
+    store.set_sweeps(suite.sweeps.clone())?;
     let (jobs, resumed) = plan(source.scenarios(), &trackers, seeds, &store, options.shard);
     let threads = options
         .threads

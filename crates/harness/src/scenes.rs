@@ -66,6 +66,7 @@ impl SceneSource {
             inputs.push((scenario.name().to_string(), bytes));
             scenarios.push((scenario, entry.trackers.clone()));
         }
+        check_sweeps(suite, scenarios.iter().map(|(s, _)| s))?;
         if let Some(only) = only {
             for name in only {
                 if !scenarios.iter().any(|(s, _)| s.name() == name) {
@@ -109,6 +110,41 @@ impl SceneSource {
     pub fn loaded(&self) -> &[Scenario] {
         &self.scenarios
     }
+}
+
+/// Checks the suite's sweeps against its scenarios: every member is a scenario of the suite,
+/// and a member whose file names the same family in its `[sweep]` table has the declared
+/// value there.
+fn check_sweeps<'s>(
+    suite: &Suite,
+    scenarios: impl Iterator<Item = &'s Scenario> + Clone,
+) -> Result<(), HarnessError> {
+    for (i, sweep) in suite.sweeps.iter().enumerate() {
+        for (value, member) in sweep.values.iter().zip(&sweep.scenarios) {
+            let invalid = |fix: String| HarnessError::SuiteInvalid {
+                path: suite.path.clone(),
+                field: format!("sweep[{i}].scenarios"),
+                value: member.clone(),
+                fix,
+            };
+            let Some(scenario) = scenarios.clone().find(|s| s.name() == member) else {
+                let known: Vec<&str> = scenarios.clone().map(|s| s.name()).collect();
+                return Err(invalid(format!(
+                    "name a scenario of this suite: {}",
+                    known.join(", ")
+                )));
+            };
+            if let Some(own) = scenario.sweep().filter(|own| own.name == sweep.name)
+                && (own.value - value).abs() > 1e-12 * value.abs().max(1.0)
+            {
+                return Err(invalid(format!(
+                    "its scenario file says {} = {}, the sweep {value}; make them agree",
+                    own.parameter, own.value
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The suite's `[bodies.<model>]` section for `model` (no palm, no forearm when absent); a

@@ -29,6 +29,12 @@
 //! palm_link = "sdh2_palm_link"
 //! forearm_link = "lwr_arm_5_link"
 //!
+//! [[sweep]]                      # scenarios forming one family: the report draws one curve
+//! name = "kuka_occlusion_sweep"
+//! parameter = "occluder_radius_m"
+//! values = [0.0, 0.02]           # strictly increasing, one per member
+//! scenarios = ["kuka_occlusion_sweep_0", "kuka_occlusion_sweep_1"]   # scenario names
+//!
 //! [[scenario]]
 //! path = "kuka_grasp_box.toml"   # relative to this file
 //! frames = 90                    # optional, overrides the cap
@@ -182,6 +188,8 @@ struct SuiteFile {
     runner: RunnerSection,
     #[serde(default)]
     bodies: BTreeMap<String, BodySection>,
+    #[serde(default)]
+    sweep: Vec<eval::Sweep>,
     scenario: Vec<SuiteScenario>,
 }
 
@@ -208,6 +216,8 @@ pub struct Suite {
     pub runner: RunnerSection,
     /// Palm and forearm links per model name (defaults merged with the file's).
     pub bodies: BTreeMap<String, BodySection>,
+    /// Scenario families declared as sweeps (by scenario name; results.json keeps them).
+    pub sweeps: Vec<eval::Sweep>,
     /// Scenario entries, paths resolved against the suite's folder.
     pub scenarios: Vec<SuiteScenario>,
 }
@@ -275,6 +285,11 @@ impl Suite {
                 "give a positive distance in metres, e.g. 10",
             ));
         }
+        for (i, sweep) in file.sweep.iter().enumerate() {
+            if let Some(fix) = sweep.problem() {
+                return Err(invalid(&format!("sweep[{i}]"), sweep.name.clone(), &fix));
+            }
+        }
         let mut bodies = default_bodies();
         bodies.extend(file.bodies);
         let name = file.name.unwrap_or_else(|| {
@@ -294,6 +309,7 @@ impl Suite {
             scoring: file.scoring,
             runner: file.runner,
             bodies,
+            sweeps: file.sweep,
             scenarios: file
                 .scenario
                 .into_iter()
@@ -339,6 +355,9 @@ mod tests {
         let suite = Suite::load(&root.join("../../scenarios/default-suite.toml"));
         let suite = suite.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(suite.name, "default");
+        // seeds are the replicates the report's intervals are over
+        assert!(suite.seeds >= 3, "{}", suite.seeds);
+        assert_eq!(suite.sweeps.len(), 1, "{:?}", suite.sweeps);
         assert!(
             suite.scenarios.iter().all(|s| s.path.is_file()),
             "{:?}",
@@ -370,6 +389,18 @@ mod tests {
                 "divergence_m",
             ),
             ("scenario = []\n", "scenario"),
+            (
+                "[[sweep]]\nname = \"s\"\nparameter = \"r_m\"\nvalues = [0.1, 0.1]\nscenarios = [\"a\", \"b\"]\n[[scenario]]\npath = \"a\"\n",
+                "sweep[0]",
+            ),
+            (
+                "[[sweep]]\nname = \"s\"\nparameter = \"r_m\"\nvalues = [0.1, 0.2]\nscenarios = [\"a\"]\n[[scenario]]\npath = \"a\"\n",
+                "one scenario per value",
+            ),
+            (
+                "[[sweep]]\nname = \"s\"\nparamter = \"r_m\"\n[[scenario]]\npath = \"a\"\n",
+                "paramter",
+            ),
         ];
         for (text, field) in cases {
             let e = Suite::parse(text, Path::new("s.toml"))

@@ -164,6 +164,7 @@ fn single_scenario_suite(scenario_path: &Path, frames: Option<usize>) -> Suite {
         scoring: ScoringSection::default(),
         runner: RunnerSection::default(),
         bodies: default_bodies(),
+        sweeps: Vec::new(),
         scenarios: vec![SuiteScenario {
             path: scenario_path.to_path_buf(),
             frames: None,

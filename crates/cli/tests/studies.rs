@@ -1,0 +1,208 @@
+//! `artrack compare-trackers` end to end: a small run of two trackers over two seeds, then the
+//! paired statistics as a table and as JSON, and the errors for names that are not there.
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+use crate::repo;
+
+fn artrack(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_artrack"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .unwrap_or_else(|e| panic!("artrack runs: {e}"))
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = artrack(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).to_string()
+}
+
+#[test]
+fn compare_trackers_pairs_the_frames_of_shared_seeds() {
+    let dir = tempfile::Builder::new()
+        .prefix("artrack-cli-compare-trackers-")
+        .tempdir()
+        .unwrap_or_else(|e| panic!("temporary directory: {e}"));
+    let out_dir = dir.path().to_str().unwrap_or_else(|| panic!("utf-8 path"));
+    let run = ok(&[
+        "run",
+        "--scenarios",
+        "mouse_hand_3d_mouse",
+        "--trackers",
+        "frozen,oracle",
+        "--frames",
+        "8",
+        "--seeds",
+        "2",
+        "--out",
+        out_dir,
+        "--quiet",
+    ]);
+    assert!(run.contains("4 runs done (0 failed"), "{run}");
+
+    let json = ok(&[
+        "compare-trackers",
+        "oracle",
+        "frozen",
+        "--results",
+        out_dir,
+        "--json",
+    ]);
+    let v: Value = serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}: {json}"));
+    assert_eq!(v["a"], "oracle");
+    let scenarios = v["scenarios"].as_array().map_or(0, Vec::len);
+    assert_eq!(scenarios, 1, "{json}");
+    let c = &v["scenarios"][0];
+    assert_eq!(c["scenario"], "mouse_hand_3d_mouse");
+    assert_eq!(c["seeds"].as_array().map(Vec::len), Some(2), "{json}");
+    let r = &c["result"];
+    // 2 seeds x 8 frames, every frame scored for both trackers.
+    assert_eq!(r["n"], 16, "{json}");
+    let (a, b) = (r["mean_a"].as_f64(), r["mean_b"].as_f64());
+    let diff = &r["mean_difference"];
+    let (est, lo, hi) = (
+        diff["estimate"].as_f64(),
+        diff["lo"].as_f64(),
+        diff["hi"].as_f64(),
+    );
+    let (Some(a), Some(b), Some(est), Some(lo), Some(hi)) = (a, b, est, lo, hi) else {
+        panic!("numbers missing: {json}")
+    };
+    assert!((est - (a - b)).abs() < 1e-9, "{json}");
+    assert!(lo <= est && est <= hi, "{json}");
+    let record = &r["record"];
+    let count = |k: &str| record[k].as_u64().unwrap_or(u64::MAX);
+    assert_eq!(
+        count("wins") + count("ties") + count("losses"),
+        16,
+        "{json}"
+    );
+    let p = r["wilcoxon"]["p_value"].as_f64().unwrap_or(-1.0);
+    assert!((0.0..=1.0).contains(&p), "{json}");
+    let rb = r["rank_biserial"].as_f64().unwrap_or(9.0);
+    assert!((-1.0..=1.0).contains(&rb), "{json}");
+
+    let table = ok(&[
+        "compare-trackers",
+        "oracle",
+        "frozen",
+        "--results",
+        out_dir,
+        "--metric",
+        "joint_err_deg",
+    ]);
+    assert!(
+        table.contains("mouse_hand_3d_mouse") && table.contains("joint_err_deg (deg)"),
+        "{table}"
+    );
+    assert!(table.contains("Wilcoxon"), "{table}");
+
+    for (args, needle) in [
+        (vec!["nobody", "frozen"], "nobody"),
+        (vec!["oracle", "frozen", "--metric", "speed"], "speed"),
+        (
+            vec!["oracle", "frozen", "--scenarios", "kuka_grasp_box"],
+            "kuka_grasp_box",
+        ),
+    ] {
+        let mut full = vec!["compare-trackers"];
+        full.extend(args);
+        full.extend(["--results", out_dir]);
+        let out = artrack(&full);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(needle) && !err.contains("panicked"),
+            "{err}"
+        );
+    }
+}
+
+fn temp(prefix: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(prefix)
+        .tempdir()
+        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
+}
+
+#[test]
+fn the_default_suites_sweep_is_one_curve_in_the_report() {
+    let dir = temp("artrack-cli-sweep-");
+    let out_dir = dir.path().to_str().unwrap_or_else(|| panic!("utf-8 path"));
+    ok(&[
+        "run",
+        "--scenarios",
+        "kuka_occlusion_sweep_0,kuka_occlusion_sweep_1",
+        "--trackers",
+        "frozen,oracle",
+        "--frames",
+        "3",
+        "--seeds",
+        "2",
+        "--out",
+        out_dir,
+        "--quiet",
+    ]);
+    let results = std::fs::read_to_string(dir.path().join("results.json"))
+        .unwrap_or_else(|e| panic!("results.json: {e}"));
+    let v: Value = serde_json::from_str(&results).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(v["sweeps"][0]["name"], "kuka_occlusion_sweep", "{results}");
+    let md = std::fs::read_to_string(dir.path().join("report.md"))
+        .unwrap_or_else(|e| panic!("report.md: {e}"));
+    assert!(
+        md.contains("![figures/sweep_kuka_occlusion_sweep.svg]"),
+        "{md}"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("figures/sweep_kuka_occlusion_sweep.csv"))
+        .unwrap_or_else(|e| panic!("sweep CSV: {e}"));
+    // one line per tracker and member: x is the swept radius
+    assert!(
+        csv.lines()
+            .any(|l| l.starts_with("frozen (reference),0.02,")),
+        "{csv}"
+    );
+    assert!(dir.path().join("figures/overview.svg").is_file());
+    assert!(dir.path().join("tables/summary.tex").is_file());
+}
+
+#[test]
+fn a_sweep_member_outside_the_suite_is_refused_with_the_fix() {
+    let dir = temp("artrack-cli-bad-sweep-");
+    let scenario = crate::repo().join("scenarios/mouse_hand_3d_mouse.toml");
+    let suite = dir.path().join("suite.toml");
+    std::fs::write(
+        &suite,
+        format!(
+            "[[sweep]]\nname = \"s\"\nparameter = \"r_m\"\nvalues = [0.0, 1.0]\nscenarios = [\"mouse_hand_3d_mouse\", \"nowhere\"]\n[[scenario]]\npath = {:?}\n",
+            scenario.display().to_string()
+        ),
+    )
+    .unwrap_or_else(|e| panic!("suite: {e}"));
+    let out = artrack(&[
+        "run",
+        "--suite",
+        suite.to_str().unwrap_or_else(|| panic!("utf-8 path")),
+        "--out",
+        dir.path()
+            .join("out")
+            .to_str()
+            .unwrap_or_else(|| panic!("utf-8")),
+        "--quiet",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && err.contains("sweep[0].scenarios")
+            && err.contains("nowhere")
+            && err.contains("mouse_hand_3d_mouse")
+            && !err.contains("panicked"),
+        "{err}"
+    );
+}
