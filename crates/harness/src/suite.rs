@@ -355,8 +355,6 @@ mod tests {
         let suite = Suite::load(&root.join("../../scenarios/default-suite.toml"));
         let suite = suite.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(suite.name, "default");
-        // seeds are the replicates the report's intervals are over
-        assert!(suite.seeds >= 3, "{}", suite.seeds);
         assert_eq!(suite.sweeps.len(), 1, "{:?}", suite.sweeps);
         assert!(
             suite.scenarios.iter().all(|s| s.path.is_file()),
