@@ -8,6 +8,7 @@ mod kin;
 mod mouse;
 mod nightly;
 mod resume;
+mod studies;
 mod suite;
 
 /// The repository root: the binary runs there, as a user's shell would.

@@ -26,11 +26,13 @@ pub mod compare;
 pub mod crlb;
 pub mod dashboard;
 pub mod error;
+pub mod inference;
 pub mod input;
 pub mod loss;
 pub mod metrics;
 pub mod multi_target;
 pub mod occlusion;
+pub mod pairwise;
 pub mod pck;
 pub mod provenance;
 pub mod report;
@@ -50,7 +52,7 @@ pub use report::{
     Overlay, Report, ReportInput, build_report, load_overlays, save_overlays, write_report,
 };
 pub use results::{
-    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION,
+    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION, Sweep,
     parse_results, read_results,
 };
 pub use runtime::FrameTimes;
