@@ -6,7 +6,8 @@
 //!   (this crate does not depend on the scene crate, and nothing here reaches a tracker).
 //! - [`score`]: a [`Scorer`] per sequence turns a run's estimates into per-frame records and
 //!   [`Metrics`], using [`articulated`] errors, [`pck`], [`loss`], [`occlusion`] binning,
-//!   [`multi_target`] scores (with the [`assignment`] solver), [`runtime`] statistics and the
+//!   [`multi_target`] scores (with the [`assignment`] solver), the CPMC hand scores of
+//!   [`interactions`], [`runtime`] statistics and the
 //!   Cramér-Rao floor ([`crlb`]).
 //! - [`results`]: results.json and the per-frame CSV, written one run at a time and atomically,
 //!   and read back for `--resume`; [`provenance`]: its `machine` record (with the calibration
@@ -27,6 +28,7 @@ pub mod crlb;
 pub mod dashboard;
 pub mod error;
 pub mod input;
+pub mod interactions;
 pub mod loss;
 pub mod metrics;
 pub mod multi_target;

@@ -123,10 +123,18 @@ pub struct Metrics {
     /// Tracking accuracy (TP + TN) / (frames x targets).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub accuracy: Option<f64>,
+    /// CPMC tracking accuracy over the two hands, (TP + TN) / (frames x hands), a true
+    /// positive's estimated centre inside the hand's true box ([`crate::interactions`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking_accuracy: Option<f64>,
+    /// Interaction events in the truth ([`crate::interactions`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interactions: Option<u64>,
     /// Share of frames with a false merge.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub false_merge_ratio: Option<f64>,
-    /// Label swaps.
+    /// Interaction events with a label swap ([`crate::interactions`]; label swaps elsewhere
+    /// show in `id_switches`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub false_labels: Option<u64>,
     /// CLEAR MOT accuracy.
@@ -312,6 +320,8 @@ pub const CATALOGUE: &[MetricSpec] = &[
     spec("ote_px", "px", Smaller),
     spec("msor", "ratio", Bigger),
     spec("accuracy", "ratio", Bigger),
+    spec("tracking_accuracy", "ratio", Bigger),
+    spec("interactions", "count", Neither),
     spec("false_merge_ratio", "ratio", Smaller),
     spec("false_labels", "count", Smaller),
     spec("mota", "ratio", Bigger),

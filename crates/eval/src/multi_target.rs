@@ -75,6 +75,13 @@ pub struct MultiTargetConfig {
     pub criterion: MatchCriterion,
     /// Share of a true box that another target's estimated box must cover for a false merge.
     pub merge_coverage: f64,
+    /// Targets nearer than this (px) interact ([`crate::interactions`]).
+    #[serde(default = "default_interaction_px")]
+    pub interaction_px: f64,
+}
+
+fn default_interaction_px() -> f64 {
+    50.0
 }
 
 impl Default for MultiTargetConfig {
@@ -82,6 +89,7 @@ impl Default for MultiTargetConfig {
         Self {
             criterion: MatchCriterion::Iou { min_iou: 0.5 },
             merge_coverage: 0.8,
+            interaction_px: default_interaction_px(),
         }
     }
 }

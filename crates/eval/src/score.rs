@@ -217,6 +217,7 @@ impl Scorer {
         }
         if let Some(summary) = &targets {
             fill_multi_target(&mut metrics, summary);
+            self.fill_hand_scores(&mut metrics, estimates);
         }
         self.fill_loss(&mut metrics, &mut records, &articulated, targets.as_ref());
         self.fill_occlusion(&mut metrics, &records);
@@ -246,6 +247,18 @@ impl Scorer {
                     .transpose()
             })
             .collect()
+    }
+
+    /// The CPMC hand scores ([`crate::interactions`]); `false_labels` counts swapped events.
+    fn fill_hand_scores(&self, metrics: &mut Metrics, estimates: &[Estimate]) {
+        let truth: Vec<_> = self.truth.frames.iter().map(|f| f.targets.clone()).collect();
+        let est: Vec<_> = estimates.iter().map(|e| e.targets.clone()).collect();
+        let interaction_px = self.config.multi_target.interaction_px;
+        if let Some(h) = crate::interactions::hand_scores(&truth, &est, interaction_px) {
+            metrics.tracking_accuracy = h.tracking_accuracy;
+            metrics.interactions = Some(h.interactions as u64);
+            metrics.false_labels = Some(h.false_labels as u64);
+        }
     }
 
     /// Multi-target scores, when the truth has targets and the tracker reports some.

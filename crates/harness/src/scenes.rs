@@ -213,7 +213,9 @@ impl SequenceSource for SceneSource {
                 views,
                 detections: Some(Arc::new(detections)),
             });
-            frames.push(truth_frame(truth));
+            let mut frame = truth_frame(truth);
+            frame.targets = target_truth(&scenario, truth, images);
+            frames.push(frame);
         }
         let body = &self.bodies[index];
         let link = |name: &Option<String>| name.as_deref().and_then(|n| model.link_id(n).ok());
@@ -285,6 +287,31 @@ fn truth_frame(truth: &scene::truth::FrameTruth) -> TruthFrame {
         body_occluded_fraction,
         targets: Vec::new(),
     }
+}
+
+/// The multi-target truth of one frame (first camera), empty without a `[targets]` table.
+fn target_truth(
+    scenario: &Scenario,
+    truth: &scene::truth::FrameTruth,
+    images: &scene::RenderedFrame,
+) -> Vec<eval::TargetTruth> {
+    let (Some(spec), Some(camera), Some(view)) = (
+        scenario.targets(),
+        scenario.cameras().first(),
+        images.views.first(),
+    ) else {
+        return Vec::new();
+    };
+    scene::targets::frame_targets(spec, truth, &camera.camera, &view.labels)
+        .into_iter()
+        .map(|t| eval::TargetTruth {
+            label: t.label,
+            present: t.present,
+            centre_px: t.centre_px,
+            bbox_px: t.bbox_px,
+            position_m: Some(t.position_m),
+        })
+        .collect()
 }
 
 /// Labels of the scenario's objects (occluders and distractors).

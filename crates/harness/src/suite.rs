@@ -21,6 +21,7 @@
 //! occlusion_edges = [0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
 //! min_iou = 0.5               # multi-target match criterion (or max_centre_px = 20)
 //! merge_coverage = 0.8
+//! interaction_px = 50.0       # hands nearer than this interact (CPMC hand scores)
 //!
 //! [runner]
 //! divergence_m = 10.0         # an estimate this far from the body is a divergence (failed run)
@@ -75,6 +76,8 @@ pub struct ScoringSection {
     pub max_centre_px: Option<f64>,
     /// Share of a true box another target's box must cover for a false merge.
     pub merge_coverage: f64,
+    /// Targets nearer than this interact (px; the CPMC papers' hand-distance threshold).
+    pub interaction_px: f64,
 }
 
 impl Default for ScoringSection {
@@ -86,6 +89,7 @@ impl Default for ScoringSection {
             min_iou: 0.5,
             max_centre_px: None,
             merge_coverage: d.multi_target.merge_coverage,
+            interaction_px: d.multi_target.interaction_px,
         }
     }
 }
@@ -104,6 +108,7 @@ impl ScoringSection {
                     },
                 },
                 merge_coverage: self.merge_coverage,
+                interaction_px: self.interaction_px,
             },
         }
     }

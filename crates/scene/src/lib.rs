@@ -23,7 +23,8 @@
 //!
 //! Modules: [`scenario`] (validated types), [`motion`] and [`trajectory`] (keyframes, scripts,
 //! interpolation), [`ik`] (reach targets), [`physics`] (objects), [`plausibility`],
-//! [`collision`] (the glam/parry boundary), [`simulate`](mod@simulate), [`truth`], [`rendering`], [`bop`],
+//! [`collision`] (the glam/parry boundary), [`simulate`](mod@simulate), [`truth`], [`targets`]
+//! (face and hand boxes of the multi-target scenes), [`rendering`], [`bop`],
 //! [`export`], [`error`].
 //!
 //! The scenario schema and the dataset format follow (they are `scenarios/README.md`).
@@ -44,6 +45,7 @@ pub mod scenario;
 mod schema;
 pub mod simulate;
 mod spans;
+pub mod targets;
 pub mod trajectory;
 pub mod truth;
 mod validate;

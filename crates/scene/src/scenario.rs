@@ -241,6 +241,7 @@ pub struct Scenario {
     pub(crate) cameras: Vec<CameraSpec>,
     pub(crate) physics: PhysicsSpec,
     pub(crate) plausibility: PlausibilitySpec,
+    pub(crate) targets: Option<crate::targets::TargetsSpec>,
     pub(crate) sequence: Arc<SceneSequence>,
 }
 
@@ -314,6 +315,11 @@ impl Scenario {
         crate::plausibility::check(self, &sequence)?;
         self.sequence = Arc::new(sequence);
         Ok(())
+    }
+
+    /// The multi-target ground-truth definition (`[targets]`), where the scenario has one.
+    pub fn targets(&self) -> Option<&crate::targets::TargetsSpec> {
+        self.targets.as_ref()
     }
 
     /// Name (unique within the suite).

@@ -59,6 +59,26 @@ pub(crate) struct ScenarioFile {
     pub physics: PhysicsFile,
     #[serde(default)]
     pub plausibility: PlausibilityFile,
+    pub targets: Option<TargetsFile>,
+}
+
+/// `[targets]`: the multi-target ground truth (face and hands of a seated user).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TargetsFile {
+    pub min_visible_px: Option<i64>,
+    pub face: Option<TargetFile>,
+    pub left_hand: Option<TargetFile>,
+    pub right_hand: Option<TargetFile>,
+}
+
+/// `[targets.<label>]`: the links whose visible pixels make the target, and the keypoint
+/// that is its 3-D centre.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TargetFile {
+    pub links: Vec<String>,
+    pub keypoint: String,
 }
 
 /// Membership of a family of scenarios that vary one parameter (an occlusion sweep).

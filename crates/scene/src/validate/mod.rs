@@ -297,6 +297,7 @@ impl Validator<'_, '_> {
         }
         let physics = self.physics(&f.physics)?;
         let plausibility = self.plausibility(&f.plausibility, &model, &objects)?;
+        let targets = f.targets.as_ref().map(|t| self.target_table(t, &model)).transpose()?;
         Ok(Scenario {
             name,
             description: f.description.trim().to_string(),
@@ -317,6 +318,7 @@ impl Validator<'_, '_> {
             cameras,
             physics,
             plausibility,
+            targets,
             sequence: Arc::new(SceneSequence::default()),
         })
     }
@@ -497,6 +499,77 @@ impl Validator<'_, '_> {
         Ok(PlausibilitySpec {
             tolerance_m: tolerance_mm * 1e-3,
             allowed_contacts: f.allowed_contacts.clone(),
+        })
+    }
+
+    /// `[targets]`: known link and keypoint names, a positive threshold.
+    fn target_table(
+        &self,
+        f: &crate::schema::TargetsFile,
+        model: &Model,
+    ) -> Result<crate::targets::TargetsSpec, ScenarioError> {
+        let p = root().key("targets");
+        let min_visible_px = match f.min_visible_px {
+            Some(v) => u32::try_from(v)
+                .ok()
+                .filter(|v| (1..=1_000_000).contains(v))
+                .ok_or_else(|| {
+                    self.invalid(&p.key("min_visible_px"), v, "use 1 to 1000000 pixels")
+                })?,
+            None => 40,
+        };
+        let mut targets = Vec::new();
+        for (label, t) in [
+            ("face", &f.face),
+            ("left_hand", &f.left_hand),
+            ("right_hand", &f.right_hand),
+        ] {
+            let Some(t) = t else { continue };
+            let tp = p.key(label);
+            if t.links.is_empty() {
+                return Err(self.invalid(&tp.key("links"), "[]", "name at least one link"));
+            }
+            let links = t
+                .links
+                .iter()
+                .enumerate()
+                .map(|(i, name)| {
+                    model.link_id(name).map(|id| id.0).map_err(|_| {
+                        self.invalid(
+                            &tp.key("links").index(i),
+                            format!("\"{name}\""),
+                            "name a link of the model",
+                        )
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let keypoint = model
+                .keypoints()
+                .iter()
+                .position(|k| k.name == t.keypoint)
+                .ok_or_else(|| {
+                    self.invalid(
+                        &tp.key("keypoint"),
+                        format!("\"{}\"", t.keypoint),
+                        "name a keypoint of the model",
+                    )
+                })?;
+            targets.push(crate::targets::TargetSpec {
+                label: label.to_string(),
+                links,
+                keypoint,
+            });
+        }
+        if targets.is_empty() {
+            return Err(self.invalid(
+                &p,
+                "(no target)",
+                "add [targets.face], [targets.left_hand] or [targets.right_hand]",
+            ));
+        }
+        Ok(crate::targets::TargetsSpec {
+            min_visible_px,
+            targets,
         })
     }
 

@@ -1,0 +1,112 @@
+<?xml version="1.0"?>
+<!-- Seated user s2 of the CPMC scenes (issue 11), written by scenarios/seated/generate.py:
+     body scale 0.92, skin (0.64, 0.45, 0.34), shirt (0.62, 0.16, 0.16). Fixed base at the seat (pelvis origin), facing +x.
+     Arms: shoulder flexion / abduction / rotation, elbow, wrist flexion / deviation, fingers
+     and thumb (the left arm mirrors the right). Primitive geometry of realistic size. -->
+<robot name="seated_user">
+  <material name="skin"><color rgba="0.64 0.45 0.34 1"/></material>
+  <material name="shirt"><color rgba="0.62 0.16 0.16 1"/></material>
+  <material name="trousers"><color rgba="0.25 0.22 0.2 1"/></material>
+  <material name="hair"><color rgba="0.05 0.05 0.05 1"/></material>
+  <material name="features"><color rgba="0.12 0.07 0.06 1"/></material>
+  <link name="pelvis">
+    <visual><origin xyz="0 0 0.0552" rpy="0 0 0"/><geometry><box size="0.2024 0.2944 0.1104"/></geometry><material name="trousers"/></visual>
+    <visual><origin xyz="0.2208 0.0782 0.0552" rpy="0 0 0"/><geometry><box size="0.368 0.1196 0.1104"/></geometry><material name="trousers"/></visual>
+    <visual><origin xyz="0.2208 -0.0782 0.0552" rpy="0 0 0"/><geometry><box size="0.368 0.1196 0.1104"/></geometry><material name="trousers"/></visual>
+    <visual><origin xyz="0.3864 0.0782 -0.184" rpy="0 0 0"/><geometry><box size="0.1012 0.1012 0.368"/></geometry><material name="trousers"/></visual>
+    <visual><origin xyz="0.3864 -0.0782 -0.184" rpy="0 0 0"/><geometry><box size="0.1012 0.1012 0.368"/></geometry><material name="trousers"/></visual>
+  </link>
+  <link name="torso">
+    <visual><origin xyz="0 0 0.3312" rpy="0 0 0"/><geometry><box size="0.184 0.3312 0.4416"/></geometry><material name="shirt"/></visual>
+    <keypoint name="chest" xyz="0.092 0 0.414"/>
+  </link>
+  <joint name="torso_fix" type="fixed"><parent link="pelvis"/><child link="torso"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
+  <link name="neck">
+    <visual><origin xyz="0 0 0.0644" rpy="0 0 0"/><geometry><cylinder radius="0.046" length="0.1288"/></geometry><material name="skin"/></visual>
+  </link>
+  <joint name="neck_fix" type="fixed"><parent link="torso"/><child link="neck"/><origin xyz="0 0 0.5336" rpy="0 0 0"/></joint>
+  <link name="head">
+    <visual><origin xyz="0.0092 0 0.1012" rpy="0 0 0"/><geometry><sphere radius="0.0874"/></geometry><material name="skin"/></visual>
+    <visual><origin xyz="0.0874 0.0276 0.115" rpy="0 0 0"/><geometry><sphere radius="0.011"/></geometry><material name="features"/></visual>
+    <visual><origin xyz="0.0874 -0.0276 0.115" rpy="0 0 0"/><geometry><sphere radius="0.011"/></geometry><material name="features"/></visual>
+    <visual><origin xyz="0.092 0 0.0644" rpy="0 0 0"/><geometry><box size="0.0092 0.0368 0.0092"/></geometry><material name="features"/></visual>
+    <keypoint name="face_centre" xyz="0.092 0 0.1012"/>
+  </link>
+  <joint name="neck_yaw" type="revolute"><parent link="neck"/><child link="head"/><origin xyz="0 0 0.1288" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-0.6981" upper="0.6981" effort="10" velocity="5"/></joint>
+  <link name="hair">
+    <visual><origin xyz="-0.0322 0 0.138" rpy="0 0 0"/><geometry><sphere radius="0.092"/></geometry><material name="hair"/></visual>
+  </link>
+  <joint name="hair_fix" type="fixed"><parent link="head"/><child link="hair"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
+  <link name="left_shoulder_a">
+  </link>
+  <link name="left_shoulder_b">
+  </link>
+  <link name="left_upper_arm">
+    <visual><origin xyz="0 0 -0.1288" rpy="0 0 0"/><geometry><cylinder radius="0.0414" length="0.2576"/></geometry><material name="shirt"/></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.046"/></geometry><material name="shirt"/></visual>
+    <keypoint name="left_shoulder" xyz="0 0 0"/>
+  </link>
+  <link name="left_forearm">
+    <visual><origin xyz="0 0 -0.1104" rpy="0 0 0"/><geometry><cylinder radius="0.0331" length="0.2116"/></geometry><material name="shirt"/></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.0368"/></geometry><material name="shirt"/></visual>
+    <keypoint name="left_elbow" xyz="0 0 0"/>
+  </link>
+  <link name="left_wrist_a">
+  </link>
+  <link name="left_palm">
+    <visual><origin xyz="0 0 -0.046" rpy="0 0 0"/><geometry><box size="0.069 0.0276 0.092"/></geometry><material name="skin"/></visual>
+    <keypoint name="left_wrist" xyz="0 0 0"/>
+    <keypoint name="left_hand_centre" xyz="0 0 -0.046"/>
+  </link>
+  <link name="left_fingers">
+    <visual><origin xyz="0 0 -0.0345" rpy="0 0 0"/><geometry><box size="0.0662 0.0202 0.069"/></geometry><material name="skin"/></visual>
+    <keypoint name="left_fingertips" xyz="0 0 -0.069"/>
+  </link>
+  <link name="left_thumb">
+    <visual><origin xyz="0 0 -0.023" rpy="0 0 0"/><geometry><cylinder radius="0.0101" length="0.046"/></geometry><material name="skin"/></visual>
+  </link>
+  <joint name="left_shoulder_flex" type="revolute"><parent link="torso"/><child link="left_shoulder_a"/><origin xyz="0 0.184 0.4232" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.6981" upper="2.0944" effort="10" velocity="5"/></joint>
+  <joint name="left_shoulder_abd" type="revolute"><parent link="left_shoulder_a"/><child link="left_shoulder_b"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-0.5236" upper="1.5708" effort="10" velocity="5"/></joint>
+  <joint name="left_shoulder_rot" type="revolute"><parent link="left_shoulder_b"/><child link="left_upper_arm"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1.3963" upper="1.3963" effort="10" velocity="5"/></joint>
+  <joint name="left_elbow" type="revolute"><parent link="left_upper_arm"/><child link="left_forearm"/><origin xyz="0 0 -0.2576" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="2.5307" effort="10" velocity="5"/></joint>
+  <joint name="left_wrist_flex" type="revolute"><parent link="left_forearm"/><child link="left_wrist_a"/><origin xyz="0 0 -0.23" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1.2217" upper="1.2217" effort="10" velocity="5"/></joint>
+  <joint name="left_wrist_dev" type="revolute"><parent link="left_wrist_a"/><child link="left_palm"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-0.5236" upper="0.5236" effort="10" velocity="5"/></joint>
+  <joint name="left_finger_flex" type="revolute"><parent link="left_palm"/><child link="left_fingers"/><origin xyz="0 0 -0.092" rpy="0 0 0"/><axis xyz="-1 0 0"/><limit lower="0" upper="1.6581" effort="10" velocity="5"/></joint>
+  <joint name="left_thumb_flex" type="revolute"><parent link="left_palm"/><child link="left_thumb"/><origin xyz="0.0276 -0.0092 -0.0276" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-0.1745" upper="1.0472" effort="10" velocity="5"/></joint>
+  <link name="right_shoulder_a">
+  </link>
+  <link name="right_shoulder_b">
+  </link>
+  <link name="right_upper_arm">
+    <visual><origin xyz="0 0 -0.1288" rpy="0 0 0"/><geometry><cylinder radius="0.0414" length="0.2576"/></geometry><material name="shirt"/></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.046"/></geometry><material name="shirt"/></visual>
+    <keypoint name="right_shoulder" xyz="0 0 0"/>
+  </link>
+  <link name="right_forearm">
+    <visual><origin xyz="0 0 -0.1104" rpy="0 0 0"/><geometry><cylinder radius="0.0331" length="0.2116"/></geometry><material name="shirt"/></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.0368"/></geometry><material name="shirt"/></visual>
+    <keypoint name="right_elbow" xyz="0 0 0"/>
+  </link>
+  <link name="right_wrist_a">
+  </link>
+  <link name="right_palm">
+    <visual><origin xyz="0 0 -0.046" rpy="0 0 0"/><geometry><box size="0.069 0.0276 0.092"/></geometry><material name="skin"/></visual>
+    <keypoint name="right_wrist" xyz="0 0 0"/>
+    <keypoint name="right_hand_centre" xyz="0 0 -0.046"/>
+  </link>
+  <link name="right_fingers">
+    <visual><origin xyz="0 0 -0.0345" rpy="0 0 0"/><geometry><box size="0.0662 0.0202 0.069"/></geometry><material name="skin"/></visual>
+    <keypoint name="right_fingertips" xyz="0 0 -0.069"/>
+  </link>
+  <link name="right_thumb">
+    <visual><origin xyz="0 0 -0.023" rpy="0 0 0"/><geometry><cylinder radius="0.0101" length="0.046"/></geometry><material name="skin"/></visual>
+  </link>
+  <joint name="right_shoulder_flex" type="revolute"><parent link="torso"/><child link="right_shoulder_a"/><origin xyz="0 -0.184 0.4232" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.6981" upper="2.0944" effort="10" velocity="5"/></joint>
+  <joint name="right_shoulder_abd" type="revolute"><parent link="right_shoulder_a"/><child link="right_shoulder_b"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="-1 0 0"/><limit lower="-0.5236" upper="1.5708" effort="10" velocity="5"/></joint>
+  <joint name="right_shoulder_rot" type="revolute"><parent link="right_shoulder_b"/><child link="right_upper_arm"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 -1"/><limit lower="-1.3963" upper="1.3963" effort="10" velocity="5"/></joint>
+  <joint name="right_elbow" type="revolute"><parent link="right_upper_arm"/><child link="right_forearm"/><origin xyz="0 0 -0.2576" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="2.5307" effort="10" velocity="5"/></joint>
+  <joint name="right_wrist_flex" type="revolute"><parent link="right_forearm"/><child link="right_wrist_a"/><origin xyz="0 0 -0.23" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1.2217" upper="1.2217" effort="10" velocity="5"/></joint>
+  <joint name="right_wrist_dev" type="revolute"><parent link="right_wrist_a"/><child link="right_palm"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-0.5236" upper="0.5236" effort="10" velocity="5"/></joint>
+  <joint name="right_finger_flex" type="revolute"><parent link="right_palm"/><child link="right_fingers"/><origin xyz="0 0 -0.092" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="0" upper="1.6581" effort="10" velocity="5"/></joint>
+  <joint name="right_thumb_flex" type="revolute"><parent link="right_palm"/><child link="right_thumb"/><origin xyz="0.0276 0.0092 -0.0276" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-0.1745" upper="1.0472" effort="10" velocity="5"/></joint>
+</robot>
