@@ -112,16 +112,14 @@ pub fn interaction_events(truth: &[Vec<TargetTruth>], threshold_px: f64) -> Vec<
                 .iter()
                 .map(|f| interacting(f, a, b, threshold_px))
                 .collect();
-            events.extend(
-                merged_runs(&flags, MERGE_GAP_FRAMES)
-                    .into_iter()
-                    .map(|(first, last)| InteractionEvent {
-                        a: a.to_string(),
-                        b: b.to_string(),
-                        first,
-                        last,
-                    }),
-            );
+            events.extend(merged_runs(&flags, MERGE_GAP_FRAMES).into_iter().map(
+                |(first, last)| InteractionEvent {
+                    a: a.to_string(),
+                    b: b.to_string(),
+                    first,
+                    last,
+                },
+            ));
         }
     }
     events
@@ -259,10 +257,17 @@ mod tests {
     /// for the 8 frames after the meeting makes it a false label, and is wrong in accuracy.
     #[test]
     fn one_clap_one_event_and_a_swap() {
-        let gaps = [100.0, 80.0, 60.0, 40.0, 20.0, 0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 100.0];
+        let gaps = [
+            100.0, 80.0, 60.0, 40.0, 20.0, 0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 100.0,
+        ];
         let truth: Vec<Vec<TargetTruth>> = gaps
             .iter()
-            .map(|g| vec![hand("left_hand", 300.0 + g / 2.0), hand("right_hand", 300.0 - g / 2.0)])
+            .map(|g| {
+                vec![
+                    hand("left_hand", 300.0 + g / 2.0),
+                    hand("right_hand", 300.0 - g / 2.0),
+                ]
+            })
             .collect();
         let good: Vec<Vec<TargetEstimate>> = truth
             .iter()
@@ -293,6 +298,9 @@ mod tests {
         let estimates = vec![vec![est("right_hand", 310.0)]];
         let s = hand_scores(&truth, &estimates, 50.0).unwrap_or_default();
         assert_eq!(s.tracking_accuracy, Some(1.0));
-        assert_eq!(s.interactions, 1, "a hidden hand 10 px away still interacts");
+        assert_eq!(
+            s.interactions, 1,
+            "a hidden hand 10 px away still interacts"
+        );
     }
 }

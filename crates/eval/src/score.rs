@@ -251,7 +251,12 @@ impl Scorer {
 
     /// The CPMC hand scores ([`crate::interactions`]); `false_labels` counts swapped events.
     fn fill_hand_scores(&self, metrics: &mut Metrics, estimates: &[Estimate]) {
-        let truth: Vec<_> = self.truth.frames.iter().map(|f| f.targets.clone()).collect();
+        let truth: Vec<_> = self
+            .truth
+            .frames
+            .iter()
+            .map(|f| f.targets.clone())
+            .collect();
         let est: Vec<_> = estimates.iter().map(|e| e.targets.clone()).collect();
         let interaction_px = self.config.multi_target.interaction_px;
         if let Some(h) = crate::interactions::hand_scores(&truth, &est, interaction_px) {

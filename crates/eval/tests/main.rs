@@ -5,6 +5,7 @@ mod fixtures;
 mod articulated;
 mod compare;
 mod crlb;
+mod motmetrics;
 mod multi_target;
 mod report;
 mod results;

@@ -26,6 +26,8 @@
 //! - [`track`]: [`track_scenario`] runs one tracker over one scenario file and returns the
 //!   estimated and true states per frame (for analyses such as `artrack mouse`).
 //! - [`byo`]: [`score_dataset`] scores estimates made outside artrack (format in ESTIMATES.md).
+//! - [`mot`]: MOTChallenge files (gt.txt, one per tracker, interactions.csv) of multi-target
+//!   runs; [`skin`]: the CPMC skin model learned from training subjects only.
 //!
 //! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
 pub mod baselines;
@@ -35,12 +37,14 @@ pub mod fingerprint;
 pub mod fuzzing;
 pub mod machine;
 pub mod merge;
+pub mod mot;
 pub mod mouse;
 pub mod overlay;
 pub mod registry;
 pub mod runner;
 pub mod scenes;
 pub mod sequence;
+pub mod skin;
 pub mod suite;
 pub mod track;
 

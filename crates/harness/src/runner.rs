@@ -294,6 +294,8 @@ pub fn run_suite_with(
         progress,
         divergence_m: suite.runner.divergence_m,
         overlays_wanted: suite.overlays,
+        out: options.out.clone(),
+        interaction_px: suite.scoring.interaction_px,
     };
     pool.install(|| {
         jobs.par_iter()
@@ -584,6 +586,10 @@ struct Shared {
     progress: ProgressCounter,
     divergence_m: f64,
     overlays_wanted: bool,
+    /// The output folder (MOTChallenge files go to its `mot/`).
+    out: std::path::PathBuf,
+    /// The interaction threshold of interactions.csv (px).
+    interaction_px: f64,
 }
 
 impl Shared {
@@ -615,6 +621,40 @@ impl Shared {
             reference: entry.card.reference,
             state,
         });
+    }
+
+    /// gt.txt and interactions.csv of a multi-target sequence ([`crate::mot`]).
+    fn write_mot_truth(&self, sequence: &RenderedSequence) {
+        let truth: Vec<_> = sequence
+            .truth()
+            .frames
+            .iter()
+            .map(|f| f.targets.clone())
+            .collect();
+        if truth.iter().all(Vec::is_empty) {
+            return;
+        }
+        let dir = crate::mot::sequence_dir(&self.out, &sequence.scenario, sequence.seed);
+        let written = crate::mot::write_atomic(&dir.join("gt.txt"), &crate::mot::gt_text(&truth))
+            .and_then(|()| {
+                let text = crate::mot::interactions_text(&truth, self.interaction_px);
+                crate::mot::write_atomic(&dir.join("interactions.csv"), &text)
+            });
+        if let Err(e) = written {
+            self.fail(e);
+        }
+    }
+
+    /// One tracker's MOTChallenge file, for runs that report targets.
+    fn write_mot_run(&self, sequence: &RenderedSequence, tracker: &str, estimates: &[Estimate]) {
+        if estimates.iter().all(|e| e.targets.is_empty()) {
+            return;
+        }
+        let dir = crate::mot::sequence_dir(&self.out, &sequence.scenario, sequence.seed);
+        let path = dir.join(format!("{tracker}.txt"));
+        if let Err(e) = crate::mot::write_atomic(&path, &crate::mot::tracker_text(estimates)) {
+            self.fail(e);
+        }
     }
 
     fn record(&self, run: RunRecord, frames: Vec<eval::FrameRecord>) {
@@ -650,6 +690,7 @@ fn run_job(job: &SequenceJob, source: &dyn SequenceSource, shared: &Shared) {
         // one sample per group, on a worker, under the load the runs see
         c.sample();
     }
+    shared.write_mot_truth(&sequence);
     let overlay = shared.overlays_wanted && job.first_seed;
     if overlay {
         shared.add_overlay_base(&sequence);
@@ -717,6 +758,7 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
             };
         }
     };
+    shared.write_mot_run(sequence, &run.key.tracker, &estimates);
     let protocol = entry.protocol(sequence.detector_label.as_deref(), floor_model);
     // A scorer panic fails this run only, like a tracker's.
     let scored = match catch_unwind(AssertUnwindSafe(|| {

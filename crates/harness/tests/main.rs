@@ -6,4 +6,5 @@ mod baselines;
 mod byo;
 mod provenance;
 mod runner;
+mod skin;
 mod track;

@@ -213,7 +213,10 @@ mod tests {
         assert!(!t[1].present);
         // the keypoint at the origin projects to the image centre
         let [cu, cv] = t[1].centre_px;
-        assert!((cu - 3.5).abs() < 1e-9 && (cv - 2.5).abs() < 1e-9, "{cu}, {cv}");
+        assert!(
+            (cu - 3.5).abs() < 1e-9 && (cv - 2.5).abs() < 1e-9,
+            "{cu}, {cv}"
+        );
         assert_eq!(t[1].bbox_px, [cu, cv, cu, cv]);
     }
 }

@@ -12,12 +12,14 @@ use track_api::{Variant, VariantError};
 
 /// Every registered variant, in a stable order: DigitEyes (Rehg & Kanade 1993), the
 /// coarse-to-fine arm tracker (Rauch et al. 2019), then the multi-cue shading-flow hand
-/// tracker (Lu, Metaxas et al., seed 001). Each variant's parameters are validated.
+/// tracker (Lu, Metaxas et al., seed 001), then CPMC and its baselines (Jiang, Wachs,
+/// Duerstock). Each variant's parameters are validated.
 pub fn registry() -> Result<Vec<Variant>, VariantError> {
     let families = [
         Variant::all_of(digiteyes::DigitEyesFamily)?,
         Variant::all_of(coarse_to_fine::CoarseToFineFamily)?,
         Variant::all_of(shading_flow::ShadingFlowFamily)?,
+        Variant::all_of(cpmc::CpmcFamily)?,
     ];
     Ok(families.into_iter().flatten().collect())
 }
@@ -36,8 +38,8 @@ mod tests {
         let all = registry().unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
             all.len(),
-            11,
-            "three DigitEyes, three coarse-to-fine and five shading-flow variants"
+            15,
+            "three DigitEyes, three coarse-to-fine, five shading-flow and four CPMC variants"
         );
         let mut ids: Vec<&str> = all.iter().map(Variant::id).collect();
         ids.sort_unstable();

@@ -297,7 +297,11 @@ impl Validator<'_, '_> {
         }
         let physics = self.physics(&f.physics)?;
         let plausibility = self.plausibility(&f.plausibility, &model, &objects)?;
-        let targets = f.targets.as_ref().map(|t| self.target_table(t, &model)).transpose()?;
+        let targets = f
+            .targets
+            .as_ref()
+            .map(|t| self.target_table(t, &model))
+            .transpose()?;
         Ok(Scenario {
             name,
             description: f.description.trim().to_string(),

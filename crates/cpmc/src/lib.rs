@@ -1,0 +1,232 @@
+//! CPMC: the face and two-hand tracker of Jiang, Wachs and Duerstock ("gestural interface"
+//! 2013 [G] and "real-time gestures" [S]; ../shared/seeds/notes-cpmc-gestures.md reads them,
+//! marking rebuilt parts [R] and implementer choices [C]), and its baselines on the same
+//! inputs (colour + depth of one RGB-D camera):
+//!
+//! | id | method |
+//! |---|---|
+//! | `cpmc` | one particle filter per target (state `[x, y, z, s, x', y', z']`, AR(2), HSV Bhattacharyya likelihood) with the interaction model below the hand distance threshold: competition potential and motion consistency |
+//! | `spf` | the same particle filters, independent (λ2..λ6 off) |
+//! | `mcmc_pf` | Khan, Balch and Dellaert 2004: joint state, MRF interaction, Metropolis-Hastings |
+//! | `mean_shift` | mean shift on the same reference histograms |
+//!
+//! Every variant starts from the same detection ([`detect`]: depth-band foreground and
+//! largest blob, skin-ratio back-projection with the [`skin`] model learned from rendered
+//! training subjects, face and hands from blobs) and reads the same [`frame`] data. Where the
+//! code differs from the notes it says so at the place ([R] / [C] in the docs). Differences
+//! from the notes in one list: face detection is the top-most of the three largest near skin
+//! blobs, not Viola-Jones; the foreground and histograms sample every second pixel; the
+//! particles' depth is read at their centres; absence is `min D > 0.55`; no re-detection.
+//!
+//! This room may read observations (colour and depth) and the camera; it may not depend on
+//! scene, eval, harness or detector (the trackers crate's dependency test), nor read ground
+//! truth: the skin model is learned by the harness and shipped as `data/skin_model.txt`.
+
+pub mod detect;
+pub mod frame;
+pub mod pf;
+pub mod skin;
+pub mod tracker;
+
+pub use pf::Lambdas;
+pub use tracker::{CpmcTracker, MODEL_NAME};
+
+use serde::{Deserialize, Serialize};
+use track_api::{
+    Estimates, Family, FamilyCard, InitProtocol, Inputs, ParamError, Target, Tracker, VariantSpec,
+};
+
+/// The papers, as reports name them.
+pub const PAPER: &str = "Jiang, Wachs, Duerstock: CPMC face and hand tracking (gestural interface 2013; real-time gestures)";
+
+/// Which update a variant runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Particle filters with the CPMC interaction model.
+    Cpmc,
+    /// Independent particle filters.
+    Spf,
+    /// The joint MCMC particle filter with an MRF.
+    McmcPf,
+    /// Mean shift.
+    MeanShift,
+}
+
+/// Every tunable of the family.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    /// The update.
+    pub method: Method,
+    /// Particles per target (MCMC: samples kept per frame).
+    pub particles: usize,
+    /// Near end of the depth band (m).
+    pub depth_near_m: f64,
+    /// Far end of the depth band before the face is tracked ([G]: 2 m).
+    pub depth_far_m: f64,
+    /// Far end = face depth + this once the face is tracked ([S]; [C] 0.35 m).
+    pub face_depth_margin_m: f64,
+    /// Histogram pixels farther than this from a particle's depth are left out (m).
+    pub depth_gate_m: f64,
+    /// Skin where P(c | skin) / P(c | non-skin) is at least this.
+    pub skin_ratio_threshold: f64,
+    /// Smallest skin blob of a detection (px).
+    pub min_blob_px: usize,
+    /// Grid step of foreground and histograms (px).
+    pub sample_stride: usize,
+    /// Prediction noise of the image position (px).
+    pub sigma_xy_px: f64,
+    /// Prediction noise of the depth (m).
+    pub sigma_z_m: f64,
+    /// Random walk of the box scale.
+    pub sigma_scale: f64,
+    /// The six lambdas of the weight.
+    pub lambdas: Lambdas,
+    /// Targets whose previous estimates are nearer than this interact (px; [G] ~50, [C] 60).
+    pub interaction_px: f64,
+    /// A target whose best Bhattacharyya distance exceeds this is absent.
+    pub absent_distance: f64,
+    /// MCMC: MRF strength on box overlap.
+    pub mrf_gamma: f64,
+    /// MCMC: share of the chain discarded.
+    pub burn_in: f64,
+    /// Mean shift: most shifts per frame.
+    pub mean_shift_iterations: usize,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            method: Method::Cpmc,
+            particles: 100,
+            depth_near_m: 0.4,
+            depth_far_m: 2.0,
+            face_depth_margin_m: 0.35,
+            depth_gate_m: 0.15,
+            skin_ratio_threshold: 1.0,
+            min_blob_px: 150,
+            sample_stride: 2,
+            sigma_xy_px: 6.0,
+            sigma_z_m: 0.025,
+            sigma_scale: 0.03,
+            lambdas: Lambdas::default(),
+            interaction_px: 60.0,
+            absent_distance: 0.55,
+            mrf_gamma: 10.0,
+            burn_in: 0.25,
+            mean_shift_iterations: 20,
+        }
+    }
+}
+
+impl Params {
+    /// Refuses a parameter out of range, naming it.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::at_least("particles", self.particles, 1)?;
+        ParamError::within("depth_near_m", self.depth_near_m, 0.0, 10.0)?;
+        ParamError::check(
+            self.depth_far_m.is_finite() && self.depth_far_m > self.depth_near_m,
+            "depth_far_m",
+            self.depth_far_m,
+            "use a finite depth beyond depth_near_m",
+        )?;
+        ParamError::positive("face_depth_margin_m", self.face_depth_margin_m)?;
+        ParamError::positive("depth_gate_m", self.depth_gate_m)?;
+        ParamError::positive("skin_ratio_threshold", self.skin_ratio_threshold)?;
+        ParamError::at_least("sample_stride", self.sample_stride, 1)?;
+        ParamError::check(
+            self.sample_stride <= 8,
+            "sample_stride",
+            self.sample_stride,
+            "use 1 to 8",
+        )?;
+        ParamError::non_negative("sigma_xy_px", self.sigma_xy_px)?;
+        ParamError::non_negative("sigma_z_m", self.sigma_z_m)?;
+        ParamError::non_negative("sigma_scale", self.sigma_scale)?;
+        for (name, v) in [
+            "lambdas.colour",
+            "lambdas.image_repulsion",
+            "lambdas.inertia",
+            "lambdas.depth_repulsion",
+            "lambdas.direction",
+            "lambdas.speed",
+        ]
+        .into_iter()
+        .zip(self.lambdas.as_array())
+        {
+            ParamError::non_negative(name, v)?;
+        }
+        ParamError::positive("interaction_px", self.interaction_px)?;
+        ParamError::within("absent_distance", self.absent_distance, 0.0, 1.0)?;
+        ParamError::non_negative("mrf_gamma", self.mrf_gamma)?;
+        ParamError::within("burn_in", self.burn_in, 0.0, 0.9)?;
+        ParamError::at_least("mean_shift_iterations", self.mean_shift_iterations, 1)
+    }
+}
+
+/// The CPMC family.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CpmcFamily;
+
+impl Family for CpmcFamily {
+    type Params = Params;
+
+    fn card(&self) -> FamilyCard {
+        FamilyCard {
+            name: "cpmc",
+            paper: PAPER,
+            bodies: &[MODEL_NAME],
+            init: InitProtocol::SelfInitialised,
+            estimates: Estimates::targets(&Target::ALL),
+            reference: false,
+        }
+    }
+
+    fn variants(&self) -> Vec<VariantSpec<Params>> {
+        [
+            (
+                "cpmc",
+                "particle filters with competition potential and motion consistency",
+                Method::Cpmc,
+            ),
+            (
+                "spf",
+                "independent particle filters (no interaction model)",
+                Method::Spf,
+            ),
+            (
+                "mcmc_pf",
+                "joint MCMC particle filter with an MRF (Khan, Balch, Dellaert 2004)",
+                Method::McmcPf,
+            ),
+            (
+                "mean_shift",
+                "mean shift on the same histograms",
+                Method::MeanShift,
+            ),
+        ]
+        .into_iter()
+        .map(|(id, summary, method)| VariantSpec {
+            id,
+            summary,
+            params: Params {
+                method,
+                ..Params::default()
+            },
+        })
+        .collect()
+    }
+
+    fn inputs(&self, _params: &Params) -> Inputs {
+        Inputs::COLOUR | Inputs::DEPTH
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), ParamError> {
+        params.validate()
+    }
+
+    fn build(&self, params: &Params) -> Box<dyn Tracker> {
+        Box::new(CpmcTracker::new(params.clone()))
+    }
+}

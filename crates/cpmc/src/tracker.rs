@@ -1,0 +1,494 @@
+//! The tracker: detection once, then one update per frame by the variant's method.
+//!
+//! - `cpmc` ([S] Algorithm 4.2): per target, AR(2) prediction, the depth of each particle read
+//!   at its centre ([R/C]: eq. 5 has no depth term; a reading within `depth_gate_m` of the
+//!   prediction replaces it), colour weight `exp(-λ1 D^2)`; then, for targets whose previous
+//!   estimates are closer than `interaction_px` to another's ([S] includes face-hand pairs),
+//!   the competition potential against each partner's frozen colour-only estimate and the
+//!   motion-consistency terms; normalise, estimate (weighted mean), resample (systematic).
+//! - `spf`: the same without interaction (λ2..λ6 unused).
+//! - `mcmc_pf` (Khan, Balch and Dellaert 2004): one joint chain over the three targets;
+//!   Metropolis-Hastings moves one random target to a sample of its predicted mixture
+//!   (prediction of a random previous sample), accepted on `L * Πψ` with the MRF potential
+//!   `ψ = exp(-γ IoU)` between boxes ([C]); `particles` samples kept after 25 % burn-in.
+//! - `mean_shift` (Comaniciu et al.; [S] "MS"): the same reference histograms, at most
+//!   `mean_shift_iterations` shifts of the box to the `sqrt(q_u / p_u)`-weighted centroid.
+//!
+//! Absence ([C], the papers have no rule): a target whose best Bhattacharyya distance
+//! exceeds `absent_distance` is not reported that frame; its particles stop (zero velocity).
+//! Hands that were detected keep their labels for the whole run (no re-detection).
+
+use crate::detect::{Detection, detect};
+use crate::frame::{Frame, bhattacharyya, box_at};
+use crate::pf::{
+    Noise, Particle, competition_log, motion_log, normalise, systematic_indices, weighted_mean,
+};
+use crate::skin::SkinModel;
+use crate::{Method, Params};
+use kinematics::Camera;
+use seeded::Stream;
+use std::sync::Arc;
+use track_api::{Estimate, Observation, TargetEstimate, TrackError, Tracker, TrackerInit};
+
+/// The model name the family tracks.
+pub const MODEL_NAME: &str = "seated_user";
+
+/// One tracked target.
+#[derive(Clone, Debug)]
+struct TargetState {
+    detection: Detection,
+    reference: Vec<f32>,
+    size0: [f64; 2],
+    particles: Vec<Particle>,
+    /// Estimate at t-1 (its `prev` is the estimate at t-2).
+    estimate: Particle,
+    present: bool,
+    /// Best Bhattacharyya distance of the last update.
+    best_distance: f64,
+}
+
+/// A CPMC-family tracker.
+pub struct CpmcTracker {
+    params: Params,
+    skin: Result<SkinModel, String>,
+    camera: Option<Arc<Camera>>,
+    rng: Stream,
+    targets: Vec<TargetState>,
+    scratch: Vec<f32>,
+}
+
+impl CpmcTracker {
+    /// A tracker with `params` and the shipped skin model.
+    pub fn new(params: Params) -> Self {
+        Self {
+            params,
+            skin: SkinModel::shipped().map_err(|e| e.to_string()),
+            camera: None,
+            rng: Stream::new(0, "cpmc"),
+            targets: Vec::new(),
+            scratch: Vec::new(),
+        }
+    }
+
+    fn noise(&self) -> Noise {
+        Noise {
+            xy_px: self.params.sigma_xy_px,
+            z_m: self.params.sigma_z_m,
+            scale: self.params.sigma_scale,
+        }
+    }
+
+    /// The far end of the depth band: [S] the face depth plus a margin once the face is
+    /// tracked, [G]'s fixed far limit before.
+    fn far_m(&self) -> f64 {
+        self.targets
+            .iter()
+            .find(|t| t.detection.target == track_api::Target::Face)
+            .map_or(self.params.depth_far_m, |f| {
+                (f.estimate.z + self.params.face_depth_margin_m).min(self.params.depth_far_m)
+            })
+    }
+
+    fn start(&mut self, frame: &Frame<'_>, detections: Vec<Detection>) {
+        let n = self.params.particles;
+        self.targets = detections
+            .into_iter()
+            .map(|d| {
+                let centre = [(d.bbox[0] + d.bbox[2]) / 2.0, (d.bbox[1] + d.bbox[3]) / 2.0];
+                let mut reference = Vec::new();
+                frame.histogram(
+                    &d.bbox,
+                    Some(d.z_m),
+                    self.params.depth_gate_m,
+                    &mut reference,
+                );
+                let p = Particle::at(centre[0], centre[1], d.z_m);
+                TargetState {
+                    detection: d,
+                    reference,
+                    size0: [d.bbox[2] - d.bbox[0], d.bbox[3] - d.bbox[1]],
+                    particles: vec![p; n],
+                    estimate: p,
+                    present: true,
+                    best_distance: 0.0,
+                }
+            })
+            .collect();
+    }
+
+    /// Colour log-weight of a particle, and its depth read from the frame.
+    fn colour_weight(&mut self, frame: &Frame<'_>, t: usize, p: &mut Particle) -> f64 {
+        let target = &self.targets[t];
+        let (u, v) = (p.x.round(), p.y.round());
+        let (w, h) = frame.size();
+        if u >= 0.0 && v >= 0.0 && (u as usize) < w && (v as usize) < h {
+            if let Some(z) = frame.depth_at(u as usize, v as usize)
+                && (z - p.z).abs() <= self.params.depth_gate_m
+                && frame.foreground(u as usize, v as usize)
+            {
+                p.z = z;
+            }
+        }
+        let b = box_at([p.x, p.y], [p.s * target.size0[0], p.s * target.size0[1]]);
+        let counted = frame.histogram(&b, Some(p.z), self.params.depth_gate_m, &mut self.scratch);
+        let d = if counted < 4 {
+            1.0
+        } else {
+            bhattacharyya(&target.reference, &self.scratch)
+        };
+        let target = &mut self.targets[t];
+        target.best_distance = target.best_distance.min(d);
+        -self.params.lambdas.colour * d * d
+    }
+
+    /// The metric camera-frame position (mm) of an image position and depth.
+    fn camera_mm(&self, x: f64, y: f64, z: f64) -> [f64; 3] {
+        self.camera.as_ref().map_or([x, y, z * 1000.0], |c| {
+            let p = c.backproject(x, y, z);
+            [p.x * 1000.0, p.y * 1000.0, p.z * 1000.0]
+        })
+    }
+
+    /// `cpmc` and `spf`: one update of every target.
+    fn particle_filters(&mut self, frame: &Frame<'_>, interact: bool) {
+        let noise = self.noise();
+        let k = self.targets.len();
+        let mut predicted: Vec<Vec<Particle>> = Vec::with_capacity(k);
+        let mut log_w: Vec<Vec<f64>> = Vec::with_capacity(k);
+        for t in 0..k {
+            self.targets[t].best_distance = 1.0;
+            let mut ps: Vec<Particle> = self.targets[t]
+                .particles
+                .clone()
+                .iter()
+                .map(|p| p.predict(&noise, &mut self.rng))
+                .collect();
+            let lw: Vec<f64> = ps
+                .iter_mut()
+                .map(|p| self.colour_weight(frame, t, p))
+                .collect();
+            predicted.push(ps);
+            log_w.push(lw);
+        }
+        if interact {
+            self.interaction(&predicted, &mut log_w);
+        }
+        for t in 0..k {
+            let w = normalise(&log_w[t]);
+            let mean = weighted_mean(&predicted[t], &w);
+            let u0 = self.rng.uniform();
+            let n = self.params.particles;
+            let mut next: Vec<Particle> = systematic_indices(&w, u0, n)
+                .into_iter()
+                .map(|i| predicted[t][i])
+                .collect();
+            let target = &mut self.targets[t];
+            target.present = target.best_distance <= self.params.absent_distance;
+            if target.present {
+                target.estimate = Particle {
+                    prev: [target.estimate.x, target.estimate.y, target.estimate.z],
+                    ..mean
+                };
+            } else {
+                // stop: no velocity while unseen
+                for p in &mut next {
+                    p.prev = [p.x, p.y, p.z];
+                }
+                target.estimate.prev = [target.estimate.x, target.estimate.y, target.estimate.z];
+            }
+            target.particles = next;
+        }
+    }
+
+    /// The CPMC interaction terms added to the colour log-weights.
+    fn interaction(&self, predicted: &[Vec<Particle>], log_w: &mut [Vec<f64>]) {
+        let k = self.targets.len();
+        let provisional: Vec<Particle> = (0..k)
+            .map(|t| weighted_mean(&predicted[t], &normalise(&log_w[t])))
+            .collect();
+        let l = &self.params.lambdas;
+        for i in 0..k {
+            let own = &self.targets[i].estimate;
+            let partners: Vec<usize> = (0..k)
+                .filter(|&j| j != i && self.targets[j].present)
+                .filter(|&j| {
+                    let other = &self.targets[j].estimate;
+                    (own.x - other.x).hypot(own.y - other.y) < self.params.interaction_px
+                })
+                .collect();
+            if partners.is_empty() {
+                continue;
+            }
+            let now = self.camera_mm(own.x, own.y, own.z);
+            let before = self.camera_mm(own.prev[0], own.prev[1], own.prev[2]);
+            let v_ref = [now[0] - before[0], now[1] - before[1], now[2] - before[2]];
+            for (p, w) in predicted[i].iter().zip(log_w[i].iter_mut()) {
+                for &j in &partners {
+                    let e = &provisional[j];
+                    let d = (p.x - e.x).hypot(p.y - e.y);
+                    *w += competition_log(l, d, (p.z - e.z) * 1000.0);
+                }
+                let at = self.camera_mm(p.x, p.y, p.z);
+                let from = self.camera_mm(p.prev[0], p.prev[1], p.prev[2]);
+                let v = [at[0] - from[0], at[1] - from[1], at[2] - from[2]];
+                let d_prev = (p.x - own.x).hypot(p.y - own.y);
+                *w += motion_log(l, d_prev, v, v_ref);
+            }
+        }
+    }
+
+    /// `mcmc_pf`: the joint Metropolis-Hastings chain.
+    fn mcmc(&mut self, frame: &Frame<'_>) {
+        let noise = self.noise();
+        let k = self.targets.len();
+        let n = self.params.particles;
+        let burn = (n as f64 * self.params.burn_in / (1.0 - self.params.burn_in)).round() as usize;
+        for t in 0..k {
+            self.targets[t].best_distance = 1.0;
+        }
+        let mut current: Vec<Particle> = (0..k)
+            .map(|t| {
+                let e = self.targets[t].estimate;
+                let [x, y, z] = e.predicted_mean();
+                Particle {
+                    x,
+                    y,
+                    z,
+                    s: e.s,
+                    prev: [e.x, e.y, e.z],
+                }
+            })
+            .collect();
+        let mut log_l: Vec<f64> = (0..k)
+            .map(|t| {
+                let mut p = current[t];
+                let w = self.colour_weight(frame, t, &mut p);
+                current[t] = p;
+                w
+            })
+            .collect();
+        let mut kept: Vec<Vec<Particle>> = vec![Vec::with_capacity(n); k];
+        for step in 0..burn + n {
+            let t = self.rng.index(k);
+            let from = self.targets[t].particles[self.rng.index(self.targets[t].particles.len())];
+            let mut proposal = from.predict(&noise, &mut self.rng);
+            let lp = self.colour_weight(frame, t, &mut proposal);
+            let ratio = lp + self.mrf_log(t, &proposal, &current)
+                - log_l[t]
+                - self.mrf_log(t, &current[t], &current);
+            if self.rng.uniform().ln() < ratio {
+                current[t] = proposal;
+                log_l[t] = lp;
+            }
+            if step >= burn {
+                for (kept_t, c) in kept.iter_mut().zip(&current) {
+                    kept_t.push(*c);
+                }
+            }
+        }
+        for (t, samples) in kept.into_iter().enumerate() {
+            let w = vec![1.0 / samples.len().max(1) as f64; samples.len()];
+            let mean = weighted_mean(&samples, &w);
+            let target = &mut self.targets[t];
+            target.present = target.best_distance <= self.params.absent_distance;
+            if target.present {
+                target.estimate = Particle {
+                    prev: [target.estimate.x, target.estimate.y, target.estimate.z],
+                    ..mean
+                };
+                target.particles = samples;
+            } else {
+                target.estimate.prev = [target.estimate.x, target.estimate.y, target.estimate.z];
+                target.particles = vec![target.estimate; n];
+            }
+        }
+    }
+
+    /// The MRF log-potential of target `t` at `p` against the others of `joint`.
+    fn mrf_log(&self, t: usize, p: &Particle, joint: &[Particle]) -> f64 {
+        let own = self.box_of(t, p);
+        -self.params.mrf_gamma
+            * (0..joint.len())
+                .filter(|&j| j != t)
+                .map(|j| iou(&own, &self.box_of(j, &joint[j])))
+                .sum::<f64>()
+    }
+
+    fn box_of(&self, t: usize, p: &Particle) -> [f64; 4] {
+        let s = self.targets[t].size0;
+        box_at([p.x, p.y], [p.s * s[0], p.s * s[1]])
+    }
+
+    /// `mean_shift`: every target's box shifted to its mode.
+    fn mean_shift(&mut self, frame: &Frame<'_>) {
+        for t in 0..self.targets.len() {
+            let mut c = [self.targets[t].estimate.x, self.targets[t].estimate.y];
+            let z = self.targets[t].estimate.z;
+            let size = self.targets[t].size0;
+            for _ in 0..self.params.mean_shift_iterations {
+                let b = box_at(c, size);
+                frame.histogram(&b, Some(z), self.params.depth_gate_m, &mut self.scratch);
+                let q = &self.targets[t].reference;
+                let (mut su, mut sv, mut sw) = (0.0, 0.0, 0.0);
+                for (u, v) in frame.grid_pixels(&b) {
+                    if !frame.foreground(u, v) {
+                        continue;
+                    }
+                    let bin = frame.bin(u, v);
+                    let p = f64::from(self.scratch[bin]);
+                    if p > 0.0 {
+                        let w = (f64::from(q[bin]) / p).sqrt();
+                        su += w * u as f64;
+                        sv += w * v as f64;
+                        sw += w;
+                    }
+                }
+                if sw <= 0.0 {
+                    break;
+                }
+                let next = [su / sw, sv / sw];
+                let moved = (next[0] - c[0]).hypot(next[1] - c[1]);
+                c = next;
+                if moved < 0.5 {
+                    break;
+                }
+            }
+            let b = box_at(c, size);
+            let n = frame.histogram(&b, Some(z), self.params.depth_gate_m, &mut self.scratch);
+            let d = if n < 4 {
+                1.0
+            } else {
+                bhattacharyya(&self.targets[t].reference, &self.scratch)
+            };
+            let z_new = frame
+                .median_depth(&b)
+                .filter(|m| (m - z).abs() <= 0.3)
+                .unwrap_or(z);
+            let target = &mut self.targets[t];
+            target.best_distance = d;
+            target.present = d <= self.params.absent_distance;
+            if target.present {
+                target.estimate = Particle {
+                    x: c[0],
+                    y: c[1],
+                    z: z_new,
+                    s: 1.0,
+                    prev: [target.estimate.x, target.estimate.y, target.estimate.z],
+                };
+            }
+        }
+    }
+
+    fn estimate(&self, iterations: u32) -> Estimate {
+        let targets: Vec<TargetEstimate> = self
+            .targets
+            .iter()
+            .filter(|t| t.present)
+            .map(|t| {
+                let e = &t.estimate;
+                let position_m = self.camera.as_ref().map(|c| {
+                    let p = c.world_from_camera() * c.backproject(e.x, e.y, e.z);
+                    [p.x, p.y, p.z]
+                });
+                TargetEstimate {
+                    label: t.detection.target.label().to_string(),
+                    centre_px: [e.x, e.y],
+                    position_m: position_m.filter(|p| p.iter().all(|v| v.is_finite())),
+                    bbox_px: box_at([e.x, e.y], [e.s * t.size0[0], e.s * t.size0[1]]),
+                }
+            })
+            .collect();
+        let confidence = if self.targets.is_empty() {
+            0.0
+        } else {
+            let mean_d = self.targets.iter().map(|t| t.best_distance).sum::<f64>()
+                / self.targets.len() as f64;
+            (1.0 - mean_d).clamp(0.0, 1.0)
+        };
+        Estimate {
+            state: None,
+            lost: targets.is_empty(),
+            targets,
+            confidence,
+            iterations,
+        }
+    }
+}
+
+fn iou(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    let area = |r: &[f64; 4]| (r[2] - r[0]).max(0.0) * (r[3] - r[1]).max(0.0);
+    let inter = area(&[
+        a[0].max(b[0]),
+        a[1].max(b[1]),
+        a[2].min(b[2]),
+        a[3].min(b[3]),
+    ]);
+    let union = area(a) + area(b) - inter;
+    if union > 0.0 { inter / union } else { 0.0 }
+}
+
+impl Tracker for CpmcTracker {
+    fn init(&mut self, init: &TrackerInit) -> Result<(), TrackError> {
+        if init.model.name() != MODEL_NAME {
+            return Err(TrackError::Unsupported(format!(
+                "CPMC tracks the seated user (model `{MODEL_NAME}`), not `{}`",
+                init.model.name()
+            )));
+        }
+        let camera = init
+            .cameras
+            .first()
+            .ok_or_else(|| TrackError::Unsupported("CPMC needs one RGB-D camera".into()))?;
+        if let Err(e) = &self.skin {
+            return Err(TrackError::Other(e.clone()));
+        }
+        self.camera = Some(Arc::clone(camera));
+        self.rng = Stream::new(init.seed, &format!("cpmc/{:?}", self.params.method));
+        self.targets.clear();
+        Ok(())
+    }
+
+    fn track(&mut self, observation: &Observation) -> Result<Estimate, TrackError> {
+        let Some(view) = observation.views.first() else {
+            return Ok(self.estimate(0));
+        };
+        let (colour, depth) = (view.colour()?, view.depth()?);
+        if colour.size() != depth.size() {
+            return Err(TrackError::Other(format!(
+                "colour {:?} and depth {:?} differ in size",
+                colour.size(),
+                depth.size()
+            )));
+        }
+        let frame = Frame::new(
+            colour,
+            depth,
+            self.params.sample_stride,
+            self.params.depth_near_m,
+            self.far_m(),
+        );
+        if self.targets.is_empty() {
+            let skin = self
+                .skin
+                .as_ref()
+                .map_err(|e| TrackError::Other(e.clone()))?;
+            if let Some(found) = detect(
+                &frame,
+                skin,
+                self.params.skin_ratio_threshold,
+                self.params.min_blob_px,
+            ) {
+                self.start(&frame, found);
+            }
+            return Ok(self.estimate(1));
+        }
+        let n = self.params.particles as u32;
+        match self.params.method {
+            Method::Cpmc => self.particle_filters(&frame, true),
+            Method::Spf => self.particle_filters(&frame, false),
+            Method::McmcPf => self.mcmc(&frame),
+            Method::MeanShift => self.mean_shift(&frame),
+        }
+        Ok(self.estimate(n * self.targets.len() as u32))
+    }
+}

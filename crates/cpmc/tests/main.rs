@@ -1,0 +1,4 @@
+//! The cpmc crate's one integration-test binary.
+mod conformance;
+mod fixtures;
+mod kalman;
