@@ -1,5 +1,5 @@
 //! Learns the CPMC skin model from the training subjects t1 and t2 (every activity, the
-//! first 150 frames, every 5th frame) and writes crates/cpmc/data/skin_model.txt. The
+//! first 60 frames, every 4th frame) and writes crates/cpmc/data/skin_model.txt. The
 //! learner refuses any scenario whose body is a test subject of the default or the CPMC
 //! suite (harness::skin).
 //!
@@ -19,7 +19,7 @@ fn main() {
         scenarios.join("default-suite.toml"),
         scenarios.join("cpmc-suite.toml"),
     ];
-    let counts = harness::skin::learn_skin_model(&training, &suites, 150, 5)
+    let counts = harness::skin::learn_skin_model(&training, &suites, 60, 4)
         .unwrap_or_else(|e| panic!("cpmc_skin: {e}"));
     let out = root.join("crates/cpmc/data/skin_model.txt");
     std::fs::write(&out, counts.to_text())
