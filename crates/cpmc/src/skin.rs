@@ -8,7 +8,8 @@
 //! writes the result to `data/skin_model.txt`, which this crate embeds; the file names every
 //! scenario it was learned from, and the harness's tests check that none is a test scenario.
 //!
-//! [C] choices (the papers state neither): 16 x 16 x 16 bins, add-one smoothing, skin where
+//! [C] choices (the papers state neither): 16 x 16 x 16 bins, class-balanced add-one
+//! smoothing with unseen bins non-skin ([`SkinModel::from_counts`]), skin where
 //! `P(c | skin) / P(c | non-skin)` is at least a threshold (1 by default).
 
 use vision::convert::{Hsv, hsv_of};
@@ -125,18 +126,33 @@ pub struct SkinModel {
 }
 
 impl SkinModel {
-    /// The ratio `P(c | skin) / P(c | non-skin)` per bin, add-one smoothed.
+    /// The ratio `P(c | skin) / P(c | non-skin)` per bin. [C] smoothing: one pseudo-count
+    /// per bin on the skin side and `non_skin_total / skin_total` on the other (so that a
+    /// bin seen equally rarely on both sides scores 1, whatever the class sizes); a bin no
+    /// training pixel fell in scores 0 (no evidence: not skin). Plain add-one smoothing would
+    /// give an unseen colour the ratio of the class sizes (about 18 here), making a test
+    /// subject's shirt of a colour absent from the training frames skin.
     pub fn from_counts(counts: &SkinCounts) -> Self {
         let bins = skin_bins();
         let n = bins.len() as f64;
-        let skin_total = counts.skin.iter().sum::<u64>() as f64 + n;
-        let non_total = counts.non_skin.iter().sum::<u64>() as f64 + n;
+        let skin_sum = counts.skin.iter().sum::<u64>() as f64;
+        let non_sum = counts.non_skin.iter().sum::<u64>() as f64;
+        let k = if skin_sum > 0.0 {
+            non_sum / skin_sum
+        } else {
+            1.0
+        };
+        let (skin_total, non_total) = (skin_sum + n, non_sum + k * n);
         let ratio = counts
             .skin
             .iter()
             .zip(&counts.non_skin)
             .map(|(&s, &o)| {
-                (((s as f64 + 1.0) / skin_total) / ((o as f64 + 1.0) / non_total)) as f32
+                if s == 0 && o == 0 {
+                    0.0
+                } else {
+                    (((s as f64 + 1.0) / skin_total) / ((o as f64 + k) / non_total)) as f32
+                }
             })
             .collect();
         Self {
@@ -185,6 +201,11 @@ mod tests {
         let skin = m.ratio(hsv_of([220, 160, 130]));
         assert!((skin - 100.0).abs() < 1e-3, "{skin}");
         assert!((m.ratio(hsv_of([40, 60, 160])) - 0.01).abs() < 1e-5);
+        assert_eq!(
+            m.ratio(hsv_of([30, 200, 40])),
+            0.0,
+            "an unseen colour is not skin"
+        );
         assert!(SkinCounts::from_text("1 2").is_err());
         assert!(SkinCounts::from_text("5000 1 1").is_err());
     }
