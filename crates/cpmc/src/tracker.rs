@@ -121,13 +121,15 @@ impl CpmcTracker {
         let target = &self.targets[t];
         let (u, v) = (p.x.round(), p.y.round());
         let (w, h) = frame.size();
-        if u >= 0.0 && v >= 0.0 && (u as usize) < w && (v as usize) < h {
-            if let Some(z) = frame.depth_at(u as usize, v as usize)
-                && (z - p.z).abs() <= self.params.depth_gate_m
-                && frame.foreground(u as usize, v as usize)
-            {
-                p.z = z;
-            }
+        if u >= 0.0
+            && v >= 0.0
+            && (u as usize) < w
+            && (v as usize) < h
+            && let Some(z) = frame.depth_at(u as usize, v as usize)
+            && (z - p.z).abs() <= self.params.depth_gate_m
+            && frame.foreground(u as usize, v as usize)
+        {
+            p.z = z;
         }
         let b = box_at([p.x, p.y], [p.s * target.size0[0], p.s * target.size0[1]]);
         let counted = frame.histogram(&b, Some(p.z), self.params.depth_gate_m, &mut self.scratch);
