@@ -6,6 +6,7 @@ mod articulated;
 mod compare;
 mod crlb;
 mod inference;
+mod motmetrics;
 mod multi_target;
 mod report;
 mod results;

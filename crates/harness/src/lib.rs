@@ -29,6 +29,8 @@
 //! - [`bop_score`]: [`score_bop_csv`] scores 6-D pose estimates per BOP object (a link in
 //!   `--bop-links` datasets) with the toolkit's errors ([`bop_errors`]: ADD, MSSD, MSPD).
 //! - [`dataset_run`]: [`run_dataset`] runs trackers over a dataset folder.
+//! - [`mot`]: MOTChallenge files (gt.txt, one per tracker, interactions.csv) of multi-target
+//!   runs; [`skin`]: the CPMC skin model learned from training subjects only.
 //!
 //! The command-line front end (crates/cli) maps `artrack run` options onto [`RunOptions`].
 pub mod baselines;
@@ -41,12 +43,14 @@ pub mod fingerprint;
 pub mod fuzzing;
 pub mod machine;
 pub mod merge;
+pub mod mot;
 pub mod mouse;
 pub mod overlay;
 pub mod registry;
 pub mod runner;
 pub mod scenes;
 pub mod sequence;
+pub mod skin;
 pub mod suite;
 pub mod track;
 

@@ -8,4 +8,5 @@ mod byo;
 mod dataset_run;
 mod provenance;
 mod runner;
+mod skin;
 mod track;
