@@ -75,7 +75,7 @@ pub fn generate(args: GenerateArgs) -> Result<ExitCode> {
     bar.finish_and_clear();
     let options = DatasetOptions {
         bop_links: args.bop_links,
-        tessellation: settings.tessellation.clone(),
+        tessellation: settings.tessellation,
     };
     let summary = write_dataset_with(&args.out, &scenario, &rendered, &options)?;
     outln!(

@@ -29,6 +29,7 @@ fn by_distance(max_px: f64) -> MultiTargetConfig {
     MultiTargetConfig {
         criterion: MatchCriterion::CentreDistancePx { max_px },
         merge_coverage: 0.8,
+        ..MultiTargetConfig::default()
     }
 }
 
