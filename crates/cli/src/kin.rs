@@ -501,6 +501,15 @@ pub fn shipped_models() -> Result<Vec<PathBuf>> {
     Ok(models)
 }
 
+/// The file name a check line starts with: several files may share one model name (the
+/// seated-user subjects are all `seated_user`).
+fn model_file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
 fn check(
     mut models: Vec<PathBuf>,
     options: &LoadOptions,
@@ -525,7 +534,8 @@ fn check(
             "FAIL"
         };
         outln!(
-            "{verdict:<4} {:<16} {:>7} entries at {} states, worst |analytic - finite difference| = {:.2e} ({}), {:.2} s",
+            "{verdict:<4} {:<22} {:<16} {:>7} entries at {} states, worst |analytic - finite difference| = {:.2e} ({}), {:.2} s",
+            model_file_name(path),
             m.name(),
             r.entries,
             r.samples,

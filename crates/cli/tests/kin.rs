@@ -134,9 +134,13 @@ fn check_passes_on_every_shipped_model() {
         String::from_utf8_lossy(&out.stdout)
     );
     let text = String::from_utf8_lossy(&out.stdout);
+    let shipped = std::fs::read_dir(crate::repo().join("robots"))
+        .map(|d| d.filter_map(Result::ok).count())
+        .unwrap_or(0);
+    assert!(shipped >= 11, "robots/ lists {shipped} models");
     assert_eq!(
         text.lines().filter(|l| l.starts_with("ok ")).count(),
-        5,
+        shipped,
         "{text}"
     );
 }

@@ -221,8 +221,8 @@ fn list_json_describes_every_tracker_from_its_card() {
     let trackers = doc["trackers"].as_array().cloned().unwrap_or_default();
     assert_eq!(
         trackers.len(),
-        13,
-        "oracle, frozen and eleven published variants"
+        17,
+        "oracle, frozen and fifteen published variants (3 DigitEyes, 3 coarse-to-fine, 5 shading flow, 4 CPMC)"
     );
     for t in &trackers {
         for key in [
@@ -246,6 +246,12 @@ fn list_json_describes_every_tracker_from_its_card() {
     assert!(de.is_some_and(
         |t| t["inputs"] == serde_json::json!(["grey"]) && t["estimates"]["state"] == true
     ));
+    let cpmc = trackers.iter().find(|t| t["id"] == "cpmc");
+    assert!(
+        cpmc.is_some_and(|t| t["inputs"] == serde_json::json!(["colour", "depth"])
+            && t["estimates"]["state"] == false
+            && t["estimates"]["targets"] == serde_json::json!(["face", "left_hand", "right_hand"]))
+    );
     assert!(doc["scenarios"].as_array().is_some_and(|s| !s.is_empty()));
     assert!(doc["models"].as_array().is_some_and(|m| !m.is_empty()));
 }
