@@ -285,3 +285,94 @@ fn bad_suite_and_scenario_input_is_one_clear_message() {
     assert!(!out.status.success());
     assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
 }
+
+/// The BOP19 results rows of the true object poses of a dataset's scene 0 (scene_gt.json).
+fn truth_as_bop19_csv(scene: &Path) -> String {
+    let gt: Value =
+        serde_json::from_slice(&std::fs::read(scene.join("scene_gt.json")).expect("scene_gt"))
+            .expect("json");
+    let join = |v: &Value| {
+        v.as_array()
+            .expect("numbers")
+            .iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let mut csv = String::from("scene_id,im_id,obj_id,score,R,t,time\n");
+    let frames = gt.as_object().expect("frames");
+    for (im_id, objects) in frames {
+        for o in objects.as_array().expect("objects") {
+            csv += &format!(
+                "0,{im_id},{},1,{},{},-1\n",
+                o["obj_id"],
+                join(&o["cam_R_m2c"]),
+                join(&o["cam_t_m2c"])
+            );
+        }
+    }
+    csv
+}
+
+#[test]
+fn run_dataset_tracks_a_generated_folder_and_score_reads_a_bop19_csv() {
+    let tmp = temp("dataset");
+    let data = tmp.path().join("data");
+    ok(&[
+        "generate",
+        "scenarios/kuka_grasp_box.toml",
+        "--out",
+        s(&data),
+        "--frames",
+        "3",
+        "--seed",
+        "2",
+        "--bop-links",
+    ]);
+    let out_dir = tmp.path().join("out");
+    let out = ok(&[
+        "run",
+        "--dataset",
+        s(&data),
+        "--trackers",
+        "oracle,frozen",
+        "--out",
+        s(&out_dir),
+        "--quiet",
+    ]);
+    assert!(out.contains("2 runs done (0 failed"), "{out}");
+    let results: Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("results.json")).expect("results.json"))
+            .expect("json");
+    let runs = results["runs"].as_array().cloned().unwrap_or_default();
+    assert_eq!(runs.len(), 2, "{results}");
+    assert!(runs.iter().all(|r| r["frames"] == 3), "{results}");
+    // A dataset run refuses the suite-only options.
+    let clash = artrack(&["run", "--dataset", s(&data), "--frames", "2"]);
+    assert!(!clash.status.success());
+
+    // True link poses as BOP19 results: every object's ADD is zero and its recall 1.
+    let csv = tmp.path().join("truth.csv");
+    let rows = truth_as_bop19_csv(&data.join("000000"));
+    std::fs::write(&csv, &rows).expect("write csv");
+    let bop_out = tmp.path().join("scored");
+    let out = ok(&["score", s(&data), s(&csv), "--out", s(&bop_out)]);
+    let table: Vec<&str> = out
+        .lines()
+        .skip_while(|l| !l.contains("obj_id"))
+        .skip(1)
+        .take_while(|l| !l.contains("VSD"))
+        .collect();
+    assert!(table.len() > 1, "one row per link object:\n{out}");
+    for row in &table {
+        let cells: Vec<&str> = row.split_whitespace().collect();
+        let add: f64 = cells[cells.len() - 6].parse().expect("ADD");
+        let recall: f64 = cells[cells.len() - 5].parse().expect("recall");
+        assert!(add.abs() < 0.01 && recall == 1.0, "{row}\n{out}");
+    }
+    assert!(bop_out.join("bop_pose_errors.csv").exists());
+    // Two CSV files at once are refused by name.
+    let e = artrack(&["score", s(&data), s(&csv), s(&csv)]);
+    assert!(!e.status.success());
+    assert!(String::from_utf8_lossy(&e.stderr).contains("at most one"));
+}
