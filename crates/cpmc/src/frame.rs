@@ -2,10 +2,18 @@
 //! (Algorithm 1 [G] / 4.1 [S]), a lazily filled cache of each pixel's colour bin, and the
 //! box histograms of the likelihood.
 //!
+//! [C] the likelihood histograms count the skin pixels of a box only (skin ratio at least the
+//! threshold, [`SkinGate`]): the papers' histograms are of the target region, and a box
+//! around a hand holds the shirt, armrest and background behind it, whose share changes as
+//! the hand moves; counting skin alone keeps a hand's histogram its own under motion and
+//! leaves face and hands alike in colour, which is the confusion the interaction model is
+//! for. Without a gate every foreground pixel counts.
+//!
 //! [C] for speed, the foreground blob is labelled on a grid of every `stride`-th pixel and the
 //! box histograms sample the same grid (the papers label every pixel); a pixel belongs to
 //! the blob when its grid cell does.
 
+use crate::skin::SkinModel;
 use std::cell::RefCell;
 use vision::convert::hsv_of;
 use vision::histogram::HsvBins;
@@ -29,6 +37,20 @@ pub fn box_at(centre: [f64; 2], size: [f64; 2]) -> PixelBox {
     ]
 }
 
+/// Which pixels are skin: the model and the ratio threshold.
+#[derive(Clone, Copy)]
+pub struct SkinGate<'m> {
+    /// The skin model.
+    pub model: &'m SkinModel,
+    /// Skin where the ratio is at least this.
+    pub threshold: f64,
+}
+
+/// Cache slot of a pixel not yet binned.
+const UNBINNED: u16 = u16::MAX;
+/// The slot bit that marks a skin pixel (likelihood bins stay below it).
+const SKIN_BIT: u16 = 1 << 14;
+
 /// A frame's images, foreground and colour-bin cache.
 pub struct Frame<'a> {
     /// The colour image.
@@ -41,20 +63,26 @@ pub struct Frame<'a> {
     grid: Vec<bool>,
     grid_w: usize,
     grid_h: usize,
-    /// Colour bin per pixel, `u16::MAX` until computed.
+    /// Colour bin per pixel (with [`SKIN_BIT`]), [`UNBINNED`] until computed.
     bins: RefCell<Vec<u16>>,
     bin_of: HsvBins,
+    skin: Option<SkinGate<'a>>,
 }
 
 impl<'a> Frame<'a> {
     /// The frame with the foreground `near_m..=far_m`, keeping only the largest 8-connected
     /// blob of the depth band (on the grid).
+    ///
+    /// [C] pixels with no depth return join the band for connectivity only (they are never
+    /// foreground themselves): an RGB-D sensor's shadow at a depth edge (the chin over the
+    /// neck) would otherwise cut the head off the body's blob, and the face would be lost.
     pub fn new(
         colour: &'a Rgb8,
         depth: &'a DepthImage,
         stride: usize,
         near_m: f64,
         far_m: f64,
+        skin: Option<SkinGate<'a>>,
     ) -> Self {
         let stride = stride.max(1);
         let (w, h) = (depth.width(), depth.height());
@@ -65,9 +93,13 @@ impl<'a> Frame<'a> {
             let out = band.row_mut(gy);
             for (gx, m) in out.iter_mut().enumerate() {
                 let z = f64::from(row[gx * stride]);
-                *m = z.is_finite() && z >= near_m && z <= far_m;
+                *m = !(z.is_finite() && z > 0.0) || (z >= near_m && z <= far_m);
             }
         }
+        let in_band = |gx: usize, gy: usize| {
+            let z = f64::from(*depth.at(gx * stride, gy * stride));
+            z.is_finite() && z >= near_m.max(f64::MIN_POSITIVE) && z <= far_m
+        };
         let components =
             vision::components::label_mask(&band, vision::components::Connectivity::Eight);
         let grid = match components.largest() {
@@ -75,7 +107,8 @@ impl<'a> Frame<'a> {
                 .labels()
                 .as_slice()
                 .iter()
-                .map(|&l| l == c.label)
+                .enumerate()
+                .map(|(k, &l)| l == c.label && in_band(k % grid_w, k / grid_w))
                 .collect(),
             None => vec![false; grid_w * grid_h],
         };
@@ -86,8 +119,9 @@ impl<'a> Frame<'a> {
             grid,
             grid_w,
             grid_h,
-            bins: RefCell::new(vec![u16::MAX; w * h]),
+            bins: RefCell::new(vec![UNBINNED; w * h]),
             bin_of: likelihood_bins(),
+            skin,
         }
     }
 
@@ -119,16 +153,40 @@ impl<'a> Frame<'a> {
         })
     }
 
-    /// The likelihood bin of pixel (u, v), computed once per frame.
+    /// The cache slot of pixel (u, v): its likelihood bin and skin bit, computed once per
+    /// frame.
     #[inline]
-    pub fn bin(&self, u: usize, v: usize) -> usize {
+    fn slot(&self, u: usize, v: usize) -> u16 {
         let w = self.depth.width();
         let mut bins = self.bins.borrow_mut();
         let slot = &mut bins[v * w + u];
-        if *slot == u16::MAX {
-            *slot = self.bin_of.index(hsv_of(*self.colour.at(u, v))) as u16;
+        if *slot == UNBINNED {
+            let hsv = hsv_of(*self.colour.at(u, v));
+            let skin = self
+                .skin
+                .is_some_and(|g| f64::from(g.model.ratio(hsv)) >= g.threshold);
+            *slot = self.bin_of.index(hsv) as u16 | if skin { SKIN_BIT } else { 0 };
         }
-        usize::from(*slot)
+        *slot
+    }
+
+    /// The likelihood bin of pixel (u, v).
+    #[inline]
+    pub fn bin(&self, u: usize, v: usize) -> usize {
+        usize::from(self.slot(u, v) & !SKIN_BIT)
+    }
+
+    /// Whether pixel (u, v) is skin (the gate's model and threshold).
+    #[inline]
+    pub fn is_skin(&self, u: usize, v: usize) -> bool {
+        self.slot(u, v) & SKIN_BIT != 0
+    }
+
+    /// Whether a likelihood histogram counts pixel (u, v): foreground, and skin when the
+    /// frame has a gate.
+    #[inline]
+    pub fn counts(&self, u: usize, v: usize) -> bool {
+        self.foreground(u, v) && (self.skin.is_none() || self.is_skin(u, v))
     }
 
     /// The depth at (u, v) when it is a valid reading (m).
@@ -138,7 +196,7 @@ impl<'a> Frame<'a> {
         (z.is_finite() && z > 0.0).then_some(z)
     }
 
-    /// The normalised histogram of the foreground grid pixels of `b` whose depth is within
+    /// The normalised histogram of the counted grid pixels of `b` ([`Frame::counts`]) whose depth is within
     /// `gate_m` of `z_m` (no gate when `z_m` is `None`), and the pixels it counted.
     pub fn histogram(
         &self,
@@ -151,7 +209,7 @@ impl<'a> Frame<'a> {
         out.resize(self.bin_of.len(), 0.0);
         let mut n = 0usize;
         for (u, v) in self.grid_pixels(b) {
-            if !self.foreground(u, v) {
+            if !self.counts(u, v) {
                 continue;
             }
             if let Some(z) = z_m
@@ -218,7 +276,7 @@ mod tests {
         }
         *depth.at_mut(10, 2) = 1.0; // a small one
         let colour = Rgb8::new(12, 6, [200, 150, 120]);
-        let f = Frame::new(&colour, &depth, 1, 0.4, 2.0);
+        let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, None);
         assert!(f.foreground(0, 0) && f.foreground(4, 5));
         assert!(!f.foreground(10, 2) && !f.foreground(7, 2));
         let mut h = Vec::new();
@@ -226,5 +284,67 @@ mod tests {
         assert_eq!(n, 30);
         assert!((h.iter().sum::<f32>() - 1.0).abs() < 1e-6);
         assert_eq!(f.median_depth(&[0.0, 0.0, 11.0, 5.0]), Some(1.0));
+    }
+
+    #[test]
+    fn no_return_pixels_join_blobs_without_becoming_foreground() {
+        // Two near blobs parted by a column of no-return pixels (a depth shadow), beside a
+        // far background: one foreground blob; the shadow itself is not foreground.
+        let mut depth = DepthImage::new(9, 4, 3.0);
+        for v in 0..4 {
+            for u in 0..3 {
+                *depth.at_mut(u, v) = 1.0;
+                *depth.at_mut(u + 4, v) = 1.1;
+            }
+            *depth.at_mut(3, v) = 0.0;
+        }
+        let colour = Rgb8::new(9, 4, [200, 150, 120]);
+        let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, None);
+        assert!(
+            f.foreground(0, 0) && f.foreground(6, 3),
+            "both halves are one blob"
+        );
+        assert!(
+            !f.foreground(3, 1),
+            "a pixel without depth is never foreground"
+        );
+        assert!(!f.foreground(8, 0), "the background is out of the band");
+    }
+
+    #[test]
+    fn a_skin_gate_counts_skin_pixels_only() {
+        let mut counts = crate::skin::SkinCounts::default();
+        for _ in 0..50 {
+            counts.add([220, 160, 130], true);
+            counts.add([40, 60, 160], false);
+        }
+        let model = SkinModel::from_counts(&counts);
+        let depth = DepthImage::new(4, 2, 1.0);
+        let mut colour = Rgb8::new(4, 2, [40, 60, 160]);
+        *colour.at_mut(1, 0) = [220, 160, 130];
+        *colour.at_mut(2, 1) = [220, 160, 130];
+        let gate = SkinGate {
+            model: &model,
+            threshold: 1.0,
+        };
+        let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, Some(gate));
+        assert!(f.is_skin(1, 0) && !f.is_skin(0, 0));
+        let mut h = Vec::new();
+        assert_eq!(f.histogram(&[0.0, 0.0, 3.0, 1.0], None, 0.15, &mut h), 2);
+        let skin_bin = f.bin(1, 0);
+        assert!(
+            (h[skin_bin] - 1.0).abs() < 1e-6,
+            "both counted pixels share one bin"
+        );
+        let ungated = Frame::new(&colour, &depth, 1, 0.4, 2.0, None);
+        assert_eq!(
+            ungated.histogram(&[0.0, 0.0, 3.0, 1.0], None, 0.15, &mut h),
+            8
+        );
+        assert_eq!(
+            ungated.bin(1, 0),
+            skin_bin,
+            "the skin bit is not part of the bin"
+        );
     }
 }

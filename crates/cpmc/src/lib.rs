@@ -16,7 +16,10 @@
 //! code differs from the notes it says so at the place ([R] / [C] in the docs). Differences
 //! from the notes in one list: face detection is the top-most of the three largest near skin
 //! blobs, not Viola-Jones; the foreground and histograms sample every second pixel; the
-//! particles' depth is read at their centres; absence is `min D > 0.55`; no re-detection.
+//! particles' depth is read at their centres; the likelihood histograms count skin pixels
+//! only; pixels without a depth return bridge the foreground blob (the chin's shadow);
+//! absence is `min D > 0.7` or too few skin pixels in the box, and an absent target's
+//! particles search with wider noise; no re-detection.
 //!
 //! This room may read observations (colour and depth) and the camera; it may not depend on
 //! scene, eval, harness or detector (the trackers crate's dependency test), nor read ground
@@ -87,6 +90,9 @@ pub struct Params {
     pub interaction_px: f64,
     /// A target whose best Bhattacharyya distance exceeds this is absent.
     pub absent_distance: f64,
+    /// A box with fewer skin pixels than this share of the reference's (area-scaled) scores
+    /// distance 1.
+    pub min_coverage: f64,
     /// MCMC: MRF strength on box overlap.
     pub mrf_gamma: f64,
     /// MCMC: share of the chain discarded.
@@ -112,7 +118,8 @@ impl Default for Params {
             sigma_scale: 0.03,
             lambdas: Lambdas::default(),
             interaction_px: 60.0,
-            absent_distance: 0.55,
+            absent_distance: 0.7,
+            min_coverage: 0.3,
             mrf_gamma: 10.0,
             burn_in: 0.25,
             mean_shift_iterations: 20,
@@ -159,6 +166,7 @@ impl Params {
         }
         ParamError::positive("interaction_px", self.interaction_px)?;
         ParamError::within("absent_distance", self.absent_distance, 0.0, 1.0)?;
+        ParamError::within("min_coverage", self.min_coverage, 0.0, 1.0)?;
         ParamError::non_negative("mrf_gamma", self.mrf_gamma)?;
         ParamError::within("burn_in", self.burn_in, 0.0, 0.9)?;
         ParamError::at_least("mean_shift_iterations", self.mean_shift_iterations, 1)

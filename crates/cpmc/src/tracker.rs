@@ -15,11 +15,15 @@
 //!   `mean_shift_iterations` shifts of the box to the `sqrt(q_u / p_u)`-weighted centroid.
 //!
 //! Absence ([C], the papers have no rule): a target whose best Bhattacharyya distance
-//! exceeds `absent_distance` is not reported that frame; its particles stop (zero velocity).
+//! exceeds `absent_distance` is not reported that frame; its particles lose their velocity.
+//! A box holding fewer skin pixels than `min_coverage` times the reference's (scaled by the
+//! box area) scores distance 1: a few skin pixels at a box's edge are not the target.
+//! [C] While a target is absent its particles search: the position noise of its prediction
+//! is [`SEARCH_NOISE`] times the tracking noise.
 //! Hands that were detected keep their labels for the whole run (no re-detection).
 
 use crate::detect::{Detection, detect};
-use crate::frame::{Frame, bhattacharyya, box_at};
+use crate::frame::{Frame, SkinGate, bhattacharyya, box_at};
 use crate::pf::{
     Noise, Particle, competition_log, motion_log, normalise, systematic_indices, weighted_mean,
 };
@@ -30,6 +34,9 @@ use seeded::Stream;
 use std::sync::Arc;
 use track_api::{Estimate, Observation, TargetEstimate, TrackError, Tracker, TrackerInit};
 
+/// Prediction noise of an absent target's particles, in units of the tracking noise.
+pub const SEARCH_NOISE: f64 = 3.0;
+
 /// The model name the family tracks.
 pub const MODEL_NAME: &str = "seated_user";
 
@@ -38,6 +45,8 @@ pub const MODEL_NAME: &str = "seated_user";
 struct TargetState {
     detection: Detection,
     reference: Vec<f32>,
+    /// Pixels the reference histogram counted.
+    reference_count: usize,
     size0: [f64; 2],
     particles: Vec<Particle>,
     /// Estimate at t-1 (its `prev` is the estimate at t-2).
@@ -50,7 +59,7 @@ struct TargetState {
 /// A CPMC-family tracker.
 pub struct CpmcTracker {
     params: Params,
-    skin: Result<SkinModel, String>,
+    skin: Result<Arc<SkinModel>, String>,
     camera: Option<Arc<Camera>>,
     rng: Stream,
     targets: Vec<TargetState>,
@@ -62,7 +71,9 @@ impl CpmcTracker {
     pub fn new(params: Params) -> Self {
         Self {
             params,
-            skin: SkinModel::shipped().map_err(|e| e.to_string()),
+            skin: SkinModel::shipped()
+                .map(Arc::new)
+                .map_err(|e| e.to_string()),
             camera: None,
             rng: Stream::new(0, "cpmc"),
             targets: Vec::new(),
@@ -70,9 +81,15 @@ impl CpmcTracker {
         }
     }
 
-    fn noise(&self) -> Noise {
+    /// The prediction noise of target `t` (wider while it is absent).
+    fn noise(&self, t: usize) -> Noise {
+        let search = if self.targets[t].present {
+            1.0
+        } else {
+            SEARCH_NOISE
+        };
         Noise {
-            xy_px: self.params.sigma_xy_px,
+            xy_px: self.params.sigma_xy_px * search,
             z_m: self.params.sigma_z_m,
             scale: self.params.sigma_scale,
         }
@@ -96,7 +113,7 @@ impl CpmcTracker {
             .map(|d| {
                 let centre = [(d.bbox[0] + d.bbox[2]) / 2.0, (d.bbox[1] + d.bbox[3]) / 2.0];
                 let mut reference = Vec::new();
-                frame.histogram(
+                let reference_count = frame.histogram(
                     &d.bbox,
                     Some(d.z_m),
                     self.params.depth_gate_m,
@@ -106,6 +123,7 @@ impl CpmcTracker {
                 TargetState {
                     detection: d,
                     reference,
+                    reference_count,
                     size0: [d.bbox[2] - d.bbox[0], d.bbox[3] - d.bbox[1]],
                     particles: vec![p; n],
                     estimate: p,
@@ -133,7 +151,7 @@ impl CpmcTracker {
         }
         let b = box_at([p.x, p.y], [p.s * target.size0[0], p.s * target.size0[1]]);
         let counted = frame.histogram(&b, Some(p.z), self.params.depth_gate_m, &mut self.scratch);
-        let d = if counted < 4 {
+        let d = if !self.covered(t, counted, p.s) {
             1.0
         } else {
             bhattacharyya(&target.reference, &self.scratch)
@@ -141,6 +159,13 @@ impl CpmcTracker {
         let target = &mut self.targets[t];
         target.best_distance = target.best_distance.min(d);
         -self.params.lambdas.colour * d * d
+    }
+
+    /// Whether a box of scale `s` counted enough pixels to be scored against target `t`'s
+    /// reference.
+    fn covered(&self, t: usize, counted: usize, s: f64) -> bool {
+        let need = self.params.min_coverage * self.targets[t].reference_count as f64 * s * s;
+        counted >= 4 && counted as f64 >= need
     }
 
     /// The metric camera-frame position (mm) of an image position and depth.
@@ -153,12 +178,12 @@ impl CpmcTracker {
 
     /// `cpmc` and `spf`: one update of every target.
     fn particle_filters(&mut self, frame: &Frame<'_>, interact: bool) {
-        let noise = self.noise();
         let k = self.targets.len();
         let mut predicted: Vec<Vec<Particle>> = Vec::with_capacity(k);
         let mut log_w: Vec<Vec<f64>> = Vec::with_capacity(k);
         for t in 0..k {
             self.targets[t].best_distance = 1.0;
+            let noise = self.noise(t);
             let mut ps: Vec<Particle> = self.targets[t]
                 .particles
                 .clone()
@@ -241,7 +266,7 @@ impl CpmcTracker {
 
     /// `mcmc_pf`: the joint Metropolis-Hastings chain.
     fn mcmc(&mut self, frame: &Frame<'_>) {
-        let noise = self.noise();
+        let noises: Vec<Noise> = (0..self.targets.len()).map(|t| self.noise(t)).collect();
         let k = self.targets.len();
         let n = self.params.particles;
         let burn = (n as f64 * self.params.burn_in / (1.0 - self.params.burn_in)).round() as usize;
@@ -273,7 +298,7 @@ impl CpmcTracker {
         for step in 0..burn + n {
             let t = self.rng.index(k);
             let from = self.targets[t].particles[self.rng.index(self.targets[t].particles.len())];
-            let mut proposal = from.predict(&noise, &mut self.rng);
+            let mut proposal = from.predict(&noises[t], &mut self.rng);
             let lp = self.colour_weight(frame, t, &mut proposal);
             let ratio = lp + self.mrf_log(t, &proposal, &current)
                 - log_l[t]
@@ -333,7 +358,7 @@ impl CpmcTracker {
                 let q = &self.targets[t].reference;
                 let (mut su, mut sv, mut sw) = (0.0, 0.0, 0.0);
                 for (u, v) in frame.grid_pixels(&b) {
-                    if !frame.foreground(u, v) {
+                    if !frame.counts(u, v) {
                         continue;
                     }
                     let bin = frame.bin(u, v);
@@ -357,7 +382,7 @@ impl CpmcTracker {
             }
             let b = box_at(c, size);
             let n = frame.histogram(&b, Some(z), self.params.depth_gate_m, &mut self.scratch);
-            let d = if n < 4 {
+            let d = if !self.covered(t, n, 1.0) {
                 1.0
             } else {
                 bhattacharyya(&self.targets[t].reference, &self.scratch)
@@ -462,24 +487,25 @@ impl Tracker for CpmcTracker {
                 depth.size()
             )));
         }
+        let model = self
+            .skin
+            .as_ref()
+            .map(Arc::clone)
+            .map_err(|e| TrackError::Other(e.clone()))?;
+        let gate = SkinGate {
+            model: &model,
+            threshold: self.params.skin_ratio_threshold,
+        };
         let frame = Frame::new(
             colour,
             depth,
             self.params.sample_stride,
             self.params.depth_near_m,
             self.far_m(),
+            Some(gate),
         );
         if self.targets.is_empty() {
-            let skin = self
-                .skin
-                .as_ref()
-                .map_err(|e| TrackError::Other(e.clone()))?;
-            if let Some(found) = detect(
-                &frame,
-                skin,
-                self.params.skin_ratio_threshold,
-                self.params.min_blob_px,
-            ) {
+            if let Some(found) = detect(&frame, self.params.min_blob_px) {
                 self.start(&frame, found);
             }
             return Ok(self.estimate(1));
