@@ -205,17 +205,33 @@ impl<'a> Frame<'a> {
         gate_m: f64,
         out: &mut Vec<f32>,
     ) -> usize {
+        self.histogram_and_depth(b, z_m, gate_m, out).0
+    }
+
+    /// [`Frame::histogram`], and the mean depth of the counted pixels that have one (m).
+    pub fn histogram_and_depth(
+        &self,
+        b: &PixelBox,
+        z_m: Option<f64>,
+        gate_m: f64,
+        out: &mut Vec<f32>,
+    ) -> (usize, Option<f64>) {
         out.clear();
         out.resize(self.bin_of.len(), 0.0);
-        let mut n = 0usize;
+        let (mut n, mut with_depth, mut z_sum) = (0usize, 0usize, 0.0);
         for (u, v) in self.grid_pixels(b) {
             if !self.counts(u, v) {
                 continue;
             }
-            if let Some(z) = z_m
-                && self.depth_at(u, v).is_some_and(|d| (d - z).abs() > gate_m)
+            let d = self.depth_at(u, v);
+            if let (Some(z), Some(d)) = (z_m, d)
+                && (d - z).abs() > gate_m
             {
                 continue;
+            }
+            if let Some(d) = d {
+                with_depth += 1;
+                z_sum += d;
             }
             out[self.bin(u, v)] += 1.0;
             n += 1;
@@ -224,7 +240,7 @@ impl<'a> Frame<'a> {
             let inv = 1.0 / n as f32;
             out.iter_mut().for_each(|c| *c *= inv);
         }
-        n
+        (n, (with_depth > 0).then(|| z_sum / with_depth as f64))
     }
 
     /// The median valid foreground depth of the grid pixels in `b` (m).
@@ -346,5 +362,15 @@ mod tests {
             skin_bin,
             "the skin bit is not part of the bin"
         );
+        // The depth of the counted pixels: the two skin pixels at 0.9 m and 1.0 m.
+        let mut depth = DepthImage::new(4, 2, 1.6);
+        *depth.at_mut(1, 0) = 0.9;
+        *depth.at_mut(2, 1) = 1.0;
+        let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, Some(gate));
+        let (n, z) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(0.95), 0.15, &mut h);
+        assert_eq!(n, 2);
+        assert!(z.is_some_and(|z| (z - 0.95).abs() < 1e-6), "{z:?}");
+        let (n, _) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(1.4), 0.15, &mut h);
+        assert_eq!(n, 0, "skin pixels outside the depth gate are not counted");
     }
 }

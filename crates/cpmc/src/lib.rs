@@ -16,7 +16,7 @@
 //! code differs from the notes it says so at the place ([R] / [C] in the docs). Differences
 //! from the notes in one list: face detection is the top-most of the three largest near skin
 //! blobs, not Viola-Jones; the foreground and histograms sample every second pixel; the
-//! particles' depth is read at their centres; the likelihood histograms count skin pixels
+//! particles' depth is the mean depth of the skin pixels their box counts; the likelihood histograms count skin pixels
 //! only; pixels without a depth return bridge the foreground blob (the chin's shadow);
 //! absence is `min D > 0.7` or too few skin pixels in the box, and an absent target's
 //! particles search with wider noise; no re-detection.

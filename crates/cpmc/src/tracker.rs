@@ -1,8 +1,8 @@
 //! The tracker: detection once, then one update per frame by the variant's method.
 //!
 //! - `cpmc` ([S] Algorithm 4.2): per target, AR(2) prediction, the depth of each particle read
-//!   at its centre ([R/C]: eq. 5 has no depth term; a reading within `depth_gate_m` of the
-//!   prediction replaces it), colour weight `exp(-λ1 D^2)`; then, for targets whose previous
+//!   from the frame ([R/C]: eq. 5 has no depth term; the mean depth of the skin pixels its box
+//!   counts within `depth_gate_m` of the prediction replaces it), colour weight `exp(-λ1 D^2)`; then, for targets whose previous
 //!   estimates are closer than `interaction_px` to another's ([S] includes face-hand pairs),
 //!   the competition potential against each partner's frozen colour-only estimate and the
 //!   motion-consistency terms; normalise, estimate (weighted mean), resample (systematic).
@@ -134,23 +134,18 @@ impl CpmcTracker {
             .collect();
     }
 
-    /// Colour log-weight of a particle, and its depth read from the frame.
+    /// Colour log-weight of a particle, and its depth read from the frame: [C] the mean depth
+    /// of the skin pixels its histogram counted (within `depth_gate_m` of its predicted
+    /// depth), so that a particle drifting off the hand onto the body behind keeps the hand's
+    /// depth instead of adopting the body's.
     fn colour_weight(&mut self, frame: &Frame<'_>, t: usize, p: &mut Particle) -> f64 {
         let target = &self.targets[t];
-        let (u, v) = (p.x.round(), p.y.round());
-        let (w, h) = frame.size();
-        if u >= 0.0
-            && v >= 0.0
-            && (u as usize) < w
-            && (v as usize) < h
-            && let Some(z) = frame.depth_at(u as usize, v as usize)
-            && (z - p.z).abs() <= self.params.depth_gate_m
-            && frame.foreground(u as usize, v as usize)
-        {
+        let b = box_at([p.x, p.y], [p.s * target.size0[0], p.s * target.size0[1]]);
+        let (counted, z) =
+            frame.histogram_and_depth(&b, Some(p.z), self.params.depth_gate_m, &mut self.scratch);
+        if let Some(z) = z {
             p.z = z;
         }
-        let b = box_at([p.x, p.y], [p.s * target.size0[0], p.s * target.size0[1]]);
-        let counted = frame.histogram(&b, Some(p.z), self.params.depth_gate_m, &mut self.scratch);
         let d = if !self.covered(t, counted, p.s) {
             1.0
         } else {
