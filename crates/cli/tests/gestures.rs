@@ -1,6 +1,7 @@
 //! `artrack gestures`: a reduced cross-validation end to end, and bad input refused clearly.
 
-use crate::kin::{artrack, failure};
+use crate::artrack;
+use crate::kin::failure;
 
 #[test]
 fn gestures_writes_results_json_and_refuses_bad_input() {

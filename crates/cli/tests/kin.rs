@@ -1,17 +1,8 @@
 //! `artrack kin ...`.
 
 use serde_json::Value;
-use std::process::{Command, Output};
 
-use crate::repo;
-
-pub(crate) fn artrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_artrack"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .expect("artrack runs")
-}
+use crate::artrack;
 
 pub(crate) fn ok_json(args: &[&str]) -> Value {
     let out = artrack(args);

@@ -15,3 +15,32 @@ mod suite;
 pub(crate) fn repo() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
+
+/// `artrack ARGS` run in the repository root.
+pub(crate) fn artrack(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_artrack"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .unwrap_or_else(|e| panic!("artrack runs: {e}"))
+}
+
+/// The standard output of `artrack ARGS`, which must succeed.
+pub(crate) fn ok(args: &[&str]) -> String {
+    let out = artrack(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).to_string()
+}
+
+/// A fresh temporary directory named `artrack-cli-NAME-...`, removed when dropped.
+pub(crate) fn temp(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("artrack-cli-{name}-"))
+        .tempdir()
+        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
+}

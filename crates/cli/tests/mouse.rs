@@ -1,6 +1,7 @@
 //! `artrack mouse`: the 3D-mouse coupling report, end to end on a shortened sequence.
 
-use crate::kin::{artrack, failure, ok_json};
+use crate::artrack;
+use crate::kin::{failure, ok_json};
 
 /// The shipped scenario cut to 2 s (60 frames at 30 Hz), with the phase boundaries moved in.
 const SHORT: [&str; 5] = ["mouse", "--frames", "60", "--phases-s", "0.5,1.0,1.5"];

@@ -1,36 +1,12 @@
 //! `artrack compare-trackers` end to end: a small run of two trackers over two seeds, then the
 //! paired statistics as a table and as JSON, and the errors for names that are not there.
 
+use crate::{artrack, ok, temp};
 use serde_json::Value;
-use std::process::{Command, Output};
-
-use crate::repo;
-
-fn artrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_artrack"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .unwrap_or_else(|e| panic!("artrack runs: {e}"))
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = artrack(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).to_string()
-}
 
 #[test]
 fn compare_trackers_pairs_the_frames_of_shared_seeds() {
-    let dir = tempfile::Builder::new()
-        .prefix("artrack-cli-compare-trackers-")
-        .tempdir()
-        .unwrap_or_else(|e| panic!("temporary directory: {e}"));
+    let dir = temp("compare-trackers");
     let out_dir = dir.path().to_str().unwrap_or_else(|| panic!("utf-8 path"));
     let run = ok(&[
         "run",
@@ -125,16 +101,9 @@ fn compare_trackers_pairs_the_frames_of_shared_seeds() {
     }
 }
 
-fn temp(prefix: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(prefix)
-        .tempdir()
-        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
-}
-
 #[test]
 fn the_default_suites_sweep_is_one_curve_in_the_report() {
-    let dir = temp("artrack-cli-sweep-");
+    let dir = temp("sweep");
     let out_dir = dir.path().to_str().unwrap_or_else(|| panic!("utf-8 path"));
     ok(&[
         "run",
@@ -174,7 +143,7 @@ fn the_default_suites_sweep_is_one_curve_in_the_report() {
 
 #[test]
 fn a_sweep_member_outside_the_suite_is_refused_with_the_fix() {
-    let dir = temp("artrack-cli-bad-sweep-");
+    let dir = temp("bad-sweep");
     let scenario = crate::repo().join("scenarios/mouse_hand_3d_mouse.toml");
     let suite = dir.path().join("suite.toml");
     std::fs::write(

@@ -1,37 +1,8 @@
 //! `artrack generate`, `export-gltf`, `run`, `score`, `compare` end to end on small inputs.
 
+use crate::{artrack, ok, temp};
 use serde_json::{Value, json};
 use std::path::Path;
-use std::process::{Command, Output};
-
-use crate::repo;
-
-fn artrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_artrack"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .expect("artrack runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = artrack(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).to_string()
-}
-
-/// A fresh temporary directory, removed when dropped.
-fn temp(name: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(&format!("artrack-cli-{name}-"))
-        .tempdir()
-        .unwrap_or_else(|e| panic!("temporary directory: {e}"))
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")

@@ -204,21 +204,13 @@ impl CpmcTracker {
                 .into_iter()
                 .map(|i| predicted[t][i])
                 .collect();
-            let target = &mut self.targets[t];
-            target.present = target.best_distance <= self.params.absent_distance;
-            if target.present {
-                target.estimate = Particle {
-                    prev: [target.estimate.x, target.estimate.y, target.estimate.z],
-                    ..mean
-                };
-            } else {
+            if !self.conclude(t, mean) {
                 // stop: no velocity while unseen
                 for p in &mut next {
                     p.prev = [p.x, p.y, p.z];
                 }
-                target.estimate.prev = [target.estimate.x, target.estimate.y, target.estimate.z];
             }
-            target.particles = next;
+            self.targets[t].particles = next;
         }
     }
 
@@ -311,19 +303,31 @@ impl CpmcTracker {
         for (t, samples) in kept.into_iter().enumerate() {
             let w = vec![1.0 / samples.len().max(1) as f64; samples.len()];
             let mean = weighted_mean(&samples, &w);
-            let target = &mut self.targets[t];
-            target.present = target.best_distance <= self.params.absent_distance;
-            if target.present {
-                target.estimate = Particle {
-                    prev: [target.estimate.x, target.estimate.y, target.estimate.z],
-                    ..mean
-                };
-                target.particles = samples;
+            self.targets[t].particles = if self.conclude(t, mean) {
+                samples
             } else {
-                target.estimate.prev = [target.estimate.x, target.estimate.y, target.estimate.z];
-                target.particles = vec![target.estimate; n];
-            }
+                vec![self.targets[t].estimate; n]
+            };
         }
+    }
+
+    /// Ends target `t`'s update: present when its best distance is within `absent_distance`,
+    /// and then `estimate` (its `prev` replaced by the last estimate) is the new estimate; an
+    /// absent target keeps its place with zero velocity. Returns whether it is present.
+    fn conclude(&mut self, t: usize, estimate: Particle) -> bool {
+        let absent_distance = self.params.absent_distance;
+        let target = &mut self.targets[t];
+        target.present = target.best_distance <= absent_distance;
+        let last = [target.estimate.x, target.estimate.y, target.estimate.z];
+        if target.present {
+            target.estimate = Particle {
+                prev: last,
+                ..estimate
+            };
+        } else {
+            target.estimate.prev = last;
+        }
+        target.present
     }
 
     /// The MRF log-potential of target `t` at `p` against the others of `joint`.
@@ -386,18 +390,17 @@ impl CpmcTracker {
                 .median_depth(&b)
                 .filter(|m| (m - z).abs() <= 0.3)
                 .unwrap_or(z);
-            let target = &mut self.targets[t];
-            target.best_distance = d;
-            target.present = d <= self.params.absent_distance;
-            if target.present {
-                target.estimate = Particle {
+            self.targets[t].best_distance = d;
+            self.conclude(
+                t,
+                Particle {
                     x: c[0],
                     y: c[1],
                     z: z_new,
                     s: 1.0,
-                    prev: [target.estimate.x, target.estimate.y, target.estimate.z],
-                };
-            }
+                    prev: [0.0; 3],
+                },
+            );
         }
     }
 
