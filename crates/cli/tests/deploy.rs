@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 use yaml_rust2::{Yaml, YamlLoader};
 
-use crate::repo;
+use crate::{ok_in, repo};
 
 fn text(path: &str) -> String {
     std::fs::read_to_string(repo().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
@@ -80,21 +80,6 @@ fn the_recipes_agree_on_the_shards() {
     );
 }
 
-fn artrack_in(dir: &Path, args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_artrack"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("artrack runs");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).to_string()
-}
-
 /// A results.json's runs without their timings, as JSON values.
 fn runs_without_timings(path: &Path) -> Vec<serde_json::Value> {
     let doc: serde_json::Value =
@@ -122,7 +107,7 @@ fn shards_run_as_each_scheduler_would_and_merge_into_the_whole() {
     let whole = tmp.path().join("whole");
     let mut args = vec!["run", "--quiet", "--out", whole.to_str().expect("utf-8")];
     args.extend(small);
-    artrack_in(&repo(), &args);
+    ok_in(&repo(), &args);
     let shards = tmp.path().join("shards");
     for (index, variable) in [(0, "SLURM_ARRAY_TASK_ID"), (1, "JOB_COMPLETION_INDEX")] {
         let status = Command::new(repo().join("deploy/run-shard.sh"))
@@ -140,7 +125,7 @@ fn shards_run_as_each_scheduler_would_and_merge_into_the_whole() {
         assert!(status.success(), "shard {index} via {variable}");
     }
     let merged = tmp.path().join("merged");
-    let out = artrack_in(
+    let out = ok_in(
         &repo(),
         &[
             "merge",

@@ -18,16 +18,26 @@ pub(crate) fn repo() -> std::path::PathBuf {
 
 /// `artrack ARGS` run in the repository root.
 pub(crate) fn artrack(args: &[&str]) -> std::process::Output {
+    artrack_in(&repo(), args)
+}
+
+/// `artrack ARGS` run in `dir`.
+pub(crate) fn artrack_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_artrack"))
         .args(args)
-        .current_dir(repo())
+        .current_dir(dir)
         .output()
         .unwrap_or_else(|e| panic!("artrack runs: {e}"))
 }
 
-/// The standard output of `artrack ARGS`, which must succeed.
+/// The standard output of `artrack ARGS` in the repository root, which must succeed.
 pub(crate) fn ok(args: &[&str]) -> String {
-    let out = artrack(args);
+    ok_in(&repo(), args)
+}
+
+/// The standard output of `artrack ARGS` in `dir`, which must succeed.
+pub(crate) fn ok_in(dir: &std::path::Path, args: &[&str]) -> String {
+    let out = artrack_in(dir, args);
     assert!(
         out.status.success(),
         "{args:?}: {}{}",

@@ -251,13 +251,7 @@ impl Scorer {
 
     /// The CPMC hand scores ([`crate::interactions`]); `false_labels` counts swapped events.
     fn fill_hand_scores(&self, metrics: &mut Metrics, estimates: &[Estimate]) {
-        let truth: Vec<_> = self
-            .truth
-            .frames
-            .iter()
-            .map(|f| f.targets.clone())
-            .collect();
-        let est: Vec<_> = estimates.iter().map(|e| e.targets.clone()).collect();
+        let (truth, est) = self.target_tracks(estimates);
         let interaction_px = self.config.multi_target.interaction_px;
         if let Some(h) = crate::interactions::hand_scores(&truth, &est, interaction_px) {
             metrics.tracking_accuracy = h.tracking_accuracy;
@@ -274,14 +268,26 @@ impl Scorer {
         if estimates.iter().all(|e| e.targets.is_empty()) {
             return None;
         }
-        let truth: Vec<_> = self
+        let (truth, est) = self.target_tracks(estimates);
+        score_multi_target(&truth, &est, &self.config.multi_target)
+    }
+
+    /// The true and the estimated targets of every frame.
+    fn target_tracks(
+        &self,
+        estimates: &[Estimate],
+    ) -> (
+        Vec<Vec<crate::truth::TargetTruth>>,
+        Vec<Vec<track_api::TargetEstimate>>,
+    ) {
+        let truth = self
             .truth
             .frames
             .iter()
             .map(|f| f.targets.clone())
             .collect();
-        let est: Vec<_> = estimates.iter().map(|e| e.targets.clone()).collect();
-        score_multi_target(&truth, &est, &self.config.multi_target)
+        let est = estimates.iter().map(|e| e.targets.clone()).collect();
+        (truth, est)
     }
 
     fn frame_records(

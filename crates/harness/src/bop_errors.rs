@@ -80,7 +80,21 @@ pub fn add(est: &RigidMm, gt: &RigidMm, points: &[Point3<f64>]) -> f64 {
 
 /// Maximum symmetry-aware surface distance (mm); `symmetries` must hold the identity.
 pub fn mssd(est: &RigidMm, gt: &RigidMm, points: &[Point3<f64>], symmetries: &[RigidMm]) -> f64 {
-    let moved: Vec<Point3<f64>> = points.iter().map(|p| est.apply(p)).collect();
+    min_over_symmetries(est, gt, points, symmetries, |q| q, |a, b| (a - b).norm())
+}
+
+/// The smallest over `symmetries` of the largest distance between a model point placed by
+/// `est` and by `gt` composed with the symmetry, each placed point mapped by `map` (the
+/// identity for MSSD, the projection for MSPD).
+fn min_over_symmetries<P: Copy>(
+    est: &RigidMm,
+    gt: &RigidMm,
+    points: &[Point3<f64>],
+    symmetries: &[RigidMm],
+    map: impl Fn(Point3<f64>) -> P,
+    distance: impl Fn(P, P) -> f64,
+) -> f64 {
+    let moved: Vec<P> = points.iter().map(|p| map(est.apply(p))).collect();
     symmetries
         .iter()
         .map(|s| {
@@ -88,7 +102,7 @@ pub fn mssd(est: &RigidMm, gt: &RigidMm, points: &[Point3<f64>], symmetries: &[R
             moved
                 .iter()
                 .zip(points)
-                .map(|(e, p)| (e - g.apply(p)).norm())
+                .map(|(&e, p)| distance(e, map(g.apply(p))))
                 .fold(0.0, f64::max)
         })
         .fold(f64::INFINITY, f64::min)
@@ -104,18 +118,9 @@ pub fn mspd(
     project: impl Fn(&Point3<f64>) -> Point2<f64>,
 ) -> f64 {
     let px = |q: Point3<f64>| project(&Point3::from(q.coords / 1000.0));
-    let moved: Vec<Point2<f64>> = points.iter().map(|p| px(est.apply(p))).collect();
-    symmetries
-        .iter()
-        .map(|s| {
-            let g = gt.compose(s);
-            moved
-                .iter()
-                .zip(points)
-                .map(|(e, p)| (e - px(g.apply(p))).norm())
-                .fold(0.0, f64::max)
-        })
-        .fold(f64::INFINITY, f64::min)
+    min_over_symmetries(est, gt, points, symmetries, px, |a: Point2<f64>, b| {
+        (a - b).norm()
+    })
 }
 
 /// One object of `models/models_info.json`: what the errors need.
