@@ -86,6 +86,72 @@ fn is_neck(face: &PixelBox, b: &PixelBox) -> bool {
 /// The three targets, or `None` when fewer than three skin blobs are found (or the frame has
 /// no skin gate).
 pub fn detect(frame: &Frame<'_>, min_blob_px: usize) -> Option<Vec<Detection>> {
+    let mut blobs = near_skin_blobs(frame, min_blob_px);
+    let face = (0..blobs.len().min(3)).min_by(|&a, &b| blobs[a].3.total_cmp(&blobs[b].3))?;
+    let face_blob = blobs.remove(face);
+    let mut face_box = face_blob.1;
+    blobs.retain(|b| !is_neck(&face_box, &b.1));
+    face_box[3] = face_box[3].min(face_box[1] + 1.3 * (face_box[2] - face_box[0]));
+    let mut hands: Vec<_> = blobs.into_iter().take(2).collect();
+    if hands.len() < 2 {
+        return None;
+    }
+    hands.sort_by(|a, b| (a.1[0] + a.1[2]).total_cmp(&(b.1[0] + b.1[2])));
+    Some(vec![
+        Detection {
+            target: Target::Face,
+            bbox: face_box,
+            z_m: face_blob.2,
+        },
+        Detection {
+            target: Target::LeftHand,
+            bbox: hands[1].1,
+            z_m: hands[1].2,
+        },
+        Detection {
+            target: Target::RightHand,
+            bbox: hands[0].1,
+            z_m: hands[0].2,
+        },
+    ])
+}
+
+/// [C] A hand to re-detect (the papers re-detect nothing; see the tracker's docs): the
+/// largest near skin blob whose centre lies below the face box, on the hand's side of the
+/// face (the image's left for the right hand), and outside every box in `taken`.
+pub fn redetect_hand(
+    frame: &Frame<'_>,
+    min_blob_px: usize,
+    hand: Target,
+    face: &PixelBox,
+    taken: &[PixelBox],
+) -> Option<Detection> {
+    let face_u = (face[0] + face[2]) / 2.0;
+    let inside = |b: &PixelBox, u: f64, v: f64| u >= b[0] && u <= b[2] && v >= b[1] && v <= b[3];
+    near_skin_blobs(frame, min_blob_px)
+        .into_iter()
+        .find(|(_, b, _, _)| {
+            let (u, v) = ((b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0);
+            let on_side = match hand {
+                Target::RightHand => u < face_u,
+                _ => u > face_u,
+            };
+            on_side
+                && v > face[3]
+                && !is_neck(face, b)
+                && !inside(face, u, v)
+                && taken.iter().all(|t| !inside(t, u, v))
+        })
+        .map(|(_, bbox, z_m, _)| Detection {
+            target: hand,
+            bbox,
+            z_m,
+        })
+}
+
+/// The skin blobs of the foreground, merged ([`merge_near`]), largest first, within 0.5 m of
+/// the nearest one's depth.
+fn near_skin_blobs(frame: &Frame<'_>, min_blob_px: usize) -> Vec<Blob> {
     let (w, h) = frame.size();
     let s = frame.stride;
     let (gw, gh) = (w.div_ceil(s), h.div_ceil(s));
@@ -116,33 +182,7 @@ pub fn detect(frame: &Frame<'_>, min_blob_px: usize) -> Option<Vec<Detection>> {
     let mut blobs = merge_near(blobs);
     let nearest = blobs.iter().map(|b| b.2).fold(f64::INFINITY, f64::min);
     blobs.retain(|b| b.2 <= nearest + 0.5);
-    let face = (0..blobs.len().min(3)).min_by(|&a, &b| blobs[a].3.total_cmp(&blobs[b].3))?;
-    let face_blob = blobs.remove(face);
-    let mut face_box = face_blob.1;
-    blobs.retain(|b| !is_neck(&face_box, &b.1));
-    face_box[3] = face_box[3].min(face_box[1] + 1.3 * (face_box[2] - face_box[0]));
-    let mut hands: Vec<_> = blobs.into_iter().take(2).collect();
-    if hands.len() < 2 {
-        return None;
-    }
-    hands.sort_by(|a, b| (a.1[0] + a.1[2]).total_cmp(&(b.1[0] + b.1[2])));
-    Some(vec![
-        Detection {
-            target: Target::Face,
-            bbox: face_box,
-            z_m: face_blob.2,
-        },
-        Detection {
-            target: Target::LeftHand,
-            bbox: hands[1].1,
-            z_m: hands[1].2,
-        },
-        Detection {
-            target: Target::RightHand,
-            bbox: hands[0].1,
-            z_m: hands[0].2,
-        },
-    ])
+    blobs
 }
 
 #[cfg(test)]
@@ -166,6 +206,61 @@ mod tests {
         assert_eq!(merged[2].1, [122.0, 368.0, 190.0, 438.0]);
         assert_eq!(box_gap(&face.1, &neck.1), 4.0);
         assert_eq!(box_gap(&hand.1, &hand.1), 0.0);
+    }
+
+    /// A 120 x 90 frame at 1 m: a skin face at the top centre, skin hands at the lower
+    /// left and right, blue elsewhere.
+    fn three_blob_frame(run: impl FnOnce(&Frame<'_>)) {
+        let (skin, blue) = ([220, 160, 130], [40, 60, 160]);
+        let mut counts = crate::skin::SkinCounts::default();
+        for _ in 0..50 {
+            counts.add(skin, true);
+            counts.add(blue, false);
+        }
+        let model = crate::skin::SkinModel::from_counts(&counts);
+        let depth = vision::DepthImage::new(120, 90, 1.0);
+        let mut colour = vision::Rgb8::new(120, 90, blue);
+        let mut paint = |u0: usize, v0: usize| {
+            for v in v0..v0 + 16 {
+                for u in u0..u0 + 16 {
+                    *colour.at_mut(u, v) = skin;
+                }
+            }
+        };
+        paint(52, 2);
+        paint(10, 60);
+        paint(94, 60);
+        let gate = crate::frame::SkinGate {
+            model: &model,
+            threshold: 1.0,
+        };
+        run(&Frame::new(&colour, &depth, 1, 0.4, 2.0, Some(gate)));
+    }
+
+    #[test]
+    fn detection_and_redetection_find_hands_by_side() {
+        three_blob_frame(|frame| {
+            let found = detect(frame, 50).unwrap_or_else(|| panic!("three blobs"));
+            let centre = |d: &Detection| (d.bbox[0] + d.bbox[2]) / 2.0;
+            assert_eq!(found[0].target, Target::Face);
+            assert!(
+                centre(&found[1]) > 90.0,
+                "the left hand is on the image's right"
+            );
+            assert!(centre(&found[2]) < 30.0);
+            let face = found[0].bbox;
+            let right = redetect_hand(frame, 50, Target::RightHand, &face, &[])
+                .unwrap_or_else(|| panic!("the right hand's blob is free"));
+            assert_eq!(right.bbox, found[2].bbox);
+            assert!((right.z_m - 1.0).abs() < 1e-6);
+            let left = redetect_hand(frame, 50, Target::LeftHand, &face, &[]);
+            assert_eq!(left.map(|d| d.bbox), Some(found[1].bbox));
+            assert_eq!(
+                redetect_hand(frame, 50, Target::RightHand, &face, &[found[2].bbox]),
+                None,
+                "a blob another target holds is not taken"
+            );
+        });
     }
 
     #[test]

@@ -19,7 +19,8 @@
 //! particles' depth is the mean depth of the skin pixels their box counts; the likelihood histograms count skin pixels
 //! only; pixels without a depth return bridge the foreground blob (the chin's shadow);
 //! absence is `min D > 0.7` or too few skin pixels in the box, and an absent target's
-//! particles search with wider noise; no re-detection.
+//! particles search with wider noise; a hand absent for 5 frames is re-detected among the
+//! free skin blobs on its side of the face.
 //!
 //! This room may read observations (colour and depth) and the camera; it may not depend on
 //! scene, eval, harness or detector (the trackers crate's dependency test), nor read ground

@@ -18,11 +18,16 @@
 //! exceeds `absent_distance` is not reported that frame; its particles lose their velocity.
 //! A box holding fewer skin pixels than `min_coverage` times the reference's (scaled by the
 //! box area) scores distance 1: a few skin pixels at a box's edge are not the target.
+//! [C] A hand absent for [`REDETECT_AFTER_FRAMES`] frames is re-detected
+//! ([`crate::detect::redetect_hand`]: the largest free skin blob on its side of the face) and
+//! its filter restarted there with the reference histogram of the first detection; the papers
+//! describe no recovery (the notes' "no re-detection"), and without one a hand lost once is
+//! lost for the rest of a 20 s video.
 //! [C] While a target is absent its particles search: the position noise of its prediction
 //! is [`SEARCH_NOISE`] times the tracking noise.
 //! Hands that were detected keep their labels for the whole run (no re-detection).
 
-use crate::detect::{Detection, detect};
+use crate::detect::{Detection, detect, redetect_hand};
 use crate::frame::{Frame, SkinGate, bhattacharyya, box_at};
 use crate::pf::{
     Noise, Particle, competition_log, motion_log, normalise, systematic_indices, weighted_mean,
@@ -33,6 +38,9 @@ use kinematics::Camera;
 use seeded::Stream;
 use std::sync::Arc;
 use track_api::{Estimate, Observation, TargetEstimate, TrackError, Tracker, TrackerInit};
+
+/// A hand absent this many frames in a row is looked for again among the skin blobs.
+pub const REDETECT_AFTER_FRAMES: usize = 5;
 
 /// Prediction noise of an absent target's particles, in units of the tracking noise.
 pub const SEARCH_NOISE: f64 = 3.0;
@@ -54,6 +62,8 @@ struct TargetState {
     present: bool,
     /// Best Bhattacharyya distance of the last update.
     best_distance: f64,
+    /// Consecutive frames absent.
+    absent_frames: usize,
 }
 
 /// A CPMC-family tracker.
@@ -129,6 +139,7 @@ impl CpmcTracker {
                     estimate: p,
                     present: true,
                     best_distance: 0.0,
+                    absent_frames: 0,
                 }
             })
             .collect();
@@ -308,6 +319,47 @@ impl CpmcTracker {
             } else {
                 vec![self.targets[t].estimate; n]
             };
+        }
+    }
+
+    /// Counts absent frames, and restarts each hand absent for [`REDETECT_AFTER_FRAMES`] at a
+    /// free skin blob on its side of the face, when there is one.
+    fn redetect_lost_hands(&mut self, frame: &Frame<'_>) {
+        for t in &mut self.targets {
+            t.absent_frames = if t.present { 0 } else { t.absent_frames + 1 };
+        }
+        let Some(face) = self
+            .targets
+            .iter()
+            .position(|t| t.detection.target == track_api::Target::Face)
+        else {
+            return;
+        };
+        for t in 0..self.targets.len() {
+            if t == face || self.targets[t].absent_frames < REDETECT_AFTER_FRAMES {
+                continue;
+            }
+            let face_box = self.box_of(face, &self.targets[face].estimate);
+            let taken: Vec<[f64; 4]> = (0..self.targets.len())
+                .filter(|&j| j != t && j != face && self.targets[j].present)
+                .map(|j| self.box_of(j, &self.targets[j].estimate))
+                .collect();
+            let hand = self.targets[t].detection.target;
+            let Some(found) =
+                redetect_hand(frame, self.params.min_blob_px, hand, &face_box, &taken)
+            else {
+                continue;
+            };
+            let centre = [
+                (found.bbox[0] + found.bbox[2]) / 2.0,
+                (found.bbox[1] + found.bbox[3]) / 2.0,
+            ];
+            let p = Particle::at(centre[0], centre[1], found.z_m);
+            let target = &mut self.targets[t];
+            target.particles = vec![p; self.params.particles];
+            target.estimate = p;
+            target.present = true;
+            target.absent_frames = 0;
         }
     }
 
@@ -515,6 +567,7 @@ impl Tracker for CpmcTracker {
             Method::McmcPf => self.mcmc(&frame),
             Method::MeanShift => self.mean_shift(&frame),
         }
+        self.redetect_lost_hands(&frame);
         Ok(self.estimate(n * self.targets.len() as u32))
     }
 }
