@@ -144,6 +144,20 @@ fn inside(p: [f64; 2], b: &[f64; 4]) -> bool {
     p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3]
 }
 
+/// Whether a tracker is right about target `label` in one frame: a present target's
+/// same-label estimate has its centre inside the true box (TP), an absent one is not
+/// reported (TN).
+fn correct(gt: &[TargetTruth], est: &[TargetEstimate], label: &str) -> bool {
+    match (
+        by_label(gt, label).filter(|t| t.present),
+        estimate(est, label),
+    ) {
+        (Some(t), Some(e)) => inside(e.centre_px, &t.bbox_px),
+        (None, None) => true,
+        _ => false,
+    }
+}
+
 /// (TP + TN) / (frames x labels) over `labels`.
 fn tracking_accuracy(
     truth: &[Vec<TargetTruth>],
@@ -151,20 +165,71 @@ fn tracking_accuracy(
     labels: &[String],
 ) -> Option<f64> {
     let cells = truth.len() * labels.len();
-    let correct = truth
+    let right = truth
         .iter()
         .zip(estimates)
-        .flat_map(|(gt, est)| labels.iter().map(move |l| (gt, est, l)))
-        .filter(|(gt, est, l)| {
-            let t = by_label(gt, l).filter(|t| t.present);
-            match (t, estimate(est, l)) {
-                (Some(t), Some(e)) => inside(e.centre_px, &t.bbox_px),
-                (None, None) => true,
-                _ => false,
-            }
+        .map(|(gt, est)| labels.iter().filter(|l| correct(gt, est, l)).count())
+        .sum::<usize>();
+    (cells > 0).then(|| right as f64 / cells as f64)
+}
+
+/// Upper edges (px) of the hand-distance bins of [`distance_profile`]; the last bin is open.
+pub const DISTANCE_EDGES_PX: [f64; 4] = [25.0, 50.0, 100.0, 200.0];
+
+/// One bin of true hand distance ([G] Figs. 8-9): its frames, the frames with a false merge,
+/// and the hand errors (hands not right by the tracking-accuracy rule: FP + FN).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DistanceBin {
+    /// Lower edge (px).
+    pub from_px: f64,
+    /// Upper edge (px); none for the last bin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub to_px: Option<f64>,
+    /// Frames whose true hand distance falls in the bin.
+    pub frames: u64,
+    /// Of those, frames with a false merge (one target's box covering `merge_coverage` of
+    /// another's true box, as `false_merge_ratio` counts them).
+    pub false_merges: u64,
+    /// Hand errors in those frames (at most two a frame).
+    pub hand_errors: u64,
+}
+
+/// False merges and hand errors against the distance between the true hand centres, binned
+/// by [`DISTANCE_EDGES_PX`]; empty when the truth has no two hands. An absent hand keeps its
+/// keypoint's projection as its centre, so a hidden hand still has a distance.
+pub fn distance_profile(
+    truth: &[Vec<TargetTruth>],
+    estimates: &[Vec<TargetEstimate>],
+    merge_coverage: f64,
+) -> Vec<DistanceBin> {
+    let hands = ["left_hand", "right_hand"];
+    let mut bins: Vec<DistanceBin> = std::iter::once(0.0)
+        .chain(DISTANCE_EDGES_PX)
+        .zip(DISTANCE_EDGES_PX.map(Some).into_iter().chain([None]))
+        .map(|(from_px, to_px)| DistanceBin {
+            from_px,
+            to_px,
+            ..DistanceBin::default()
         })
-        .count();
-    (cells > 0).then(|| correct as f64 / cells as f64)
+        .collect();
+    let mut any = false;
+    for (gt, est) in truth.iter().zip(estimates) {
+        let (Some(l), Some(r)) = (by_label(gt, hands[0]), by_label(gt, hands[1])) else {
+            continue;
+        };
+        let d = distance(l.centre_px, r.centre_px);
+        let k = DISTANCE_EDGES_PX.iter().filter(|&&e| d >= e).count();
+        let bin = &mut bins[k];
+        bin.frames += 1;
+        bin.false_merges += u64::from(crate::multi_target::has_false_merge(
+            gt,
+            est,
+            merge_coverage,
+        ));
+        bin.hand_errors += hands.iter().filter(|h| !correct(gt, est, h)).count() as u64;
+        any = true;
+    }
+    if any { bins } else { Vec::new() }
 }
 
 /// Whether the estimates of `a` and `b` sit on each other's targets in this frame.
@@ -288,6 +353,39 @@ mod tests {
         // swapped centre lies outside its hand's box, so both hands are wrong there
         let acc = s.tracking_accuracy.unwrap_or(0.0);
         assert!((acc - 12.0 / 24.0).abs() < 1e-12, "{acc}");
+    }
+
+    /// Hand gaps 0, 30, 60, 150, 300 px; the tracker puts both hands' boxes on the right
+    /// hand in the 0 and 30 px frames (a false merge there, and the left hand wrong in the
+    /// 30 px frame, where its estimate's centre leaves its 20 px box).
+    #[test]
+    fn distance_profile_bins_false_merges_and_hand_errors() {
+        let gaps = [0.0, 30.0, 60.0, 150.0, 300.0];
+        let truth: Vec<Vec<TargetTruth>> = gaps
+            .iter()
+            .map(|g| vec![hand("left_hand", 300.0 + g), hand("right_hand", 300.0)])
+            .collect();
+        let estimates: Vec<Vec<TargetEstimate>> = gaps
+            .iter()
+            .enumerate()
+            .map(|(k, g)| {
+                let left = if k < 2 { 300.0 } else { 300.0 + g };
+                vec![est("left_hand", left), est("right_hand", 300.0)]
+            })
+            .collect();
+        let bins = distance_profile(&truth, &estimates, 0.8);
+        let counts: Vec<(u64, u64, u64)> = bins
+            .iter()
+            .map(|b| (b.frames, b.false_merges, b.hand_errors))
+            .collect();
+        assert_eq!(
+            counts,
+            vec![(1, 1, 0), (1, 1, 1), (1, 0, 0), (1, 0, 0), (1, 0, 0)]
+        );
+        assert_eq!((bins[0].from_px, bins[0].to_px), (0.0, Some(25.0)));
+        assert_eq!((bins[4].from_px, bins[4].to_px), (200.0, None));
+        let faces = vec![vec![hand("face", 300.0)]];
+        assert!(distance_profile(&faces, &[vec![]], 0.8).is_empty());
     }
 
     #[test]

@@ -137,6 +137,10 @@ pub struct Metrics {
     /// show in `id_switches`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub false_labels: Option<u64>,
+    /// False merges and hand errors against the true hand distance
+    /// ([`crate::interactions::distance_profile`], [G] Figs. 8-9).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub hand_distance_profile: Vec<crate::interactions::DistanceBin>,
     /// CLEAR MOT accuracy.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mota: Option<f64>,

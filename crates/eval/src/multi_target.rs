@@ -230,7 +230,7 @@ pub fn score_multi_target(
 }
 
 /// Whether an estimated box covers at least `coverage` of another present target's true box.
-fn has_false_merge(gt: &[TargetTruth], est: &[TargetEstimate], coverage: f64) -> bool {
+pub(crate) fn has_false_merge(gt: &[TargetTruth], est: &[TargetEstimate], coverage: f64) -> bool {
     let shown = present(gt);
     shown.iter().any(|own| {
         by_label(est, &own.label).is_some_and(|e| {

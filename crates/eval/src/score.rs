@@ -257,6 +257,11 @@ impl Scorer {
             metrics.tracking_accuracy = h.tracking_accuracy;
             metrics.interactions = Some(h.interactions as u64);
             metrics.false_labels = Some(h.false_labels as u64);
+            metrics.hand_distance_profile = crate::interactions::distance_profile(
+                &truth,
+                &est,
+                self.config.multi_target.merge_coverage,
+            );
         }
     }
 

@@ -527,6 +527,92 @@ fn multi_target_blocks(results: &ResultsFile) -> Vec<Block> {
             rows,
         }),
     ]
+    .into_iter()
+    .chain(distance_profile_blocks(results))
+    .collect()
+}
+
+/// [G] Figs. 8-9 as a table: per tracker, over every run with a hand-distance profile, the
+/// share of frames with a false merge and of hands wrong, per bin of true hand distance.
+fn distance_profile_blocks(results: &ResultsFile) -> Vec<Block> {
+    let mut totals: BTreeMap<String, Vec<crate::interactions::DistanceBin>> = BTreeMap::new();
+    for run in &results.runs {
+        let profile = &run.metrics.hand_distance_profile;
+        if profile.is_empty() {
+            continue;
+        }
+        let sum = totals.entry(display_name(run)).or_insert_with(|| {
+            profile
+                .iter()
+                .map(|b| crate::interactions::DistanceBin {
+                    frames: 0,
+                    false_merges: 0,
+                    hand_errors: 0,
+                    ..b.clone()
+                })
+                .collect()
+        });
+        for (s, b) in sum.iter_mut().zip(profile) {
+            s.frames += b.frames;
+            s.false_merges += b.false_merges;
+            s.hand_errors += b.hand_errors;
+        }
+    }
+    let Some(first) = totals.values().next() else {
+        return Vec::new();
+    };
+    let bin_name = |b: &crate::interactions::DistanceBin| match b.to_px {
+        Some(to) => format!("{:.0}-{to:.0} px", b.from_px),
+        None => format!(">= {:.0} px", b.from_px),
+    };
+    let header = std::iter::once("tracker".to_string())
+        .chain(first.iter().map(bin_name))
+        .chain(std::iter::once("frames per bin".to_string()))
+        .collect();
+    let percent = |n: u64, of: u64| {
+        if of == 0 {
+            "-".to_string()
+        } else {
+            format!("{:.1}", 100.0 * n as f64 / of as f64)
+        }
+    };
+    let rows = totals
+        .iter()
+        .map(|(tracker, bins)| {
+            std::iter::once(tracker.clone())
+                .chain(bins.iter().map(|b| {
+                    format!(
+                        "{} / {}",
+                        percent(b.false_merges, b.frames),
+                        percent(b.hand_errors, 2 * b.frames)
+                    )
+                }))
+                .chain(std::iter::once(
+                    bins.iter()
+                        .map(|b| b.frames.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ))
+                .collect()
+        })
+        .collect();
+    vec![
+        Block::Heading(
+            3,
+            "False merges and hand errors vs true hand distance".into(),
+        ),
+        Block::Paragraph(
+            "As [G] Figs. 8-9, over every multi-target run: per bin of the distance between \
+             the true hand centres, the percentage of frames with a false merge / of hands \
+             wrong (false positives + misses of the tracking-accuracy rule)."
+                .into(),
+        ),
+        Block::Table(Table {
+            name: "hand_distance_profile".into(),
+            header,
+            rows,
+        }),
+    ]
 }
 
 fn failure_blocks(results: &ResultsFile) -> Vec<Block> {
