@@ -1,8 +1,10 @@
-//! The tracker: detection once, then one update per frame by the variant's method.
+//! The tracker: detection in the first frame, then one update per frame by the variant's
+//! method (and re-detection of a lost hand).
 //!
 //! - `cpmc` ([S] Algorithm 4.2): per target, AR(2) prediction, the depth of each particle read
 //!   from the frame ([R/C]: eq. 5 has no depth term; the mean depth of the skin pixels its box
-//!   counts within `depth_gate_m` of the prediction replaces it), colour weight `exp(-λ1 D^2)`; then, for targets whose previous
+//!   counts within `depth_gate_m` of the prediction replaces it), colour weight
+//!   `exp(-λ1 D^2)`; then, for targets whose previous
 //!   estimates are closer than `interaction_px` to another's ([S] includes face-hand pairs),
 //!   the competition potential against each partner's frozen colour-only estimate and the
 //!   motion-consistency terms; normalise, estimate (weighted mean), resample (systematic).
@@ -25,7 +27,8 @@
 //! lost for the rest of a 20 s video.
 //! [C] While a target is absent its particles search: the position noise of its prediction
 //! is [`SEARCH_NOISE`] times the tracking noise.
-//! Hands that were detected keep their labels for the whole run (no re-detection).
+//! Each target keeps the label of its first detection for the whole run; a re-detected hand is
+//! looked for on its own side of the face.
 
 use crate::detect::{Detection, detect, redetect_hand};
 use crate::frame::{Frame, SkinGate, bhattacharyya, box_at};
