@@ -1,4 +1,4 @@
-//! Initial detection of the face and the two hands (section 4.1 [S], the notes' section 1).
+//! Detection of the face and the two hands (section 4.1 [S], the notes' section 1).
 //!
 //! 1. Skin-ratio back-projection inside the foreground blob (on the frame's grid).
 //! 2. 8-connected skin blobs of at least `min_blob_px` pixels. [C] only blobs within 0.5 m
@@ -7,9 +7,12 @@
 //!    [`MERGE_DEPTH_M`] are one blob: the chin's shadow line parts the neck from the face,
 //!    and a hand's own shading can split it in two.
 //! 3. [C] instead of Viola-Jones (which we do not have): of the three largest blobs the
-//!    top-most is the face; a blob just under it is its neck and left out; its box is cut to at most 1.3 times its width from the top (the
-//!    neck is skin too and joins the face blob). The two others are the hands; the one on the
-//!    image's left is the right hand (the camera faces the user).
+//!    top-most is the face. Its box is cut to at most 1.3 times its width from the top (a
+//!    neck merged into it is skin too), and a blob just under it is the neck and left out.
+//!    The two largest remaining blobs are the hands; the one on the image's left is the right
+//!    hand (the camera faces the user).
+//!
+//! [`redetect_hand`] finds a lost hand again among the same blobs.
 
 use crate::frame::{Frame, PixelBox};
 use track_api::Target;
