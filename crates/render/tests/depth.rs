@@ -98,12 +98,22 @@ fn camera_for(poses: &kinematics::Poses, rng: &mut seeded::Stream) -> Camera {
     crate::common::looking(200, 150, centre + dir * distance, centre)
 }
 
+/// Slack of the on-surface check beyond the tessellation bound, per metre of depth: f32
+/// depth keys and vertices snapped to 1/256 pixel. Measured: 3000 cases x ~180 pixels
+/// (`PROPTEST_CASES=3000 PROPTEST_RNG_SEED=77`) put all but 5 of 549 874 pixels under 14
+/// micrometres per metre and the worst at 105 (kuka_lwr4_sdh2, 1.1 m). The earlier bound of
+/// 20 failed a fresh clone's `cargo test --workspace` (random cases) and a search over random
+/// seeds found the case kept in proptest-regressions/depth.txt (34 micrometres at 1.64 m). 200
+/// keeps a factor of two over the worst seen and still fails a label or transform error of a
+/// millimetre.
+const DEPTH_SLACK_PER_M: f64 = 2e-4;
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
     /// Back-projected depth pixels labelled link i lie on one of link i's visual shapes,
-    /// within the tessellation bound of `surface_tolerance_m` plus 20 micrometres of f32
-    /// rounding per metre of depth.
+    /// within the tessellation bound of `surface_tolerance_m` plus [`DEPTH_SLACK_PER_M`] per
+    /// metre of depth.
     #[test]
     fn labelled_depth_pixels_lie_on_their_link(model_index in 0usize..4, seed in any::<u64>()) {
         let model = &models()[model_index];
@@ -136,7 +146,7 @@ proptest! {
                     })
                     .fold((f64::INFINITY, 0.0), |best, c| if c.0 < best.0 { c } else { best });
                 prop_assert!(
-                    distance <= tolerance + 2e-5 * z,
+                    distance <= tolerance + DEPTH_SLACK_PER_M * z,
                     "{}: pixel ({}, {}) of link {} is {} m off its surface (tolerance {})",
                     model.name(), x, y, link, distance, tolerance
                 );
