@@ -215,12 +215,7 @@ mod tests {
     /// left and right, blue elsewhere.
     fn three_blob_frame(run: impl FnOnce(&Frame<'_>)) {
         let (skin, blue) = ([220, 160, 130], [40, 60, 160]);
-        let mut counts = crate::skin::SkinCounts::default();
-        for _ in 0..50 {
-            counts.add(skin, true);
-            counts.add(blue, false);
-        }
-        let model = crate::skin::SkinModel::from_counts(&counts);
+        let model = crate::skin::two_colour_model(skin, blue);
         let depth = vision::DepthImage::new(120, 90, 1.0);
         let mut colour = vision::Rgb8::new(120, 90, blue);
         let mut paint = |u0: usize, v0: usize| {

@@ -88,18 +88,18 @@ impl<'a> Frame<'a> {
         let (w, h) = (depth.width(), depth.height());
         let (grid_w, grid_h) = (w.div_ceil(stride), h.div_ceil(stride));
         let mut band = Mask::new(grid_w, grid_h, false);
+        let mut in_band = vec![false; grid_w * grid_h];
         for gy in 0..grid_h {
             let row = depth.row(gy * stride);
             let out = band.row_mut(gy);
             for (gx, m) in out.iter_mut().enumerate() {
                 let z = f64::from(row[gx * stride]);
-                *m = !(z.is_finite() && z > 0.0) || (z >= near_m && z <= far_m);
+                let returned = z.is_finite() && z > 0.0;
+                let inside = returned && z >= near_m && z <= far_m;
+                in_band[gy * grid_w + gx] = inside;
+                *m = !returned || inside;
             }
         }
-        let in_band = |gx: usize, gy: usize| {
-            let z = f64::from(*depth.at(gx * stride, gy * stride));
-            z.is_finite() && z >= near_m.max(f64::MIN_POSITIVE) && z <= far_m
-        };
         let components =
             vision::components::label_mask(&band, vision::components::Connectivity::Eight);
         let grid = match components.largest() {
@@ -107,8 +107,8 @@ impl<'a> Frame<'a> {
                 .labels()
                 .as_slice()
                 .iter()
-                .enumerate()
-                .map(|(k, &l)| l == c.label && in_band(k % grid_w, k / grid_w))
+                .zip(&in_band)
+                .map(|(&l, &inside)| l == c.label && inside)
                 .collect(),
             None => vec![false; grid_w * grid_h],
         };
@@ -329,12 +329,7 @@ mod tests {
 
     #[test]
     fn a_skin_gate_counts_skin_pixels_only() {
-        let mut counts = crate::skin::SkinCounts::default();
-        for _ in 0..50 {
-            counts.add([220, 160, 130], true);
-            counts.add([40, 60, 160], false);
-        }
-        let model = SkinModel::from_counts(&counts);
+        let model = crate::skin::two_colour_model([220, 160, 130], [40, 60, 160]);
         let depth = DepthImage::new(4, 2, 1.0);
         let mut colour = Rgb8::new(4, 2, [40, 60, 160]);
         *colour.at_mut(1, 0) = [220, 160, 130];

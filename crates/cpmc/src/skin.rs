@@ -179,6 +179,17 @@ impl SkinModel {
     }
 }
 
+/// A model learned from 50 pixels of one skin and one non-skin colour (for tests).
+#[cfg(test)]
+pub(crate) fn two_colour_model(skin: [u8; 3], non_skin: [u8; 3]) -> SkinModel {
+    let mut counts = SkinCounts::default();
+    for _ in 0..50 {
+        counts.add(skin, true);
+        counts.add(non_skin, false);
+    }
+    SkinModel::from_counts(&counts)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
