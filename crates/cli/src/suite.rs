@@ -52,6 +52,10 @@ pub struct RunArgs {
     /// suite gives the trackers, detector and scoring parameters.
     #[arg(long, conflicts_with_all = ["scenarios", "frames", "seeds", "shard"])]
     dataset: Option<PathBuf>,
+    /// Frames rendered and tracked at a time per sequence (default 8): memory grows with it,
+    /// results do not change.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    window_frames: Option<u32>,
 }
 
 /// `I/N` as a shard.
@@ -189,6 +193,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         resume: args.resume,
         progress: (!args.quiet).then(progress_callback),
         shard: args.shard,
+        window_frames: args.window_frames.map(|n| n as usize),
     };
     let outcome = match &args.dataset {
         Some(dir) => harness::run_dataset(dir, &options)?,

@@ -16,7 +16,7 @@
 //!   scores, the level any tracker must beat. It *is* a `Tracker` and gets the frame-0 state the regular way,
 //!   through `TrackerInit` with the ground-truth-start protocol.
 
-use crate::sequence::RenderedSequence;
+use eval::SequenceTruth;
 use eval::crlb::FisherInformation;
 use kinematics::Poses;
 use seeded::Stream;
@@ -67,20 +67,21 @@ pub fn oracle_card(pixel_sigma_px: f64) -> Result<VariantCard, crate::HarnessErr
     })
 }
 
-/// The oracle's estimates for every frame of `sequence`, with the time spent per frame (ms).
+/// The oracle's estimates for every frame of `truth` (of scenario `scenario`: its noise
+/// streams are named after it), with the time spent per frame (ms).
 pub fn oracle_estimates(
-    sequence: &RenderedSequence,
+    truth: &SequenceTruth,
+    scenario: &str,
     seed: u64,
     pixel_sigma_px: f64,
 ) -> (Vec<Estimate>, Vec<f64>) {
-    let truth = sequence.truth();
     let layout = truth.model.layout();
     let mut poses = Poses::for_model(&truth.model);
     let mut estimates = Vec::with_capacity(truth.frames.len());
     let mut ms = Vec::with_capacity(truth.frames.len());
     for (f, frame) in truth.frames.iter().enumerate() {
         let start = Instant::now();
-        let mut rng = Stream::new(seed, &format!("oracle/{}/frame/{f}", sequence.scenario));
+        let mut rng = Stream::new(seed, &format!("oracle/{scenario}/frame/{f}"));
         let state = match FisherInformation::at_frame(truth, f, &mut poses) {
             Some(fisher) => layout.integrate(&frame.state, &fisher.sample_offset(&mut rng), 1.0),
             None => frame.state.clone(),

@@ -18,10 +18,10 @@ use crate::byo::{LoadedDataset, ScoreDatasetOptions, load_dataset};
 use crate::error::HarnessError;
 use crate::registry::Registry;
 use crate::runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with};
-use crate::sequence::{OverlayFrame, RenderedSequence};
+use crate::sequence::{FrameStream, RenderedSequence, SequenceHeader};
 use crate::suite::Suite;
 use detector::{Detector, DetectorFrame, DetectorTruth, FrameKey, SimulatedDetector};
-use eval::{ScoreConfig, Scorer};
+use eval::{ScoreConfig, Scorer, SequenceTruth};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use track_api::{Observation, View};
@@ -211,7 +211,11 @@ impl SequenceSource for DatasetSource {
         self.inputs.clone()
     }
 
-    fn render(&self, _index: usize, seed: u64) -> Result<RenderedSequence, HarnessError> {
+    fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError> {
+        RenderedSequence::from_stream(self.open(index, seed)?)
+    }
+
+    fn open(&self, _index: usize, seed: u64) -> Result<Box<dyn FrameStream + '_>, HarnessError> {
         let header = &self.loaded.header;
         if seed != header.seed {
             return Err(self.file_error(
@@ -220,47 +224,75 @@ impl SequenceSource for DatasetSource {
             ));
         }
         let truth = &self.loaded.truth;
-        let model = truth.model.clone();
-        let mut observations = Vec::with_capacity(truth.frames.len());
-        for (f, t) in truth.frames.iter().enumerate() {
-            let (views, detector_truth) = self.frame_inputs(f)?;
-            let detections = self.detector.detect(&DetectorFrame {
-                key: FrameKey {
-                    seed,
-                    scenario: &header.scenario,
-                    frame: f,
-                },
-                model: &model,
-                views: &views,
-                truth: Some(&detector_truth),
-            })?;
-            observations.push(Observation {
+        let frames = truth.frames.len();
+        Ok(Box::new(DatasetStream {
+            source: self,
+            header: SequenceHeader {
+                scenario: header.scenario.clone(),
+                seed,
+                model: truth.model.clone(),
+                cameras: truth.cameras.clone(),
+                frame_rate_hz: header.frame_rate_hz,
+                frames,
+                detector_label: Some(self.detector.name()),
+                overlay_frame: (frames > 0).then_some(frames / 2),
+            },
+            next: 0,
+        }))
+    }
+}
+
+/// A dataset's frames read from disk a window at a time (its truth is read up front).
+struct DatasetStream<'s> {
+    source: &'s DatasetSource,
+    header: SequenceHeader,
+    next: usize,
+}
+
+impl DatasetStream<'_> {
+    /// What trackers see of frame `f`: its images and the detector's output.
+    fn observation(&self, f: usize) -> Result<Observation, HarnessError> {
+        let source = self.source;
+        let (views, detector_truth) = source.frame_inputs(f)?;
+        let detections = source.detector.detect(&DetectorFrame {
+            key: FrameKey {
+                seed: self.header.seed,
+                scenario: &self.header.scenario,
                 frame: f,
-                time_s: t.time_s,
-                views,
-                detections: Some(Arc::new(detections)),
-            });
-        }
-        let scorer = Scorer::new(Arc::new(truth.clone()), self.score.clone())?;
-        let middle = observations.len() / 2;
-        let overlay = observations
-            .get(middle)
-            .and_then(|o| o.views.first())
-            .and_then(|v| v.colour.clone())
-            .map(|colour| OverlayFrame {
-                frame: middle,
-                colour,
-            });
-        Ok(RenderedSequence {
-            scenario: header.scenario.clone(),
-            seed,
-            model,
-            cameras: truth.cameras.clone(),
-            frame_rate_hz: header.frame_rate_hz,
-            observations,
-            scorer: Arc::new(scorer),
-            detector_label: Some(self.detector.name()),
-            overlay,
+            },
+            model: &self.header.model,
+            views: &views,
+            truth: Some(&detector_truth),
+        })?;
+        Ok(Observation {
+            frame: f,
+            time_s: source.loaded.truth.frames[f].time_s,
+            views,
+            detections: Some(Arc::new(detections)),
         })
+    }
+}
+
+impl FrameStream for DatasetStream<'_> {
+    fn header(&self) -> &SequenceHeader {
+        &self.header
+    }
+
+    fn truth(&self) -> &SequenceTruth {
+        &self.source.loaded.truth
+    }
+
+    fn next_frames(&mut self, max: usize) -> Result<Vec<Observation>, HarnessError> {
+        let end = (self.next + max).min(self.header.frames);
+        let window = (self.next..end)
+            .map(|f| self.observation(f))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.next = end;
+        Ok(window)
+    }
+
+    fn finish(self: Box<Self>) -> Result<Arc<Scorer>, HarnessError> {
+        let truth = Arc::new(self.source.loaded.truth.clone());
+        Ok(Arc::new(Scorer::new(truth, self.source.score.clone())?))
     }
 }

@@ -8,15 +8,18 @@
 //!
 //! - [`suite`]: suite files (scenarios, trackers, frames, seeds, detector and scoring
 //!   parameters).
-//! - [`runner`]: [`run_suite_with`] plans the runs, renders each (scenario, seed) once and
-//!   shares it, runs trackers in parallel on a local thread pool, records failures, writes
-//!   results run by run (`--resume` completes an interrupted suite) and the report.
+//! - [`runner`]: [`run_suite_with`] plans the runs, renders each (scenario, seed) once, a
+//!   window of frames at a time shared by its runs, runs trackers in parallel on a local
+//!   thread pool, records failures, writes results run by run (`--resume` completes an
+//!   interrupted suite) and the report. [`tracked`]: one tracker run, frame by frame, with
+//!   its timings and estimate checks.
 //! - [`registry`]: the reference baselines and the trackers crate's published variants.
 //! - [`mouse`]: DigitEyes' 3D-mouse coupling analysis (estimated against true mouse states).
 //! - [`baselines`]: `oracle` (ground truth plus calibrated noise; not a `Tracker`) and `frozen`.
 //! - the simulated keypoint detector (not a CNN) comes from the `detector` crate; the harness
 //!   builds its ground-truth input and hands its output to trackers inside observations.
-//! - [`sequence`]: a rendered sequence, observations kept apart from the truth.
+//! - [`sequence`]: a rendered sequence, whole or as a [`FrameStream`], observations kept
+//!   apart from the truth.
 //! - [`scenes`]: the scene crate as a sequence source, and [`run_suite`] (`artrack run`).
 //! - [`overlay`]: overlay images for the report.
 //! - [`machine`]: the `machine` record of results.json and the calibration workload the
@@ -53,6 +56,7 @@ pub mod sequence;
 pub mod skin;
 pub mod suite;
 pub mod track;
+pub mod tracked;
 
 pub use bop_score::{BopScore, ObjectErrors, score_bop_csv};
 pub use byo::{
@@ -67,6 +71,6 @@ pub use runner::{
     run_suite_with,
 };
 pub use scenes::{SceneSource, run_suite};
-pub use sequence::{OverlayFrame, RenderedSequence};
+pub use sequence::{FrameStream, OverlayFrame, RenderedSequence, SequenceHeader};
 pub use suite::Suite;
 pub use track::{TrackedSequence, track_rendered, track_scenario};

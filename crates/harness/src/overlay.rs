@@ -4,7 +4,8 @@
 //! its own colour (reference baselines in greys). The caption says which colour is which.
 
 use crate::error::HarnessError;
-use crate::sequence::RenderedSequence;
+use crate::sequence::{OverlayFrame, SequenceHeader};
+use eval::SequenceTruth;
 use kinematics::{Camera, Model};
 use render::overlay::{Marker, Overlay};
 use render::{BodyMeshes, Tessellation};
@@ -36,15 +37,14 @@ pub struct OverlayBase {
 }
 
 impl OverlayBase {
-    /// The overlay frame of `sequence`, if it has one and a camera.
-    pub fn of(sequence: &RenderedSequence) -> Option<Self> {
-        let o = sequence.overlay.as_ref()?;
+    /// The overlay frame `o` of a sequence, if the sequence has a camera.
+    pub fn of(o: &OverlayFrame, header: &SequenceHeader, truth: &SequenceTruth) -> Option<Self> {
         Some(Self {
             frame: o.frame,
             colour: o.colour.clone(),
-            camera: sequence.cameras.first()?.clone(),
-            model: sequence.model.clone(),
-            truth_state: sequence.truth().frames.get(o.frame)?.state.clone(),
+            camera: header.cameras.first()?.clone(),
+            model: header.model.clone(),
+            truth_state: truth.frames.get(o.frame)?.state.clone(),
         })
     }
 }

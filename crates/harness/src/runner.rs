@@ -2,9 +2,11 @@
 //! in parallel, records each run as soon as it finishes, and writes the report.
 //!
 //! Scheduling: runs are grouped by (scenario, seed); the groups and, inside each, the runs
-//! are processed in parallel on a local rayon pool of `--threads` workers. A group renders its
-//! sequence once, shares it (`Arc`) among its runs and drops it when they are done, so only a
-//! few sequences are in memory at a time. Nothing is locked while rendering or tracking
+//! are processed in parallel on a local rayon pool of `--threads` workers. A group reads its
+//! sequence as a [`FrameStream`], one window of [`WINDOW_FRAMES`] frames at a time: every run
+//! of the group tracks the window (in parallel) before the next is rendered, and the window is
+//! then dropped, so memory holds a few windows, not whole sequences, whatever their length.
+//! The oracle, which needs no images, is made from the complete truth after the last window. Nothing is locked while rendering or tracking
 //! (rayon workers that wait may pick up other groups, and a lock held across that would
 //! deadlock); the results store is locked only to record a finished run.
 //!
@@ -20,24 +22,28 @@
 use crate::baselines::oracle_estimates;
 use crate::error::HarnessError;
 use crate::fingerprint::suite_fingerprint;
-use crate::machine::{
-    Calibrator, SAMPLES_BEFORE_RUNS, describe_machine, robots_dir, thread_cpu_ms,
-};
+use crate::machine::{Calibrator, SAMPLES_BEFORE_RUNS, describe_machine, robots_dir};
 use crate::overlay::{OverlayBase, OverlayEstimate, draw_overlays};
 use crate::registry::{Entry, EntryKind, Registry};
-use crate::sequence::RenderedSequence;
+use crate::sequence::{FrameStream, OverlayFrame, RenderedSequence, SequenceHeader};
 use crate::suite::Suite;
+use crate::tracked::{Failure, Timings, TrackerRun, panic_message};
 use eval::results::RunStatus;
 use eval::{Fingerprint, Machine, Shard};
 use eval::{ReportInput, ResultsFile, ResultsStore, RunKey, RunRecord, build_report, write_report};
-use kinematics::Poses;
+use eval::{Scorer, SequenceTruth};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
-use track_api::{Estimate, Variant};
+use track_api::Estimate;
+
+/// Frames rendered at a time per (scenario, seed) when [`RunOptions::window_frames`] does not
+/// say: a window of the largest scenes (two 640 x 480 views, depth, colour and grey) is about
+/// 50 MB, and a window long enough keeps both cores busy rendering.
+pub const WINDOW_FRAMES: usize = 8;
 
 /// What `artrack run` asks for (command-line options over the suite file's values).
 #[derive(Clone, Debug, PartialEq)]
@@ -63,6 +69,9 @@ pub struct RunOptions {
     pub progress: Option<Progress>,
     /// Run only this slice of the planned (scenario, seed) groups (`--shard I/N`).
     pub shard: Option<Shard>,
+    /// Frames rendered and tracked at a time per (scenario, seed) (default
+    /// [`WINDOW_FRAMES`]). Memory, not results: every window size gives the same results.
+    pub window_frames: Option<usize>,
 }
 
 /// How far a suite has come, as [`Progress`] callbacks are told.
@@ -162,6 +171,7 @@ impl RunOptions {
             resume: false,
             progress: None,
             shard: None,
+            window_frames: None,
         }
     }
 }
@@ -188,8 +198,15 @@ pub trait SequenceSource: Sync {
     /// The scenarios, in suite order.
     fn scenarios(&self) -> &[ScenarioInfo];
 
-    /// Renders scenario `index` at `seed`.
+    /// Renders scenario `index` at `seed`, every frame in memory.
     fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError>;
+
+    /// Scenario `index` at `seed` as a stream of frames, what the suite runner reads. By
+    /// default [`SequenceSource::render`] read from memory; sources that can render (or read)
+    /// a frame at a time override it so that memory stays flat in the sequence length.
+    fn open(&self, index: usize, seed: u64) -> Result<Box<dyn FrameStream + '_>, HarnessError> {
+        Ok(self.render(index, seed)?.into_stream())
+    }
 
     /// What decides each scenario's sequences, by scenario name, for the suite fingerprint
     /// (the scene source: each scenario file's bytes). By default the scenario's description
@@ -297,6 +314,7 @@ pub fn run_suite_with(
         overlays_wanted: suite.overlays,
         out: options.out.clone(),
         interaction_px: suite.scoring.interaction_px,
+        window_frames: options.window_frames.unwrap_or(WINDOW_FRAMES).max(1),
     };
     pool.install(|| {
         jobs.par_iter()
@@ -591,6 +609,8 @@ struct Shared {
     out: std::path::PathBuf,
     /// The interaction threshold of interactions.csv (px).
     interaction_px: f64,
+    /// Frames rendered and tracked at a time per sequence.
+    window_frames: usize,
 }
 
 impl Shared {
@@ -605,19 +625,23 @@ impl Shared {
     }
 
     /// Keeps the overlay frame of a sequence.
-    fn add_overlay_base(&self, sequence: &RenderedSequence) {
-        if let (Ok(mut o), Some(base)) = (self.overlays.lock(), OverlayBase::of(sequence)) {
-            o.bases.insert(sequence.scenario.clone(), base);
+    fn add_overlay_base(&self, sequence: &Finished) {
+        let base = sequence
+            .overlay
+            .as_ref()
+            .and_then(|o| OverlayBase::of(o, &sequence.header, sequence.truth()));
+        if let (Ok(mut o), Some(base)) = (self.overlays.lock(), base) {
+            o.bases.insert(sequence.header.scenario.clone(), base);
         }
     }
 
     /// Keeps a run's estimate at the overlay frame.
-    fn add_overlay_estimate(&self, sequence: &RenderedSequence, entry: &Entry, output: &RunOutput) {
+    fn add_overlay_estimate(&self, sequence: &Finished, entry: &Entry, output: &RunOutput) {
         let (Some(state), Ok(mut o)) = (output.overlay_state.clone(), self.overlays.lock()) else {
             return;
         };
         o.estimates.push(OverlayEstimate {
-            scenario: sequence.scenario.clone(),
+            scenario: sequence.header.scenario.clone(),
             tracker: eval::report::display_name(&output.record),
             reference: entry.card.reference,
             state,
@@ -625,7 +649,7 @@ impl Shared {
     }
 
     /// gt.txt and interactions.csv of a multi-target sequence ([`crate::mot`]).
-    fn write_mot_truth(&self, sequence: &RenderedSequence) {
+    fn write_mot_truth(&self, sequence: &Finished) {
         let truth: Vec<_> = sequence
             .truth()
             .frames
@@ -635,7 +659,8 @@ impl Shared {
         if truth.iter().all(Vec::is_empty) {
             return;
         }
-        let dir = crate::mot::sequence_dir(&self.out, &sequence.scenario, sequence.seed);
+        let h = &sequence.header;
+        let dir = crate::mot::sequence_dir(&self.out, &h.scenario, h.seed);
         let written = crate::mot::write_atomic(&dir.join("gt.txt"), &crate::mot::gt_text(&truth))
             .and_then(|()| {
                 let text = crate::mot::interactions_text(&truth, self.interaction_px);
@@ -647,11 +672,12 @@ impl Shared {
     }
 
     /// One tracker's MOTChallenge file, for runs that report targets.
-    fn write_mot_run(&self, sequence: &RenderedSequence, tracker: &str, estimates: &[Estimate]) {
+    fn write_mot_run(&self, sequence: &Finished, tracker: &str, estimates: &[Estimate]) {
         if estimates.iter().all(|e| e.targets.is_empty()) {
             return;
         }
-        let dir = crate::mot::sequence_dir(&self.out, &sequence.scenario, sequence.seed);
+        let h = &sequence.header;
+        let dir = crate::mot::sequence_dir(&self.out, &h.scenario, h.seed);
         let path = dir.join(format!("{tracker}.txt"));
         if let Err(e) = crate::mot::write_atomic(&path, &crate::mot::tracker_text(estimates)) {
             self.fail(e);
@@ -670,12 +696,47 @@ impl Shared {
     }
 }
 
-/// Renders one (scenario, seed) and runs its trackers.
+/// A (scenario, seed) whose frames have all been tracked: what scoring still needs.
+struct Finished {
+    header: SequenceHeader,
+    scorer: Arc<Scorer>,
+    overlay: Option<OverlayFrame>,
+}
+
+impl Finished {
+    fn truth(&self) -> &SequenceTruth {
+        self.scorer.truth()
+    }
+}
+
+/// Renders one (scenario, seed) a window at a time, advances its tracker runs over each
+/// window (in parallel) before rendering the next, then scores and records every run.
 fn run_job(job: &SequenceJob, source: &dyn SequenceSource, shared: &Shared) {
     if shared.failed_already() {
         return;
     }
-    let sequence = match source.render(job.scenario, job.seed) {
+    let mut tracked: Vec<Option<TrackerRun>> = Vec::new();
+    let streamed = source.open(job.scenario, job.seed).and_then(|stream| {
+        if let Some(c) = &shared.calibrator {
+            // one sample per group, on a worker, under the load the runs see
+            c.sample();
+        }
+        tracked = job
+            .runs
+            .iter()
+            .map(|run| match &run.entry.kind {
+                EntryKind::Tracker(variant) => Some(TrackerRun::new(
+                    variant,
+                    run.key.seed,
+                    stream.header(),
+                    shared.divergence_m,
+                )),
+                EntryKind::Oracle { .. } => None,
+            })
+            .collect();
+        stream_frames(stream, &mut tracked, shared)
+    });
+    let sequence = match streamed {
         Ok(s) => s,
         Err(e) => {
             // a scene that cannot be rendered fails its runs, not the suite
@@ -687,25 +748,59 @@ fn run_job(job: &SequenceJob, source: &dyn SequenceSource, shared: &Shared) {
             return;
         }
     };
-    if let Some(c) = &shared.calibrator {
-        // one sample per group, on a worker, under the load the runs see
-        c.sample();
-    }
     shared.write_mot_truth(&sequence);
     let overlay = shared.overlays_wanted && job.first_seed;
     if overlay {
         shared.add_overlay_base(&sequence);
     }
-    job.runs.par_iter().with_max_len(1).for_each(|run| {
-        if shared.failed_already() {
-            return;
+    let runs: Vec<_> = job.runs.iter().zip(tracked).collect();
+    runs.into_par_iter()
+        .with_max_len(1)
+        .for_each(|(run, tracker_run)| {
+            if shared.failed_already() {
+                return;
+            }
+            let output = run_one(&sequence, run, tracker_run, shared);
+            if overlay {
+                shared.add_overlay_estimate(&sequence, run.entry, &output);
+            }
+            shared.record(output.record, output.frames);
+        });
+}
+
+/// Reads `stream` window by window, advancing every tracker run over each window before the
+/// next is rendered (so only one window of images is held), and keeps the overlay frame.
+fn stream_frames(
+    mut stream: Box<dyn FrameStream + '_>,
+    runs: &mut [Option<TrackerRun>],
+    shared: &Shared,
+) -> Result<Finished, HarnessError> {
+    let header = stream.header().clone();
+    let mut overlay = None;
+    let mut done = 0;
+    loop {
+        let window = stream.next_frames(shared.window_frames)?;
+        if window.is_empty() {
+            break;
         }
-        let output = run_one(&sequence, run, shared);
-        if overlay {
-            shared.add_overlay_estimate(&sequence, run.entry, &output);
+        if let Some(f) = header
+            .overlay_frame
+            .filter(|f| (done..done + window.len()).contains(f))
+        {
+            overlay = OverlayFrame::of(f, &window[f - done]);
         }
-        shared.record(output.record, output.frames);
-    });
+        let truth = stream.truth();
+        runs.par_iter_mut()
+            .with_max_len(1)
+            .flatten()
+            .for_each(|run| run.advance(&header, truth, &window, &shared.progress));
+        done += window.len();
+    }
+    Ok(Finished {
+        header,
+        scorer: stream.finish()?,
+        overlay,
+    })
 }
 
 /// A finished run.
@@ -715,29 +810,34 @@ struct RunOutput {
     overlay_state: Option<Vec<f64>>,
 }
 
-/// Why a run stopped early.
-pub(crate) struct Failure {
-    pub(crate) frames_done: usize,
-    pub(crate) reason: String,
-}
-
-fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> RunOutput {
+/// Scores one run of a finished sequence: the tracker's (already advanced over every frame)
+/// or the oracle's (made now from the complete truth).
+fn run_one(
+    sequence: &Finished,
+    run: &PlannedRun,
+    tracker_run: Option<TrackerRun>,
+    shared: &Shared,
+) -> RunOutput {
     let entry = run.entry;
     let seed = run.key.seed;
-    let n = sequence.frames() as u64;
-    let tracked = match &entry.kind {
-        EntryKind::Oracle { pixel_sigma_px } => {
-            let (estimates, wall_ms) = oracle_estimates(sequence, seed, *pixel_sigma_px);
+    let n = sequence.header.frames as u64;
+    let detector = sequence.header.detector_label.as_deref();
+    let tracked = match (&entry.kind, tracker_run) {
+        (EntryKind::Oracle { pixel_sigma_px }, _) => {
+            let (estimates, wall_ms) = oracle_estimates(
+                sequence.truth(),
+                &sequence.header.scenario,
+                seed,
+                *pixel_sigma_px,
+            );
             shared.progress.frames(n);
             Ok((estimates, Timings::wall_only(wall_ms)))
         }
-        EntryKind::Tracker(variant) => track_sequence(
-            sequence,
-            variant,
-            seed,
-            shared.divergence_m,
-            &shared.progress,
-        ),
+        (EntryKind::Tracker(_), Some(tracker_run)) => tracker_run.finish(),
+        (EntryKind::Tracker(_), None) => Err(Failure {
+            frames_done: 0,
+            reason: "was never started (a harness defect: no run was planned for it)".to_string(),
+        }),
     };
     let floor_model = Some(sequence.truth().noise.describe());
     let (estimates, times) = match tracked {
@@ -747,20 +847,14 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
                 .progress
                 .frames(n.saturating_sub(f.frames_done as u64));
             return RunOutput {
-                record: failed_record(
-                    &run.key,
-                    entry,
-                    sequence.detector_label.as_deref(),
-                    f.frames_done,
-                    f.reason,
-                ),
+                record: failed_record(&run.key, entry, detector, f.frames_done, f.reason),
                 frames: Vec::new(),
                 overlay_state: None,
             };
         }
     };
     shared.write_mot_run(sequence, &run.key.tracker, &estimates);
-    let protocol = entry.protocol(sequence.detector_label.as_deref(), floor_model);
+    let protocol = entry.protocol(detector, floor_model);
     // A scorer panic fails this run only, like a tracker's.
     let scored = match catch_unwind(AssertUnwindSafe(|| {
         sequence.scorer.score(&estimates, Some(times.frame_times()))
@@ -795,13 +889,7 @@ fn run_one(sequence: &RenderedSequence, run: &PlannedRun, shared: &Shared) -> Ru
             frames: score.frames,
         },
         Err(reason) => RunOutput {
-            record: failed_record(
-                &run.key,
-                entry,
-                sequence.detector_label.as_deref(),
-                estimates.len(),
-                reason,
-            ),
+            record: failed_record(&run.key, entry, detector, estimates.len(), reason),
             frames: Vec::new(),
             overlay_state: None,
         },
@@ -827,15 +915,6 @@ fn failed_record(
     }
 }
 
-/// The text of a caught panic.
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "(no message)".to_string())
-}
-
 /// A run's metrics with the normalised CPU times of the calibration so far (rewritten with
 /// the final calibration when the suite ends).
 fn normalised(mut metrics: eval::Metrics, calibration_ms: Option<f64>) -> eval::Metrics {
@@ -843,173 +922,6 @@ fn normalised(mut metrics: eval::Metrics, calibration_ms: Option<f64>) -> eval::
         eval::runtime::normalise(&mut metrics, c);
     }
     metrics
-}
-
-/// Per-frame times of a run's `track` calls (ms).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Timings {
-    pub(crate) wall_ms: Vec<f64>,
-    /// CPU time of the calling thread (absent for the oracle, which is no tracker).
-    pub(crate) cpu_ms: Option<Vec<f64>>,
-}
-
-impl Timings {
-    fn wall_only(wall_ms: Vec<f64>) -> Self {
-        Self {
-            wall_ms,
-            cpu_ms: None,
-        }
-    }
-
-    fn frame_times(&self) -> eval::FrameTimes<'_> {
-        eval::FrameTimes {
-            wall_ms: &self.wall_ms,
-            cpu_ms: self.cpu_ms.as_deref(),
-        }
-    }
-}
-
-/// Runs a fresh tracker of `variant` over every frame, timing each `track` call in wall-clock
-/// and thread CPU time. Each frame is restricted to the inputs the variant declares.
-pub(crate) fn track_sequence(
-    sequence: &RenderedSequence,
-    variant: &Variant,
-    seed: u64,
-    divergence_m: f64,
-    progress: &ProgressCounter,
-) -> Result<(Vec<Estimate>, Timings), Failure> {
-    let fail = |frames_done: usize, reason: String| Failure {
-        frames_done,
-        reason,
-    };
-    let mut tracker = catch_unwind(AssertUnwindSafe(|| variant.build())).map_err(|p| {
-        fail(
-            0,
-            format!("panicked while being created: {}", panic_message(&*p)),
-        )
-    })?;
-    let card = variant.card();
-    let init = sequence.tracker_init(card, seed);
-    match catch_unwind(AssertUnwindSafe(|| tracker.init(&init))) {
-        Err(p) => return Err(fail(0, format!("panicked in init: {}", panic_message(&*p)))),
-        Ok(Err(e)) => return Err(fail(0, format!("init failed: {e}"))),
-        Ok(Ok(())) => {}
-    }
-    let mut check = EstimateCheck::new(sequence, divergence_m);
-    let mut estimates = Vec::with_capacity(sequence.frames());
-    let mut times = Timings {
-        wall_ms: Vec::with_capacity(sequence.frames()),
-        cpu_ms: Some(Vec::with_capacity(sequence.frames())),
-    };
-    for (f, observation) in sequence.observations.iter().enumerate() {
-        let observation = observation.restricted_to(card.inputs);
-        let start = Instant::now();
-        let cpu_start = thread_cpu_ms();
-        let result = catch_unwind(AssertUnwindSafe(|| tracker.track(&observation)));
-        let cpu = thread_cpu_ms() - cpu_start;
-        times.wall_ms.push(start.elapsed().as_secs_f64() * 1000.0);
-        times.cpu_ms.get_or_insert_with(Vec::new).push(cpu);
-        let estimate = match result {
-            Err(p) => {
-                return Err(fail(
-                    f,
-                    format!("panicked at frame {f}: {}", panic_message(&*p)),
-                ));
-            }
-            Ok(Err(e)) => return Err(fail(f, format!("returned an error at frame {f}: {e}"))),
-            Ok(Ok(e)) => e,
-        };
-        check
-            .check(f, &estimate)
-            .map_err(|reason| fail(f, reason))?;
-        estimates.push(estimate);
-        progress.frames(1);
-    }
-    Ok((estimates, times))
-}
-
-/// Validity and divergence checks of estimates (reads the truth; never seen by trackers).
-struct EstimateCheck<'s> {
-    sequence: &'s RenderedSequence,
-    poses: Poses,
-    divergence_m: f64,
-}
-
-impl<'s> EstimateCheck<'s> {
-    fn new(sequence: &'s RenderedSequence, divergence_m: f64) -> Self {
-        Self {
-            poses: Poses::for_model(&sequence.model),
-            sequence,
-            divergence_m,
-        }
-    }
-
-    /// How far the estimate (its poses in `self.poses`) is from the truth at `frame`: the palm
-    /// position where the body has one, else the mean keypoint position, else the mean link
-    /// origin; with what was measured, for the failure reason.
-    fn distance_from_truth(&self, frame: usize) -> (String, f64) {
-        let truth = self.sequence.truth();
-        let model = &self.sequence.model;
-        let true_poses = &truth.frames[frame].world_from_link;
-        if let Some(palm) = truth.palm_link {
-            let estimated = self.poses.world_from_link(palm).translation.vector;
-            let off = (estimated - true_poses[palm.0].translation.vector).norm();
-            return (format!("link {}", model.link(palm).name), off);
-        }
-        let mean = |offsets: &mut dyn Iterator<Item = f64>| {
-            let (sum, n) = offsets.fold((0.0, 0usize), |(s, n), d| (s + d, n + 1));
-            sum / n.max(1) as f64
-        };
-        if !model.keypoints().is_empty() {
-            let off = mean(&mut model.keypoints().iter().map(|k| {
-                let estimated = self.poses.point_in_world(k.link, &k.point_in_link);
-                (estimated - true_poses[k.link.0] * k.point_in_link).norm()
-            }));
-            return ("the mean keypoint".to_string(), off);
-        }
-        let off = mean(&mut true_poses.iter().enumerate().map(|(l, t)| {
-            let estimated = self.poses.all()[l].translation.vector;
-            (estimated - t.translation.vector).norm()
-        }));
-        ("the mean link origin".to_string(), off)
-    }
-
-    /// `Err(reason)` for a non-finite, malformed or diverged estimate.
-    fn check(&mut self, frame: usize, estimate: &Estimate) -> Result<(), String> {
-        let layout = self.sequence.model.layout();
-        if let Some(state) = &estimate.state {
-            if state.len() != layout.len() {
-                return Err(format!(
-                    "returned a state of {} values at frame {frame}; the model has {}",
-                    state.len(),
-                    layout.len()
-                ));
-            }
-            if let Some(i) = state.iter().position(|v| !v.is_finite()) {
-                return Err(format!(
-                    "returned NaN or infinity at frame {frame} (state parameter {})",
-                    layout.params()[i].name
-                ));
-            }
-            self.sequence
-                .model
-                .forward_into(state, &mut self.poses)
-                .map_err(|e| format!("returned an invalid state at frame {frame}: {e}"))?;
-            let (what, off) = self.distance_from_truth(frame);
-            if off > self.divergence_m {
-                return Err(format!(
-                    "diverged at frame {frame}: {what} is {off:.1} m from the truth (limit {} m)",
-                    self.divergence_m
-                ));
-            }
-        }
-        if let Some(violation) = estimate.first_violation() {
-            return Err(format!(
-                "returned an invalid estimate at frame {frame}: {violation}"
-            ));
-        }
-        Ok(())
-    }
 }
 
 /// Overlay material gathered while the runs go.

@@ -1,5 +1,7 @@
 //! The scene crate as a [`SequenceSource`]: scenario files loaded once, each (scenario, seed)
-//! rendered by `scene::render_sequence`, and the two halves of the result kept apart.
+//! rendered a window of frames at a time by `scene::SequenceRenderer` (a [`FrameStream`]; the
+//! runner drops each window once its runs have tracked it), and the two halves of the result
+//! kept apart.
 //!
 //! - What trackers see: per frame, one `track_api::View` per camera (the observed, noisy depth
 //!   and colour, and the colour as grey levels) plus the simulated detector's output, computed
@@ -14,7 +16,7 @@
 use crate::error::HarnessError;
 use crate::registry::Registry;
 use crate::runner::{RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome, run_suite_with};
-use crate::sequence::{OverlayFrame, RenderedSequence};
+use crate::sequence::{FrameStream, RenderedSequence, SequenceHeader};
 use crate::suite::{BodySection, Suite};
 use detector::{Detector, DetectorFrame, DetectorTruth, FrameKey, SimulatedDetector};
 use eval::truth::{DepthNoise, KeypointPx, ObservationNoise, SequenceTruth, TruthFrame};
@@ -183,108 +185,175 @@ impl SequenceSource for SceneSource {
     }
 
     fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError> {
-        let scenario = self.scenarios[index].with_seed(seed);
-        let rendered = scene::render_sequence(&scenario, &scene::RenderSettings::default())?;
+        RenderedSequence::from_stream(self.open(index, seed)?)
+    }
+
+    fn open(&self, index: usize, seed: u64) -> Result<Box<dyn FrameStream + '_>, HarnessError> {
+        Ok(Box::new(SceneStream::new(self, index, seed)?))
+    }
+}
+
+/// One (scenario, seed) of a [`SceneSource`], rendered a window of frames at a time.
+struct SceneStream<'s> {
+    source: &'s SceneSource,
+    header: SequenceHeader,
+    renderer: scene::SequenceRenderer,
+    /// The truth of the frames rendered so far.
+    truth: SequenceTruth,
+    /// Labels of the scenario's distractors and of all its objects (the detector's truth).
+    distractor: Vec<u16>,
+    occluders: Vec<u16>,
+    next: usize,
+}
+
+impl<'s> SceneStream<'s> {
+    fn new(source: &'s SceneSource, index: usize, seed: u64) -> Result<Self, HarnessError> {
+        let scenario = source.scenarios[index].with_seed(seed);
         let model = scenario.model().clone();
         let cameras: Vec<_> = scenario
             .cameras()
             .iter()
             .map(|c| c.camera.clone())
             .collect();
-        let distractor = distractor_labels(&scenario);
-        let occluders = object_labels(&scenario);
-        let mut observations = Vec::with_capacity(rendered.frames.len());
-        let mut frames = Vec::with_capacity(rendered.frames.len());
-        for (truth, images) in rendered.truth.frames.iter().zip(&rendered.frames) {
-            let views: Vec<View> = cameras
-                .iter()
-                .zip(&images.views)
-                .map(|(camera, v)| View::new(camera.clone(), v.depth.clone(), v.colour.clone()))
-                .collect();
-            let detector_truth = DetectorTruth {
-                state: truth.state.clone(),
-                keypoints_world: truth.keypoints_world.clone(),
-                cameras: truth
-                    .cameras
-                    .iter()
-                    .zip(&images.views)
-                    .map(|(camera_truth, v)| detector::CameraTruth {
-                        keypoints: camera_truth
-                            .keypoints
-                            .iter()
-                            .map(|k| {
-                                let view = render::KeypointView {
-                                    pixel: k.pixel,
-                                    depth_m: k.depth_m,
-                                    in_image: k.in_image,
-                                    visible: k.visible,
-                                };
-                                detector::KeypointTruth::from_labels(
-                                    view,
-                                    &v.labels,
-                                    |l| occluders.contains(&l),
-                                    detector::OcclusionProbe::default().radius_px,
-                                )
-                            })
-                            .collect(),
-                        distractor_pixels: detector::truth::distractor_pixels(&v.labels, |l| {
-                            distractor.contains(&l)
-                        }),
-                    })
-                    .collect(),
-            };
-            let detections = self.detector.detect(&DetectorFrame {
-                key: FrameKey {
-                    seed,
-                    scenario: scenario.name(),
-                    frame: truth.frame,
-                },
-                model: &model,
-                views: &views,
-                truth: Some(&detector_truth),
-            })?;
-            observations.push(Observation {
-                frame: truth.frame,
-                time_s: truth.time_s,
-                views,
-                detections: Some(Arc::new(detections)),
-            });
-            let mut frame = truth_frame(truth);
-            frame.targets = target_truth(&scenario, truth, images);
-            frames.push(frame);
-        }
-        let body = &self.bodies[index];
+        let body = &source.bodies[index];
         let link = |name: &Option<String>| name.as_deref().and_then(|n| model.link_id(n).ok());
+        let frames = scenario.frames();
         let truth = SequenceTruth {
             palm_link: link(&body.palm_link),
             forearm_link: link(&body.forearm_link),
             model: model.clone(),
             cameras: cameras.clone(),
             frame_rate_hz: scenario.frame_rate_hz(),
-            frames,
-            noise: observation_noise(&scenario, self.detector.params().keypoints.pixel_sigma_px),
+            frames: Vec::with_capacity(frames),
+            noise: observation_noise(&scenario, source.detector.params().keypoints.pixel_sigma_px),
         };
-        let scorer = Scorer::new(Arc::new(truth), self.score.clone())?;
-        let middle = observations.len() / 2;
-        let overlay = observations
-            .get(middle)
-            .and_then(|o| o.views.first())
-            .and_then(|v| v.colour.clone())
-            .map(|colour| OverlayFrame {
-                frame: middle,
-                colour,
-            });
-        Ok(RenderedSequence {
+        let header = SequenceHeader {
             scenario: scenario.name().to_string(),
             seed,
             model,
             cameras,
             frame_rate_hz: scenario.frame_rate_hz(),
-            observations,
-            scorer: Arc::new(scorer),
-            detector_label: Some(self.detector.name()),
-            overlay,
+            frames,
+            detector_label: Some(source.detector.name()),
+            overlay_frame: (frames > 0).then_some(frames / 2),
+        };
+        Ok(Self {
+            source,
+            header,
+            distractor: distractor_labels(&scenario),
+            occluders: object_labels(&scenario),
+            renderer: scene::SequenceRenderer::new(scenario, &scene::RenderSettings::default())?,
+            truth,
+            next: 0,
         })
+    }
+
+    /// What trackers see of one rendered frame (views and the detector's output), and the
+    /// scorer's truth of it.
+    fn frame(
+        &self,
+        images: &scene::RenderedFrame,
+        truth: &scene::truth::FrameTruth,
+    ) -> Result<(Observation, TruthFrame), HarnessError> {
+        let scenario = self.renderer.scenario();
+        let views: Vec<View> = self
+            .header
+            .cameras
+            .iter()
+            .zip(&images.views)
+            .map(|(camera, v)| View::new(camera.clone(), v.depth.clone(), v.colour.clone()))
+            .collect();
+        let detector_truth = self.detector_truth(images, truth);
+        let detections = self.source.detector.detect(&DetectorFrame {
+            key: FrameKey {
+                seed: self.header.seed,
+                scenario: scenario.name(),
+                frame: truth.frame,
+            },
+            model: &self.header.model,
+            views: &views,
+            truth: Some(&detector_truth),
+        })?;
+        let observation = Observation {
+            frame: truth.frame,
+            time_s: truth.time_s,
+            views,
+            detections: Some(Arc::new(detections)),
+        };
+        let mut frame = truth_frame(truth);
+        frame.targets = target_truth(scenario, truth, images);
+        Ok((observation, frame))
+    }
+
+    /// The simulated detector's view of the truth of one frame (keypoint occlusion by
+    /// objects, distractor pixels), read from the segmentation images.
+    fn detector_truth(
+        &self,
+        images: &scene::RenderedFrame,
+        truth: &scene::truth::FrameTruth,
+    ) -> DetectorTruth {
+        DetectorTruth {
+            state: truth.state.clone(),
+            keypoints_world: truth.keypoints_world.clone(),
+            cameras: truth
+                .cameras
+                .iter()
+                .zip(&images.views)
+                .map(|(camera_truth, v)| detector::CameraTruth {
+                    keypoints: camera_truth
+                        .keypoints
+                        .iter()
+                        .map(|k| {
+                            let view = render::KeypointView {
+                                pixel: k.pixel,
+                                depth_m: k.depth_m,
+                                in_image: k.in_image,
+                                visible: k.visible,
+                            };
+                            detector::KeypointTruth::from_labels(
+                                view,
+                                &v.labels,
+                                |l| self.occluders.contains(&l),
+                                detector::OcclusionProbe::default().radius_px,
+                            )
+                        })
+                        .collect(),
+                    distractor_pixels: detector::truth::distractor_pixels(&v.labels, |l| {
+                        self.distractor.contains(&l)
+                    }),
+                })
+                .collect(),
+        }
+    }
+}
+
+impl FrameStream for SceneStream<'_> {
+    fn header(&self) -> &SequenceHeader {
+        &self.header
+    }
+
+    fn truth(&self) -> &SequenceTruth {
+        &self.truth
+    }
+
+    fn next_frames(&mut self, max: usize) -> Result<Vec<Observation>, HarnessError> {
+        let end = (self.next + max).min(self.header.frames);
+        let rendered = self.renderer.render(self.next..end, &|_| {});
+        self.next = end;
+        let mut observations = Vec::with_capacity(rendered.len());
+        for (images, truth) in &rendered {
+            let (observation, frame) = self.frame(images, truth)?;
+            observations.push(observation);
+            self.truth.frames.push(frame);
+        }
+        Ok(observations)
+    }
+
+    fn finish(self: Box<Self>) -> Result<Arc<Scorer>, HarnessError> {
+        Ok(Arc::new(Scorer::new(
+            Arc::new(self.truth),
+            self.source.score.clone(),
+        )?))
     }
 }
 

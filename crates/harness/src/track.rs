@@ -14,10 +14,11 @@
 use crate::baselines::oracle_estimates;
 use crate::error::HarnessError;
 use crate::registry::{EntryKind, Registry};
-use crate::runner::{ProgressCounter, SequenceSource, track_sequence};
+use crate::runner::{ProgressCounter, SequenceSource};
 use crate::scenes::SceneSource;
 use crate::sequence::RenderedSequence;
 use crate::suite::{RunnerSection, ScoringSection, Suite, SuiteScenario, default_bodies};
+use crate::tracked::track_sequence;
 use kinematics::Model;
 use std::path::Path;
 use std::sync::Arc;
@@ -124,7 +125,9 @@ pub fn track_rendered(
     }
     let seed = sequence.seed;
     let (estimates, ms_per_frame) = match &entry.kind {
-        EntryKind::Oracle { pixel_sigma_px } => oracle_estimates(sequence, seed, *pixel_sigma_px),
+        EntryKind::Oracle { pixel_sigma_px } => {
+            oracle_estimates(sequence.truth(), &sequence.scenario, seed, *pixel_sigma_px)
+        }
         EntryKind::Tracker(variant) => {
             let progress = ProgressCounter::new(None, 0, 0);
             let (estimates, times) =

@@ -10,7 +10,7 @@ use track_api::{Tracker, Variant};
 fn the_oracle_sits_at_the_floor() {
     let source = SyntheticSource::new(&[("a", 40)]);
     let sequence = source.render(0, 3).unwrap_or_else(|e| panic!("{e}"));
-    let (estimates, ms) = oracle_estimates(&sequence, 3, 1.5);
+    let (estimates, ms) = oracle_estimates(sequence.truth(), &sequence.scenario, 3, 1.5);
     assert_eq!((estimates.len(), ms.len()), (40, 40));
     let m = sequence
         .scorer
@@ -22,9 +22,9 @@ fn the_oracle_sits_at_the_floor() {
     assert!((0.7..1.3).contains(&ratio), "crlb_ratio {ratio}");
     assert!(m.palm_err_cm_mean.unwrap_or(1.0) < 1.0);
     // deterministic per seed, different across seeds
-    let (again, _) = oracle_estimates(&sequence, 3, 1.5);
+    let (again, _) = oracle_estimates(sequence.truth(), &sequence.scenario, 3, 1.5);
     assert_eq!(estimates, again);
-    let (other, _) = oracle_estimates(&sequence, 4, 1.5);
+    let (other, _) = oracle_estimates(sequence.truth(), &sequence.scenario, 4, 1.5);
     assert_ne!(estimates, other);
 }
 

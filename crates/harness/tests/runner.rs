@@ -1,4 +1,5 @@
-//! The runner: failures recorded while other runs go on, thread-count independence, resume.
+//! The runner: failures recorded while other runs go on, independence of the thread count and
+//! of the streaming window, resume.
 
 use crate::fixtures::*;
 use eval::results::RunStatus;
@@ -104,18 +105,20 @@ fn failures_are_recorded_and_the_other_runs_go_on() {
 }
 
 #[test]
-fn results_do_not_depend_on_the_thread_count() {
+fn results_do_not_depend_on_the_thread_count_or_the_window() {
     let source = SyntheticSource::new(&[("a", 7), ("b", 5), ("c", 4)]);
     let registry = registry(&[
         ("noisy", Behaviour::Noisy),
         ("panicky", Behaviour::PanicAt(3)),
     ]);
     let suite = suite("seeds = 2\n[[scenario]]\npath = \"a\"\n");
-    let run = |threads: usize| {
-        let out_dir = temp_dir(&format!("threads{threads}"));
+    let run = |threads: usize, window: usize| {
+        let out_dir = temp_dir(&format!("threads{threads}-window{window}"));
         let out = out_dir.path();
-        let outcome = run_suite_with(&suite, &registry, &source, &options(out, threads))
-            .unwrap_or_else(|e| panic!("{e}"));
+        let mut o = options(out, threads);
+        o.window_frames = Some(window);
+        let outcome =
+            run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
         let csv = std::fs::read_to_string(out.join("frames.csv"))
             .unwrap_or_else(|e| panic!("frames.csv: {e}"));
         let _ = std::fs::remove_dir_all(out);
@@ -128,10 +131,14 @@ fn results_do_not_depend_on_the_thread_count() {
             .collect();
         (runs, csv)
     };
-    let (runs1, csv1) = run(1);
-    let (runs2, csv2) = run(2);
+    // one frame at a time, windows that cut the panic's frame off from frame 0, the whole
+    let (runs1, csv1) = run(1, 1);
+    let (runs2, csv2) = run(2, 3);
+    let (runs3, csv3) = run(2, 100);
     assert_eq!(runs1.len(), 3 * 2 * 4);
     assert_eq!(runs1, runs2);
+    assert_eq!(runs1, runs3);
+    assert_eq!(csv1, csv3);
     // a header plus one line per frame of every run that got past its first frame
     assert!(csv1.len() > 3 * 2 * 4, "{} CSV lines", csv1.len());
     assert_eq!(csv1, csv2);
@@ -275,7 +282,7 @@ fn a_body_link_the_model_lacks_is_refused() {
 }
 
 #[test]
-fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
+fn the_real_pipeline_gives_the_same_results_at_any_thread_count_and_window() {
     // scene rendering, sensor noise, the simulated detector and every published tracker
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
     let text = "frames = 3\noverlays = false\n\
@@ -286,11 +293,12 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
     let source = harness::SceneSource::load(&suite, None, None).unwrap_or_else(|e| panic!("{e}"));
     let registry = harness::Registry::standard(suite.detector.keypoints.pixel_sigma_px)
         .unwrap_or_else(|e| panic!("{e}"));
-    let run = |threads: usize| {
-        let out_dir = temp_dir(&format!("real-threads{threads}"));
+    let run = |threads: usize, window: Option<usize>| {
+        let out_dir = temp_dir(&format!("real-threads{threads}-{window:?}"));
         let out = out_dir.path();
         let mut o = options(out, threads);
         o.progress = None;
+        o.window_frames = window;
         let outcome =
             run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
         let _ = std::fs::remove_dir_all(out);
@@ -301,7 +309,8 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
             .map(without_timings)
             .collect::<Vec<_>>()
     };
-    let (one, two) = (run(1), run(2));
+    // frame by frame on one thread; windows of 2 (the last one short) and the default on two
+    let (one, two, default) = (run(1, Some(1)), run(2, Some(2)), run(2, None));
     let trackers = |runs: &[eval::RunRecord]| {
         let mut ids: Vec<String> = runs.iter().map(|r| r.tracker.clone()).collect();
         ids.sort();
@@ -317,4 +326,5 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count() {
     );
     assert!(one.iter().all(|r| r.status == RunStatus::Ok), "{one:?}");
     assert_eq!(one, two);
+    assert_eq!(one, default);
 }

@@ -299,66 +299,125 @@ pub fn render_sequence_with_progress(
     settings: &RenderSettings,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<RenderedSequence, DatasetError> {
-    let run = || render_all(scenario, settings, progress);
-    match settings.threads {
-        None => Ok(run()),
-        Some(threads) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.max(1))
-                .build()
-                .map_err(|e| DatasetError::Threads {
-                    threads,
-                    message: e.to_string(),
-                })?;
-            Ok(pool.install(run))
-        }
-    }
+    let renderer = SequenceRenderer::new(scenario.clone(), settings)?;
+    let rendered = renderer.render(0..renderer.frames(), progress);
+    let mut truth = (**scenario.sequence()).clone();
+    let mut frames = Vec::with_capacity(rendered.len());
+    truth.frames = rendered
+        .into_iter()
+        .map(|(images, frame_truth)| {
+            frames.push(images);
+            frame_truth
+        })
+        .collect();
+    Ok(RenderedSequence { truth, frames })
 }
 
-fn render_all(
-    scenario: &Scenario,
-    settings: &RenderSettings,
-    progress: &(dyn Fn(usize) + Sync),
-) -> RenderedSequence {
-    let assets = SceneAssets::new(scenario, &settings.tessellation);
-    let sequence = scenario.sequence();
-    let cameras = scenario.cameras().len();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let items: Vec<(usize, usize)> = (0..sequence.frames.len())
-        .flat_map(|f| (0..cameras).map(move |c| (f, c)))
-        .collect();
-    let results: Vec<(RenderedView, CameraTruth)> = items
-        .par_iter()
-        .map_init(
-            || Renderer::new(1, 1),
-            |renderer, &(f, c)| {
-                let out = render_view(
-                    scenario,
-                    &assets,
-                    &sequence.frames[f],
-                    c,
-                    renderer,
-                    settings,
-                );
-                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                out
-            },
-        )
-        .collect();
-    let mut truth = (**sequence).clone();
-    let mut frames = Vec::with_capacity(truth.frames.len());
-    let mut results = results.into_iter();
-    for frame in &mut truth.frames {
-        let mut views = Vec::with_capacity(cameras);
-        for _ in 0..cameras {
-            if let Some((view, camera_truth)) = results.next() {
-                views.push(view);
-                frame.cameras.push(camera_truth);
-            }
-        }
-        frames.push(RenderedFrame { views });
+/// Renders a scenario's frames on demand, a window at a time: the streaming form of
+/// [`render_sequence`], for consumers that must not hold a whole sequence in memory (the
+/// suite runner). The assets are tessellated once; each frame's images and truth are the
+/// same bytes as [`render_sequence`] gives for that frame, whatever the windows (every noise
+/// stream is named after its frame).
+#[derive(Debug)]
+pub struct SequenceRenderer {
+    scenario: Scenario,
+    settings: RenderSettings,
+    assets: SceneAssets,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl SequenceRenderer {
+    /// A renderer of `scenario` (its pool of [`RenderSettings::threads`] built here).
+    pub fn new(scenario: Scenario, settings: &RenderSettings) -> Result<Self, DatasetError> {
+        let pool = settings
+            .threads
+            .map(|threads| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads.max(1))
+                    .build()
+                    .map_err(|e| DatasetError::Threads {
+                        threads,
+                        message: e.to_string(),
+                    })
+            })
+            .transpose()?;
+        Ok(Self {
+            assets: SceneAssets::new(&scenario, &settings.tessellation),
+            scenario,
+            settings: *settings,
+            pool,
+        })
     }
-    RenderedSequence { truth, frames }
+
+    /// The scenario rendered.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// Frames in the sequence.
+    pub fn frames(&self) -> usize {
+        self.scenario.sequence().frames.len()
+    }
+
+    /// The frames of `frames` (cut to the sequence), in order: each frame's images and its
+    /// truth with one [`CameraTruth`] per camera. Frame-camera pairs render in parallel;
+    /// `progress(done)` is called after each.
+    pub fn render(
+        &self,
+        frames: std::ops::Range<usize>,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Vec<(RenderedFrame, FrameTruth)> {
+        let run = || self.render_range(frames.clone(), progress);
+        match &self.pool {
+            None => run(),
+            Some(pool) => pool.install(run),
+        }
+    }
+
+    fn render_range(
+        &self,
+        frames: std::ops::Range<usize>,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Vec<(RenderedFrame, FrameTruth)> {
+        let sequence = self.scenario.sequence();
+        let frames = frames.start.min(self.frames())..frames.end.min(self.frames());
+        let cameras = self.scenario.cameras().len();
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let items: Vec<(usize, usize)> = frames
+            .clone()
+            .flat_map(|f| (0..cameras).map(move |c| (f, c)))
+            .collect();
+        let results: Vec<(RenderedView, CameraTruth)> = items
+            .par_iter()
+            .map_init(
+                || Renderer::new(1, 1),
+                |renderer, &(f, c)| {
+                    let out = render_view(
+                        &self.scenario,
+                        &self.assets,
+                        &sequence.frames[f],
+                        c,
+                        renderer,
+                        &self.settings,
+                    );
+                    progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                    out
+                },
+            )
+            .collect();
+        let mut results = results.into_iter();
+        frames
+            .map(|f| {
+                let mut truth = sequence.frames[f].clone();
+                let mut views = Vec::with_capacity(cameras);
+                for (view, camera_truth) in results.by_ref().take(cameras) {
+                    views.push(view);
+                    truth.cameras.push(camera_truth);
+                }
+                (RenderedFrame { views }, truth)
+            })
+            .collect()
+    }
 }
 
 fn render_view(

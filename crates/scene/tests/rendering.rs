@@ -123,6 +123,28 @@ fn same_seed_same_bytes_at_one_and_two_threads() {
 }
 
 #[test]
+fn frames_rendered_in_windows_are_the_whole_sequence_frame_for_frame() {
+    let s = scenario(&small_scene(true)).expect("valid scenario");
+    let whole = render(&s, 2);
+    let renderer =
+        scene::SequenceRenderer::new(s.clone(), &RenderSettings::default()).expect("renderer");
+    assert_eq!(renderer.frames(), whole.frames.len());
+    // uneven windows, one past the end (cut to the sequence), then nothing
+    let mut windows = Vec::new();
+    for range in [0..1, 1..3, 3..10, 10..12] {
+        windows.extend(renderer.render(range, &|_| {}));
+    }
+    assert_eq!(windows.len(), whole.frames.len());
+    for ((images, truth), (whole_images, whole_truth)) in windows
+        .iter()
+        .zip(whole.frames.iter().zip(&whole.truth.frames))
+    {
+        assert_eq!(images, whole_images, "frame {}", truth.frame);
+        assert_eq!(truth, whole_truth, "frame {}", truth.frame);
+    }
+}
+
+#[test]
 fn every_frame_and_camera_has_images_and_truth() {
     let s = scenario(&small_scene(false)).expect("valid scenario");
     let r = render(&s, 2);
