@@ -201,11 +201,24 @@ pub trait SequenceSource: Sync {
     /// Renders scenario `index` at `seed`, every frame in memory.
     fn render(&self, index: usize, seed: u64) -> Result<RenderedSequence, HarnessError>;
 
-    /// Scenario `index` at `seed` as a stream of frames, what the suite runner reads. By
-    /// default [`SequenceSource::render`] read from memory; sources that can render (or read)
-    /// a frame at a time override it so that memory stays flat in the sequence length.
+    /// Scenario `index` at `seed` as a stream of frames. By default
+    /// [`SequenceSource::render`] read from memory; sources that can render (or read) a frame
+    /// at a time override it so that memory stays flat in the sequence length.
     fn open(&self, index: usize, seed: u64) -> Result<Box<dyn FrameStream + '_>, HarnessError> {
         Ok(self.render(index, seed)?.into_stream())
+    }
+
+    /// Scenario `index` at each of `seeds`, one stream per seed, what the suite runner reads
+    /// (in lockstep: every stream's next window before any stream's window after it). Sources
+    /// override it to share what the seeds have in common (the scene source renders each
+    /// window's clean images once and adds each seed's sensor noise). By default one
+    /// [`SequenceSource::open`] per seed.
+    fn open_seeds(
+        &self,
+        index: usize,
+        seeds: &[u64],
+    ) -> Result<Vec<Box<dyn FrameStream + '_>>, HarnessError> {
+        seeds.iter().map(|&seed| self.open(index, seed)).collect()
     }
 
     /// What decides each scenario's sequences, by scenario name, for the suite fingerprint
@@ -316,10 +329,12 @@ pub fn run_suite_with(
         interaction_px: suite.scoring.interaction_px,
         window_frames: options.window_frames.unwrap_or(WINDOW_FRAMES).max(1),
     };
+    let groups = by_scenario(&jobs);
     pool.install(|| {
-        jobs.par_iter()
+        groups
+            .par_iter()
             .with_max_len(1)
-            .for_each(|job| run_job(job, source, &shared));
+            .for_each(|group| run_group(group, source, &shared));
     });
     if let Some(e) = shared.error.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
@@ -709,98 +724,158 @@ impl Finished {
     }
 }
 
-/// Renders one (scenario, seed) a window at a time, advances its tracker runs over each
-/// window (in parallel) before rendering the next, then scores and records every run.
-fn run_job(job: &SequenceJob, source: &dyn SequenceSource, shared: &Shared) {
-    if shared.failed_already() {
+/// The planned (scenario, seed) jobs grouped by scenario (the seeds of a scenario share their
+/// clean renders), in plan order.
+fn by_scenario<'j, 'r>(jobs: &'j [SequenceJob<'r>]) -> Vec<Vec<&'j SequenceJob<'r>>> {
+    let mut groups: Vec<Vec<&SequenceJob>> = Vec::new();
+    for job in jobs {
+        match groups.last_mut() {
+            Some(group) if group[0].scenario == job.scenario => group.push(job),
+            _ => groups.push(vec![job]),
+        }
+    }
+    groups
+}
+
+/// The tracker runs of one (scenario, seed) job, in the order of its planned runs (`None`
+/// for the oracle, made after the last frame).
+fn tracker_runs<'r>(
+    job: &SequenceJob<'r>,
+    header: &SequenceHeader,
+    divergence_m: f64,
+) -> Vec<Option<TrackerRun<'r>>> {
+    job.runs
+        .iter()
+        .map(|run| match &run.entry.kind {
+            EntryKind::Tracker(variant) => {
+                Some(TrackerRun::new(variant, run.key.seed, header, divergence_m))
+            }
+            EntryKind::Oracle { .. } => None,
+        })
+        .collect()
+}
+
+/// Renders the seeds of one scenario a window at a time (the clean images once, each seed's
+/// sensor noise on top), advances every tracker run of every seed over the window (in
+/// parallel) before rendering the next, then scores and records every run.
+fn run_group(group: &[&SequenceJob], source: &dyn SequenceSource, shared: &Shared) {
+    if shared.failed_already() || group.is_empty() {
         return;
     }
-    let mut tracked: Vec<Option<TrackerRun>> = Vec::new();
-    let streamed = source.open(job.scenario, job.seed).and_then(|stream| {
-        if let Some(c) = &shared.calibrator {
-            // one sample per group, on a worker, under the load the runs see
-            c.sample();
-        }
-        tracked = job
-            .runs
-            .iter()
-            .map(|run| match &run.entry.kind {
-                EntryKind::Tracker(variant) => Some(TrackerRun::new(
-                    variant,
-                    run.key.seed,
-                    stream.header(),
-                    shared.divergence_m,
-                )),
-                EntryKind::Oracle { .. } => None,
-            })
-            .collect();
-        stream_frames(stream, &mut tracked, shared)
-    });
-    let sequence = match streamed {
+    let seeds: Vec<u64> = group.iter().map(|job| job.seed).collect();
+    let mut tracked: Vec<Vec<Option<TrackerRun>>> = Vec::new();
+    let streamed = source
+        .open_seeds(group[0].scenario, &seeds)
+        .and_then(|streams| {
+            if let Some(c) = &shared.calibrator {
+                // one sample per group, on a worker, under the load the runs see
+                c.sample();
+            }
+            tracked = group
+                .iter()
+                .zip(&streams)
+                .map(|(job, stream)| tracker_runs(job, stream.header(), shared.divergence_m))
+                .collect();
+            stream_frames(streams, &mut tracked, shared)
+        });
+    let sequences = match streamed {
         Ok(s) => s,
         Err(e) => {
             // a scene that cannot be rendered fails its runs, not the suite
             let reason = format!("the scene could not be rendered: {e}");
-            for run in &job.runs {
+            for run in group.iter().flat_map(|job| &job.runs) {
                 let record = failed_record(&run.key, run.entry, None, 0, reason.clone());
                 shared.record(record, Vec::new());
             }
             return;
         }
     };
-    shared.write_mot_truth(&sequence);
-    let overlay = shared.overlays_wanted && job.first_seed;
-    if overlay {
-        shared.add_overlay_base(&sequence);
+    let mut runs = Vec::new();
+    for ((job, sequence), tracker_runs) in group.iter().zip(&sequences).zip(tracked) {
+        shared.write_mot_truth(sequence);
+        let overlay = shared.overlays_wanted && job.first_seed;
+        if overlay {
+            shared.add_overlay_base(sequence);
+        }
+        runs.extend(
+            job.runs
+                .iter()
+                .zip(tracker_runs)
+                .map(|(run, tracker_run)| (sequence, overlay, run, tracker_run)),
+        );
     }
-    let runs: Vec<_> = job.runs.iter().zip(tracked).collect();
     runs.into_par_iter()
         .with_max_len(1)
-        .for_each(|(run, tracker_run)| {
+        .for_each(|(sequence, overlay, run, tracker_run)| {
             if shared.failed_already() {
                 return;
             }
-            let output = run_one(&sequence, run, tracker_run, shared);
+            let output = run_one(sequence, run, tracker_run, shared);
             if overlay {
-                shared.add_overlay_estimate(&sequence, run.entry, &output);
+                shared.add_overlay_estimate(sequence, run.entry, &output);
             }
             shared.record(output.record, output.frames);
         });
 }
 
-/// Reads `stream` window by window, advancing every tracker run over each window before the
-/// next is rendered (so only one window of images is held), and keeps the overlay frame.
+/// Reads the streams (one per seed) window by window in lockstep, advancing every tracker run
+/// over its seed's window before the next is rendered (so only one window of images per seed
+/// is held), and keeps each seed's overlay frame.
 fn stream_frames(
-    mut stream: Box<dyn FrameStream + '_>,
-    runs: &mut [Option<TrackerRun>],
+    mut streams: Vec<Box<dyn FrameStream + '_>>,
+    runs: &mut [Vec<Option<TrackerRun>>],
     shared: &Shared,
-) -> Result<Finished, HarnessError> {
-    let header = stream.header().clone();
-    let mut overlay = None;
+) -> Result<Vec<Finished>, HarnessError> {
+    let headers: Vec<SequenceHeader> = streams.iter().map(|s| s.header().clone()).collect();
+    let mut overlays: Vec<Option<OverlayFrame>> = vec![None; streams.len()];
     let mut done = 0;
     loop {
-        let window = stream.next_frames(shared.window_frames)?;
-        if window.is_empty() {
+        let windows = streams
+            .iter_mut()
+            .map(|s| s.next_frames(shared.window_frames))
+            .collect::<Result<Vec<_>, _>>()?;
+        let frames = windows.iter().map(Vec::len).max().unwrap_or(0);
+        if frames == 0 {
             break;
         }
-        if let Some(f) = header
-            .overlay_frame
-            .filter(|f| (done..done + window.len()).contains(f))
-        {
-            overlay = OverlayFrame::of(f, &window[f - done]);
+        for ((header, window), overlay) in headers.iter().zip(&windows).zip(&mut overlays) {
+            if let Some(f) = header
+                .overlay_frame
+                .filter(|f| (done..done + window.len()).contains(f))
+            {
+                *overlay = OverlayFrame::of(f, &window[f - done]);
+            }
         }
-        let truth = stream.truth();
-        runs.par_iter_mut()
+        let work: Vec<_> = runs
+            .iter_mut()
+            .zip(&streams)
+            .zip(headers.iter().zip(&windows))
+            .flat_map(|((seed_runs, stream), (header, window))| {
+                seed_runs
+                    .iter_mut()
+                    .flatten()
+                    .map(move |run| (run, header, stream.truth(), window))
+            })
+            .collect();
+        work.into_par_iter()
             .with_max_len(1)
-            .flatten()
-            .for_each(|run| run.advance(&header, truth, &window, &shared.progress));
-        done += window.len();
+            .for_each(|(run, header, truth, window)| {
+                run.advance(header, truth, window, &shared.progress)
+            });
+        done += frames;
     }
-    Ok(Finished {
-        header,
-        scorer: stream.finish()?,
-        overlay,
-    })
+    streams
+        .into_iter()
+        .zip(headers)
+        .zip(overlays)
+        .map(|((stream, header), overlay)| {
+            Ok(Finished {
+                header,
+                scorer: stream.finish()?,
+                overlay,
+            })
+        })
+        .collect()
 }
 
 /// A finished run.

@@ -24,7 +24,7 @@ use eval::{ScoreConfig, Scorer};
 use kinematics::Model;
 use render::DepthSensor;
 use scene::{ObjectRole, Scenario};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use track_api::{Observation, View};
 
 /// Runs a suite file with the standard registry (baselines + `trackers::registry()`) on
@@ -189,7 +189,72 @@ impl SequenceSource for SceneSource {
     }
 
     fn open(&self, index: usize, seed: u64) -> Result<Box<dyn FrameStream + '_>, HarnessError> {
-        Ok(Box::new(SceneStream::new(self, index, seed)?))
+        let renderer = self.shared_renderer(index)?;
+        Ok(Box::new(SceneStream::new(self, index, seed, renderer)))
+    }
+
+    fn open_seeds(
+        &self,
+        index: usize,
+        seeds: &[u64],
+    ) -> Result<Vec<Box<dyn FrameStream + '_>>, HarnessError> {
+        let renderer = self.shared_renderer(index)?;
+        Ok(seeds
+            .iter()
+            .map(|&seed| {
+                let stream = SceneStream::new(self, index, seed, Arc::clone(&renderer));
+                Box::new(stream) as Box<dyn FrameStream + '_>
+            })
+            .collect())
+    }
+}
+
+impl SceneSource {
+    /// A renderer of scenario `index` for the streams of its seeds to share.
+    fn shared_renderer(&self, index: usize) -> Result<Arc<SharedRenderer>, HarnessError> {
+        let renderer = scene::SequenceRenderer::new(
+            self.scenarios[index].clone(),
+            &scene::RenderSettings::default(),
+        )?;
+        Ok(Arc::new(SharedRenderer {
+            renderer,
+            window: Mutex::new(None),
+        }))
+    }
+}
+
+/// The renderer of one scenario shared by its seeds' streams, with the last window of clean
+/// (noise-free, seed-independent) frames: the first stream to ask for a window renders it,
+/// the others add their own noise to the same clean frames.
+struct SharedRenderer {
+    renderer: scene::SequenceRenderer,
+    window: Mutex<Option<CleanWindow>>,
+}
+
+/// A window of clean frames and where it starts and ends.
+type CleanWindow = (std::ops::Range<usize>, Arc<Vec<scene::CleanFrame>>);
+
+impl SharedRenderer {
+    /// The clean frames of `range`, rendered unless they are the last window rendered. The
+    /// lock is never held while rendering (rendering runs on rayon; a worker that waits there
+    /// may take up other work).
+    fn clean(&self, range: std::ops::Range<usize>) -> Arc<Vec<scene::CleanFrame>> {
+        let cached = self
+            .lock()
+            .as_ref()
+            .filter(|(r, _)| *r == range)
+            .map(|(_, c)| Arc::clone(c));
+        if let Some(clean) = cached {
+            return clean;
+        }
+        let clean = Arc::new(self.renderer.render_clean(range.clone(), &|_| {}));
+        *self.lock() = Some((range, Arc::clone(&clean)));
+        clean
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<CleanWindow>> {
+        // the slot holds a cache only: a panic elsewhere cannot leave it inconsistent
+        self.window.lock().unwrap_or_else(|p| p.into_inner())
     }
 }
 
@@ -197,7 +262,7 @@ impl SequenceSource for SceneSource {
 struct SceneStream<'s> {
     source: &'s SceneSource,
     header: SequenceHeader,
-    renderer: scene::SequenceRenderer,
+    renderer: Arc<SharedRenderer>,
     /// The truth of the frames rendered so far.
     truth: SequenceTruth,
     /// Labels of the scenario's distractors and of all its objects (the detector's truth).
@@ -207,7 +272,12 @@ struct SceneStream<'s> {
 }
 
 impl<'s> SceneStream<'s> {
-    fn new(source: &'s SceneSource, index: usize, seed: u64) -> Result<Self, HarnessError> {
+    fn new(
+        source: &'s SceneSource,
+        index: usize,
+        seed: u64,
+        renderer: Arc<SharedRenderer>,
+    ) -> Self {
         let scenario = source.scenarios[index].with_seed(seed);
         let model = scenario.model().clone();
         let cameras: Vec<_> = scenario
@@ -237,15 +307,15 @@ impl<'s> SceneStream<'s> {
             detector_label: Some(source.detector.name()),
             overlay_frame: (frames > 0).then_some(frames / 2),
         };
-        Ok(Self {
+        Self {
             source,
             header,
             distractor: distractor_labels(&scenario),
             occluders: object_labels(&scenario),
-            renderer: scene::SequenceRenderer::new(scenario, &scene::RenderSettings::default())?,
+            renderer,
             truth,
             next: 0,
-        })
+        }
     }
 
     /// What trackers see of one rendered frame (views and the detector's output), and the
@@ -255,7 +325,7 @@ impl<'s> SceneStream<'s> {
         images: &scene::RenderedFrame,
         truth: &scene::truth::FrameTruth,
     ) -> Result<(Observation, TruthFrame), HarnessError> {
-        let scenario = self.renderer.scenario();
+        let scenario = self.renderer.renderer.scenario();
         let views: Vec<View> = self
             .header
             .cameras
@@ -338,7 +408,8 @@ impl FrameStream for SceneStream<'_> {
 
     fn next_frames(&mut self, max: usize) -> Result<Vec<Observation>, HarnessError> {
         let end = (self.next + max).min(self.header.frames);
-        let rendered = self.renderer.render(self.next..end, &|_| {});
+        let clean = self.renderer.clean(self.next..end);
+        let rendered = self.renderer.renderer.observe(&clean, self.header.seed);
         self.next = end;
         let mut observations = Vec::with_capacity(rendered.len());
         for (images, truth) in &rendered {

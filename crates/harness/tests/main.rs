@@ -9,4 +9,5 @@ mod dataset_run;
 mod provenance;
 mod runner;
 mod skin;
+mod streams;
 mod track;

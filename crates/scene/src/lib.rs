@@ -60,8 +60,8 @@ pub use error::{Collider, DatasetError, Location, Penetration, ScenarioError};
 pub use export::export_gltf;
 pub use plausibility::{PlausibilityReport, check_plausibility};
 pub use rendering::{
-    RenderSettings, RenderedFrame, RenderedSequence, RenderedView, SceneAssets, SequenceRenderer,
-    render_sequence, render_sequence_with_progress,
+    CleanFrame, RenderSettings, RenderedFrame, RenderedSequence, RenderedView, SceneAssets,
+    SequenceRenderer, render_sequence, render_sequence_with_progress,
 };
 pub use scenario::Scenario;
 pub use schema::ObjectRole;

@@ -31,7 +31,7 @@ use render::{
 };
 use seeded::Stream;
 use std::sync::Arc;
-use vision::{DepthImage, LabelImage, Rgb8};
+use vision::{DepthImage, LabelImage, NormalImage, Rgb8};
 
 /// How to render a sequence.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -360,76 +360,123 @@ impl SequenceRenderer {
     }
 
     /// The frames of `frames` (cut to the sequence), in order: each frame's images and its
-    /// truth with one [`CameraTruth`] per camera. Frame-camera pairs render in parallel;
-    /// `progress(done)` is called after each.
+    /// truth with one [`CameraTruth`] per camera, with the noise of the scenario's seed.
+    /// `progress(done)` is called after each frame-camera pair.
     pub fn render(
         &self,
         frames: std::ops::Range<usize>,
         progress: &(dyn Fn(usize) + Sync),
     ) -> Vec<(RenderedFrame, FrameTruth)> {
-        let run = || self.render_range(frames.clone(), progress);
-        match &self.pool {
-            None => run(),
-            Some(pool) => pool.install(run),
-        }
+        let clean = self.render_clean(frames, progress);
+        self.observe(&clean, self.scenario.seed())
     }
 
-    fn render_range(
+    /// The frames of `frames` (cut to the sequence) before the sensor models: what every seed
+    /// of the scenario shares (the truth does not depend on the seed). Frame-camera pairs
+    /// render in parallel; `progress(done)` is called after each.
+    pub fn render_clean(
         &self,
         frames: std::ops::Range<usize>,
         progress: &(dyn Fn(usize) + Sync),
-    ) -> Vec<(RenderedFrame, FrameTruth)> {
-        let sequence = self.scenario.sequence();
+    ) -> Vec<CleanFrame> {
         let frames = frames.start.min(self.frames())..frames.end.min(self.frames());
         let cameras = self.scenario.cameras().len();
-        let done = std::sync::atomic::AtomicUsize::new(0);
         let items: Vec<(usize, usize)> = frames
             .clone()
             .flat_map(|f| (0..cameras).map(move |c| (f, c)))
             .collect();
-        let results: Vec<(RenderedView, CameraTruth)> = items
-            .par_iter()
-            .map_init(
-                || Renderer::new(1, 1),
-                |renderer, &(f, c)| {
-                    let out = render_view(
-                        &self.scenario,
-                        &self.assets,
-                        &sequence.frames[f],
-                        c,
-                        renderer,
-                        &self.settings,
-                    );
-                    progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                    out
-                },
-            )
-            .collect();
-        let mut results = results.into_iter();
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let sequence = self.scenario.sequence();
+        let render = || {
+            items
+                .par_iter()
+                .map_init(
+                    || Renderer::new(1, 1),
+                    |renderer, &(f, c)| {
+                        let view = clean_view(
+                            &self.scenario,
+                            &self.assets,
+                            &sequence.frames[f],
+                            c,
+                            renderer,
+                            &self.settings,
+                        );
+                        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                        view
+                    },
+                )
+                .collect::<Vec<_>>()
+        };
+        let views = self.in_pool(render);
+        let mut views = views.into_iter();
         frames
-            .map(|f| {
-                let mut truth = sequence.frames[f].clone();
-                let mut views = Vec::with_capacity(cameras);
-                for (view, camera_truth) in results.by_ref().take(cameras) {
-                    views.push(view);
-                    truth.cameras.push(camera_truth);
-                }
-                (RenderedFrame { views }, truth)
+            .map(|frame| CleanFrame {
+                frame,
+                views: views.by_ref().take(cameras).collect(),
             })
             .collect()
     }
+
+    /// Clean frames through the cameras' sensor models with the noise streams of `seed`:
+    /// each frame's images and its truth with one [`CameraTruth`] per camera. The same bytes
+    /// as [`SequenceRenderer::render`] of the scenario at `seed`.
+    pub fn observe(&self, clean: &[CleanFrame], seed: u64) -> Vec<(RenderedFrame, FrameTruth)> {
+        let sequence = self.scenario.sequence();
+        let observe_frame = |c: &CleanFrame| {
+            let views = c
+                .views
+                .par_iter()
+                .enumerate()
+                .map(|(k, v)| observe_view(&self.scenario, v, c.frame, k, seed))
+                .collect();
+            let mut truth = sequence.frames[c.frame].clone();
+            truth.cameras = c.views.iter().map(|v| v.truth.clone()).collect();
+            (RenderedFrame { views }, truth)
+        };
+        self.in_pool(|| clean.par_iter().map(observe_frame).collect())
+    }
+
+    /// Runs `work` on the renderer's pool, if it has one.
+    fn in_pool<T: Send>(&self, work: impl FnOnce() -> T + Send) -> T {
+        match &self.pool {
+            None => work(),
+            Some(pool) => pool.install(work),
+        }
+    }
 }
 
-fn render_view(
+/// One camera's view of one frame before the sensor models: the same for every seed.
+#[derive(Clone, Debug)]
+pub struct CleanView {
+    /// Perfect z-depth (m, 0 = nothing).
+    depth: DepthImage,
+    /// Noise-free colour.
+    colour: Rgb8,
+    /// Surface normals (the depth sensor's dropout reads them).
+    normals: NormalImage,
+    /// Ground-truth segmentation.
+    labels: Arc<LabelImage>,
+    /// The camera's truth (keypoints, pixel counts).
+    truth: CameraTruth,
+}
+
+/// One frame from every camera before the sensor models: what the seeds of a scenario share.
+#[derive(Clone, Debug)]
+pub struct CleanFrame {
+    frame: usize,
+    views: Vec<CleanView>,
+}
+
+/// Renders one view without sensor noise (seed-independent).
+fn clean_view(
     scenario: &Scenario,
     assets: &SceneAssets,
     truth: &FrameTruth,
     camera_index: usize,
     renderer: &mut Renderer,
     settings: &RenderSettings,
-) -> (RenderedView, CameraTruth) {
-    let spec = &scenario.cameras()[camera_index];
-    let camera = &spec.camera;
+) -> CleanView {
+    let camera = &scenario.cameras()[camera_index].camera;
     let geometry = assets.geometry(truth);
     let options = RenderOptions {
         colour: true,
@@ -438,10 +485,10 @@ fn render_view(
         labels: true,
     };
     let frame = renderer.render(camera, &geometry, assets.lighting(), &options);
-    let mut depth = frame.depth.clone();
-    let mut colour = frame.colour.clone();
-    let labels = frame.labels.clone();
+    let depth = frame.depth.clone();
+    let colour = frame.colour.clone();
     let normals = frame.normals.clone();
+    let labels = frame.labels.clone();
     let keypoints = keypoint_truth(
         scenario.model(),
         truth,
@@ -453,28 +500,47 @@ fn render_view(
     assets.body_instances(truth, &mut body_instances);
     let (_, body_labels) = renderer.render_depth_labels(camera, &body_instances);
     let camera_truth = pixel_truth(scenario, &labels, body_labels, keypoints);
+    CleanView {
+        depth,
+        colour,
+        normals,
+        labels: Arc::new(labels),
+        truth: camera_truth,
+    }
+}
+
+/// A clean view through camera `camera_index`'s sensor models, with the noise streams of
+/// `seed` for `frame`.
+fn observe_view(
+    scenario: &Scenario,
+    clean: &CleanView,
+    frame: usize,
+    camera_index: usize,
+    seed: u64,
+) -> RenderedView {
+    let spec = &scenario.cameras()[camera_index];
+    let camera = &spec.camera;
     let stream = |image: &str| {
         Stream::new(
-            scenario.seed(),
-            &noise_stream_name(scenario.name(), camera.name(), truth.frame, image),
+            seed,
+            &noise_stream_name(scenario.name(), camera.name(), frame, image),
         )
     };
+    let mut depth = clean.depth.clone();
+    let mut colour = clean.colour.clone();
     render::apply_depth(
         &spec.depth,
         &mut depth,
-        &normals,
+        &clean.normals,
         camera,
         &mut stream("depth"),
     );
     render::apply_colour(&spec.colour, &mut colour, &mut stream("colour"));
-    (
-        RenderedView {
-            depth: Arc::new(depth),
-            colour: Arc::new(colour),
-            labels: Arc::new(labels),
-        },
-        camera_truth,
-    )
+    RenderedView {
+        depth: Arc::new(depth),
+        colour: Arc::new(colour),
+        labels: Arc::clone(&clean.labels),
+    }
 }
 
 /// Projections and visibility of the keypoints against the full scene's perfect depth.
