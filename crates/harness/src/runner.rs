@@ -1,14 +1,17 @@
 //! The suite runner: plans runs, renders each (scenario, seed) once, runs every tracker on it
 //! in parallel, records each run as soon as it finishes, and writes the report.
 //!
-//! Scheduling: runs are grouped by (scenario, seed); the groups and, inside each, the runs
-//! are processed in parallel on a local rayon pool of `--threads` workers. A group reads its
-//! sequence as a [`FrameStream`], one window of [`WINDOW_FRAMES`] frames at a time: every run
-//! of the group tracks the window (in parallel) before the next is rendered, and the window is
-//! then dropped, so memory holds a few windows, not whole sequences, whatever their length.
-//! The oracle, which needs no images, is made from the complete truth after the last window. Nothing is locked while rendering or tracking
-//! (rayon workers that wait may pick up other groups, and a lock held across that would
-//! deadlock); the results store is locked only to record a finished run.
+//! Scheduling: runs are grouped by scenario and, inside, by seed. `--threads` lanes (threads
+//! of our own) each take the next scenario group and process it on a local rayon pool of
+//! `--threads` workers, so at most that many groups are open at a time. A group reads its
+//! seeds' sequences as [`FrameStream`]s in lockstep, one window of [`WINDOW_FRAMES`] frames at
+//! a time: the scene source renders each window's clean images once for all seeds and adds
+//! each seed's sensor noise; every run of every seed tracks the window (in parallel) before the
+//! next is rendered, and the window is then dropped, so memory holds a few windows, not whole
+//! sequences, whatever their length and the number of seeds. The oracle, which needs no
+//! images, is made from the complete truth after the last window. Nothing is locked while
+//! rendering or tracking (a rayon worker that waits may take up other work, and a lock held
+//! across that could deadlock); the results store is locked only to record a finished run.
 //!
 //! Determinism: every random draw (sensor noise, detector, oracle, tracker seeds) comes from a
 //! stream named after the scenario, seed and frame, and results are stored sorted, so the
@@ -329,13 +332,7 @@ pub fn run_suite_with(
         interaction_px: suite.scoring.interaction_px,
         window_frames: options.window_frames.unwrap_or(WINDOW_FRAMES).max(1),
     };
-    let groups = by_scenario(&jobs);
-    pool.install(|| {
-        groups
-            .par_iter()
-            .with_max_len(1)
-            .for_each(|group| run_group(group, source, &shared));
-    });
+    run_groups(&by_scenario(&jobs), threads, &pool, source, &shared);
     if let Some(e) = shared.error.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }
@@ -722,6 +719,32 @@ impl Finished {
     fn truth(&self) -> &SequenceTruth {
         self.scorer.truth()
     }
+}
+
+/// Runs the groups on `lanes` threads of our own, each taking the next group and running it
+/// on the pool (rendering and tracking in parallel there). A rayon worker waiting inside a
+/// group may take up another group's work, and would open any number of groups if groups were
+/// rayon tasks themselves; with lanes, at most `lanes` groups are open at a time, which bounds
+/// memory (a group holds one window of frames per seed).
+fn run_groups(
+    groups: &[Vec<&SequenceJob>],
+    lanes: usize,
+    pool: &rayon::ThreadPool,
+    source: &dyn SequenceSource,
+    shared: &Shared,
+) {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let lane = || {
+        while let Some(group) = groups.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
+        {
+            pool.install(|| run_group(group, source, shared));
+        }
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..lanes.min(groups.len()) {
+            scope.spawn(lane);
+        }
+    });
 }
 
 /// The planned (scenario, seed) jobs grouped by scenario (the seeds of a scenario share their

@@ -189,7 +189,7 @@ impl SequenceSource for SceneSource {
     }
 
     fn open(&self, index: usize, seed: u64) -> Result<Box<dyn FrameStream + '_>, HarnessError> {
-        let renderer = self.shared_renderer(index)?;
+        let renderer = self.shared_renderer(index, 1)?;
         Ok(Box::new(SceneStream::new(self, index, seed, renderer)))
     }
 
@@ -198,7 +198,7 @@ impl SequenceSource for SceneSource {
         index: usize,
         seeds: &[u64],
     ) -> Result<Vec<Box<dyn FrameStream + '_>>, HarnessError> {
-        let renderer = self.shared_renderer(index)?;
+        let renderer = self.shared_renderer(index, seeds.len())?;
         Ok(seeds
             .iter()
             .map(|&seed| {
@@ -211,13 +211,18 @@ impl SequenceSource for SceneSource {
 
 impl SceneSource {
     /// A renderer of scenario `index` for the streams of its seeds to share.
-    fn shared_renderer(&self, index: usize) -> Result<Arc<SharedRenderer>, HarnessError> {
+    fn shared_renderer(
+        &self,
+        index: usize,
+        readers: usize,
+    ) -> Result<Arc<SharedRenderer>, HarnessError> {
         let renderer = scene::SequenceRenderer::new(
             self.scenarios[index].clone(),
             &scene::RenderSettings::default(),
         )?;
         Ok(Arc::new(SharedRenderer {
             renderer,
+            readers,
             window: Mutex::new(None),
         }))
     }
@@ -225,31 +230,48 @@ impl SceneSource {
 
 /// The renderer of one scenario shared by its seeds' streams, with the last window of clean
 /// (noise-free, seed-independent) frames: the first stream to ask for a window renders it,
-/// the others add their own noise to the same clean frames.
+/// the others add their own noise to the same clean frames, and the last one to take it
+/// drops it.
 struct SharedRenderer {
     renderer: scene::SequenceRenderer,
+    /// Streams reading this renderer.
+    readers: usize,
     window: Mutex<Option<CleanWindow>>,
 }
 
-/// A window of clean frames and where it starts and ends.
-type CleanWindow = (std::ops::Range<usize>, Arc<Vec<scene::CleanFrame>>);
+/// A window of clean frames: where it starts and ends, the frames, and how many readers have
+/// still to take it.
+struct CleanWindow {
+    range: std::ops::Range<usize>,
+    frames: Arc<Vec<scene::CleanFrame>>,
+    waiting: usize,
+}
 
 impl SharedRenderer {
     /// The clean frames of `range`, rendered unless they are the last window rendered. The
     /// lock is never held while rendering (rendering runs on rayon; a worker that waits there
     /// may take up other work).
     fn clean(&self, range: std::ops::Range<usize>) -> Arc<Vec<scene::CleanFrame>> {
-        let cached = self
-            .lock()
-            .as_ref()
-            .filter(|(r, _)| *r == range)
-            .map(|(_, c)| Arc::clone(c));
-        if let Some(clean) = cached {
-            return clean;
+        {
+            let mut slot = self.lock();
+            if let Some(window) = slot.as_mut().filter(|w| w.range == range) {
+                let frames = Arc::clone(&window.frames);
+                window.waiting = window.waiting.saturating_sub(1);
+                if window.waiting == 0 {
+                    *slot = None;
+                }
+                return frames;
+            }
         }
-        let clean = Arc::new(self.renderer.render_clean(range.clone(), &|_| {}));
-        *self.lock() = Some((range, Arc::clone(&clean)));
-        clean
+        let frames = Arc::new(self.renderer.render_clean(range.clone(), &|_| {}));
+        if self.readers > 1 {
+            *self.lock() = Some(CleanWindow {
+                range,
+                frames: Arc::clone(&frames),
+                waiting: self.readers - 1,
+            });
+        }
+        frames
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, Option<CleanWindow>> {

@@ -26,8 +26,8 @@ use rayon::prelude::*;
 use render::mesh::{RenderMesh, Tessellation, tessellate};
 use render::scene::{link_of_label, object_label};
 use render::{
-    Background, BodyMeshes, DirectionalLight, Instance, Lighting, RenderOptions, Renderer,
-    SceneGeometry, Surface, Texture,
+    Background, BodyMeshes, DepthSensor, DirectionalLight, Instance, Lighting, RenderOptions,
+    Renderer, SceneGeometry, Surface, Texture,
 };
 use seeded::Stream;
 use std::sync::Arc;
@@ -452,8 +452,8 @@ pub struct CleanView {
     depth: DepthImage,
     /// Noise-free colour.
     colour: Rgb8,
-    /// Surface normals (the depth sensor's dropout reads them).
-    normals: NormalImage,
+    /// Surface normals, for a depth sensor that reads them (a perfect one does not).
+    normals: Option<NormalImage>,
     /// Ground-truth segmentation.
     labels: Arc<LabelImage>,
     /// The camera's truth (keypoints, pixel counts).
@@ -476,7 +476,8 @@ fn clean_view(
     renderer: &mut Renderer,
     settings: &RenderSettings,
 ) -> CleanView {
-    let camera = &scenario.cameras()[camera_index].camera;
+    let spec = &scenario.cameras()[camera_index];
+    let camera = &spec.camera;
     let geometry = assets.geometry(truth);
     let options = RenderOptions {
         colour: true,
@@ -487,7 +488,7 @@ fn clean_view(
     let frame = renderer.render(camera, &geometry, assets.lighting(), &options);
     let depth = frame.depth.clone();
     let colour = frame.colour.clone();
-    let normals = frame.normals.clone();
+    let normals = (!matches!(spec.depth, DepthSensor::Perfect)).then(|| frame.normals.clone());
     let labels = frame.labels.clone();
     let keypoints = keypoint_truth(
         scenario.model(),
@@ -528,13 +529,16 @@ fn observe_view(
     };
     let mut depth = clean.depth.clone();
     let mut colour = clean.colour.clone();
-    render::apply_depth(
-        &spec.depth,
-        &mut depth,
-        &clean.normals,
-        camera,
-        &mut stream("depth"),
-    );
+    // without normals the sensor is perfect and adds nothing
+    if let Some(normals) = &clean.normals {
+        render::apply_depth(
+            &spec.depth,
+            &mut depth,
+            normals,
+            camera,
+            &mut stream("depth"),
+        );
+    }
     render::apply_colour(&spec.colour, &mut colour, &mut stream("colour"));
     RenderedView {
         depth: Arc::new(depth),
