@@ -157,8 +157,19 @@ impl Motion {
     }
 }
 
+/// Column `axis` of `m`, read from a constant slot: indexing the column at run time would
+/// make the compiler keep the matrix in memory instead of registers for the whole FK step.
+#[inline(always)]
+fn axis_column(m: &Matrix3<f64>, axis: usize) -> Vector3<f64> {
+    match axis {
+        0 => m.fixed_view::<3, 1>(0, 0).into_owned(),
+        1 => m.fixed_view::<3, 1>(0, 1).into_owned(),
+        _ => m.fixed_view::<3, 1>(0, 2).into_owned(),
+    }
+}
+
 /// Right-multiplies `m` by the rotation of `angle` about coordinate axis `axis`.
-#[inline]
+#[inline(always)]
 fn rotate_columns(m: &mut Matrix3<f64>, axis: usize, angle: f64) {
     let (s, c) = crate::pose::sin_cos(angle);
     rotate_columns_by(m, axis, s, c);
@@ -330,7 +341,7 @@ impl Model {
             let axis_world = match motion.kind {
                 MotionKind::Fixed => Vector3::zeros(),
                 MotionKind::RotateAxis { axis, sign } => {
-                    let a = rotation.column(axis) * sign;
+                    let a = axis_column(&rotation, axis) * sign;
                     rotate_columns(&mut rotation, axis, sign * value);
                     a
                 }

@@ -68,7 +68,8 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     // Round to nearest by the 1.5 * 2^52 trick: `f64::round` is a software call on baseline
     // x86-64 and would cost more than the polynomials.
     const ROUNDER: f64 = 6_755_399_441_055_744.0;
-    let n = (x * TWO_OVER_PI + ROUNDER) - ROUNDER;
+    let shifted = x * TWO_OVER_PI + ROUNDER;
+    let n = shifted - ROUNDER;
     let r = (x - n * PIO2_HI) - n * PIO2_LO;
     let z = r * r;
     let sin_r = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
@@ -77,7 +78,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     // Quadrant k = n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s). Odd quadrants
     // swap the pair, quadrants 2 and 3 negate the sine, 1 and 2 the cosine; written as selects
     // and exact sign multiplications so that it compiles without branches.
-    let k = n as i64;
+    // `shifted` lies in [2^52, 2^53), where the ulp is 1: its low mantissa bits are
+    // `2^51 + n`, so they give n mod 4 directly (2^51 is a multiple of 4), without the
+    // saturating float-to-integer conversion `n as i64` compiles to.
+    let k = shifted.to_bits();
     let (a, b) = if k & 1 != 0 {
         (cos_r, sin_r)
     } else {
