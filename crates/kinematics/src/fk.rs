@@ -10,9 +10,12 @@
 
 use crate::error::StateError;
 use crate::model::{Joint, JointType, LinkId, Model};
-use crate::pose::{Pose, pose_from_parts, quaternion_rate_matrix, rotation_about};
+use crate::pose::{
+    Pose, pose_from_parts, quaternion_rate_matrix, rotation_about, rotation_about_sin_cos, sin_cos,
+};
 use crate::state::BaseKind;
 use nalgebra::{Matrix3, Matrix3x4, Point3, Rotation3, Translation3, Unit, Vector3};
+use std::ops::Range;
 
 /// A joint's axis and origin in world coordinates (after its parent moved, before its own
 /// motion: the axis is the same before and after).
@@ -168,13 +171,6 @@ fn axis_column(m: &Matrix3<f64>, axis: usize) -> Vector3<f64> {
     }
 }
 
-/// Right-multiplies `m` by the rotation of `angle` about coordinate axis `axis`.
-#[inline(always)]
-fn rotate_columns(m: &mut Matrix3<f64>, axis: usize, angle: f64) {
-    let (s, c) = crate::pose::sin_cos(angle);
-    rotate_columns_by(m, axis, s, c);
-}
-
 /// Right-multiplies `m` by the rotation about coordinate axis `axis` with sine `s`, cosine `c`.
 /// `R_k` mixes the two columns other than `k`, its cyclic successors `(i, j)`; the dispatch
 /// makes them constants, so the update is six multiply-adds on fixed slots.
@@ -196,6 +192,19 @@ fn mix_columns<const I: usize, const J: usize>(m: &mut Matrix3<f64>, s: f64, c: 
     );
     m.fixed_view_mut::<3, 1>(0, I).copy_from(&(ci * c + cj * s));
     m.fixed_view_mut::<3, 1>(0, J).copy_from(&(cj * c - ci * s));
+}
+
+/// How many joints' trigonometry [`Model::joint_trig`] computes ahead of their transforms (a
+/// stack buffer: no allocation, and enough independent polynomials to overlap).
+const TRIG_CHUNK: usize = 16;
+
+/// A joint's value and, for a rotating joint, the sine and cosine of its angle (of `sign *
+/// value` about a signed coordinate axis).
+#[derive(Clone, Copy, Debug, Default)]
+struct JointTrig {
+    value: f64,
+    sin: f64,
+    cos: f64,
 }
 
 /// A fixed translation, stored by what it needs (DH offsets and URDF origins often lie along
@@ -331,46 +340,80 @@ impl Model {
             "Poses belong to another model"
         );
         poses.world_from_link[0] = self.root_pose(q, &mut poses.base);
-        for (k, (joint, motion)) in self.joints.iter().zip(&self.motions).enumerate() {
-            let world_from_parent = &poses.world_from_link[joint.parent.0];
-            let mut rotation = world_from_parent.rotation.into_inner();
-            let mut translation = world_from_parent.translation.vector;
-            motion.pre.apply(&mut rotation, &mut translation);
-            let origin = translation;
-            let value = self.drives[k].map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
-            let axis_world = match motion.kind {
-                MotionKind::Fixed => Vector3::zeros(),
-                MotionKind::RotateAxis { axis, sign } => {
-                    let a = axis_column(&rotation, axis) * sign;
-                    rotate_columns(&mut rotation, axis, sign * value);
-                    a
-                }
-                MotionKind::Rotate(axis) => {
-                    let a = rotation * axis.into_inner();
-                    rotation *= rotation_about(&axis, value).into_inner();
-                    a
-                }
-                MotionKind::Translate(axis) => {
-                    let a = rotation * axis;
-                    translation += a * value;
-                    a
-                }
-            };
-            let frame = JointFrame {
-                axis: axis_world,
-                origin,
-            };
-            if !matches!(motion.kind, MotionKind::Fixed) {
-                on_joint(k, &frame);
+        let mut trig = [JointTrig::default(); TRIG_CHUNK];
+        for first in (0..self.joints.len()).step_by(TRIG_CHUNK) {
+            let joints = first..(first + TRIG_CHUNK).min(self.joints.len());
+            self.joint_trig(q, joints.clone(), &mut trig);
+            for k in joints {
+                self.joint_step(k, &trig[k - first], poses, &mut on_joint);
             }
-            poses.joint_frames[k] = frame;
-            motion.tail.apply(&mut rotation, &mut translation);
-            poses.world_from_link[joint.child.0] = Pose::from_parts(
-                Translation3::from(translation),
-                Rotation3::from_matrix_unchecked(rotation),
-            );
         }
         Ok(())
+    }
+
+    /// The values of `joints` and the sines and cosines of the rotating ones' angles, ahead of
+    /// the pass that composes the transforms: they depend on the state alone, not on the parent
+    /// poses, so the processor overlaps these polynomials instead of waiting on each one
+    /// inside the chain of dependent rotation updates.
+    #[inline(always)]
+    fn joint_trig(&self, q: &[f64], joints: Range<usize>, out: &mut [JointTrig; TRIG_CHUNK]) {
+        for (slot, k) in out.iter_mut().zip(joints) {
+            let value = self.drives[k].map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
+            let (sin, cos) = match self.motions[k].kind {
+                MotionKind::RotateAxis { sign, .. } => sin_cos(sign * value),
+                MotionKind::Rotate(_) => sin_cos(value),
+                MotionKind::Fixed | MotionKind::Translate(_) => (0.0, 1.0),
+            };
+            *slot = JointTrig { value, sin, cos };
+        }
+    }
+
+    /// Joint `k`'s child pose and world frame from its parent's pose.
+    #[inline(always)]
+    fn joint_step(
+        &self,
+        k: usize,
+        trig: &JointTrig,
+        poses: &mut Poses,
+        on_joint: &mut impl FnMut(usize, &JointFrame),
+    ) {
+        let (joint, motion) = (&self.joints[k], &self.motions[k]);
+        let world_from_parent = &poses.world_from_link[joint.parent.0];
+        let mut rotation = world_from_parent.rotation.into_inner();
+        let mut translation = world_from_parent.translation.vector;
+        motion.pre.apply(&mut rotation, &mut translation);
+        let origin = translation;
+        let axis_world = match motion.kind {
+            MotionKind::Fixed => Vector3::zeros(),
+            MotionKind::RotateAxis { axis, sign } => {
+                let a = axis_column(&rotation, axis) * sign;
+                rotate_columns_by(&mut rotation, axis, trig.sin, trig.cos);
+                a
+            }
+            MotionKind::Rotate(axis) => {
+                let a = rotation * axis.into_inner();
+                rotation *= rotation_about_sin_cos(&axis, trig.sin, trig.cos).into_inner();
+                a
+            }
+            MotionKind::Translate(axis) => {
+                let a = rotation * axis;
+                translation += a * trig.value;
+                a
+            }
+        };
+        let frame = JointFrame {
+            axis: axis_world,
+            origin,
+        };
+        if !matches!(motion.kind, MotionKind::Fixed) {
+            on_joint(k, &frame);
+        }
+        poses.joint_frames[k] = frame;
+        motion.tail.apply(&mut rotation, &mut translation);
+        poses.world_from_link[joint.child.0] = Pose::from_parts(
+            Translation3::from(translation),
+            Rotation3::from_matrix_unchecked(rotation),
+        );
     }
 
     /// world_from_root and the base's derivative data.

@@ -109,8 +109,14 @@ pub fn rotation_with_z_axis(z: &Vector3<f64>) -> Rotation3<f64> {
 /// A pure rotation about `axis` (unit) by `angle` radians.
 #[inline]
 pub fn rotation_about(axis: &Unit<Vector3<f64>>, angle: f64) -> Rotation3<f64> {
-    // Rodrigues: R = c I + s [a]x + (1 - c) a a^T.
     let (s, c) = sin_cos(angle);
+    rotation_about_sin_cos(axis, s, c)
+}
+
+/// [`rotation_about`] from the angle's sine `s` and cosine `c`.
+#[inline]
+pub fn rotation_about_sin_cos(axis: &Unit<Vector3<f64>>, s: f64, c: f64) -> Rotation3<f64> {
+    // Rodrigues: R = c I + s [a]x + (1 - c) a a^T.
     let (x, y, z) = (axis.x, axis.y, axis.z);
     let t = 1.0 - c;
     Rotation3::from_matrix_unchecked(Matrix3::new(
