@@ -76,9 +76,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let cos_r = 1.0 - 0.5 * z
         + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
     // Quadrant k = n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s). Odd quadrants
-    // swap the pair, quadrants 2 and 3 negate the sine, 1 and 2 the cosine; written as selects
-    // and exact sign multiplications so that it compiles without branches.
-    // `shifted` lies in [2^52, 2^53), where the ulp is 1: its low mantissa bits are
+    // swap the pair, quadrants 2 and 3 negate the sine, 1 and 2 the cosine; written as a
+    // select and sign-bit flips (exactly a multiplication by -1) so that it compiles without
+    // branches. `shifted` lies in [2^52, 2^53), where the ulp is 1: its low mantissa bits are
     // `2^51 + n`, so they give n mod 4 directly (2^51 is a multiple of 4), without the
     // saturating float-to-integer conversion `n as i64` compiles to.
     let k = shifted.to_bits();
@@ -87,9 +87,13 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     } else {
         (sin_r, cos_r)
     };
-    let sin_sign = if k & 2 != 0 { -1.0 } else { 1.0 };
-    let cos_sign = if (k + 1) & 2 != 0 { -1.0 } else { 1.0 };
-    (a * sin_sign, b * cos_sign)
+    (flip_sign_if(a, k & 2 != 0), flip_sign_if(b, (k + 1) & 2 != 0))
+}
+
+/// `-x` when `flip`, else `x`, by the sign bit alone.
+#[inline(always)]
+fn flip_sign_if(x: f64, flip: bool) -> f64 {
+    f64::from_bits(x.to_bits() ^ (u64::from(flip) << 63))
 }
 
 /// A rotation whose z axis is the unit vector `z` (x and y completed from whichever of the
