@@ -15,7 +15,6 @@ use crate::pose::{
 };
 use crate::state::BaseKind;
 use nalgebra::{Matrix3, Matrix3x4, Point3, Rotation3, Translation3, Unit, Vector3};
-use std::ops::Range;
 
 /// A joint's axis and origin in world coordinates (after its parent moved, before its own
 /// motion: the axis is the same before and after).
@@ -194,14 +193,10 @@ fn mix_columns<const I: usize, const J: usize>(m: &mut Matrix3<f64>, s: f64, c: 
     m.fixed_view_mut::<3, 1>(0, J).copy_from(&(cj * c - ci * s));
 }
 
-/// How many joints' trigonometry [`Model::joint_trig`] computes ahead of their transforms (a
-/// stack buffer: no allocation, and enough independent polynomials to overlap).
-const TRIG_CHUNK: usize = 16;
-
 /// A joint's value and, for a rotating joint, the sine and cosine of its angle (of `sign *
 /// value` about a signed coordinate axis).
-#[derive(Clone, Copy, Debug, Default)]
-struct JointTrig {
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct JointTrig {
     value: f64,
     sin: f64,
     cos: f64,
@@ -265,6 +260,8 @@ pub struct Poses {
     pub(crate) world_from_link: Vec<Pose>,
     pub(crate) joint_frames: Vec<JointFrame>,
     pub(crate) base: BaseFrame,
+    /// Each joint's value, sine and cosine at the state (the first step of the FK pass).
+    pub(crate) joint_trig: Vec<JointTrig>,
 }
 
 impl Poses {
@@ -273,6 +270,7 @@ impl Poses {
         Self {
             world_from_link: vec![Pose::identity(); model.links.len()],
             joint_frames: vec![JointFrame::default(); model.joints.len()],
+            joint_trig: vec![JointTrig::default(); model.joints.len()],
             base: BaseFrame {
                 origin: Vector3::zeros(),
                 quaternion_rates: Matrix3x4::zeros(),
@@ -340,26 +338,26 @@ impl Model {
             "Poses belong to another model"
         );
         poses.world_from_link[0] = self.root_pose(q, &mut poses.base);
-        let mut trig = [JointTrig::default(); TRIG_CHUNK];
-        for first in (0..self.joints.len()).step_by(TRIG_CHUNK) {
-            let joints = first..(first + TRIG_CHUNK).min(self.joints.len());
-            self.joint_trig(q, joints.clone(), &mut trig);
-            for k in joints {
-                self.joint_step(k, &trig[k - first], poses, &mut on_joint);
-            }
+        // Moved out for the pass (no allocation) so that the steps can write the other fields.
+        let mut trig = std::mem::take(&mut poses.joint_trig);
+        self.joint_trig(q, &mut trig);
+        for (k, t) in trig.iter().enumerate() {
+            self.joint_step(k, t, poses, &mut on_joint);
         }
+        poses.joint_trig = trig;
         Ok(())
     }
 
-    /// The values of `joints` and the sines and cosines of the rotating ones' angles, ahead of
+    /// Every joint's value and the sines and cosines of the rotating ones' angles, ahead of
     /// the pass that composes the transforms: they depend on the state alone, not on the parent
     /// poses, so the processor overlaps these polynomials instead of waiting on each one
     /// inside the chain of dependent rotation updates.
     #[inline(always)]
-    fn joint_trig(&self, q: &[f64], joints: Range<usize>, out: &mut [JointTrig; TRIG_CHUNK]) {
-        for (slot, k) in out.iter_mut().zip(joints) {
-            let value = self.drives[k].map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
-            let (sin, cos) = match self.motions[k].kind {
+    fn joint_trig(&self, q: &[f64], out: &mut [JointTrig]) {
+        assert_eq!(out.len(), self.joints.len(), "Poses belong to another model");
+        for ((slot, drive), motion) in out.iter_mut().zip(&self.drives).zip(&self.motions) {
+            let value = drive.map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
+            let (sin, cos) = match motion.kind {
                 MotionKind::RotateAxis { sign, .. } => sin_cos(sign * value),
                 MotionKind::Rotate(_) => sin_cos(value),
                 MotionKind::Fixed | MotionKind::Translate(_) => (0.0, 1.0),
