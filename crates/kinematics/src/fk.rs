@@ -4,9 +4,26 @@
 //! world axis and origin and the base's rate axes so that any number of point and frame
 //! Jacobians can then be formed without recomputing transforms.
 //!
-//! Speed: joints whose axis is a coordinate axis (every DH joint, most URDF joints) rotate the
-//! parent's rotation matrix by updating two of its columns, and identity origins and tails are
-//! skipped; this keeps FK of a 7-joint arm at the cost of a few dozen multiply-adds per joint.
+//! Speed: FK is the inner loop of every tracker and of the Pinocchio peer benchmark
+//! (`benches/peers.rs`, results/kinematics-peers.md), so the pass is hand-written rather than
+//! a chain of generic `Isometry3` products, each choice measured there:
+//! - joints whose axis is a coordinate axis (every DH joint, most URDF joints) rotate the
+//!   parent's rotation matrix by updating two of its columns, and identity origins and tails
+//!   are skipped; fixed transforms are stored by what they need (identity, translation along
+//!   one axis, rotation about one axis, general);
+//! - every column is read and written at a constant slot (a `match` on the axis, never an
+//!   index computed at run time): a run-time column index makes the compiler keep the whole
+//!   matrix in memory, and the mixed-width stores and loads that follow stall on store
+//!   forwarding (removing that, with the column updates always inlined, cut the time of
+//!   LWR4's FK by about 30% on an AMD EPYC);
+//! - the joint values and the sines and cosines of their angles are computed first, for all
+//!   joints ([`Poses`] keeps them, so there is no allocation), because they depend on the state
+//!   only: the processor then overlaps these polynomials instead of waiting for each inside
+//!   the chain of dependent rotation updates.
+//!
+//! None of this changes a bit of the results: the same IEEE operations run in the same order
+//! (no fused multiply-add, nothing that depends on CPU features); `examples/fk_digest.rs`
+//! hashes the bits of FK and every Jacobian form so that a change can be checked.
 
 use crate::error::StateError;
 use crate::model::{Joint, JointType, LinkId, Model};
@@ -354,7 +371,11 @@ impl Model {
     /// inside the chain of dependent rotation updates.
     #[inline(always)]
     fn joint_trig(&self, q: &[f64], out: &mut [JointTrig]) {
-        assert_eq!(out.len(), self.joints.len(), "Poses belong to another model");
+        assert_eq!(
+            out.len(),
+            self.joints.len(),
+            "Poses belong to another model"
+        );
         for ((slot, drive), motion) in out.iter_mut().zip(&self.drives).zip(&self.motions) {
             let value = drive.map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
             let (sin, cos) = match motion.kind {

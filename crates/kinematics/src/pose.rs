@@ -87,7 +87,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     } else {
         (sin_r, cos_r)
     };
-    (flip_sign_if(a, k & 2 != 0), flip_sign_if(b, (k + 1) & 2 != 0))
+    (
+        flip_sign_if(a, k & 2 != 0),
+        flip_sign_if(b, (k + 1) & 2 != 0),
+    )
 }
 
 /// `-x` when `flip`, else `x`, by the sign bit alone.
