@@ -6,7 +6,7 @@
 //! why it skipped and exits successfully. Run:
 //!
 //! ```text
-//! cargo bench -p artrack-benches --bench peers            # PEERS_ROUNDS=N (default 10)
+//! cargo bench -p artrack-benches --bench peers            # PEERS_ROUNDS=N (default 3)
 //! ```
 //!
 //! It writes our models as URDF (`kuka_lwr4.dh.toml` and `hand27.dh.toml` through the same
