@@ -4,13 +4,32 @@
 //! world axis and origin and the base's rate axes so that any number of point and frame
 //! Jacobians can then be formed without recomputing transforms.
 //!
-//! Speed: joints whose axis is a coordinate axis (every DH joint, most URDF joints) rotate the
-//! parent's rotation matrix by updating two of its columns, and identity origins and tails are
-//! skipped; this keeps FK of a 7-joint arm at the cost of a few dozen multiply-adds per joint.
+//! Speed: FK is the inner loop of every tracker and of the Pinocchio peer benchmark
+//! (`benches/peers.rs`, results/kinematics-peers.md), so the pass is hand-written rather than
+//! a chain of generic `Isometry3` products, each choice measured there:
+//! - joints whose axis is a coordinate axis (every DH joint, most URDF joints) rotate the
+//!   parent's rotation matrix by updating two of its columns, and identity origins and tails
+//!   are skipped; fixed transforms are stored by what they need (identity, translation along
+//!   one axis, rotation about one axis, general);
+//! - every column is read and written at a constant slot (a `match` on the axis, never an
+//!   index computed at run time): a run-time column index makes the compiler keep the whole
+//!   matrix in memory, and the mixed-width stores and loads that follow stall on store
+//!   forwarding (removing that, with the column updates always inlined, cut the time of
+//!   LWR4's FK by about 30% on an AMD EPYC);
+//! - the joint values and the sines and cosines of their angles are computed first, for all
+//!   joints ([`Poses`] keeps them, so there is no allocation), because they depend on the state
+//!   only: the processor then overlaps these polynomials instead of waiting for each inside
+//!   the chain of dependent rotation updates.
+//!
+//! None of this changes a bit of the results: the same IEEE operations run in the same order
+//! (no fused multiply-add, nothing that depends on CPU features); `examples/fk_digest.rs`
+//! hashes the bits of FK and every Jacobian form so that a change can be checked.
 
 use crate::error::StateError;
 use crate::model::{Joint, JointType, LinkId, Model};
-use crate::pose::{Pose, pose_from_parts, quaternion_rate_matrix, rotation_about};
+use crate::pose::{
+    Pose, pose_from_parts, quaternion_rate_matrix, rotation_about, rotation_about_sin_cos, sin_cos,
+};
 use crate::state::BaseKind;
 use nalgebra::{Matrix3, Matrix3x4, Point3, Rotation3, Translation3, Unit, Vector3};
 
@@ -157,11 +176,15 @@ impl Motion {
     }
 }
 
-/// Right-multiplies `m` by the rotation of `angle` about coordinate axis `axis`.
-#[inline]
-fn rotate_columns(m: &mut Matrix3<f64>, axis: usize, angle: f64) {
-    let (s, c) = crate::pose::sin_cos(angle);
-    rotate_columns_by(m, axis, s, c);
+/// Column `axis` of `m`, read from a constant slot: indexing the column at run time would
+/// make the compiler keep the matrix in memory instead of registers for the whole FK step.
+#[inline(always)]
+fn axis_column(m: &Matrix3<f64>, axis: usize) -> Vector3<f64> {
+    match axis {
+        0 => m.fixed_view::<3, 1>(0, 0).into_owned(),
+        1 => m.fixed_view::<3, 1>(0, 1).into_owned(),
+        _ => m.fixed_view::<3, 1>(0, 2).into_owned(),
+    }
 }
 
 /// Right-multiplies `m` by the rotation about coordinate axis `axis` with sine `s`, cosine `c`.
@@ -185,6 +208,15 @@ fn mix_columns<const I: usize, const J: usize>(m: &mut Matrix3<f64>, s: f64, c: 
     );
     m.fixed_view_mut::<3, 1>(0, I).copy_from(&(ci * c + cj * s));
     m.fixed_view_mut::<3, 1>(0, J).copy_from(&(cj * c - ci * s));
+}
+
+/// A joint's value and, for a rotating joint, the sine and cosine of its angle (of `sign *
+/// value` about a signed coordinate axis).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct JointTrig {
+    value: f64,
+    sin: f64,
+    cos: f64,
 }
 
 /// A fixed translation, stored by what it needs (DH offsets and URDF origins often lie along
@@ -245,6 +277,8 @@ pub struct Poses {
     pub(crate) world_from_link: Vec<Pose>,
     pub(crate) joint_frames: Vec<JointFrame>,
     pub(crate) base: BaseFrame,
+    /// Each joint's value, sine and cosine at the state (the first step of the FK pass).
+    pub(crate) joint_trig: Vec<JointTrig>,
 }
 
 impl Poses {
@@ -253,6 +287,7 @@ impl Poses {
         Self {
             world_from_link: vec![Pose::identity(); model.links.len()],
             joint_frames: vec![JointFrame::default(); model.joints.len()],
+            joint_trig: vec![JointTrig::default(); model.joints.len()],
             base: BaseFrame {
                 origin: Vector3::zeros(),
                 quaternion_rates: Matrix3x4::zeros(),
@@ -320,46 +355,84 @@ impl Model {
             "Poses belong to another model"
         );
         poses.world_from_link[0] = self.root_pose(q, &mut poses.base);
-        for (k, (joint, motion)) in self.joints.iter().zip(&self.motions).enumerate() {
-            let world_from_parent = &poses.world_from_link[joint.parent.0];
-            let mut rotation = world_from_parent.rotation.into_inner();
-            let mut translation = world_from_parent.translation.vector;
-            motion.pre.apply(&mut rotation, &mut translation);
-            let origin = translation;
-            let value = self.drives[k].map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
-            let axis_world = match motion.kind {
-                MotionKind::Fixed => Vector3::zeros(),
-                MotionKind::RotateAxis { axis, sign } => {
-                    let a = rotation.column(axis) * sign;
-                    rotate_columns(&mut rotation, axis, sign * value);
-                    a
-                }
-                MotionKind::Rotate(axis) => {
-                    let a = rotation * axis.into_inner();
-                    rotation *= rotation_about(&axis, value).into_inner();
-                    a
-                }
-                MotionKind::Translate(axis) => {
-                    let a = rotation * axis;
-                    translation += a * value;
-                    a
-                }
-            };
-            let frame = JointFrame {
-                axis: axis_world,
-                origin,
-            };
-            if !matches!(motion.kind, MotionKind::Fixed) {
-                on_joint(k, &frame);
-            }
-            poses.joint_frames[k] = frame;
-            motion.tail.apply(&mut rotation, &mut translation);
-            poses.world_from_link[joint.child.0] = Pose::from_parts(
-                Translation3::from(translation),
-                Rotation3::from_matrix_unchecked(rotation),
-            );
+        // Moved out for the pass (no allocation) so that the steps can write the other fields.
+        let mut trig = std::mem::take(&mut poses.joint_trig);
+        self.joint_trig(q, &mut trig);
+        for (k, t) in trig.iter().enumerate() {
+            self.joint_step(k, t, poses, &mut on_joint);
         }
+        poses.joint_trig = trig;
         Ok(())
+    }
+
+    /// Every joint's value and the sines and cosines of the rotating ones' angles, ahead of
+    /// the pass that composes the transforms: they depend on the state alone, not on the parent
+    /// poses, so the processor overlaps these polynomials instead of waiting on each one
+    /// inside the chain of dependent rotation updates.
+    #[inline(always)]
+    fn joint_trig(&self, q: &[f64], out: &mut [JointTrig]) {
+        assert_eq!(
+            out.len(),
+            self.joints.len(),
+            "Poses belong to another model"
+        );
+        for ((slot, drive), motion) in out.iter_mut().zip(&self.drives).zip(&self.motions) {
+            let value = drive.map_or(0.0, |d| d.multiplier * q[d.param] + d.offset);
+            let (sin, cos) = match motion.kind {
+                MotionKind::RotateAxis { sign, .. } => sin_cos(sign * value),
+                MotionKind::Rotate(_) => sin_cos(value),
+                MotionKind::Fixed | MotionKind::Translate(_) => (0.0, 1.0),
+            };
+            *slot = JointTrig { value, sin, cos };
+        }
+    }
+
+    /// Joint `k`'s child pose and world frame from its parent's pose.
+    #[inline(always)]
+    fn joint_step(
+        &self,
+        k: usize,
+        trig: &JointTrig,
+        poses: &mut Poses,
+        on_joint: &mut impl FnMut(usize, &JointFrame),
+    ) {
+        let (joint, motion) = (&self.joints[k], &self.motions[k]);
+        let world_from_parent = &poses.world_from_link[joint.parent.0];
+        let mut rotation = world_from_parent.rotation.into_inner();
+        let mut translation = world_from_parent.translation.vector;
+        motion.pre.apply(&mut rotation, &mut translation);
+        let origin = translation;
+        let axis_world = match motion.kind {
+            MotionKind::Fixed => Vector3::zeros(),
+            MotionKind::RotateAxis { axis, sign } => {
+                let a = axis_column(&rotation, axis) * sign;
+                rotate_columns_by(&mut rotation, axis, trig.sin, trig.cos);
+                a
+            }
+            MotionKind::Rotate(axis) => {
+                let a = rotation * axis.into_inner();
+                rotation *= rotation_about_sin_cos(&axis, trig.sin, trig.cos).into_inner();
+                a
+            }
+            MotionKind::Translate(axis) => {
+                let a = rotation * axis;
+                translation += a * trig.value;
+                a
+            }
+        };
+        let frame = JointFrame {
+            axis: axis_world,
+            origin,
+        };
+        if !matches!(motion.kind, MotionKind::Fixed) {
+            on_joint(k, &frame);
+        }
+        poses.joint_frames[k] = frame;
+        motion.tail.apply(&mut rotation, &mut translation);
+        poses.world_from_link[joint.child.0] = Pose::from_parts(
+            Translation3::from(translation),
+            Rotation3::from_matrix_unchecked(rotation),
+        );
     }
 
     /// world_from_root and the base's derivative data.

@@ -68,24 +68,35 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     // Round to nearest by the 1.5 * 2^52 trick: `f64::round` is a software call on baseline
     // x86-64 and would cost more than the polynomials.
     const ROUNDER: f64 = 6_755_399_441_055_744.0;
-    let n = (x * TWO_OVER_PI + ROUNDER) - ROUNDER;
+    let shifted = x * TWO_OVER_PI + ROUNDER;
+    let n = shifted - ROUNDER;
     let r = (x - n * PIO2_HI) - n * PIO2_LO;
     let z = r * r;
     let sin_r = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
     let cos_r = 1.0 - 0.5 * z
         + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
     // Quadrant k = n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s). Odd quadrants
-    // swap the pair, quadrants 2 and 3 negate the sine, 1 and 2 the cosine; written as selects
-    // and exact sign multiplications so that it compiles without branches.
-    let k = n as i64;
+    // swap the pair, quadrants 2 and 3 negate the sine, 1 and 2 the cosine; written as a
+    // select and sign-bit flips (exactly a multiplication by -1) so that it compiles without
+    // branches. `shifted` lies in [2^52, 2^53), where the ulp is 1: its low mantissa bits are
+    // `2^51 + n`, so they give n mod 4 directly (2^51 is a multiple of 4), without the
+    // saturating float-to-integer conversion `n as i64` compiles to.
+    let k = shifted.to_bits();
     let (a, b) = if k & 1 != 0 {
         (cos_r, sin_r)
     } else {
         (sin_r, cos_r)
     };
-    let sin_sign = if k & 2 != 0 { -1.0 } else { 1.0 };
-    let cos_sign = if (k + 1) & 2 != 0 { -1.0 } else { 1.0 };
-    (a * sin_sign, b * cos_sign)
+    (
+        flip_sign_if(a, k & 2 != 0),
+        flip_sign_if(b, (k + 1) & 2 != 0),
+    )
+}
+
+/// `-x` when `flip`, else `x`, by the sign bit alone.
+#[inline(always)]
+fn flip_sign_if(x: f64, flip: bool) -> f64 {
+    f64::from_bits(x.to_bits() ^ (u64::from(flip) << 63))
 }
 
 /// A rotation whose z axis is the unit vector `z` (x and y completed from whichever of the
@@ -105,8 +116,14 @@ pub fn rotation_with_z_axis(z: &Vector3<f64>) -> Rotation3<f64> {
 /// A pure rotation about `axis` (unit) by `angle` radians.
 #[inline]
 pub fn rotation_about(axis: &Unit<Vector3<f64>>, angle: f64) -> Rotation3<f64> {
-    // Rodrigues: R = c I + s [a]x + (1 - c) a a^T.
     let (s, c) = sin_cos(angle);
+    rotation_about_sin_cos(axis, s, c)
+}
+
+/// [`rotation_about`] from the angle's sine `s` and cosine `c`.
+#[inline]
+pub fn rotation_about_sin_cos(axis: &Unit<Vector3<f64>>, s: f64, c: f64) -> Rotation3<f64> {
+    // Rodrigues: R = c I + s [a]x + (1 - c) a a^T.
     let (x, y, z) = (axis.x, axis.y, axis.z);
     let t = 1.0 - c;
     Rotation3::from_matrix_unchecked(Matrix3::new(
