@@ -60,6 +60,10 @@ enum Command {
     /// Paired comparison of two trackers on the frames they share: mean difference with a
     /// block-bootstrap CI, Wilcoxon signed-rank p, effect sizes, win/tie/loss per scenario.
     CompareTrackers(studies::CompareTrackersArgs),
+    /// Run a study file (a suite with `[[comparison]]` tables: trackers, scenarios or sweeps,
+    /// seeds, and the paired comparisons wanted) through the suite runner, resumable, and write
+    /// one report with a table per requested comparison.
+    Study(studies::StudyArgs),
     /// Check input files (scenarios, suites, models, estimates, results, tolerances, images,
     /// meshes, dataset folders) against their contract (docs/input-contract.md): `ok` or
     /// the message the command reading them would stop with.
@@ -103,6 +107,7 @@ fn main() -> ExitCode {
         Command::Score(args) => suite::score(args),
         Command::Compare(args) => suite::compare(args),
         Command::CompareTrackers(args) => studies::compare(args),
+        Command::Study(args) => studies::study(args),
         Command::Check(args) => check::run(args),
         Command::CheckDataset(args) => datasets::check(args),
         Command::Merge(args) => suite::merge(args),

@@ -1,5 +1,6 @@
 //! `artrack compare-trackers`: paired statistics of two trackers on the frames they share,
-//! read from a results folder (results.json and frames/*.csv).
+//! read from a results folder (results.json and frames/*.csv); `artrack study`: a study file
+//! (a suite with `[[comparison]]` tables) run through the suite runner, with its comparisons.
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -53,6 +54,71 @@ pub fn compare(args: CompareTrackersArgs) -> Result<ExitCode> {
         outln!("{}", serde_json::to_string_pretty(&comparison)?);
     } else {
         outln!("{comparison}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `artrack study`.
+#[derive(Args)]
+pub struct StudyArgs {
+    /// Study file: a suite file (trackers, scenarios or sweeps, seeds) with the paired
+    /// comparisons wanted as `[[comparison]]` tables (a, b, metric, scenarios, tie).
+    file: PathBuf,
+    /// Results directory (default: results/studies/<file name without .toml>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: every core). Results do not depend on it, timings aside.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Keep the runs already in the results directory and run only the missing ones.
+    #[arg(long)]
+    resume: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Runs a study through the suite runner (resumable) and prints its requested comparisons;
+/// the report in the results directory has them as tables beside the study view.
+pub fn study(args: StudyArgs) -> Result<ExitCode> {
+    let out = args.out.clone().unwrap_or_else(|| {
+        let stem = args
+            .file
+            .file_stem()
+            .map_or_else(|| "study".to_string(), |s| s.to_string_lossy().into_owned());
+        PathBuf::from("results/studies").join(stem)
+    });
+    let mut options = harness::RunOptions::new(&args.file, &out);
+    options.threads = args.threads;
+    options.resume = args.resume;
+    options.progress = (!args.quiet).then(crate::suite::progress_callback);
+    let outcome = harness::run_suite(&options)?;
+    outln!(
+        "{} runs done ({} failed, {} kept from an earlier run) in {:.1} s; results in {}",
+        outcome.runs_executed,
+        outcome.runs_failed,
+        outcome.runs_resumed,
+        outcome.elapsed_s,
+        outcome.out.display()
+    );
+    let store = eval::ResultsStore::resume(&out, &outcome.results.suite)
+        .with_context(|| format!("reading the per-frame CSVs of {}", out.display()))?;
+    for c in &outcome.results.comparisons {
+        let request = PairwiseRequest {
+            a: &c.a,
+            b: &c.b,
+            scenarios: &c.scenarios,
+            metric: Some(c.metric.as_deref().unwrap_or("main")),
+            tie_tolerance: c.tie,
+            bootstrap: Bootstrap::default(),
+        };
+        match compare_trackers(&outcome.results, store.all_frames(), &request) {
+            Ok(comparison) => outln!("\n{comparison}"),
+            Err(e) => outln!("\n{} against {}: not computed: {e}", c.a, c.b),
+        }
+    }
+    for file in &outcome.files {
+        outln!("wrote {}", file.display());
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -238,7 +238,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
 }
 
 /// The suite's progress as one bar on stderr.
-fn progress_callback() -> harness::Progress {
+pub(crate) fn progress_callback() -> harness::Progress {
     let bar = crate::progress::bar(0, "tracking");
     harness::Progress::new(move |p| {
         bar.set_length(p.frames_total);

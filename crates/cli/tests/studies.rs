@@ -175,3 +175,64 @@ fn a_sweep_member_outside_the_suite_is_refused_with_the_fix() {
         "{err}"
     );
 }
+
+#[test]
+fn a_study_file_runs_and_reports_its_comparisons() {
+    let dir = temp("study");
+    let study = dir.path().join("tiny-study.toml");
+    let scenario = crate::repo().join("scenarios/mouse_hand_3d_mouse.toml");
+    let text = format!(
+        "name = \"tiny\"\ntrackers = [\"frozen\", \"oracle\"]\nseeds = 2\nframes = 6\noverlays = false\n\
+         [[comparison]]\na = \"oracle\"\nb = \"frozen\"\n\
+         [[comparison]]\na = \"oracle\"\nb = \"frozen\"\nmetric = \"keypoint_err_mm\"\n\
+         [[scenario]]\npath = {:?}\n",
+        scenario.display().to_string()
+    );
+    std::fs::write(&study, text).unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.path().join("out");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "study",
+            study.to_str().unwrap_or_else(|| panic!("utf-8 path")),
+            "--out",
+            out.to_str().unwrap_or_else(|| panic!("utf-8 path")),
+            "--quiet",
+        ];
+        a.extend_from_slice(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let first = args(&[]);
+    let printed = ok(&first.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(printed.contains("4 runs done (0 failed"), "{printed}");
+    assert!(printed.contains("A = oracle, B = frozen"), "{printed}");
+    assert!(printed.contains("keypoint_err_mm"), "{printed}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(report.contains("## Requested comparisons"), "{report}");
+    assert!(
+        report.contains("oracle against frozen (keypoint_err_mm)"),
+        "{report}"
+    );
+    let results =
+        std::fs::read_to_string(out.join("results.json")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(results.contains("\"comparisons\""), "{results}");
+    // resumable: a second invocation keeps every run
+    let again = args(&["--resume"]);
+    let printed = ok(&again.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        printed.contains("0 runs done (0 failed, 4 kept"),
+        "{printed}"
+    );
+    // a comparison naming an unknown tracker is refused with the field and the fix
+    let bad = format!(
+        "[[comparison]]\na = \"oracle\"\nb = \"nonesuch\"\n[[scenario]]\npath = {:?}\n",
+        scenario.display().to_string()
+    );
+    std::fs::write(&study, bad).unwrap_or_else(|e| panic!("{e}"));
+    let refused = crate::artrack(&first.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "{err}");
+    assert!(
+        err.contains("comparison[0]") && err.contains("nonesuch") && err.contains("oracle"),
+        "{err}"
+    );
+}

@@ -54,8 +54,8 @@ pub use report::{
     Overlay, Report, ReportInput, build_report, load_overlays, save_overlays, write_report,
 };
 pub use results::{
-    Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus, SCHEMA_VERSION, Sweep,
-    parse_results, read_results,
+    ComparisonRequest, Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus,
+    SCHEMA_VERSION, Sweep, parse_results, read_results,
 };
 pub use runtime::FrameTimes;
 pub use score::{FrameRecord, RunScore, ScoreConfig, Scorer};

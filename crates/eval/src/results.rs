@@ -150,6 +150,10 @@ pub struct ResultsFile {
     /// absent when the suite declares none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sweeps: Vec<Sweep>,
+    /// The paired comparisons a study file asks for (the report gives each its own table);
+    /// absent when it asks for none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comparisons: Vec<ComparisonRequest>,
     /// Every run, sorted by (scenario, tracker, seed).
     pub runs: Vec<RunRecord>,
 }
@@ -167,6 +171,37 @@ pub struct Sweep {
     pub values: Vec<f64>,
     /// The member scenarios' names, one per value.
     pub scenarios: Vec<String>,
+}
+
+/// A paired comparison a study asks for (`[[comparison]]` of a suite file): tracker `a`
+/// against tracker `b` on the frames they share, as `artrack compare-trackers` computes it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComparisonRequest {
+    /// Tracker A (id).
+    pub a: String,
+    /// Tracker B (id).
+    pub b: String,
+    /// Per-frame metric (a frames CSV column), or `main` (absent): each scenario's main error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metric: Option<String>,
+    /// Only these scenarios (empty: every scenario both ran).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub scenarios: Vec<String>,
+    /// Frames whose values differ by at most this count as ties (metric units).
+    #[serde(default)]
+    pub tie: f64,
+}
+
+impl ComparisonRequest {
+    /// Why the request is unusable, as a fix to print (`None`: it is fine).
+    pub fn problem(&self) -> Option<String> {
+        if self.a.trim().is_empty() || self.b.trim().is_empty() || self.a == self.b {
+            return Some("name two different trackers as `a` and `b`".into());
+        }
+        (!(self.tie.is_finite() && self.tie >= 0.0))
+            .then(|| "give `tie` as a finite, non-negative difference".to_string())
+    }
 }
 
 impl Sweep {
@@ -204,6 +239,7 @@ impl ResultsFile {
             fingerprint: None,
             shard: None,
             sweeps: Vec::new(),
+            comparisons: Vec::new(),
             runs: Vec::new(),
         }
     }
@@ -416,6 +452,15 @@ impl ResultsStore {
     /// Records the suite's sweeps and rewrites results.json.
     pub fn set_sweeps(&mut self, sweeps: Vec<Sweep>) -> Result<(), EvalError> {
         self.file.sweeps = sweeps;
+        self.write_results()
+    }
+
+    /// Records the comparisons the suite asks for and rewrites results.json.
+    pub fn set_comparisons(
+        &mut self,
+        comparisons: Vec<ComparisonRequest>,
+    ) -> Result<(), EvalError> {
+        self.file.comparisons = comparisons;
         self.write_results()
     }
 

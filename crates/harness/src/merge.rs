@@ -167,6 +167,7 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeOutcome, Harnes
     overlays.sort_by(|a, b| (&a.scenario, &a.tracker).cmp(&(&b.scenario, &b.tracker)));
     store.set_header(head.machine.clone(), head.fingerprint.clone(), None)?;
     store.set_sweeps(head.sweeps.clone())?;
+    store.set_comparisons(head.comparisons.clone())?;
     let mut files = vec![store.finish()?];
     let report = build_report(&eval::ReportInput {
         results: store.results(),

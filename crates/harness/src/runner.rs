@@ -295,6 +295,7 @@ pub fn run_suite_with(
     );
     let mut store = open_store(suite, options, &fingerprint)?;
     store.set_sweeps(suite.sweeps.clone())?;
+    store.set_comparisons(suite.comparisons.clone())?;
     let (jobs, resumed) = plan(source.scenarios(), &trackers, seeds, &store, options.shard);
     let threads = options
         .threads
@@ -496,6 +497,18 @@ fn selected_trackers<'r>(
                 name: name.clone(),
                 known: registry.ids(),
             });
+        }
+    }
+    for (i, c) in suite.comparisons.iter().enumerate() {
+        for id in [&c.a, &c.b] {
+            if registry.get(id).is_none() {
+                return Err(HarnessError::SuiteInvalid {
+                    path: suite.path.clone(),
+                    field: format!("comparison[{i}]"),
+                    value: id.clone(),
+                    fix: format!("use registered tracker ids: {}", registry.ids()),
+                });
+            }
         }
     }
     Ok(entries_named(registry, wanted))

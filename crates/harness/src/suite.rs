@@ -36,6 +36,13 @@
 //! values = [0.0, 0.02]           # strictly increasing, one per member
 //! scenarios = ["kuka_occlusion_sweep_0", "kuka_occlusion_sweep_1"]   # scenario names
 //!
+//! [[comparison]]                 # a study's paired comparison: a table of its own in the report
+//! a = "coarse_to_fine_kpe"       # tracker ids
+//! b = "coarse_to_fine"
+//! metric = "palm_err_cm"         # optional: a frames CSV column, or "main" (the default)
+//! scenarios = ["kuka_grasp_box"] # optional: default every scenario both ran
+//! tie = 0.0                      # optional: |A - B| <= tie counts as a tie
+//!
 //! [[scenario]]
 //! path = "kuka_grasp_box.toml"   # relative to this file
 //! frames = 90                    # optional, overrides the cap
@@ -195,6 +202,8 @@ struct SuiteFile {
     bodies: BTreeMap<String, BodySection>,
     #[serde(default)]
     sweep: Vec<eval::Sweep>,
+    #[serde(default)]
+    comparison: Vec<eval::ComparisonRequest>,
     scenario: Vec<SuiteScenario>,
 }
 
@@ -223,6 +232,9 @@ pub struct Suite {
     pub bodies: BTreeMap<String, BodySection>,
     /// Scenario families declared as sweeps (by scenario name; results.json keeps them).
     pub sweeps: Vec<eval::Sweep>,
+    /// Paired comparisons a study asks for (`[[comparison]]`; results.json keeps them and the
+    /// report gives each a table).
+    pub comparisons: Vec<eval::ComparisonRequest>,
     /// Scenario entries, paths resolved against the suite's folder.
     pub scenarios: Vec<SuiteScenario>,
 }
@@ -295,6 +307,12 @@ impl Suite {
                 return Err(invalid(&format!("sweep[{i}]"), sweep.name.clone(), &fix));
             }
         }
+        for (i, c) in file.comparison.iter().enumerate() {
+            if let Some(fix) = c.problem() {
+                let value = format!("a = {:?}, b = {:?}, tie = {}", c.a, c.b, c.tie);
+                return Err(invalid(&format!("comparison[{i}]"), value, &fix));
+            }
+        }
         let mut bodies = default_bodies();
         bodies.extend(file.bodies);
         let name = file.name.unwrap_or_else(|| {
@@ -315,6 +333,7 @@ impl Suite {
             runner: file.runner,
             bodies,
             sweeps: file.sweep,
+            comparisons: file.comparison,
             scenarios: file
                 .scenario
                 .into_iter()

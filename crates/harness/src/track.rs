@@ -168,6 +168,7 @@ fn single_scenario_suite(scenario_path: &Path, frames: Option<usize>) -> Suite {
         runner: RunnerSection::default(),
         bodies: default_bodies(),
         sweeps: Vec::new(),
+        comparisons: Vec::new(),
         scenarios: vec![SuiteScenario {
             path: scenario_path.to_path_buf(),
             frames: None,

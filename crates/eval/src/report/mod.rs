@@ -327,6 +327,7 @@ fn blocks(input: &ReportInput) -> Vec<Block> {
     out.extend(study::overview_blocks(&cells, &groups));
     out.extend(study::leaderboard_blocks(&cells, &groups));
     out.extend(study::pairwise_blocks(results, input.frames, &groups));
+    out.extend(study::requested_comparison_blocks(results, input.frames));
     out.extend(study::sweep_blocks(&cells, &results.sweeps));
     if !input.notes.is_empty() {
         out.push(Block::Heading(2, "How the suite ran".into()));

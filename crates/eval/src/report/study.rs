@@ -580,3 +580,86 @@ pub(super) fn sweep_blocks(cells: &[Cell], sweeps: &[Sweep]) -> Vec<Block> {
     }
     out
 }
+
+/// One table per comparison the study file asks for (`[[comparison]]`), with the statistics
+/// of `artrack compare-trackers`; a request the results cannot answer says why.
+pub(super) fn requested_comparison_blocks(
+    results: &ResultsFile,
+    frames: &BTreeMap<RunKey, Vec<FrameRecord>>,
+) -> Vec<Block> {
+    if results.comparisons.is_empty() {
+        return Vec::new();
+    }
+    let mut out = vec![Block::Heading(2, "Requested comparisons".into())];
+    for (i, c) in results.comparisons.iter().enumerate() {
+        let metric = c.metric.as_deref().unwrap_or("main");
+        out.push(Block::Heading(
+            3,
+            format!("{} against {} ({metric})", c.a, c.b),
+        ));
+        let request = PairwiseRequest {
+            a: &c.a,
+            b: &c.b,
+            scenarios: &c.scenarios,
+            metric: Some(metric),
+            tie_tolerance: c.tie,
+            bootstrap: Bootstrap::default(),
+        };
+        match compare_trackers(results, frames, &request) {
+            Ok(comparison) => {
+                out.push(Block::Table(comparison_table(i, &comparison.scenarios)));
+                out.push(Block::Paragraph(format!("Method: {}.", comparison.method)));
+            }
+            Err(e) => out.push(Block::Paragraph(format!("Not computed: {e}."))),
+        }
+    }
+    out
+}
+
+/// The rows of one requested comparison.
+fn comparison_table(index: usize, scenarios: &[ScenarioComparison]) -> Table {
+    let header = [
+        "scenario",
+        "metric",
+        "seeds",
+        "n",
+        "mean A",
+        "mean B",
+        "A - B [95% CI]",
+        "Wilcoxon p",
+        "r_rb",
+        "d_z",
+        "win/tie/loss",
+        "verdict",
+    ];
+    let rows = scenarios
+        .iter()
+        .map(|c| {
+            let mut row = vec![
+                c.scenario.clone(),
+                format!("{} ({})", c.metric, c.unit),
+                c.seeds.len().to_string(),
+            ];
+            match &c.result {
+                Some(r) => row.extend([
+                    r.n.to_string(),
+                    format!("{:.3}", r.mean_a),
+                    format!("{:.3}", r.mean_b),
+                    r.mean_difference.label(3),
+                    format!("{:.2e}", r.wilcoxon.p_value),
+                    format!("{:.2}", r.rank_biserial),
+                    r.cohen_dz.map_or_else(|| "–".into(), |d| format!("{d:.2}")),
+                    format!("{}/{}/{}", r.record.wins, r.record.ties, r.record.losses),
+                ]),
+                None => row.extend(std::iter::repeat_n("–".to_string(), 8)),
+            }
+            row.push(crate::pairwise::verdict(c).to_string());
+            row
+        })
+        .collect();
+    Table {
+        name: format!("comparison_{}", index + 1),
+        header: header.iter().map(|h| h.to_string()).collect(),
+        rows,
+    }
+}
