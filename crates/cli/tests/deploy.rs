@@ -135,7 +135,9 @@ fn shards_run_as_each_scheduler_would_and_merge_into_the_whole() {
             merged.to_str().expect("utf-8"),
         ],
     );
-    assert!(out.contains("4 runs of 2 shards merged"), "{out}");
+    // 2 scenarios x 3 seeds (the default suite's) x 2 trackers; each shard holds seeds of
+    // both scenarios, not in a row
+    assert!(out.contains("12 runs of 2 shards merged"), "{out}");
     assert_eq!(
         runs_without_timings(&merged.join("results.json")),
         runs_without_timings(&whole.join("results.json"))

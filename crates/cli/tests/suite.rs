@@ -120,11 +120,12 @@ fn run_then_compare_against_itself_and_a_worse_copy() {
         "--quiet",
     ];
     let out = ok(&run);
-    assert!(out.contains("2 runs done (0 failed"), "{out}");
+    // 2 trackers x the default suite's 3 seeds
+    assert!(out.contains("6 runs done (0 failed"), "{out}");
     let results = dir.join("results.json");
     let doc: Value =
         serde_json::from_slice(&std::fs::read(&results).expect("results.json")).expect("json");
-    assert_eq!(doc["runs"].as_array().expect("runs").len(), 2);
+    assert_eq!(doc["runs"].as_array().expect("runs").len(), 6);
     for run in doc["runs"].as_array().expect("runs") {
         assert_eq!(run["status"], "ok");
         assert!(run["metrics"]["joint_err_deg_mean"].is_number());
@@ -163,9 +164,9 @@ fn run_then_compare_against_itself_and_a_worse_copy() {
         a.iter()
             .all(|e| e["name"].is_string() && e["unit"].is_string())
     }));
-    // --resume keeps both runs and runs nothing new.
+    // --resume keeps every run and runs nothing new.
     let out = ok(&[&run[..], &["--resume"]].concat());
-    assert!(out.contains("0 runs done (0 failed, 2 kept"), "{out}");
+    assert!(out.contains("0 runs done (0 failed, 6 kept"), "{out}");
     let _ = std::fs::remove_dir_all(dir);
 }
 
