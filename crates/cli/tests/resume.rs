@@ -9,19 +9,20 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_artrack");
 
-/// Three trackers, three seeds and one worker thread: nine runs in sequence, long enough to
-/// be killed between two of them.
+/// Three trackers on three scenarios, one seed, one worker thread: nine runs, in three groups
+/// one after the other (a scenario's runs advance together and end together), long enough to
+/// be killed between two groups.
 fn run_args(out: &Path) -> Vec<String> {
     [
         "run",
         "--scenarios",
-        "mouse_hand_3d_mouse",
+        "mouse_hand_3d_mouse,hand27_two_cameras,hand27_two_cameras_noisy",
         "--trackers",
         "digiteyes,digiteyes_tangent,frozen",
         "--frames",
         "16",
         "--seeds",
-        "3",
+        "1",
         "--threads",
         "1",
         "--quiet",
@@ -101,7 +102,7 @@ fn a_suite_killed_mid_way_resumes_to_the_uninterrupted_results() {
     let killed = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     run_to_end(&run_args(whole.path()));
     let total = recorded_runs(whole.path());
-    assert_eq!(total, 9, "3 trackers x 3 seeds");
+    assert_eq!(total, 9, "3 trackers x 3 scenarios");
 
     let mut child = Command::new(BIN)
         .args(run_args(killed.path()))
