@@ -9,7 +9,10 @@ fn shipped() -> Vec<std::path::PathBuf> {
         .into_iter()
         .filter(|p| {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            !name.starts_with('.') && !name.ends_with("-suite.toml")
+            // suite files, and study files (suites with comparisons), are not scenarios
+            !name.starts_with('.')
+                && !name.ends_with("-suite.toml")
+                && !name.ends_with("-study.toml")
         })
         .collect()
 }
