@@ -1,11 +1,22 @@
 //! `artrack gestures`: the CPMC papers' gesture-recognition protocols on hand trajectories
 //! (`gestures::run_protocol`): CONDENSATION and the four baselines, results.json and report.md.
+//! With `--source TRACKER` the recordings are first rendered as seated-user sequences
+//! ([`seated`]) and tracked ([`tracked`]); the protocols then run on the tracked trajectories
+//! (`gestures::run_protocol_on`).
 
-use anyhow::{Context, Result};
+mod seated;
+mod tracked;
+
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use gestures::{Method, Protocol, ProtocolConfig, Source};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// Repetitions per gesture and subject rendered by default for a tracker source: 10 subjects
+/// x 2 repetitions x 8 gestures (cv) is 160 sequences, a few minutes on 2 cores at 640 x 480
+/// (measured: results/gestures.md). `--repetitions 10` is the papers' full size.
+pub const TRACKED_REPETITIONS: usize = 2;
 
 /// `artrack gestures`.
 #[derive(Args)]
@@ -15,10 +26,26 @@ pub struct GesturesArgs {
     /// runs, gestures recognised by CONDENSATION).
     #[arg(long, default_value = "cv")]
     protocol: String,
-    /// Where the hand trajectories come from: `truth` (a tracker source needs the lexicon
-    /// rendered as seated-user sequences, which does not exist yet).
+    /// Where the hand trajectories come from: `truth` (the generated trajectories) or a
+    /// registered tracker of the seated user (`cpmc`; also `spf`, `mcmc_pf`, `mean_shift`):
+    /// every recording is rendered as a seated-user RGB-D sequence (bodies s1-s3, the impaired
+    /// subjects s4; see --resolution) and tracked as `artrack run` does, and the protocol runs
+    /// on the tracked hand positions. Slow: by default it renders 2 repetitions per gesture
+    /// and subject (--repetitions 10 for the full size).
     #[arg(long, default_value = "truth")]
     source: String,
+    /// Camera resolution of the rendered sequences (tracker sources), WIDTHxHEIGHT; the field
+    /// of view is kept, so the intrinsics scale with it. The tracker's pixel parameters are
+    /// tuned for 640x480.
+    #[arg(long, default_value = "640x480")]
+    resolution: String,
+    /// The seated-user scenes the rendered sequences are built from (tracker sources).
+    #[arg(long, default_value = "scenarios/seated")]
+    seated_scenes: PathBuf,
+    /// Worker threads rendering and tracking recordings (tracker sources; each render also
+    /// uses every core). The results do not depend on it.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
     /// Results directory (results.json and report.md).
     #[arg(long, default_value = "results/latest/gestures")]
     out: PathBuf,
@@ -28,9 +55,9 @@ pub struct GesturesArgs {
     /// Subjects (the last two have reduced range and tremor).
     #[arg(long, default_value_t = 10)]
     subjects: usize,
-    /// Repetitions of each gesture per subject.
-    #[arg(long, default_value_t = 10)]
-    repetitions: usize,
+    /// Repetitions of each gesture per subject (default: 10 on truth, 2 for a tracker source).
+    #[arg(long)]
+    repetitions: Option<usize>,
     /// Folds (cross-validation: at most the subjects).
     #[arg(long, default_value_t = 10)]
     folds: usize,
@@ -59,7 +86,7 @@ pub fn run(args: GesturesArgs) -> Result<ExitCode> {
     config.seed = args.seed;
     config.subjects = args.subjects;
     config.impaired_subjects = 2.min(args.subjects);
-    config.repetitions = args.repetitions;
+    config.repetitions = repetitions(&args, &config.source);
     config.folds = args.folds;
     if let Some(methods) = &args.methods {
         config.methods = methods
@@ -79,7 +106,10 @@ pub fn run(args: GesturesArgs) -> Result<ExitCode> {
                 .collect::<Result<_>>()?,
         };
     }
-    let results = gestures::run_protocol(&config).context("gesture protocol")?;
+    let results = match &config.source {
+        Source::Truth => gestures::run_protocol(&config).context("gesture protocol")?,
+        Source::Tracker(tracker) => tracked_protocol(&args, &config, tracker)?,
+    };
     gestures::results::write(&results, &args.out)?;
     outln!("| method | accuracy % | 95 % CI | ms / gesture |");
     outln!("|---|---|---|---|");
@@ -101,20 +131,87 @@ pub fn run(args: GesturesArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The repetitions asked for, else the default of the source.
+fn repetitions(args: &GesturesArgs, source: &Source) -> usize {
+    args.repetitions.unwrap_or(match source {
+        Source::Truth => 10,
+        Source::Tracker(_) => TRACKED_REPETITIONS,
+    })
+}
+
+/// `WIDTHxHEIGHT`.
+fn parse_resolution(text: &str) -> Result<[u32; 2]> {
+    let parsed = text
+        .split_once('x')
+        .and_then(|(w, h)| Some([w.parse().ok()?, h.parse().ok()?]));
+    match parsed {
+        Some([w, h]) if (32..=4096).contains(&w) && (24..=4096).contains(&h) => Ok([w, h]),
+        _ => {
+            bail!("--resolution `{text}`: give WIDTHxHEIGHT, 32 to 4096 pixels each, e.g. 640x480")
+        }
+    }
+}
+
+/// Renders and tracks the configuration's recordings with `tracker`, writes what tracking
+/// missed (tracking.json), and runs the protocol on the tracked trajectories.
+fn tracked_protocol(
+    args: &GesturesArgs,
+    config: &ProtocolConfig,
+    tracker: &str,
+) -> Result<gestures::ProtocolResults> {
+    let resolution = parse_resolution(&args.resolution)?;
+    let lexicon = config.lexicon_config();
+    let samples = gestures::lexicon::generate(&lexicon).context("gesture recordings")?;
+    let scenes = seated::SeatedScenes::load(&args.seated_scenes, resolution)?;
+    let source = tracked::TrackedSource {
+        tracker,
+        scenes: &scenes,
+        resolution,
+        scratch: args.out.join("scratch-scenarios"),
+        threads: args.threads,
+    };
+    let (observed, summary) = source.observe(&lexicon, &samples)?;
+    write_json(&args.out.join("tracking.json"), &summary)?;
+    outln!(
+        "{} recordings rendered at {}x{} and tracked by {} in {:.0} s ({:.2} ms per tracker call, median); hand estimate missing in {} (right) and {} (left) of {} frames; right hand never found in {} recordings",
+        summary.recordings,
+        resolution[0],
+        resolution[1],
+        tracker,
+        summary.wall_s,
+        summary.tracker_ms_per_frame_median,
+        summary.gaps.right_missing,
+        summary.gaps.left_missing,
+        summary.gaps.frames,
+        summary.right_never_found
+    );
+    gestures::run_protocol_on(config, &observed).context("gesture protocol on tracked trajectories")
+}
+
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    std::fs::write(path, serde_json::to_string_pretty(value)? + "\n")
+        .with_context(|| format!("writing {}", path.display()))
+}
+
 /// `artrack gestures --protocol robot`: completion time of the lab task per control mode.
 fn robot(args: &GesturesArgs) -> Result<ExitCode> {
-    gestures::Source::from_id(&args.source)?;
+    if gestures::Source::from_id(&args.source)? != Source::Truth {
+        bail!(
+            "--protocol robot runs on ground-truth trajectories only; drop --source {}",
+            args.source
+        );
+    }
     let mut config = gestures::robot::StudyConfig::paper();
     config.protocol.seed = args.seed;
     config.protocol.subjects = args.subjects;
     config.protocol.impaired_subjects = 2.min(args.subjects);
-    config.protocol.repetitions = args.repetitions;
+    config.protocol.repetitions = repetitions(args, &Source::Truth);
     let results = gestures::robot::run_study(&config).context("robot lab task")?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
     let json = args.out.join("robot.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&results)? + "\n")
-        .with_context(|| format!("writing {}", json.display()))?;
+    write_json(&json, &results)?;
     let md = args.out.join("robot.md");
     let text = gestures::robot::markdown(&results);
     std::fs::write(&md, &text).with_context(|| format!("writing {}", md.display()))?;

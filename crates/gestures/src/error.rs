@@ -52,6 +52,25 @@ pub enum GestureError {
         /// The accepted names.
         known: String,
     },
+    /// A protocol on a tracker's trajectories was started without them.
+    #[error(
+        "source `{source_id}` is a tracker: render the recordings, track them and pass the observed \
+         samples to `protocol::run_protocol_on`"
+    )]
+    NeedsObservations {
+        /// The source's id.
+        source_id: String,
+    },
+    /// Observed recordings that do not match the data set the configuration describes.
+    #[error("observed recording {index}: {problem}; expected {expected}")]
+    ObservedMismatch {
+        /// Index of the recording, in generation order.
+        index: usize,
+        /// What differs.
+        problem: String,
+        /// What the configuration's data set holds there.
+        expected: String,
+    },
     /// Writing results failed.
     #[error("writing {path}: {source}")]
     Io {

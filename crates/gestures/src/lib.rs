@@ -3,8 +3,9 @@
 //! interface paper, [S] the real-time SCI paper).
 //!
 //! The room works on **hand-centroid trajectories** and nothing else: ground-truth
-//! trajectories generated here ([`lexicon`]) or, later, the trajectories a tracker produced
-//! (mapped into the user frame by the caller). It must not depend on scenes, the renderer, the
+//! trajectories generated here ([`lexicon`]) or the trajectories a tracker produced of the
+//! same recordings rendered as sequences (rendered, tracked and mapped into the user frame by
+//! the caller: `artrack gestures --source cpmc`; gaps filled by [`observed`]). It must not depend on scenes, the renderer, the
 //! harness, the scorer or any tracker crate: the recogniser's input is a trajectory, whoever
 //! made it.
 //!
@@ -14,6 +15,7 @@
 //! * [`condensation`]: two-hand CONDENSATION classification (Black & Jepson; [G] eq. 10).
 //! * [`spotting`]: the rest-position model that cuts a stream into gestures.
 //! * [`baselines`]: basic motion, motion PCA, DTW nearest neighbour, HMM.
+//! * [`observed`]: a tracker's per-frame hand reports (with gaps) as trajectories.
 //! * [`protocol`]: cross-validation by subject, one-shot learning, window sweep;
 //!   [`stats`]: confusion matrices and bootstrap intervals; [`results`]: results.json and
 //!   report.md.
@@ -30,6 +32,7 @@ pub mod error;
 pub mod features;
 pub mod lexicon;
 pub mod models;
+pub mod observed;
 pub mod protocol;
 pub mod recogniser;
 pub mod results;
@@ -43,7 +46,7 @@ pub use error::{GestureError, Result};
 pub use features::{CHANNELS, FeatureScale, Features, Frame};
 pub use lexicon::{EXTENDED_LEXICON, Gesture, LEXICON, LexiconConfig, Sample, Trajectory};
 pub use models::{Labelled, MotionModel, MotionModels};
-pub use protocol::{Protocol, ProtocolConfig, Source, run_protocol};
+pub use protocol::{Protocol, ProtocolConfig, Source, run_protocol, run_protocol_on};
 pub use recogniser::{METHODS, Method, Recogniser, RecogniserConfig};
 pub use results::ProtocolResults;
 pub use smoothing::SavitzkyGolay;

@@ -1,5 +1,6 @@
-//! The evaluation protocols of [G] §IV-B/C and [S] §6.2, on trajectories from a source
-//! (ground truth for now).
+//! The evaluation protocols of [G] §IV-B/C and [S] §6.2, on trajectories from a source:
+//! the generated ground truth ([`run_protocol`]) or what a tracker observed of the same
+//! recordings rendered as sequences ([`run_protocol_on`]; the caller renders and tracks).
 //!
 //! * Cross-validation by subject ([G]: 10 folds, 9 subjects train and 1 tests, 720 / 80
 //!   gestures): no subject is ever in both the training and the test set of a fold. The
@@ -73,26 +74,39 @@ impl Protocol {
 }
 
 /// Where the trajectories come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Source {
     /// The generated ground-truth trajectories.
     Truth,
+    /// What a tracker made of the recordings rendered as sequences (its id). This room does
+    /// not render or track: the caller does, and hands the observed recordings to
+    /// [`run_protocol_on`].
+    Tracker(String),
 }
 
 impl Source {
-    /// Id in results.json.
-    pub fn id(self) -> &'static str {
-        "truth"
+    /// Id in results.json: `truth` or the tracker's id.
+    pub fn id(&self) -> &str {
+        match self {
+            Source::Truth => "truth",
+            Source::Tracker(id) => id,
+        }
     }
 
-    /// The source with id `id` (only `truth` until a tracker produces trajectories).
+    /// The source with id `id`: `truth`, or any other id as a tracker's (whether such a
+    /// tracker exists is the caller's to check: this room knows no trackers).
     pub fn from_id(id: &str) -> Result<Self> {
+        let plausible = !id.is_empty()
+            && id
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
         match id {
             "truth" => Ok(Source::Truth),
+            _ if plausible => Ok(Source::Tracker(id.to_owned())),
             _ => Err(GestureError::Unknown {
                 kind: "trajectory source",
                 name: id.to_owned(),
-                known: "truth (a tracker source needs the lexicon rendered as seated-user sequences, not built yet)".to_owned(),
+                known: "truth, or a tracker id (letters, digits, `_`, `-`)".to_owned(),
             }),
         }
     }
@@ -454,16 +468,98 @@ fn window_point(
     })
 }
 
-/// Runs a protocol end to end: generates the recordings, learns every fold, classifies its
-/// test recordings with every method (timed one by one on the calling thread), and scores.
+/// Runs a protocol end to end on ground truth: generates the recordings, learns every fold,
+/// classifies its test recordings with every method (timed one by one on the calling thread),
+/// and scores. A tracker source needs its observed recordings: [`run_protocol_on`].
 pub fn run_protocol(config: &ProtocolConfig) -> Result<ProtocolResults> {
     config.validate()?;
+    if let Source::Tracker(id) = &config.source {
+        return Err(GestureError::NeedsObservations {
+            source_id: id.clone(),
+        });
+    }
     let samples = generate(&config.lexicon_config())?;
+    run_on_samples(config, &samples)
+}
+
+/// Runs a protocol on `observed`: the recordings of `config.lexicon_config()` in
+/// [`generate`]'s order, each trajectory replaced by what the source observed (same rate, in
+/// the user frame; at least as long as the recording's motion span). Labels and the motion
+/// spans are the recordings' annotations: the training folds learn from them as the papers'
+/// hand-labelled training data; test recordings are cut by the spotter only.
+pub fn run_protocol_on(config: &ProtocolConfig, observed: &[Sample]) -> Result<ProtocolResults> {
+    config.validate()?;
+    check_observed(&config.lexicon_config(), observed)?;
+    run_on_samples(config, observed)
+}
+
+/// Checks `observed` holds the recordings `lexicon` describes, in generation order, with
+/// valid trajectories at its rate that cover each motion span.
+fn check_observed(lexicon: &LexiconConfig, observed: &[Sample]) -> Result<()> {
+    let expected: Vec<(usize, Gesture, usize)> = (0..lexicon.subjects)
+        .flat_map(|s| {
+            lexicon
+                .gestures
+                .iter()
+                .flat_map(move |&g| (0..lexicon.repetitions).map(move |r| (s, g, r)))
+        })
+        .collect();
+    let mismatch = |index: usize, problem: String, expected: String| {
+        Err(GestureError::ObservedMismatch {
+            index,
+            problem,
+            expected,
+        })
+    };
+    if observed.len() != expected.len() {
+        return mismatch(
+            observed.len().min(expected.len()),
+            format!("{} recordings given", observed.len()),
+            format!("{} (subjects x gestures x repetitions)", expected.len()),
+        );
+    }
+    for (index, (s, &(subject, gesture, repetition))) in observed.iter().zip(&expected).enumerate()
+    {
+        if (s.subject, s.gesture, s.repetition) != (subject, gesture, repetition) {
+            return mismatch(
+                index,
+                format!(
+                    "subject {} gesture {} repetition {}",
+                    s.subject,
+                    s.gesture.id(),
+                    s.repetition
+                ),
+                format!(
+                    "subject {subject} gesture {} repetition {repetition}",
+                    gesture.id()
+                ),
+            );
+        }
+        s.trajectory.validate()?;
+        if (s.trajectory.rate_hz - lexicon.rate_hz).abs() > 1e-9 {
+            return mismatch(
+                index,
+                format!("rate {} Hz", s.trajectory.rate_hz),
+                format!("{} Hz", lexicon.rate_hz),
+            );
+        }
+        if s.trajectory.len() < s.motion_frames.1 {
+            return mismatch(
+                index,
+                format!("{} frames", s.trajectory.len()),
+                format!("at least {} (the end of the motion)", s.motion_frames.1),
+            );
+        }
+    }
+    Ok(())
+}
+
+fn run_on_samples(config: &ProtocolConfig, samples: &[Sample]) -> Result<ProtocolResults> {
     let lexicon = config.protocol.lexicon();
     let mut tallies: Vec<Tally> = config.methods.iter().map(|_| Tally::default()).collect();
     let mut sweep: Vec<Tally> = config.windows.iter().map(|_| Tally::default()).collect();
     let mut spotting = SpottingSummary::default();
-    let fold_list = folds(config.protocol, &samples, config.folds);
+    let fold_list = folds(config.protocol, samples, config.folds);
     for (k, fold) in fold_list.iter().enumerate() {
         let train: Vec<&Sample> = fold.train.iter().map(|&i| &samples[i]).collect();
         let fm = learn_fold(&train, config)?;

@@ -2,7 +2,7 @@
 //! input refused with a clear error.
 
 use gestures::protocol::{Protocol, ProtocolConfig, folds};
-use gestures::{GestureError, Method, run_protocol};
+use gestures::{GestureError, Method, Source, run_protocol, run_protocol_on};
 
 fn reduced(protocol: Protocol) -> ProtocolConfig {
     let mut c = ProtocolConfig::paper(protocol);
@@ -126,6 +126,46 @@ fn bad_configurations_are_errors() {
     assert!(run_protocol(&c).is_err());
     assert!(Protocol::from_id("leave-one-out").is_err());
     assert!(Method::from_id("svm").is_err());
+}
+
+/// The observed-recordings entry point: the truth passed as observations gives the truth's
+/// results; a tracker source without observations, and observations that do not match the
+/// configuration, are errors naming what differs.
+#[test]
+fn observed_recordings_run_the_same_protocol_and_are_checked() {
+    let mut c = reduced(Protocol::CrossValidation);
+    c.subjects = 3;
+    c.repetitions = 2;
+    c.folds = 3;
+    c.windows.clear();
+    c.methods = vec![Method::Condensation, Method::BasicMotion];
+    let truth = run_protocol(&c).expect("truth");
+    let samples = gestures::lexicon::generate(&c.lexicon_config()).expect("samples");
+    c.source = Source::from_id("cpmc").expect("a tracker id");
+    assert_eq!(c.source, Source::Tracker("cpmc".into()));
+    assert!(matches!(
+        run_protocol(&c),
+        Err(GestureError::NeedsObservations { .. })
+    ));
+    let observed = run_protocol_on(&c, &samples).expect("observed");
+    assert_eq!(observed.source, "cpmc");
+    for (a, b) in truth.methods.iter().zip(&observed.methods) {
+        assert_eq!(a.confusion, b.confusion);
+    }
+    let mismatch = |samples: &[gestures::Sample]| {
+        matches!(
+            run_protocol_on(&c, samples),
+            Err(GestureError::ObservedMismatch { .. })
+        )
+    };
+    assert!(mismatch(&samples[1..]));
+    let mut swapped = samples.clone();
+    swapped.swap(0, 1);
+    assert!(mismatch(&swapped));
+    let mut short = samples.clone();
+    short[3].trajectory = short[3].trajectory.slice(0, 5);
+    assert!(mismatch(&short));
+    assert!(Source::from_id("").is_err() && Source::from_id("a b").is_err());
 }
 
 /// The lab task, one able-bodied user, one run per mode: every run finishes and counts its
