@@ -152,8 +152,20 @@ fn parse_resolution(text: &str) -> Result<[u32; 2]> {
     }
 }
 
+/// One recording of trajectories.json: the generated and the tracked trajectory side by side
+/// (user frame, m), written after tracking for analysis.
+#[derive(serde::Serialize)]
+struct TrackedRecording<'a> {
+    subject: usize,
+    gesture: gestures::Gesture,
+    repetition: usize,
+    motion_frames: (usize, usize),
+    truth: &'a gestures::Trajectory,
+    tracked: &'a gestures::Trajectory,
+}
+
 /// Renders and tracks the configuration's recordings with `tracker`, writes what tracking
-/// missed (tracking.json), and runs the protocol on the tracked trajectories.
+/// missed (tracking.json) and the truth and tracked trajectories (trajectories.json), and runs the protocol on the tracked trajectories.
 fn tracked_protocol(
     args: &GesturesArgs,
     config: &ProtocolConfig,
@@ -172,6 +184,19 @@ fn tracked_protocol(
     };
     let (observed, summary) = source.observe(&lexicon, &samples)?;
     write_json(&args.out.join("tracking.json"), &summary)?;
+    let pairs: Vec<TrackedRecording> = samples
+        .iter()
+        .zip(&observed)
+        .map(|(truth, tracked)| TrackedRecording {
+            subject: truth.subject,
+            gesture: truth.gesture,
+            repetition: truth.repetition,
+            motion_frames: truth.motion_frames,
+            truth: &truth.trajectory,
+            tracked: &tracked.trajectory,
+        })
+        .collect();
+    write_json(&args.out.join("trajectories.json"), &pairs)?;
     outln!(
         "{} recordings rendered at {}x{} and tracked by {} in {:.0} s ({:.2} ms per tracker call, median); hand estimate missing in {} (right) and {} (left) of {} frames; right hand never found in {} recordings",
         summary.recordings,
