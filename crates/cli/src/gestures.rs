@@ -14,9 +14,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Repetitions per gesture and subject rendered by default for a tracker source: 10 subjects
-/// x 2 repetitions x 8 gestures (cv) is 160 sequences, a few minutes on 2 cores at 640 x 480
-/// (measured: results/gestures.md). `--repetitions 10` is the papers' full size.
-pub const TRACKED_REPETITIONS: usize = 2;
+/// x 1 repetition x 8 gestures (cv) is 80 sequences, minutes on 2 cores (measured:
+/// results/gestures.md). `--repetitions 10` is the papers' full size.
+pub const TRACKED_REPETITIONS: usize = 1;
 
 /// `artrack gestures`.
 #[derive(Args)]
@@ -30,8 +30,8 @@ pub struct GesturesArgs {
     /// registered tracker of the seated user (`cpmc`; also `spf`, `mcmc_pf`, `mean_shift`):
     /// every recording is rendered as a seated-user RGB-D sequence (bodies s1-s3, the impaired
     /// subjects s4; see --resolution) and tracked as `artrack run` does, and the protocol runs
-    /// on the tracked hand positions. Slow: by default it renders 2 repetitions per gesture
-    /// and subject (--repetitions 10 for the full size).
+    /// on the tracked hand positions. Slow: by default it renders 1 repetition per gesture
+    /// and subject (--repetitions 10 for the papers' full size).
     #[arg(long, default_value = "truth")]
     source: String,
     /// Camera resolution of the rendered sequences (tracker sources), WIDTHxHEIGHT; the field
@@ -55,7 +55,7 @@ pub struct GesturesArgs {
     /// Subjects (the last two have reduced range and tremor).
     #[arg(long, default_value_t = 10)]
     subjects: usize,
-    /// Repetitions of each gesture per subject (default: 10 on truth, 2 for a tracker source).
+    /// Repetitions of each gesture per subject (default: 10 on truth, 1 for a tracker source).
     #[arg(long)]
     repetitions: Option<usize>,
     /// Folds (cross-validation: at most the subjects).
@@ -175,6 +175,7 @@ fn tracked_protocol(
     let lexicon = config.lexicon_config();
     let samples = gestures::lexicon::generate(&lexicon).context("gesture recordings")?;
     let scenes = seated::SeatedScenes::load(&args.seated_scenes, resolution)?;
+    check_tracker(tracker, scenes.model_name())?;
     let source = tracked::TrackedSource {
         tracker,
         scenes: &scenes,
@@ -198,7 +199,7 @@ fn tracked_protocol(
         .collect();
     write_json(&args.out.join("trajectories.json"), &pairs)?;
     outln!(
-        "{} recordings rendered at {}x{} and tracked by {} in {:.0} s ({:.2} ms per tracker call, median); hand estimate missing in {} (right) and {} (left) of {} frames; right hand never found in {} recordings",
+        "{} recordings rendered at {}x{} and tracked by {} in {:.0} s ({:.2} ms per tracker call, median); hand estimate missing in {} (right) and {} (left) of {} frames; right hand never found in {} recordings; {} hand targets pulled into reach",
         summary.recordings,
         resolution[0],
         resolution[1],
@@ -208,9 +209,31 @@ fn tracked_protocol(
         summary.gaps.right_missing,
         summary.gaps.left_missing,
         summary.gaps.frames,
-        summary.right_never_found
+        summary.right_never_found,
+        summary.targets_pulled_into_reach
     );
     gestures::run_protocol_on(config, &observed).context("gesture protocol on tracked trajectories")
+}
+
+/// Refuses a tracker the harness does not know or that does not track the seated user, before
+/// anything is rendered.
+fn check_tracker(tracker: &str, model_name: &str) -> Result<()> {
+    // The pixel noise only matters for the oracle's multi-target centres.
+    let registry = harness::Registry::standard(1.0)?;
+    let fit: Vec<&str> = registry
+        .entries()
+        .iter()
+        .filter(|e| e.supports(model_name) && matches!(e.kind, harness::EntryKind::Tracker(_)))
+        .map(|e| e.id())
+        .filter(|id| *id != "frozen")
+        .collect();
+    if !fit.contains(&tracker) {
+        bail!(
+            "--source `{tracker}` is not a tracker of the seated user (model `{model_name}`); use truth or one of: {}",
+            fit.join(", ")
+        );
+    }
+    Ok(())
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {

@@ -40,7 +40,17 @@ fn gestures_writes_results_json_and_refuses_bad_input() {
     assert!(out.join("report.md").exists());
     let _ = std::fs::remove_dir_all(&out);
     assert!(failure(&["gestures", "--protocol", "leave-one-out"]).contains("unknown protocol"));
-    assert!(failure(&["gestures", "--source", "cpmc"]).contains("seated-user sequences"));
+    assert!(
+        failure(&["gestures", "--source", "digiteyes"])
+            .contains("not a tracker of the seated user")
+    );
+    assert!(
+        failure(&["gestures", "--source", "cpmc", "--resolution", "640"]).contains("WIDTHxHEIGHT")
+    );
+    assert!(
+        failure(&["gestures", "--protocol", "robot", "--source", "cpmc"])
+            .contains("ground-truth trajectories only")
+    );
     assert!(failure(&["gestures", "--methods", "svm"]).contains("unknown method"));
     assert!(failure(&["gestures", "--subjects", "0"]).contains("subjects"));
 }

@@ -15,6 +15,7 @@
 
 use crate::error::Result;
 use crate::lexicon::{REST_LEFT_M, REST_RIGHT_M, Trajectory};
+use crate::smoothing::{SavitzkyGolay, smooth_points};
 use serde::{Deserialize, Serialize};
 
 /// How much of a recording the tracker missed.
@@ -78,6 +79,16 @@ pub fn observed_trajectory(
     };
     trajectory.validate()?;
     Ok((trajectory, gaps))
+}
+
+/// `trajectory` with both hands' positions Savitzky–Golay smoothed per coordinate: the
+/// tracker's frame-to-frame jitter is close to white, and velocities amplify it.
+pub fn smoothed(trajectory: &Trajectory, filter: &SavitzkyGolay) -> Trajectory {
+    Trajectory {
+        rate_hz: trajectory.rate_hz,
+        right_m: smooth_points(filter, &trajectory.right_m),
+        left_m: smooth_points(filter, &trajectory.left_m),
+    }
 }
 
 #[cfg(test)]

@@ -20,9 +20,15 @@
 //! Frames ([`UserFrame`]): the seated user faces world +x with the left arm at +y and z up, so
 //! user (x right, y up, z forward) = (-y, z, x) of the world. A recording's positions are
 //! displacements from the lexicon's armrest positions; each hand is driven to its own rendered
-//! rest position plus that displacement. Tracked world positions come back through one rigid
-//! map (the same rotation, the origin between the two hands' offsets); what is left is a
-//! constant offset per hand (armrest spacing, blob centroid vs palm centre), which velocity
+//! rest position plus that displacement **scaled by the body's size** `k` (its upper arm over
+//! the 0.28 m of the scale-1 body s1; s2 is 0.92, s3 1.08): a smaller body performs the same
+//! gesture proportionally smaller. The lexicon's gesture space is not bounded by an arm: a
+//! target farther from the shoulder than [`REACH_FRACTION`] of the arm's length is pulled in
+//! along the line from the shoulder (counted and reported; mostly the far side of large
+//! subjects' horizontal circles), as a person would fall short of it. Tracked world
+//! positions come back through the inverse map: the same rotation, the origin between the two
+//! hands' offsets, divided by `k`, so the recogniser sees the lexicon's units. What is left is
+//! a constant offset per hand (armrest spacing, blob centroid vs palm centre), which velocity
 //! features do not see.
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -36,6 +42,14 @@ use toml::{Table, Value};
 pub const ABLE_BODIES: [&str; 3] = ["s1", "s2", "s3"];
 /// The reduced-range body that plays the impaired subjects.
 pub const IMPAIRED_BODY: &str = "s4";
+
+/// Upper-arm length of the scale-1 body (s1), m (scenarios/seated/generate.py: 0.28 k).
+const UPPER_ARM_M: f64 = 0.28;
+
+/// A hand target farther from its shoulder than this share of the arm's length (shoulder to
+/// elbow to hand centre) is pulled in along the line from the shoulder: the lexicon's space
+/// is not bounded by an arm, and near full extension the reach solver stalls.
+pub const REACH_FRACTION: f64 = 0.95;
 
 /// Rotation of the user frame in the world: `user = R world`.
 const USER_FROM_WORLD: [[f64; 3]; 3] = [[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]];
@@ -54,6 +68,10 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 
 fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    a.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
 /// The two hands, in the lexicon's order of channels.
@@ -93,12 +111,19 @@ pub struct UserFrame {
     rest_world_m: [[f64; 3]; 2],
     /// The user frame's origin in the world (m): the mean of the two hands' offsets.
     origin_world_m: [f64; 3],
+    /// World metres per lexicon metre (the body's size).
+    scale: f64,
 }
 
 impl UserFrame {
-    fn new(rest_world_m: [[f64; 3]; 2]) -> Self {
+    fn new(rest_world_m: [[f64; 3]; 2], scale: f64) -> Self {
         let world_from_user = transpose(&USER_FROM_WORLD);
-        let offset = |h: Hand, w: [f64; 3]| sub(w, rotate(&world_from_user, h.rest_user_m()));
+        let offset = |h: Hand, w: [f64; 3]| {
+            sub(
+                w,
+                rotate(&world_from_user, h.rest_user_m().map(|v| scale * v)),
+            )
+        };
         let (r, l) = (
             offset(Hand::Right, rest_world_m[0]),
             offset(Hand::Left, rest_world_m[1]),
@@ -106,25 +131,22 @@ impl UserFrame {
         Self {
             rest_world_m,
             origin_world_m: [0, 1, 2].map(|i| 0.5 * (r[i] + l[i])),
+            scale,
         }
     }
 
     /// Where `hand` must be (world, m) to perform the recording's position `user_m`: its rest
-    /// position plus the recording's displacement from the lexicon's armrest.
+    /// position plus the recording's displacement from the lexicon's armrest, scaled to the
+    /// body.
     pub fn hand_target_world(&self, hand: Hand, user_m: [f64; 3]) -> [f64; 3] {
         let rest = self.rest_world_m[hand as usize];
-        add(
-            rest,
-            rotate(
-                &transpose(&USER_FROM_WORLD),
-                sub(user_m, hand.rest_user_m()),
-            ),
-        )
+        let displacement = sub(user_m, hand.rest_user_m()).map(|v| self.scale * v);
+        add(rest, rotate(&transpose(&USER_FROM_WORLD), displacement))
     }
 
-    /// A tracked world position (m) in the user frame (m).
+    /// A tracked world position (m) in the user frame (lexicon metres).
     pub fn user_from_world(&self, world_m: [f64; 3]) -> [f64; 3] {
-        rotate(&USER_FROM_WORLD, sub(world_m, self.origin_world_m))
+        rotate(&USER_FROM_WORLD, sub(world_m, self.origin_world_m)).map(|v| v / self.scale)
     }
 }
 
@@ -134,6 +156,24 @@ struct HandRig {
     link: String,
     point_in_link: [f64; 3],
     joints: [String; 4],
+    /// The shoulder (world, m).
+    shoulder_world_m: [f64; 3],
+    /// Farthest a target may be from the shoulder (m).
+    reach_m: f64,
+}
+
+impl HandRig {
+    /// `target` pulled into reach, and whether it had to be.
+    fn within_reach(&self, target: [f64; 3]) -> ([f64; 3], bool) {
+        let d = sub(target, self.shoulder_world_m);
+        let r = norm(d);
+        if r <= self.reach_m {
+            (target, false)
+        } else {
+            let k = self.reach_m / r;
+            (add(self.shoulder_world_m, d.map(|v| k * v)), true)
+        }
+    }
 }
 
 /// One seated-user body as a scenario template.
@@ -145,6 +185,8 @@ pub struct SeatedBody {
     table: Table,
     /// The body's model file (URDF), resolved.
     model_file: PathBuf,
+    /// The model's name (what trackers declare they support).
+    pub model_name: String,
     /// The template's `[motion]` without scripts and with its first keyframe only (rest).
     rest_motion: Table,
     rigs: [HandRig; 2],
@@ -152,6 +194,14 @@ pub struct SeatedBody {
     pub frame: UserFrame,
     /// Where the template was read.
     path: PathBuf,
+}
+
+fn keypoint<'m>(model: &'m kinematics::Model, name: &str) -> Result<&'m kinematics::Keypoint> {
+    model
+        .keypoints()
+        .iter()
+        .find(|k| k.name == name)
+        .ok_or_else(|| anyhow!("model {} has no keypoint {name}", model.name()))
 }
 
 fn table_mut<'a>(t: &'a mut Table, key: &str, path: &Path) -> Result<&'a mut Table> {
@@ -203,9 +253,12 @@ impl SeatedBody {
                 point_in_link: [0.0; 3],
                 joints: ["shoulder_flex", "shoulder_abd", "shoulder_rot", "elbow"]
                     .map(|j| format!("{}_{j}", h.side())),
+                shoulder_world_m: [0.0; 3],
+                reach_m: 0.0,
             }),
-            frame: UserFrame::new([[0.0; 3]; 2]),
+            frame: UserFrame::new([[0.0; 3]; 2], 1.0),
             model_file: PathBuf::new(),
+            model_name: String::new(),
             path,
         };
         body.calibrate()?;
@@ -228,6 +281,7 @@ impl SeatedBody {
         table_mut(&mut self.table, "body", &self.path)?
             .insert("model".into(), Value::String(file_name));
         let model = scenario.model();
+        self.model_name = model.name().to_owned();
         let state = scenario
             .sequence()
             .frames
@@ -235,21 +289,31 @@ impl SeatedBody {
             .map(|f| f.state.clone())
             .ok_or_else(|| anyhow!("{}: the rest pose has no frame", self.path.display()))?;
         let poses = model.forward(&state)?;
+        let keypoint_world = |name: &str| -> Result<[f64; 3]> {
+            let k = keypoint(model, name)?;
+            let p = poses.world_from_link(k.link) * k.point_in_link;
+            Ok([p.x, p.y, p.z])
+        };
+        let upper_arm = sub(
+            keypoint_world("right_elbow")?,
+            keypoint_world("right_shoulder")?,
+        );
+        let scale = norm(upper_arm) / UPPER_ARM_M;
         let mut rest = [[0.0; 3]; 2];
         for (h, hand) in Hand::BOTH.iter().enumerate() {
             let name = format!("{}_hand_centre", hand.side());
-            let k = model
-                .keypoints()
-                .iter()
-                .find(|k| k.name == name)
-                .ok_or_else(|| anyhow!("model {} has no keypoint {name}", model.name()))?;
-            let p = poses.world_from_link(k.link) * k.point_in_link;
-            rest[h] = [p.x, p.y, p.z];
+            let k = keypoint(model, &name)?;
+            rest[h] = keypoint_world(&name)?;
+            let side = hand.side();
+            let shoulder = keypoint_world(&format!("{side}_shoulder"))?;
+            let elbow = keypoint_world(&format!("{side}_elbow"))?;
             let rig = &mut self.rigs[h];
+            rig.shoulder_world_m = shoulder;
+            rig.reach_m = REACH_FRACTION * (norm(sub(elbow, shoulder)) + norm(sub(rest[h], elbow)));
             rig.link = model.link(k.link).name.clone();
             rig.point_in_link = [k.point_in_link.x, k.point_in_link.y, k.point_in_link.z];
         }
-        self.frame = UserFrame::new(rest);
+        self.frame = UserFrame::new(rest, scale);
         Ok(())
     }
 
@@ -288,37 +352,44 @@ impl SeatedBody {
         Ok(toml::to_string(&table)?)
     }
 
-    /// The reach of `hand` to `user_m` over the frame interval ending at `frame`.
-    fn reach(&self, hand: Hand, user_m: [f64; 3], frame: usize, rate_hz: f64) -> Value {
+    /// The reach of `hand` to `user_m` over the frame interval ending at `frame`, and whether
+    /// its target had to be pulled into reach.
+    fn reach(&self, hand: Hand, user_m: [f64; 3], frame: usize, rate_hz: f64) -> (Value, bool) {
         let rig = &self.rigs[hand as usize];
+        let (target, pulled) = rig.within_reach(self.frame.hand_target_world(hand, user_m));
         let floats = |v: [f64; 3]| Value::Array(v.map(Value::Float).to_vec());
         let mut t = Table::new();
         t.insert("type".into(), Value::String("reach".into()));
         t.insert("link".into(), Value::String(rig.link.clone()));
         t.insert("point".into(), floats(rig.point_in_link));
-        t.insert(
-            "target_xyz".into(),
-            floats(self.frame.hand_target_world(hand, user_m)),
-        );
+        t.insert("target_xyz".into(), floats(target));
         t.insert(
             "joints".into(),
             Value::Array(rig.joints.iter().cloned().map(Value::String).collect()),
         );
         t.insert("start_s".into(), Value::Float((frame - 1) as f64 / rate_hz));
         t.insert("duration_s".into(), Value::Float(1.0 / rate_hz));
-        Value::Table(t)
+        (Value::Table(t), pulled)
     }
 
-    /// The scenario text of `sample` (its noise seed `seed`, its name `name`).
-    pub fn scenario_text(&self, sample: &Sample, name: &str, seed: u64) -> Result<String> {
+    /// The scenario text of `sample` (its noise seed `seed`, its name `name`), and how many
+    /// hand targets were pulled into reach.
+    pub fn scenario_text(&self, sample: &Sample, name: &str, seed: u64) -> Result<(String, usize)> {
         let t = &sample.trajectory;
         if t.is_empty() {
             bail!("recording {name} has no frame");
         }
         let mut scripts = Vec::with_capacity(2 * t.len());
+        let mut pulled = 0;
         for frame in 1..t.len() {
-            scripts.push(self.reach(Hand::Right, t.right_m[frame], frame, t.rate_hz));
-            scripts.push(self.reach(Hand::Left, t.left_m[frame], frame, t.rate_hz));
+            for (hand, p) in [
+                (Hand::Right, t.right_m[frame]),
+                (Hand::Left, t.left_m[frame]),
+            ] {
+                let (script, moved) = self.reach(hand, p, frame, t.rate_hz);
+                scripts.push(script);
+                pulled += usize::from(moved);
+            }
         }
         let mut text = self.text(name, t.len(), seed, &scripts)?;
         text.insert_str(
@@ -328,7 +399,7 @@ impl SeatedBody {
                 self.path.display()
             ),
         );
-        Ok(text)
+        Ok((text, pulled))
     }
 }
 
@@ -351,6 +422,11 @@ impl SeatedScenes {
         })
     }
 
+    /// The body model's name (every body has the same topology and name).
+    pub fn model_name(&self) -> &str {
+        &self.impaired.model_name
+    }
+
     /// Every body.
     pub fn bodies(&self) -> impl Iterator<Item = &SeatedBody> {
         self.able.iter().chain(std::iter::once(&self.impaired))
@@ -367,12 +443,66 @@ impl SeatedScenes {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use gestures::{Gesture, LexiconConfig};
+
+    /// The repository's seated-user scenes.
+    pub(crate) fn seated_dir() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/seated")
+    }
+
+    /// The scene's hand centres sit on the recording's positions at every frame after the
+    /// first (the reach tolerance is 1 mm; frame 0 is the rest pose).
+    #[test]
+    fn scenario_puts_the_hand_centres_on_the_recording() {
+        let scenes = SeatedScenes::load(&seated_dir(), [320, 240]).expect("scenes");
+        let lexicon = LexiconConfig::default();
+        let sample =
+            gestures::lexicon::generate_sample(&lexicon, Gesture::Clockwise, 9, 0).expect("sample");
+        let end = sample.motion_frames.0 + 12;
+        let short = Sample {
+            trajectory: sample.trajectory.slice(0, end),
+            ..sample.clone()
+        };
+        let body = scenes.body(9, true);
+        assert_eq!(body.name, IMPAIRED_BODY);
+        assert_eq!(scenes.body(4, false).name, "s2");
+        let (text, pulled) = body.scenario_text(&short, "gesture_test", 7).expect("text");
+        assert_eq!(
+            pulled, 0,
+            "an impaired subject's small gesture is within reach"
+        );
+        let scenario = Scenario::from_toml(&body.path, &text).expect("valid scenario");
+        assert_eq!(scenario.frames(), end);
+        let model = scenario.model();
+        for hand in Hand::BOTH {
+            let name = format!("{}_hand_centre", hand.side());
+            let k = model
+                .keypoints()
+                .iter()
+                .position(|k| k.name == name)
+                .unwrap_or_else(|| panic!("keypoint {name}"));
+            let positions = match hand {
+                Hand::Right => &short.trajectory.right_m,
+                Hand::Left => &short.trajectory.left_m,
+            };
+            for (f, truth) in scenario.sequence().frames.iter().enumerate().skip(1) {
+                let want = body.frame.hand_target_world(hand, positions[f]);
+                let got = truth.keypoints_world[k];
+                let miss = ((got.x - want[0]).powi(2)
+                    + (got.y - want[1]).powi(2)
+                    + (got.z - want[2]).powi(2))
+                .sqrt();
+                assert!(miss < 1.5e-3, "{name} frame {f}: {miss} m off");
+            }
+        }
+        assert!(text.contains("resolution = [320, 240]"), "{text}");
+    }
 
     #[test]
     fn user_and_world_frames_agree() {
-        let frame = UserFrame::new([[0.3, -0.2, 0.6], [0.3, 0.22, 0.6]]);
+        let frame = UserFrame::new([[0.3, -0.2, 0.6], [0.3, 0.22, 0.6]], 1.0);
         // Up in the user frame is up in the world; right is world -y; forward is world +x.
         let up = frame.hand_target_world(Hand::Right, add(REST_RIGHT_M, [0.0, 0.1, 0.0]));
         assert!((up[2] - 0.7).abs() < 1e-12 && (up[0] - 0.3).abs() < 1e-12);
@@ -385,5 +515,36 @@ mod tests {
         let b = frame.user_from_world(frame.hand_target_world(Hand::Right, REST_RIGHT_M));
         let d = sub(a, b);
         assert!(d[0].abs() < 1e-12 && (d[1] - 0.1).abs() < 1e-12 && d[2].abs() < 1e-12);
+        // A smaller body moves less in the world and comes back at the lexicon's size.
+        let small = UserFrame::new([[0.3, -0.2, 0.6], [0.3, 0.22, 0.6]], 0.5);
+        let up = small.hand_target_world(Hand::Right, add(REST_RIGHT_M, [0.0, 0.1, 0.0]));
+        assert!((up[2] - 0.65).abs() < 1e-12);
+        let rest = small.hand_target_world(Hand::Right, REST_RIGHT_M);
+        let d = sub(small.user_from_world(up), small.user_from_world(rest));
+        assert!((d[1] - 0.1).abs() < 1e-12);
+    }
+
+    /// Every recording of the full size (10 subjects x 10 gestures x 10 repetitions) builds a
+    /// valid scenario: every reach within tolerance, the motion
+    /// plausible.
+    #[test]
+    #[ignore = "validates 1000 scenarios of ~300 reaches each: minutes in the dev profile; run with --release -- --ignored"]
+    fn every_recording_of_the_default_size_is_reachable() {
+        let scenes = SeatedScenes::load(&seated_dir(), [320, 240]).expect("scenes");
+        let lexicon = LexiconConfig::default();
+        for sample in gestures::lexicon::generate(&lexicon).expect("samples") {
+            let impaired = sample.subject >= lexicon.subjects - lexicon.impaired_subjects;
+            let body = scenes.body(sample.subject, impaired);
+            let name = format!(
+                "g{}_{}_{}",
+                sample.subject,
+                sample.gesture.id(),
+                sample.repetition
+            );
+            let (text, _) = body.scenario_text(&sample, &name, 1).expect("text");
+            if let Err(e) = Scenario::from_toml(&body.path, &text) {
+                panic!("{name} on body {}: {e}", body.name);
+            }
+        }
     }
 }

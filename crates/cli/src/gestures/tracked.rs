@@ -36,6 +36,8 @@ pub struct TrackingSummary {
     pub gaps: Gaps,
     /// Recordings in which the tracker never reported the right hand.
     pub right_never_found: usize,
+    /// Hand targets (frames x hands) pulled into the arm's reach when rendered.
+    pub targets_pulled_into_reach: usize,
     /// Camera resolution (px).
     pub resolution: [u32; 2],
     /// Wall time of rendering and tracking (s).
@@ -62,6 +64,7 @@ pub struct TrackedSource<'a> {
 struct Tracked {
     sample: Sample,
     gaps: Gaps,
+    pulled: usize,
     ms_per_frame: Vec<f64>,
 }
 
@@ -154,6 +157,7 @@ impl TrackedSource<'_> {
             summary.gaps = summary.gaps.add(tracked.gaps);
             summary.right_never_found +=
                 usize::from(tracked.gaps.right_missing == tracked.gaps.frames);
+            summary.targets_pulled_into_reach += tracked.pulled;
             times.extend(tracked.ms_per_frame);
             observed.push(tracked.sample);
         }
@@ -169,7 +173,7 @@ impl TrackedSource<'_> {
         let impaired = sample.subject >= lexicon.subjects - lexicon.impaired_subjects;
         let body = self.scenes.body(sample.subject, impaired);
         let seed = recording_seed(lexicon.seed, &name);
-        let text = body.scenario_text(sample, &name, seed)?;
+        let (text, pulled) = body.scenario_text(sample, &name, seed)?;
         let path = self.scratch.join(format!("{name}.toml"));
         std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
         let run = harness::track_scenario(&path, self.tracker, None, Some(seed));
@@ -194,6 +198,7 @@ impl TrackedSource<'_> {
                 ..sample.clone()
             },
             gaps,
+            pulled,
             ms_per_frame: run.ms_per_frame,
         })
     }
@@ -209,5 +214,59 @@ fn median(values: &mut [f64]) -> f64 {
         0 => f64::NAN,
         n if n % 2 == 1 => values[n / 2],
         n => 0.5 * (values[n / 2 - 1] + values[n / 2]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gestures::seated::tests::seated_dir;
+    use gestures::Gesture;
+
+    /// Two short recordings rendered at 320 x 240 and tracked by `cpmc`: one trajectory per
+    /// recording, as long as the recording, in order, and the same bytes on one thread and
+    /// on two.
+    #[test]
+    fn tracked_recordings_are_complete_ordered_and_deterministic() {
+        let lexicon = LexiconConfig::default();
+        let samples: Vec<Sample> = [Gesture::Up, Gesture::Right]
+            .iter()
+            .map(|&g| {
+                let s = gestures::lexicon::generate_sample(&lexicon, g, 0, 0).expect("sample");
+                let end = s.motion_frames.0 + 8;
+                Sample {
+                    trajectory: s.trajectory.slice(0, end),
+                    motion_frames: (s.motion_frames.0, end),
+                    ..s
+                }
+            })
+            .collect();
+        let scenes = SeatedScenes::load(&seated_dir(), [320, 240]).expect("scenes");
+        let dir = tempfile::tempdir().expect("temporary directory");
+        let run = |threads: usize| {
+            TrackedSource {
+                tracker: "cpmc",
+                scenes: &scenes,
+                resolution: [320, 240],
+                scratch: dir.path().join(format!("scratch{threads}")),
+                threads,
+            }
+            .observe(&lexicon, &samples)
+            .expect("tracked")
+        };
+        let (one, summary) = run(1);
+        let (two, _) = run(2);
+        assert_eq!(one, two);
+        assert_eq!(summary.recordings, 2);
+        for (tracked, truth) in one.iter().zip(&samples) {
+            assert_eq!(tracked.gesture, truth.gesture);
+            assert_eq!(tracked.trajectory.len(), truth.trajectory.len());
+        }
+        assert_eq!(
+            summary.gaps.frames,
+            samples.iter().map(|s| s.trajectory.len()).sum::<usize>()
+        );
+        // Nothing generated is left behind.
+        assert!(!dir.path().join("scratch1").exists());
     }
 }
