@@ -18,6 +18,10 @@ use std::process::ExitCode;
 /// results/gestures.md). `--repetitions 10` is the papers' full size.
 pub const TRACKED_REPETITIONS: usize = 1;
 
+/// Savitzky-Golay window applied to tracked positions by default (frames; chosen on
+/// development seed 7).
+pub const TRACKED_SMOOTHING: usize = 17;
+
 /// `artrack gestures`.
 #[derive(Args)]
 pub struct GesturesArgs {
@@ -35,10 +39,16 @@ pub struct GesturesArgs {
     #[arg(long, default_value = "truth")]
     source: String,
     /// Camera resolution of the rendered sequences (tracker sources), WIDTHxHEIGHT; the field
-    /// of view is kept, so the intrinsics scale with it. The tracker's pixel parameters are
-    /// tuned for 640x480.
-    #[arg(long, default_value = "640x480")]
+    /// of view is kept, so the intrinsics scale with it. Default 320x240: 3.4 times faster than
+    /// the papers' 640x480 and as accurate end to end in our measurement (results/gestures.md),
+    /// although the tracker's pixel parameters were tuned at 640x480.
+    #[arg(long, default_value = "320x240")]
     resolution: String,
+    /// Savitzky-Golay window (frames, order 2) applied to the tracked hand positions before
+    /// recognition, training and test alike (tracker sources; 0: none). The default was chosen
+    /// on development seed 7 (results/gestures.md).
+    #[arg(long, default_value_t = TRACKED_SMOOTHING)]
+    tracked_smoothing: usize,
     /// The seated-user scenes the rendered sequences are built from (tracker sources).
     #[arg(long, default_value = "scenarios/seated")]
     seated_scenes: PathBuf,
@@ -165,7 +175,8 @@ struct TrackedRecording<'a> {
 }
 
 /// Renders and tracks the configuration's recordings with `tracker`, writes what tracking
-/// missed (tracking.json) and the truth and tracked trajectories (trajectories.json), and runs the protocol on the tracked trajectories.
+/// missed (tracking.json) and the truth and tracked trajectories (trajectories.json, before
+/// smoothing), smooths the tracked positions (`--tracked-smoothing`), and runs the protocol on the tracked trajectories.
 fn tracked_protocol(
     args: &GesturesArgs,
     config: &ProtocolConfig,
@@ -198,6 +209,7 @@ fn tracked_protocol(
         })
         .collect();
     write_json(&args.out.join("trajectories.json"), &pairs)?;
+    let observed = smooth_tracked(observed, args.tracked_smoothing)?;
     outln!(
         "{} recordings rendered at {}x{} and tracked by {} in {:.0} s ({:.2} ms per tracker call, median); hand estimate missing in {} (right) and {} (left) of {} frames; right hand never found in {} recordings; {} hand targets pulled into reach",
         summary.recordings,
@@ -213,6 +225,22 @@ fn tracked_protocol(
         summary.targets_pulled_into_reach
     );
     gestures::run_protocol_on(config, &observed).context("gesture protocol on tracked trajectories")
+}
+
+/// The tracked recordings with their positions Savitzky-Golay smoothed (`window` 0: as they are).
+fn smooth_tracked(observed: Vec<gestures::Sample>, window: usize) -> Result<Vec<gestures::Sample>> {
+    if window == 0 {
+        return Ok(observed);
+    }
+    let filter = gestures::SavitzkyGolay::new(window, 2)
+        .with_context(|| format!("--tracked-smoothing {window}"))?;
+    Ok(observed
+        .into_iter()
+        .map(|s| gestures::Sample {
+            trajectory: gestures::observed::smoothed(&s.trajectory, &filter),
+            ..s
+        })
+        .collect())
 }
 
 /// Refuses a tracker the harness does not know or that does not track the seated user, before

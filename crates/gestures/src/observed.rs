@@ -29,9 +29,11 @@ pub struct Gaps {
     pub left_missing: usize,
 }
 
-impl Gaps {
+impl std::ops::Add for Gaps {
+    type Output = Gaps;
+
     /// Sums two counts.
-    pub fn add(self, other: Gaps) -> Gaps {
+    fn add(self, other: Gaps) -> Gaps {
         Gaps {
             frames: self.frames + other.frames,
             right_missing: self.right_missing + other.right_missing,

@@ -154,7 +154,7 @@ impl TrackedSource<'_> {
         for (slot, sample) in slots.into_iter().zip(samples) {
             let tracked = slot
                 .ok_or_else(|| anyhow!("recording {} was not tracked", scenario_name(sample)))??;
-            summary.gaps = summary.gaps.add(tracked.gaps);
+            summary.gaps = summary.gaps + tracked.gaps;
             summary.right_never_found +=
                 usize::from(tracked.gaps.right_missing == tracked.gaps.frames);
             summary.targets_pulled_into_reach += tracked.pulled;
