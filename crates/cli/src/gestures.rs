@@ -40,8 +40,10 @@ pub struct GesturesArgs {
     source: String,
     /// Camera resolution of the rendered sequences (tracker sources), WIDTHxHEIGHT; the field
     /// of view is kept, so the intrinsics scale with it. Default 320x240: 3.4 times faster than
-    /// the papers' 640x480 and as accurate end to end in our measurement (results/gestures.md),
-    /// although the tracker's pixel parameters were tuned at 640x480.
+    /// the papers' 640x480 and as accurate end to end in our measurement (CONDENSATION 71.2 vs
+    /// 68.8 % without smoothing, seed 1: results/gestures.md), although the tracker's pixel
+    /// parameters were tuned at 640x480. The papers' full size is `--repetitions 10
+    /// --resolution 640x480` (hours here).
     #[arg(long, default_value = "320x240")]
     resolution: String,
     /// Savitzky-Golay window (frames, order 2) applied to the tracked hand positions before
@@ -194,7 +196,8 @@ fn tracked_protocol(
         scratch: args.out.join("scratch-scenarios"),
         threads: args.threads,
     };
-    let (observed, summary) = source.observe(&lexicon, &samples)?;
+    let (observed, mut summary) = source.observe(&lexicon, &samples)?;
+    summary.tracked_smoothing = args.tracked_smoothing;
     write_json(&args.out.join("tracking.json"), &summary)?;
     let pairs: Vec<TrackedRecording> = samples
         .iter()

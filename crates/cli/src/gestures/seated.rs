@@ -533,8 +533,7 @@ pub(crate) mod tests {
         let scenes = SeatedScenes::load(&seated_dir(), [320, 240]).expect("scenes");
         let lexicon = LexiconConfig::default();
         for sample in gestures::lexicon::generate(&lexicon).expect("samples") {
-            let impaired = sample.subject >= lexicon.subjects - lexicon.impaired_subjects;
-            let body = scenes.body(sample.subject, impaired);
+            let body = scenes.body(sample.subject, lexicon.profile(sample.subject).impaired);
             let name = format!(
                 "g{}_{}_{}",
                 sample.subject,

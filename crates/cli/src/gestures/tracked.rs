@@ -40,6 +40,8 @@ pub struct TrackingSummary {
     pub targets_pulled_into_reach: usize,
     /// Camera resolution (px).
     pub resolution: [u32; 2],
+    /// Savitzky-Golay window applied to the tracked positions before recognition (0: none).
+    pub tracked_smoothing: usize,
     /// Wall time of rendering and tracking (s).
     pub wall_s: f64,
     /// Median wall time of one tracker call (ms), over every frame.
@@ -170,7 +172,7 @@ impl TrackedSource<'_> {
     /// Renders and tracks one recording.
     fn track_one(&self, lexicon: &LexiconConfig, sample: &Sample) -> Result<Tracked> {
         let name = scenario_name(sample);
-        let impaired = sample.subject >= lexicon.subjects - lexicon.impaired_subjects;
+        let impaired = lexicon.profile(sample.subject).impaired;
         let body = self.scenes.body(sample.subject, impaired);
         let seed = recording_seed(lexicon.seed, &name);
         let (text, pulled) = body.scenario_text(sample, &name, seed)?;
