@@ -93,26 +93,11 @@ pub fn study(args: StudyArgs) -> Result<ExitCode> {
     options.resume = args.resume;
     options.progress = (!args.quiet).then(crate::suite::progress_callback);
     let outcome = harness::run_suite(&options)?;
-    outln!(
-        "{} runs done ({} failed, {} kept from an earlier run) in {:.1} s; results in {}",
-        outcome.runs_executed,
-        outcome.runs_failed,
-        outcome.runs_resumed,
-        outcome.elapsed_s,
-        outcome.out.display()
-    );
+    crate::suite::print_outcome(&outcome)?;
     let store = eval::ResultsStore::resume(&out, &outcome.results.suite)
         .with_context(|| format!("reading the per-frame CSVs of {}", out.display()))?;
     for c in &outcome.results.comparisons {
-        let request = PairwiseRequest {
-            a: &c.a,
-            b: &c.b,
-            scenarios: &c.scenarios,
-            metric: Some(c.metric.as_deref().unwrap_or("main")),
-            tie_tolerance: c.tie,
-            bootstrap: Bootstrap::default(),
-        };
-        match compare_trackers(&outcome.results, store.all_frames(), &request) {
+        match compare_trackers(&outcome.results, store.all_frames(), &c.pairwise()) {
             Ok(comparison) => outln!("\n{comparison}"),
             Err(e) => outln!("\n{} against {}: not computed: {e}", c.a, c.b),
         }

@@ -199,14 +199,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         Some(dir) => harness::run_dataset(dir, &options)?,
         None => run_suite(&options)?,
     };
-    outln!(
-        "{} runs done ({} failed, {} kept from an earlier run) in {:.1} s; results in {}",
-        outcome.runs_executed,
-        outcome.runs_failed,
-        outcome.runs_resumed,
-        outcome.elapsed_s,
-        outcome.out.display()
-    );
+    print_outcome(&outcome)?;
     for run in &outcome.results.runs {
         let main = run
             .metrics
@@ -235,6 +228,19 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         outln!("wrote {}", file.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The one line that says what a suite invocation did.
+pub(crate) fn print_outcome(outcome: &harness::SuiteOutcome) -> Result<()> {
+    outln!(
+        "{} runs done ({} failed, {} kept from an earlier run) in {:.1} s; results in {}",
+        outcome.runs_executed,
+        outcome.runs_failed,
+        outcome.runs_resumed,
+        outcome.elapsed_s,
+        outcome.out.display()
+    );
+    Ok(())
 }
 
 /// The suite's progress as one bar on stderr.

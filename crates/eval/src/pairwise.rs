@@ -194,6 +194,21 @@ pub struct PairwiseRequest<'a> {
     pub bootstrap: Bootstrap,
 }
 
+impl crate::results::ComparisonRequest {
+    /// The request as [`compare_trackers`] takes it (default bootstrap; `main` when no metric
+    /// is named).
+    pub fn pairwise(&self) -> PairwiseRequest<'_> {
+        PairwiseRequest {
+            a: &self.a,
+            b: &self.b,
+            scenarios: &self.scenarios,
+            metric: Some(self.metric.as_deref().unwrap_or("main")),
+            tie_tolerance: self.tie,
+            bootstrap: Bootstrap::default(),
+        }
+    }
+}
+
 /// Seeds at which both trackers ran `scenario` ok.
 fn shared_seeds(results: &ResultsFile, scenario: &str, a: &str, b: &str) -> Vec<u64> {
     let ok_seeds = |tracker: &str| -> BTreeSet<u64> {

@@ -592,19 +592,16 @@ pub(super) fn requested_comparison_blocks(
     }
     let mut out = vec![Block::Heading(2, "Requested comparisons".into())];
     for (i, c) in results.comparisons.iter().enumerate() {
-        let metric = c.metric.as_deref().unwrap_or("main");
+        let request = c.pairwise();
         out.push(Block::Heading(
             3,
-            format!("{} against {} ({metric})", c.a, c.b),
+            format!(
+                "{} against {} ({})",
+                c.a,
+                c.b,
+                request.metric.unwrap_or("main")
+            ),
         ));
-        let request = PairwiseRequest {
-            a: &c.a,
-            b: &c.b,
-            scenarios: &c.scenarios,
-            metric: Some(metric),
-            tie_tolerance: c.tie,
-            bootstrap: Bootstrap::default(),
-        };
         match compare_trackers(results, frames, &request) {
             Ok(comparison) => {
                 out.push(Block::Table(comparison_table(i, &comparison.scenarios)));
