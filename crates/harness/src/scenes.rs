@@ -300,7 +300,9 @@ impl<'s> SceneStream<'s> {
         seed: u64,
         renderer: Arc<SharedRenderer>,
     ) -> Self {
-        let scenario = source.scenarios[index].with_seed(seed);
+        // nothing read here depends on the seed: the shared renderer's scenario serves every
+        // seed (a `with_seed` copy would clone the whole truth sequence per seed)
+        let scenario = renderer.renderer.scenario();
         let model = scenario.model().clone();
         let cameras: Vec<_> = scenario
             .cameras()
@@ -317,7 +319,7 @@ impl<'s> SceneStream<'s> {
             cameras: cameras.clone(),
             frame_rate_hz: scenario.frame_rate_hz(),
             frames: Vec::with_capacity(frames),
-            noise: observation_noise(&scenario, source.detector.params().keypoints.pixel_sigma_px),
+            noise: observation_noise(scenario, source.detector.params().keypoints.pixel_sigma_px),
         };
         let header = SequenceHeader {
             scenario: scenario.name().to_string(),
@@ -332,8 +334,8 @@ impl<'s> SceneStream<'s> {
         Self {
             source,
             header,
-            distractor: distractor_labels(&scenario),
-            occluders: object_labels(&scenario),
+            distractor: distractor_labels(scenario),
+            occluders: object_labels(scenario),
             renderer,
             truth,
             next: 0,
