@@ -258,7 +258,7 @@ pub(crate) fn progress_callback() -> harness::Progress {
 
 pub fn list(args: ListArgs) -> Result<ExitCode> {
     let suite = Suite::load(&args.suite)?;
-    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;
+    let registry = Registry::for_suite(&suite)?;
     let models = crate::kin::shipped_models()?;
     if args.json {
         let doc = serde_json::json!({

@@ -55,7 +55,7 @@ pub use report::{
 };
 pub use results::{
     ComparisonRequest, Protocol, ResultsFile, ResultsStore, RunKey, RunRecord, RunStatus,
-    SCHEMA_VERSION, Sweep, parse_results, read_results,
+    SCHEMA_VERSION, ScenarioSummary, Sweep, merge_scenarios, parse_results, read_results,
 };
 pub use runtime::FrameTimes;
 pub use score::{FrameRecord, RunScore, ScoreConfig, Scorer};

@@ -154,12 +154,19 @@ pub struct ResultsFile {
     /// absent when it asks for none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comparisons: Vec<ComparisonRequest>,
+    /// What each scenario of the suite is (body, degrees of freedom, image sizes): the
+    /// report's scaling curves read it; absent in files written before it existed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub scenarios: Vec<ScenarioSummary>,
     /// Every run, sorted by (scenario, tracker, seed).
     pub runs: Vec<RunRecord>,
 }
 
-/// A family of scenarios that differ in one parameter, as a suite declares it:
-/// `scenarios[i]` is the member at `values[i]`.
+/// A family of runs that differ in one parameter, as a suite declares it. A scenario sweep
+/// (`trackers` empty): `scenarios[i]` is the member at `values[i]`, drawn one line per
+/// tracker. A tracker sweep (an iterations or particles sweep): `trackers[i]` is the member
+/// at `values[i]`, drawn one line per scenario, over `scenarios` (empty: every scenario a
+/// member ran).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sweep {
@@ -169,8 +176,28 @@ pub struct Sweep {
     pub parameter: String,
     /// The parameter's values, increasing.
     pub values: Vec<f64>,
-    /// The member scenarios' names, one per value.
+    /// The member scenarios' names, one per value (a tracker sweep: the scenarios drawn).
+    #[serde(default)]
     pub scenarios: Vec<String>,
+    /// The member trackers' ids, one per value (empty for a scenario sweep).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trackers: Vec<String>,
+}
+
+/// One scenario as the results describe it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSummary {
+    /// Scenario name.
+    pub name: String,
+    /// Body model name.
+    pub model: String,
+    /// Degrees of freedom of the body's state (tangent dimension: a free base counts 6).
+    pub dof: usize,
+    /// Frames run.
+    pub frames: usize,
+    /// Each camera's image size, `[width, height]` in pixels, in scenario order.
+    pub image_sizes: Vec<[u32; 2]>,
 }
 
 /// A paired comparison a study asks for (`[[comparison]]` of a suite file): tracker `a`
@@ -205,16 +232,35 @@ impl ComparisonRequest {
 }
 
 impl Sweep {
+    /// Whether its members are trackers (an iterations or particles sweep), not scenarios.
+    pub fn over_trackers(&self) -> bool {
+        !self.trackers.is_empty()
+    }
+
+    /// The member scenarios of a scenario sweep (none for a tracker sweep).
+    pub fn member_scenarios(&self) -> &[String] {
+        if self.over_trackers() {
+            &[]
+        } else {
+            &self.scenarios
+        }
+    }
+
     /// Why the declaration is unusable, as a fix to print (`None`: it is fine).
     pub fn problem(&self) -> Option<String> {
         if self.name.trim().is_empty() || self.parameter.trim().is_empty() {
             return Some("give the sweep a `name` and the swept `parameter`".into());
         }
-        if self.values.len() < 2 || self.values.len() != self.scenarios.len() {
+        let (members, kind) = if self.over_trackers() {
+            (&self.trackers, "tracker")
+        } else {
+            (&self.scenarios, "scenario")
+        };
+        if self.values.len() < 2 || self.values.len() != members.len() {
             return Some(format!(
-                "give at least 2 `values` and one scenario per value (found {} values, {} scenarios)",
+                "give at least 2 `values` and one {kind} per value (found {} values, {} {kind}s)",
                 self.values.len(),
-                self.scenarios.len()
+                members.len()
             ));
         }
         if !self.values.iter().all(|v| v.is_finite())
@@ -222,11 +268,26 @@ impl Sweep {
         {
             return Some("give finite, strictly increasing `values`".into());
         }
-        let mut names = self.scenarios.clone();
-        names.sort();
-        names.dedup();
-        (names.len() != self.scenarios.len()).then(|| "list each member scenario once".to_string())
+        let once = |list: &[String]| {
+            let mut names = list.to_vec();
+            names.sort();
+            names.dedup();
+            names.len() == list.len()
+        };
+        if !once(&self.trackers) {
+            return Some("list each member tracker once".into());
+        }
+        (!once(&self.scenarios)).then(|| "list each scenario once".to_string())
     }
+}
+
+/// `into` with `new`'s records added, a record of the same name replaced; sorted by name.
+pub fn merge_scenarios(into: &mut Vec<ScenarioSummary>, new: &[ScenarioSummary]) {
+    for s in new {
+        into.retain(|t| t.name != s.name);
+        into.push(s.clone());
+    }
+    into.sort_by(|a, b| a.name.cmp(&b.name));
 }
 
 impl ResultsFile {
@@ -240,6 +301,7 @@ impl ResultsFile {
             shard: None,
             sweeps: Vec::new(),
             comparisons: Vec::new(),
+            scenarios: Vec::new(),
             runs: Vec::new(),
         }
     }
@@ -452,6 +514,14 @@ impl ResultsStore {
     /// Records the suite's sweeps and rewrites results.json.
     pub fn set_sweeps(&mut self, sweeps: Vec<Sweep>) -> Result<(), EvalError> {
         self.file.sweeps = sweeps;
+        self.write_results()
+    }
+
+    /// Records what the scenarios `scenarios` are (replacing earlier records of the same
+    /// names, keeping the others: a `--scenarios` selection or a shard describes only its own)
+    /// and rewrites results.json.
+    pub fn set_scenarios(&mut self, scenarios: &[ScenarioSummary]) -> Result<(), EvalError> {
+        merge_scenarios(&mut self.file.scenarios, scenarios);
         self.write_results()
     }
 

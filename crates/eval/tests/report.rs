@@ -74,6 +74,7 @@ fn study_store(dir: &std::path::Path) -> ResultsStore {
             parameter: "radius_m".into(),
             values: vec![0.0, 0.05],
             scenarios: vec!["post_0".into(), "post_1".into()],
+            trackers: Vec::new(),
         }])
         .unwrap_or_else(|e| panic!("{e}"));
     for scenario in ["post_0", "post_1", "grasp"] {
@@ -187,4 +188,95 @@ fn single_point_plots_are_left_out_with_a_note() {
             .iter()
             .any(|(f, _)| f.contains("still_error_over_time"))
     );
+}
+
+#[test]
+fn the_scaling_section_draws_cost_and_error_against_dof_and_each_sweep() {
+    let tmp = temp_dir("scaling");
+    let mut store = ResultsStore::create(tmp.path(), "scaling").unwrap_or_else(|e| panic!("{e}"));
+    store
+        .set_sweeps(vec![eval::Sweep {
+            name: "iters".into(),
+            parameter: "iterations".into(),
+            values: vec![1.0, 4.0],
+            scenarios: Vec::new(),
+            trackers: vec!["gn_1".into(), "gn".into()],
+        }])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let summary = |name: &str, model: &str, dof: usize| eval::ScenarioSummary {
+        name: name.into(),
+        model: model.into(),
+        dof,
+        frames: 6,
+        image_sizes: vec![[640, 480]],
+    };
+    store
+        .set_scenarios(&[summary("arm", "kuka", 7), summary("hand", "hand27", 27)])
+        .unwrap_or_else(|e| panic!("{e}"));
+    for (scenario, scale) in [("arm", 1.0), ("hand", 2.0)] {
+        for seed in 1..=2u64 {
+            for (tracker, cost, error) in [
+                ("gn_1", 1.0, 20.0),
+                ("gn", 4.0, 10.0),
+                ("oracle", 0.01, 1.0),
+            ] {
+                let mut r = run(scenario, tracker, seed, error / 10.0);
+                r.metrics.keypoint_err_mm_mean = Some(error * scale);
+                r.metrics.xref_cpu_median = Some(cost * scale * seed as f64);
+                store
+                    .record(r, frames(6, error / 10.0))
+                    .unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
+    }
+    let report = build_report(&ReportInput {
+        results: store.results(),
+        frames: store.all_frames(),
+        overlays: &[],
+        notes: &[],
+    });
+    let md = &report.markdown;
+    for needle in [
+        "## Scaling",
+        "Against the body's degrees of freedom",
+        "kuka (7), hand27 (27)",
+        "![figures/scaling_dof_cost.svg]",
+        "![figures/scaling_dof_error.svg]",
+        "iters: against iterations",
+        "![figures/sweep_iters.svg]",
+        "![figures/sweep_iters_cost.svg]",
+        "CPU per frame (x reference frame)",
+    ] {
+        assert!(md.contains(needle), "{needle} missing:\n{md}");
+    }
+    let file = |name: &str| {
+        report
+            .files
+            .iter()
+            .find(|(f, _)| f == name)
+            .map(|(_, b)| String::from_utf8_lossy(b).to_string())
+            .unwrap_or_else(|| panic!("{name} not written"))
+    };
+    // cost: the median over seeds (4 x 1, 4 x 2 on the arm; twice that on the hand)
+    let dof_cost = file("figures/scaling_dof_cost.csv");
+    assert!(
+        dof_cost.contains("gn,7,6,") && dof_cost.contains("gn,27,12,"),
+        "{dof_cost}"
+    );
+    assert!(
+        !dof_cost.contains("oracle"),
+        "references carry no cost: {dof_cost}"
+    );
+    let dof_error = file("figures/scaling_dof_error.csv");
+    assert!(
+        dof_error.contains("gn_1,27,40,") && dof_error.contains("oracle,7,1,"),
+        "{dof_error}"
+    );
+    // the tracker sweep: one line per scenario, cost band = the seeds' range
+    let sweep_cost = file("figures/sweep_iters_cost.csv");
+    assert!(
+        sweep_cost.contains("arm,1,1.5,1,2") && sweep_cost.contains("hand,4,12,8,16"),
+        "{sweep_cost}"
+    );
+    assert!(file("tables/scaling_dof.csv").starts_with("tracker,DOF,scenarios,"));
 }

@@ -32,7 +32,7 @@ use vision::LabelImage;
 /// is not wired yet).
 pub fn run_dataset(dir: &Path, options: &RunOptions) -> Result<SuiteOutcome, HarnessError> {
     let suite = Suite::load(&options.suite)?;
-    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;
+    let registry = Registry::for_suite(&suite)?;
     let source = DatasetSource::load(dir, &suite)?;
     let options = RunOptions {
         seeds: Some(1),
@@ -69,6 +69,13 @@ impl DatasetSource {
             frames: loaded.truth.frames.len(),
             base_seed: header.seed,
             trackers: None,
+            dof: loaded.truth.model.layout().tangent_len(),
+            image_sizes: loaded
+                .truth
+                .cameras
+                .iter()
+                .map(|c| [c.intrinsics().width, c.intrinsics().height])
+                .collect(),
         }];
         let header_path = dir.join("dataset_artrack.json");
         let bytes = std::fs::read(&header_path).map_err(|e| HarnessError::io(&header_path, e))?;

@@ -161,6 +161,7 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeOutcome, Harnes
                 .unwrap_or_default();
             store.record(run.clone(), frames)?;
         }
+        store.set_scenarios(&s.store.results().scenarios)?;
         overlays.extend(load_overlays(&s.dir)?);
         notes.push(shard_note(s));
     }

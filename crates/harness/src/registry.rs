@@ -119,6 +119,55 @@ impl Registry {
         Ok(registry)
     }
 
+    /// The standard registry plus the variants `suite` defines (`[[variant]]`).
+    pub fn for_suite(suite: &crate::Suite) -> Result<Self, HarnessError> {
+        let mut registry = Self::standard(suite.detector.keypoints.pixel_sigma_px)?;
+        registry.add_suite_variants(suite)?;
+        Ok(registry)
+    }
+
+    /// Registers the variants `suite` defines, each a registered tracker variant with some
+    /// parameters changed and validated by its family; a bad one names `variant[i]`.
+    pub fn add_suite_variants(&mut self, suite: &crate::Suite) -> Result<(), HarnessError> {
+        for (i, (id, of, patch)) in suite.variant_patches()?.into_iter().enumerate() {
+            let invalid = |field: &str, value: String, fix: String| HarnessError::SuiteInvalid {
+                path: suite.path.clone(),
+                field: format!("variant[{i}].{field}"),
+                value,
+                fix,
+            };
+            if self.get(&id).is_some() {
+                return Err(invalid(
+                    "id",
+                    id,
+                    "a tracker of that id is registered already; choose a new id".into(),
+                ));
+            }
+            let base = match self.get(&of).map(|e| &e.kind) {
+                Some(EntryKind::Tracker(variant)) => variant,
+                Some(EntryKind::Oracle { .. }) => {
+                    return Err(invalid(
+                        "of",
+                        of,
+                        "the oracle is not a tracker and has no parameters; start from a tracker variant".into(),
+                    ));
+                }
+                None => {
+                    return Err(invalid(
+                        "of",
+                        of,
+                        format!("start from a registered tracker: {}", self.ids()),
+                    ));
+                }
+            };
+            let variant = base
+                .with_parameters(&id, &patch)
+                .map_err(|e| invalid("params", patch.to_string(), e.to_string()))?;
+            self.add(variant);
+        }
+        Ok(())
+    }
+
     /// Adds a tracker variant (replacing one with the same id).
     pub fn add(&mut self, variant: Variant) {
         self.entries.retain(|e| e.id() != variant.id());

@@ -193,6 +193,23 @@ pub struct ScenarioInfo {
     pub base_seed: u64,
     /// Trackers the suite restricts this scenario to.
     pub trackers: Option<Vec<String>>,
+    /// Degrees of freedom of the body's state (tangent dimension).
+    pub dof: usize,
+    /// Each camera's image size `[width, height]`, in scenario order.
+    pub image_sizes: Vec<[u32; 2]>,
+}
+
+impl ScenarioInfo {
+    /// What results.json records of it.
+    pub fn summary(&self) -> eval::ScenarioSummary {
+        eval::ScenarioSummary {
+            name: self.name.clone(),
+            model: self.model.clone(),
+            dof: self.dof,
+            frames: self.frames,
+            image_sizes: self.image_sizes.clone(),
+        }
+    }
 }
 
 /// Something that renders sequences: the scene crate in [`crate::scenes::SceneSource`], or a
@@ -296,6 +313,12 @@ pub fn run_suite_with(
     let mut store = open_store(suite, options, &fingerprint)?;
     store.set_sweeps(suite.sweeps.clone())?;
     store.set_comparisons(suite.comparisons.clone())?;
+    let summaries: Vec<eval::ScenarioSummary> = source
+        .scenarios()
+        .iter()
+        .map(ScenarioInfo::summary)
+        .collect();
+    store.set_scenarios(&summaries)?;
     let (jobs, resumed) = plan(source.scenarios(), &trackers, seeds, &store, options.shard);
     let threads = options
         .threads
@@ -496,6 +519,19 @@ fn selected_trackers<'r>(
             return Err(HarnessError::UnknownTracker {
                 name: name.clone(),
                 known: registry.ids(),
+            });
+        }
+    }
+    for (i, sweep) in suite.sweeps.iter().enumerate() {
+        if let Some(id) = sweep.trackers.iter().find(|id| registry.get(id).is_none()) {
+            return Err(HarnessError::SuiteInvalid {
+                path: suite.path.clone(),
+                field: format!("sweep[{i}].trackers"),
+                value: id.clone(),
+                fix: format!(
+                    "use registered tracker ids or the suite's [[variant]] ids: {}",
+                    registry.ids()
+                ),
             });
         }
     }

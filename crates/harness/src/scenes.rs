@@ -31,7 +31,7 @@ use track_api::{Observation, View};
 /// scenes rendered by the scene crate: the entry point behind `artrack run`.
 pub fn run_suite(options: &RunOptions) -> Result<SuiteOutcome, HarnessError> {
     let suite = Suite::load(&options.suite)?;
-    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;
+    let registry = Registry::for_suite(&suite)?;
     let source = SceneSource::load(&suite, options.scenarios.as_deref(), options.frames)?;
     run_suite_with(&suite, &registry, &source, options)
 }
@@ -59,11 +59,22 @@ impl SceneSource {
         let mut scenarios = Vec::new();
         let mut inputs = Vec::new();
         for entry in &suite.scenarios {
-            let scenario = Scenario::load(&entry.path)?;
-            let scenario = match suite.frames_of(entry, frames) {
-                Some(n) if n != scenario.frames() => scenario.with_frames(n)?,
-                _ => scenario,
-            };
+            let scenario = entry_scenario(suite, entry, frames)?;
+            if let Some((first, _)) = scenarios
+                .iter()
+                .find(|(s, _): &&(Scenario, _)| s.name() == scenario.name())
+            {
+                return Err(HarnessError::SuiteInvalid {
+                    path: suite.path.clone(),
+                    field: "scenario.name".into(),
+                    value: scenario.name().to_string(),
+                    fix: format!(
+                        "{} and {} both run under this name; give one entry a `name` of its own",
+                        first.path().display(),
+                        entry.path.display()
+                    ),
+                });
+            }
             let bytes = std::fs::read(&entry.path).map_err(|e| HarnessError::io(&entry.path, e))?;
             inputs.push((scenario.name().to_string(), bytes));
             scenarios.push((scenario, entry.trackers.clone()));
@@ -92,6 +103,12 @@ impl SceneSource {
                 frames: s.frames(),
                 base_seed: s.seed(),
                 trackers: trackers.clone(),
+                dof: s.model().layout().tangent_len(),
+                image_sizes: s
+                    .cameras()
+                    .iter()
+                    .map(|c| [c.camera.intrinsics().width, c.camera.intrinsics().height])
+                    .collect(),
             })
             .collect();
         let bodies = scenarios
@@ -114,15 +131,41 @@ impl SceneSource {
     }
 }
 
-/// Checks the suite's sweeps against its scenarios: every member is a scenario of the suite,
-/// and a member whose file names the same family in its `[sweep]` table has the declared
-/// value there.
+/// The scenario of a suite entry with the entry's overrides: its name, image size and frame
+/// count (the command line's `frames` first).
+fn entry_scenario(
+    suite: &Suite,
+    entry: &crate::suite::SuiteScenario,
+    frames: Option<usize>,
+) -> Result<Scenario, HarnessError> {
+    let mut scenario = Scenario::load(&entry.path)?;
+    if let Some(name) = &entry.name {
+        scenario = scenario.with_name(name);
+    }
+    if let Some([width, height]) = entry.resolution {
+        scenario = scenario.with_resolution(width, height)?;
+    }
+    Ok(match suite.frames_of(entry, frames) {
+        Some(n) if n != scenario.frames() => scenario.with_frames(n)?,
+        _ => scenario,
+    })
+}
+
+/// Checks the suite's sweeps against its scenarios: every member (and every scenario a
+/// tracker sweep names) is a scenario of the suite, and a member whose file names the same
+/// family in its `[sweep]` table has the declared value there.
 fn check_sweeps<'s>(
     suite: &Suite,
     scenarios: impl Iterator<Item = &'s Scenario> + Clone,
 ) -> Result<(), HarnessError> {
     for (i, sweep) in suite.sweeps.iter().enumerate() {
-        for (value, member) in sweep.values.iter().zip(&sweep.scenarios) {
+        let values = sweep.values.iter().map(|v| Some(*v));
+        let named: Vec<(Option<f64>, &String)> = if sweep.over_trackers() {
+            sweep.scenarios.iter().map(|s| (None, s)).collect()
+        } else {
+            values.zip(&sweep.scenarios).collect()
+        };
+        for (value, member) in named {
             let invalid = |fix: String| HarnessError::SuiteInvalid {
                 path: suite.path.clone(),
                 field: format!("sweep[{i}].scenarios"),
@@ -136,7 +179,8 @@ fn check_sweeps<'s>(
                     known.join(", ")
                 )));
             };
-            if let Some(own) = scenario.sweep().filter(|own| own.name == sweep.name)
+            if let (Some(own), Some(value)) =
+                (scenario.sweep().filter(|own| own.name == sweep.name), value)
                 && (own.value - value).abs() > 1e-12 * value.abs().max(1.0)
             {
                 return Err(invalid(format!(

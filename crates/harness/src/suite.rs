@@ -73,6 +73,30 @@ pub struct SuiteScenario {
     /// A note for readers of the suite file (not used).
     #[serde(default)]
     pub description: Option<String>,
+    /// Runs the scenario under this name instead of its file's (a file listed twice, say at
+    /// two image sizes, needs a name per entry).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Every camera at `[width, height]` pixels, pose and field of view kept (a resolution
+    /// sweep).
+    #[serde(default)]
+    pub resolution: Option<[u32; 2]>,
+}
+
+/// A tracker variant the suite defines: a registered variant with some parameters changed
+/// (an iterations or particles sweep, an ablation). Its parameters are validated by the
+/// family like those of a built-in variant.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteVariant {
+    /// The new variant's id (lower-case letters, digits, `_`; unique among the trackers).
+    pub id: String,
+    /// The registered variant it starts from.
+    pub of: String,
+    /// The parameters that differ, as the variant's card writes them (`artrack list --json`);
+    /// nested tables for nested parameters.
+    #[serde(default)]
+    pub params: toml::Table,
 }
 
 /// Scoring parameters as written in the suite.
@@ -204,6 +228,8 @@ struct SuiteFile {
     sweep: Vec<eval::Sweep>,
     #[serde(default)]
     comparison: Vec<eval::ComparisonRequest>,
+    #[serde(default)]
+    variant: Vec<SuiteVariant>,
     scenario: Vec<SuiteScenario>,
 }
 
@@ -235,6 +261,8 @@ pub struct Suite {
     /// Paired comparisons a study asks for (`[[comparison]]`; results.json keeps them and the
     /// report gives each a table).
     pub comparisons: Vec<eval::ComparisonRequest>,
+    /// Tracker variants the suite defines (`[[variant]]`), registered for its runs.
+    pub variants: Vec<SuiteVariant>,
     /// Scenario entries, paths resolved against the suite's folder.
     pub scenarios: Vec<SuiteScenario>,
 }
@@ -267,11 +295,30 @@ impl Suite {
             ));
         }
         for (i, entry) in file.scenario.iter().enumerate() {
-            if let Some(first) = file.scenario[..i].iter().position(|e| e.path == entry.path) {
+            let same = |e: &SuiteScenario| e.path == entry.path && e.name == entry.name;
+            if let Some(first) = file.scenario[..i].iter().position(same) {
                 return Err(invalid(
                     &format!("scenario[{i}].path"),
                     entry.path.display().to_string(),
-                    &format!("scenario[{first}] already lists it; list each scenario once"),
+                    &format!(
+                        "scenario[{first}] already lists it; list each scenario once, or give each entry its own `name`"
+                    ),
+                ));
+            }
+            if let Some(fix) = entry_problem(entry) {
+                return Err(invalid(
+                    &format!("scenario[{i}]"),
+                    entry.path.display().to_string(),
+                    &fix,
+                ));
+            }
+        }
+        for (i, v) in file.variant.iter().enumerate() {
+            if let Some(first) = file.variant[..i].iter().position(|w| w.id == v.id) {
+                return Err(invalid(
+                    &format!("variant[{i}].id"),
+                    v.id.clone(),
+                    &format!("variant[{first}] already defines it; give each variant its own id"),
                 ));
             }
         }
@@ -334,6 +381,7 @@ impl Suite {
             bodies,
             sweeps: file.sweep,
             comparisons: file.comparison,
+            variants: file.variant,
             scenarios: file
                 .scenario
                 .into_iter()
@@ -345,10 +393,51 @@ impl Suite {
         })
     }
 
+    /// The suite's variants (`[[variant]]`) as parameter patches: (id, base id, JSON patch).
+    pub fn variant_patches(
+        &self,
+    ) -> Result<Vec<(String, String, serde_json::Value)>, HarnessError> {
+        self.variants
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let patch =
+                    serde_json::to_value(&v.params).map_err(|e| HarnessError::SuiteInvalid {
+                        path: self.path.clone(),
+                        field: format!("variant[{i}].params"),
+                        value: v.params.to_string(),
+                        fix: format!("give parameters as a TOML table ({e})"),
+                    })?;
+                Ok((v.id.clone(), v.of.clone(), patch))
+            })
+            .collect()
+    }
+
     /// The frame count of a scenario entry: its own, else the suite's cap, else `None` (the
     /// scenario's), all under the command line's `--frames` when given.
     pub fn frames_of(&self, entry: &SuiteScenario, command_line: Option<usize>) -> Option<usize> {
         command_line.or(entry.frames).or(self.frames)
+    }
+}
+
+/// Why a scenario entry's overrides are unusable, as a fix (`None`: fine).
+fn entry_problem(entry: &SuiteScenario) -> Option<String> {
+    if let Some(name) = &entry.name {
+        let ok = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        if !ok {
+            return Some(format!(
+                "name {name:?}: use letters, digits, `_` and `-` (it names files)"
+            ));
+        }
+    }
+    match entry.resolution {
+        Some([w, h]) if w == 0 || h == 0 || w > 16384 || h > 16384 => Some(format!(
+            "resolution [{w}, {h}]: give image sides of 1 to 16384 pixels"
+        )),
+        _ => None,
     }
 }
 
@@ -422,6 +511,30 @@ mod tests {
             (
                 "[[sweep]]\nname = \"s\"\nparamter = \"r_m\"\n[[scenario]]\npath = \"a\"\n",
                 "paramter",
+            ),
+            (
+                "[[sweep]]\nname = \"s\"\nparameter = \"n\"\nvalues = [1, 2]\ntrackers = [\"a\"]\n[[scenario]]\npath = \"a\"\n",
+                "one tracker per value",
+            ),
+            (
+                "[[scenario]]\npath = \"a.toml\"\nresolution = [0, 120]\n",
+                "scenario[0]",
+            ),
+            (
+                "[[scenario]]\npath = \"a.toml\"\nname = \"a b\"\n",
+                "letters, digits",
+            ),
+            (
+                "[[scenario]]\npath = \"a.toml\"\n[[scenario]]\npath = \"a.toml\"\n",
+                "its own `name`",
+            ),
+            (
+                "[[variant]]\nid = \"v\"\nof = \"x\"\n[[variant]]\nid = \"v\"\nof = \"y\"\n[[scenario]]\npath = \"a\"\n",
+                "variant[1].id",
+            ),
+            (
+                "[[variant]]\nid = \"v\"\nof = \"x\"\nparams = 3\n[[scenario]]\npath = \"a\"\n",
+                "params",
             ),
         ];
         for (text, field) in cases {

@@ -80,7 +80,7 @@ pub fn track_scenario(
     seed: Option<u64>,
 ) -> Result<TrackedSequence, HarnessError> {
     let suite = single_scenario_suite(scenario_path, frames);
-    let registry = Registry::standard(suite.detector.keypoints.pixel_sigma_px)?;
+    let registry = Registry::for_suite(&suite)?;
     if registry.get(tracker_id).is_none() {
         return Err(HarnessError::UnknownTracker {
             name: tracker_id.to_string(),
@@ -169,11 +169,14 @@ fn single_scenario_suite(scenario_path: &Path, frames: Option<usize>) -> Suite {
         bodies: default_bodies(),
         sweeps: Vec::new(),
         comparisons: Vec::new(),
+        variants: Vec::new(),
         scenarios: vec![SuiteScenario {
             path: scenario_path.to_path_buf(),
             frames: None,
             trackers: None,
             description: None,
+            name: None,
+            resolution: None,
         }],
     }
 }

@@ -72,6 +72,8 @@ impl SyntheticSource {
                     frames: *frames,
                     base_seed: 0,
                     trackers: None,
+                    dof: model.layout().tangent_len(),
+                    image_sizes: vec![[160, 120], [160, 120]],
                 })
                 .collect(),
             model,

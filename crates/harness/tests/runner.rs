@@ -328,3 +328,109 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count_and_window() {
     assert_eq!(one, two);
     assert_eq!(one, default);
 }
+
+#[test]
+fn a_suites_own_variants_image_sizes_and_sweeps_run_and_reach_the_report() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let text = "frames = 3\noverlays = false\ntrackers = [\"digiteyes\", \"digiteyes_it1\", \"frozen\"]\n\
+                [[variant]]\nid = \"digiteyes_it1\"\nof = \"digiteyes\"\nparams = { iterations = 1 }\n\
+                [[sweep]]\nname = \"its\"\nparameter = \"iterations\"\nvalues = [1, 4]\n\
+                trackers = [\"digiteyes_it1\", \"digiteyes\"]\n\
+                [[sweep]]\nname = \"size\"\nparameter = \"image_width_px\"\nvalues = [160, 640]\n\
+                scenarios = [\"mouse_small\", \"mouse_hand_3d_mouse\"]\n\
+                [[scenario]]\npath = \"mouse_hand_3d_mouse.toml\"\n\
+                [[scenario]]\npath = \"mouse_hand_3d_mouse.toml\"\nname = \"mouse_small\"\n\
+                resolution = [160, 120]\n";
+    let suite = harness::Suite::parse(text, &root.join("scaling-test-suite.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let source = harness::SceneSource::load(&suite, None, None).unwrap_or_else(|e| panic!("{e}"));
+    let registry = harness::Registry::for_suite(&suite).unwrap_or_else(|e| panic!("{e}"));
+    let out_dir = temp_dir("scaling");
+    let mut o = options(out_dir.path(), 2);
+    o.progress = None;
+    let outcome = run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
+    let runs = &outcome.results.runs;
+    assert_eq!(runs.len(), 6, "{runs:?}");
+    assert!(runs.iter().all(|r| r.status == RunStatus::Ok), "{runs:?}");
+    let it1 = runs.iter().find(|r| r.tracker == "digiteyes_it1");
+    assert!(
+        it1.is_some_and(|r| r.protocol.parameters["iterations"] == 1),
+        "{it1:?}"
+    );
+    let sizes: Vec<(String, usize, Vec<[u32; 2]>)> = outcome
+        .results
+        .scenarios
+        .iter()
+        .map(|s| (s.name.clone(), s.dof, s.image_sizes.clone()))
+        .collect();
+    assert_eq!(
+        sizes,
+        vec![
+            (
+                "mouse_hand_3d_mouse".to_string(),
+                sizes[0].1,
+                vec![[640, 480]]
+            ),
+            ("mouse_small".to_string(), sizes[0].1, vec![[160, 120]]),
+        ]
+    );
+    assert!(sizes[0].1 > 0);
+    let report = std::fs::read_to_string(out_dir.path().join("report.md")).unwrap_or_default();
+    for needle in [
+        "## Scaling",
+        "its: against iterations",
+        "size: against image_width_px",
+        "figures/sweep_its_cost.svg",
+        "figures/sweep_size.svg",
+    ] {
+        assert!(report.contains(needle), "{needle} missing from\n{report}");
+    }
+    // one body: no DOF curve, and the report says nothing about one
+    assert!(!report.contains("degrees of freedom"), "{report}");
+}
+
+#[test]
+fn a_suites_own_variants_are_validated_and_named_in_errors() {
+    let parse = |text: &str| {
+        harness::Suite::parse(
+            &format!("{text}\n[[scenario]]\npath = \"a.toml\"\n"),
+            std::path::Path::new("s.toml"),
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let cases = [
+        ("[[variant]]\nid = \"x\"\nof = \"nope\"", "variant[0].of"),
+        ("[[variant]]\nid = \"x\"\nof = \"oracle\"", "not a tracker"),
+        (
+            "[[variant]]\nid = \"x\"\nof = \"digiteyes\"\nparams = { iterationz = 1 }",
+            "iterationz",
+        ),
+        (
+            "[[variant]]\nid = \"digiteyes\"\nof = \"digiteyes\"",
+            "registered already",
+        ),
+        (
+            "[[variant]]\nid = \"Bad Id\"\nof = \"digiteyes\"",
+            "lower-case",
+        ),
+    ];
+    for (text, needle) in cases {
+        let e = harness::Registry::for_suite(&parse(text))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains(needle), "{text}: {e}");
+    }
+    // a tracker sweep naming no registered tracker is refused before anything runs
+    let out_dir = temp_dir("sweep-refused");
+    let source = SyntheticSource::new(&[("a", 3)]);
+    let registry = registry(&[("noisy", Behaviour::Noisy)]);
+    let bad = suite(
+        "[[sweep]]\nname = \"s\"\nparameter = \"p\"\nvalues = [1, 2]\ntrackers = [\"noisy\", \"nosy\"]\n[[scenario]]\npath = \"a\"\n",
+    );
+    let e = run_suite_with(&bad, &registry, &source, &options(out_dir.path(), 1))
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(e.contains("sweep[0].trackers") && e.contains("nosy"), "{e}");
+}

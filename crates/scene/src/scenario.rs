@@ -300,6 +300,55 @@ impl Scenario {
         Ok(s)
     }
 
+    /// The same scenario under another name (a suite that runs one file twice, say at two
+    /// image sizes, names each copy; noise streams and results follow the name).
+    pub fn with_name(&self, name: &str) -> Scenario {
+        let mut s = self.clone();
+        s.name = name.to_string();
+        let mut seq = (*s.sequence).clone();
+        seq.scenario = name.to_string();
+        s.sequence = Arc::new(seq);
+        s
+    }
+
+    /// The same scenario seen by cameras of `width` x `height` pixels: every camera keeps its
+    /// pose and field of view, its focal lengths and principal point scale with the image
+    /// (a resolution sweep). The scene is simulated and checked again (per-frame truth in
+    /// pixels, such as target boxes, follows the new size).
+    pub fn with_resolution(&self, width: u32, height: u32) -> Result<Scenario, ScenarioError> {
+        let mut s = self.clone();
+        for spec in &mut s.cameras {
+            let old = spec.camera.intrinsics();
+            let (sx, sy) = (
+                f64::from(width) / f64::from(old.width),
+                f64::from(height) / f64::from(old.height),
+            );
+            let intrinsics = kinematics::Intrinsics {
+                fx: old.fx * sx,
+                fy: old.fy * sy,
+                cx: old.cx * sx,
+                cy: old.cy * sy,
+                width,
+                height,
+            };
+            let camera = kinematics::Camera::new(
+                spec.camera.name(),
+                intrinsics,
+                spec.camera.projection(),
+                *spec.camera.world_from_camera(),
+            )
+            .map_err(|e| ScenarioError::Invalid {
+                at: crate::error::Location::file(&self.path),
+                field: format!("camera `{}`.resolution", spec.camera.name()),
+                value: format!("[{width}, {height}]"),
+                fix: format!("give image sides of 1 to 16384 pixels ({e})"),
+            })?;
+            spec.camera = Arc::new(camera);
+        }
+        s.resimulate()?;
+        Ok(s)
+    }
+
     /// The same scenario with another seed (sensor noise changes; motion and physics do not).
     pub fn with_seed(&self, seed: u64) -> Scenario {
         let mut s = self.clone();

@@ -78,3 +78,37 @@ fn sweep_members_share_a_family_and_grow() {
     );
     assert!(members.windows(2).all(|w| w[0].2 < w[1].2));
 }
+
+#[test]
+fn a_resolution_copy_keeps_pose_and_field_of_view_and_scales_the_image() {
+    let path = scenarios_dir().join("mouse_hand_3d_mouse.toml");
+    let full = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let small = full
+        .with_resolution(160, 120)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .with_name("mouse_small");
+    assert_eq!(small.name(), "mouse_small");
+    assert_eq!(small.sequence().scenario, "mouse_small");
+    assert_eq!(small.sequence().frames, full.sequence().frames);
+    for (a, b) in full.cameras().iter().zip(small.cameras()) {
+        let (ia, ib) = (a.camera.intrinsics(), b.camera.intrinsics());
+        assert_eq!((ib.width, ib.height), (160, 120));
+        let fov = |i: &kinematics::Intrinsics| 2.0 * (f64::from(i.width) / (2.0 * i.fx)).atan();
+        assert!((fov(ia) - fov(ib)).abs() < 1e-12, "{ia:?} {ib:?}");
+        let scale = 160.0 / f64::from(ia.width);
+        assert!((ib.cx - ia.cx * scale).abs() < 1e-12 && (ib.cy - ia.cy * scale).abs() < 1e-9);
+        assert_eq!(a.camera.world_from_camera(), b.camera.world_from_camera());
+        // a world point lands on the same relative image position
+        let p = nalgebra::Point3::new(0.0, 0.0, 0.35);
+        if let (Some(pa), Some(pb)) = (a.camera.project(&p), b.camera.project(&p)) {
+            assert!((pb.x - pa.x * scale).abs() < 1e-9, "{pa} {pb}");
+        }
+    }
+    let refused = full.with_resolution(0, 120).err().map(|e| e.to_string());
+    assert!(
+        refused
+            .as_deref()
+            .is_some_and(|m| m.contains("resolution") && m.contains("1 to 16384")),
+        "{refused:?}"
+    );
+}

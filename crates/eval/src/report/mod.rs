@@ -3,8 +3,9 @@
 //! Both documents are rendered from one list of [`Block`]s, so they say the same thing. They
 //! open with the study view (`study`): the overview figure (every tracker's main error per
 //! scenario with its 95% CI, scenario groups as panels, references as bands), a leaderboard per
-//! scenario group, the matrix of pairwise comparisons (`crate::pairwise`) and every declared
-//! sweep as one curve with CI bands. Then the details: a summary table (one row per scenario
+//! scenario group, the matrix of pairwise comparisons (`crate::pairwise`), then the scaling
+//! figures (`scaling`: cost and error against the body's DOF and against every declared
+//! sweep's parameter, each sweep one curve with CI bands). Then the details: a summary table (one row per scenario
 //! and tracker: main error with its CI over seeds and blocks of frames, then means over seeds
 //! of its 95th percentile, PCK AUC, error under heavy occlusion, Cramér-Rao ratio, ms/frame),
 //! a multi-target table where it applies, the failed runs with their reasons, plots per
@@ -21,6 +22,7 @@
 //! no script) so that it renders anywhere, including headless browsers; report.md links the
 //! same figures written as files under `figures/` and `overlays/`.
 
+mod scaling;
 mod study;
 pub mod svg;
 mod tables;
@@ -328,7 +330,7 @@ fn blocks(input: &ReportInput) -> Vec<Block> {
     out.extend(study::leaderboard_blocks(&cells, &groups));
     out.extend(study::pairwise_blocks(results, input.frames, &groups));
     out.extend(study::requested_comparison_blocks(results, input.frames));
-    out.extend(study::sweep_blocks(&cells, &results.sweeps));
+    out.extend(scaling::scaling_blocks(results, &cells));
     if !input.notes.is_empty() {
         out.push(Block::Heading(2, "How the suite ran".into()));
         out.push(Block::List(input.notes.to_vec()));

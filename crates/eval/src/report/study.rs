@@ -7,7 +7,7 @@
 //! (`hand20`, `hand27`, `kuka`, `mouse`), split further by the main error's unit so that a
 //! panel has one axis.
 
-use super::svg::{IntervalChart, IntervalPanel, IntervalPoint, LineChart, Series, csv_field, num};
+use super::svg::{IntervalChart, IntervalPanel, IntervalPoint, csv_field, num};
 use super::{Block, MainError, Table, display_name, grouped, main_error_of};
 use crate::inference::{BlockScheme, Bootstrap, Interval};
 use crate::pairwise::{PairwiseRequest, ScenarioComparison, compare_trackers, shared_scenarios};
@@ -133,7 +133,7 @@ pub(super) struct Group<'a> {
     pub scenarios: Vec<&'a str>,
 }
 
-fn slug(text: &str) -> String {
+pub(super) fn slug(text: &str) -> String {
     text.chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
         .collect()
@@ -145,7 +145,7 @@ pub(super) fn groups<'a>(cells: &[Cell<'a>], sweeps: &[Sweep]) -> Vec<Group<'a>>
     for c in cells {
         let family = sweeps
             .iter()
-            .find(|s| s.scenarios.iter().any(|m| m == c.scenario))
+            .find(|s| s.member_scenarios().iter().any(|m| m == c.scenario))
             .map_or_else(
                 || {
                     c.scenario
@@ -495,90 +495,6 @@ fn detail_row(out: &mut String, group: &str, a: &str, b: &str, c: &ScenarioCompa
         r.record.losses,
         crate::pairwise::verdict(c)
     );
-}
-
-/// Every declared sweep as one chart: the main error against the swept parameter, one line
-/// per tracker with its CI band.
-pub(super) fn sweep_blocks(cells: &[Cell], sweeps: &[Sweep]) -> Vec<Block> {
-    let mut out = Vec::new();
-    for sweep in sweeps {
-        let members: Vec<(f64, &str)> = sweep
-            .values
-            .iter()
-            .copied()
-            .zip(sweep.scenarios.iter().map(String::as_str))
-            .filter(|(_, s)| cells.iter().any(|c| c.scenario == *s))
-            .collect();
-        let mut by_tracker: BTreeMap<&str, Vec<(f64, &Cell)>> = BTreeMap::new();
-        for (value, scenario) in &members {
-            for c in cells.iter().filter(|c| c.scenario == *scenario) {
-                by_tracker.entry(c.tracker).or_default().push((*value, c));
-            }
-        }
-        let Some(main) = cells
-            .iter()
-            .find(|c| members.iter().any(|(_, s)| *s == c.scenario))
-            .map(|c| c.main)
-        else {
-            continue;
-        };
-        let series: Vec<Series> = by_tracker
-            .values()
-            .filter(|points| points.len() > 1)
-            .map(|points| {
-                let value = |c: &Cell, f: fn(&Interval) -> f64| c.ci.as_ref().map_or(f64::NAN, f);
-                Series {
-                    name: points[0].1.name.clone(),
-                    points: points
-                        .iter()
-                        .map(|(x, c)| (*x, value(c, |i| i.estimate)))
-                        .collect(),
-                    band: points
-                        .iter()
-                        .map(|(_, c)| (value(c, |i| i.lo), value(c, |i| i.hi)))
-                        .collect(),
-                    dashed: points[0].1.reference,
-                }
-            })
-            .collect();
-        let chart = LineChart {
-            title: format!(
-                "{}: {} vs {} (95% CI bands)",
-                sweep.name, main.label, sweep.parameter
-            ),
-            x_label: sweep.parameter.clone(),
-            y_label: format!("{} ({})", main.label, main.unit),
-            series,
-            y_from_zero: true,
-            markers: true,
-        };
-        if out.is_empty() {
-            out.push(Block::Heading(2, "Sweeps".into()));
-        }
-        out.push(Block::Heading(3, sweep.name.clone()));
-        if chart.distinct_x() < 2 {
-            out.push(Block::Paragraph(format!(
-                "Left out: fewer than 2 members of the sweep ran ({} of {}).",
-                members.len(),
-                sweep.scenarios.len()
-            )));
-            continue;
-        }
-        out.push(Block::Paragraph(format!(
-            "Members: {}. Each point is the mean main error over the member's ok seeds with its 95% two-level bootstrap CI as the band.",
-            members
-                .iter()
-                .map(|(v, s)| format!("{s} ({} = {v})", sweep.parameter))
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
-        out.push(Block::Figure {
-            file: format!("figures/sweep_{}.svg", slug(&sweep.name)),
-            svg: chart.to_svg(),
-            csv: chart.to_csv(),
-        });
-    }
-    out
 }
 
 /// One table per comparison the study file asks for (`[[comparison]]`), with the statistics
