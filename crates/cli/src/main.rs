@@ -22,6 +22,7 @@ mod progress;
 mod scenes;
 mod studies;
 mod suite;
+mod walltime;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -84,6 +85,9 @@ enum Command {
     /// Gesture recognition (CPMC papers): CONDENSATION and four baselines under
     /// cross-validation by subject or one-shot learning; results.json and report.md.
     Gestures(gestures::GesturesArgs),
+    /// How a suite's wall time grows with the number of runs (seeds) at each thread count:
+    /// the whole suite per point, interleaved rounds; wall-time.md, .json, .csv and figures.
+    WallTime(walltime::WallTimeArgs),
 }
 
 /// Writes `text` to standard output. A reader that went away (broken pipe) is not an error
@@ -114,6 +118,7 @@ fn main() -> ExitCode {
         Command::Baseline(cmd) => suite::baseline(cmd),
         Command::Mouse(args) => mouse::run(args),
         Command::Gestures(args) => gestures::run(args),
+        Command::WallTime(args) => walltime::run(args),
     };
     match result {
         Ok(code) => code,

@@ -468,7 +468,13 @@ mod tests {
         let suite = Suite::load(&root.join("../../scenarios/default-suite.toml"));
         let suite = suite.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(suite.name, "default");
-        assert_eq!(suite.sweeps.len(), 1, "{:?}", suite.sweeps);
+        // the occlusion sweep and the scaling sweeps (image size, iterations, particles)
+        assert_eq!(suite.sweeps.len(), 4, "{:?}", suite.sweeps);
+        assert_eq!(suite.sweeps.iter().filter(|s| s.over_trackers()).count(), 2);
+        let registry = crate::Registry::for_suite(&suite).unwrap_or_else(|e| panic!("{e}"));
+        for id in suite.sweeps.iter().flat_map(|s| &s.trackers) {
+            assert!(registry.get(id).is_some(), "{id}");
+        }
         assert!(
             suite.scenarios.iter().all(|s| s.path.is_file()),
             "{:?}",
