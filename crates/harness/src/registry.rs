@@ -32,6 +32,9 @@ pub struct Entry {
     pub card: VariantCard,
     /// How it runs.
     pub kind: EntryKind,
+    /// Only on these scenarios (a suite's `[[variant]]` with `scenarios`); `None`: wherever
+    /// its body fits.
+    pub only_scenarios: Option<Vec<String>>,
 }
 
 impl Entry {
@@ -40,7 +43,17 @@ impl Entry {
         Self {
             card: variant.card().clone(),
             kind: EntryKind::Tracker(variant),
+            only_scenarios: None,
         }
+    }
+
+    /// Whether it runs on scenario `name` of body `model_name`.
+    pub fn runs_on(&self, name: &str, model_name: &str) -> bool {
+        self.supports(model_name)
+            && self
+                .only_scenarios
+                .as_ref()
+                .is_none_or(|only| only.iter().any(|s| s == name))
     }
 
     /// Its id.
@@ -101,6 +114,7 @@ impl Registry {
         let mut entries = vec![Entry {
             card: oracle_card(pixel_sigma_px)?,
             kind: EntryKind::Oracle { pixel_sigma_px },
+            only_scenarios: None,
         }];
         entries.extend(
             Variant::all_of(FrozenFamily)?
@@ -130,6 +144,7 @@ impl Registry {
     /// parameters changed and validated by its family; a bad one names `variant[i]`.
     pub fn add_suite_variants(&mut self, suite: &crate::Suite) -> Result<(), HarnessError> {
         for (i, (id, of, patch)) in suite.variant_patches()?.into_iter().enumerate() {
+            let only = suite.variants[i].scenarios.clone();
             let invalid = |field: &str, value: String, fix: String| HarnessError::SuiteInvalid {
                 path: suite.path.clone(),
                 field: format!("variant[{i}].{field}"),
@@ -164,6 +179,9 @@ impl Registry {
                 .with_parameters(&id, &patch)
                 .map_err(|e| invalid("params", patch.to_string(), e.to_string()))?;
             self.add(variant);
+            if let Some(entry) = self.entries.last_mut() {
+                entry.only_scenarios = only;
+            }
         }
         Ok(())
     }

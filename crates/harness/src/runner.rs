@@ -630,7 +630,7 @@ fn plan<'r>(
                     .trackers
                     .as_ref()
                     .is_none_or(|t| t.iter().any(|id| id == entry.id()));
-                if !allowed || !entry.supports(&scenario.model) {
+                if !allowed || !entry.runs_on(&scenario.name, &scenario.model) {
                     continue;
                 }
                 let key = RunKey {

@@ -80,6 +80,7 @@ impl SceneSource {
             scenarios.push((scenario, entry.trackers.clone()));
         }
         check_sweeps(suite, scenarios.iter().map(|(s, _)| s))?;
+        check_variant_scenarios(suite, scenarios.iter().map(|(s, _)| s.name()))?;
         if let Some(only) = only {
             for name in only {
                 if !scenarios.iter().any(|(s, _)| s.name() == name) {
@@ -149,6 +150,30 @@ fn entry_scenario(
         Some(n) if n != scenario.frames() => scenario.with_frames(n)?,
         _ => scenario,
     })
+}
+
+/// Every scenario a suite variant is restricted to is a scenario of the suite (a typo would
+/// silently run the variant nowhere).
+fn check_variant_scenarios<'s>(
+    suite: &Suite,
+    names: impl Iterator<Item = &'s str> + Clone,
+) -> Result<(), HarnessError> {
+    for (i, v) in suite.variants.iter().enumerate() {
+        for name in v.scenarios.iter().flatten() {
+            if !names.clone().any(|n| n == name) {
+                return Err(HarnessError::SuiteInvalid {
+                    path: suite.path.clone(),
+                    field: format!("variant[{i}].scenarios"),
+                    value: name.clone(),
+                    fix: format!(
+                        "name a scenario of this suite: {}",
+                        names.clone().collect::<Vec<_>>().join(", ")
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Checks the suite's sweeps against its scenarios: every member (and every scenario a

@@ -36,6 +36,19 @@
 //! values = [0.0, 0.02]           # strictly increasing, one per member
 //! scenarios = ["kuka_occlusion_sweep_0", "kuka_occlusion_sweep_1"]   # scenario names
 //!
+//! [[variant]]                    # a registered variant with some parameters changed
+//! id = "digiteyes_it1"           # its new id
+//! of = "digiteyes"               # the registered variant it starts from
+//! params = { iterations = 1 }    # validated by the family, like a built-in variant's
+//! scenarios = ["mouse_hand_3d_mouse"]   # optional: only these (default: every fitting body)
+//!
+//! [[sweep]]                      # a tracker sweep: one curve per scenario
+//! name = "digiteyes_iterations"
+//! parameter = "iterations_per_frame"
+//! values = [1, 4]
+//! trackers = ["digiteyes_it1", "digiteyes"]   # tracker ids, one per value
+//! scenarios = []                 # optional: the scenarios drawn (default: every one run)
+//!
 //! [[comparison]]                 # a study's paired comparison: a table of its own in the report
 //! a = "coarse_to_fine_kpe"       # tracker ids
 //! b = "coarse_to_fine"
@@ -47,6 +60,8 @@
 //! path = "kuka_grasp_box.toml"   # relative to this file
 //! frames = 90                    # optional, overrides the cap
 //! trackers = ["coarse_to_fine_kp"]   # optional, restricts the suite's list
+//! name = "kuka_grasp_box_160"    # optional: run under this name (a file listed twice)
+//! resolution = [160, 120]        # optional: every camera at this size, pose and FOV kept
 //! ```
 //!
 //! Unknown fields are refused (a typo must not silently change a benchmark).
@@ -97,6 +112,9 @@ pub struct SuiteVariant {
     /// nested tables for nested parameters.
     #[serde(default)]
     pub params: toml::Table,
+    /// Only on these scenarios (names); absent: on every scenario whose body it tracks.
+    #[serde(default)]
+    pub scenarios: Option<Vec<String>>,
 }
 
 /// Scoring parameters as written in the suite.

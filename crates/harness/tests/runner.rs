@@ -332,8 +332,11 @@ fn the_real_pipeline_gives_the_same_results_at_any_thread_count_and_window() {
 #[test]
 fn a_suites_own_variants_image_sizes_and_sweeps_run_and_reach_the_report() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
-    let text = "frames = 3\noverlays = false\ntrackers = [\"digiteyes\", \"digiteyes_it1\", \"frozen\"]\n\
+    let text = "frames = 3\noverlays = false\n\
+                trackers = [\"digiteyes\", \"digiteyes_it1\", \"digiteyes_it2\", \"frozen\"]\n\
                 [[variant]]\nid = \"digiteyes_it1\"\nof = \"digiteyes\"\nparams = { iterations = 1 }\n\
+                [[variant]]\nid = \"digiteyes_it2\"\nof = \"digiteyes\"\nparams = { iterations = 2 }\n\
+                scenarios = [\"mouse_small\"]\n\
                 [[sweep]]\nname = \"its\"\nparameter = \"iterations\"\nvalues = [1, 4]\n\
                 trackers = [\"digiteyes_it1\", \"digiteyes\"]\n\
                 [[sweep]]\nname = \"size\"\nparameter = \"image_width_px\"\nvalues = [160, 640]\n\
@@ -350,7 +353,13 @@ fn a_suites_own_variants_image_sizes_and_sweeps_run_and_reach_the_report() {
     o.progress = None;
     let outcome = run_suite_with(&suite, &registry, &source, &o).unwrap_or_else(|e| panic!("{e}"));
     let runs = &outcome.results.runs;
-    assert_eq!(runs.len(), 6, "{runs:?}");
+    // digiteyes, digiteyes_it1 and frozen on both scenarios, digiteyes_it2 on its one
+    assert_eq!(runs.len(), 7, "{runs:?}");
+    assert!(
+        runs.iter()
+            .filter(|r| r.tracker == "digiteyes_it2")
+            .all(|r| r.scenario == "mouse_small")
+    );
     assert!(runs.iter().all(|r| r.status == RunStatus::Ok), "{runs:?}");
     let it1 = runs.iter().find(|r| r.tracker == "digiteyes_it1");
     assert!(
@@ -387,6 +396,21 @@ fn a_suites_own_variants_image_sizes_and_sweeps_run_and_reach_the_report() {
     }
     // one body: no DOF curve, and the report says nothing about one
     assert!(!report.contains("degrees of freedom"), "{report}");
+    // a variant restricted to a scenario the suite does not have is refused
+    let typo = text.replace(
+        "scenarios = [\"mouse_small\"]",
+        "scenarios = [\"mouse_smal\"]",
+    );
+    let suite = harness::Suite::parse(&typo, &root.join("scaling-test-suite.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let e = harness::SceneSource::load(&suite, None, None)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("variant[1].scenarios") && e.contains("mouse_smal"),
+        "{e}"
+    );
 }
 
 #[test]

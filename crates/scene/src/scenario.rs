@@ -313,8 +313,9 @@ impl Scenario {
 
     /// The same scenario seen by cameras of `width` x `height` pixels: every camera keeps its
     /// pose and field of view, its focal lengths and principal point scale with the image
-    /// (a resolution sweep). The scene is simulated and checked again (per-frame truth in
-    /// pixels, such as target boxes, follows the new size).
+    /// (a resolution sweep). Motion, physics and the plausibility check do not depend on the
+    /// cameras (per-frame truth in pixels, such as target boxes, is made when a frame is
+    /// rendered), so the simulated sequence is kept.
     pub fn with_resolution(&self, width: u32, height: u32) -> Result<Scenario, ScenarioError> {
         let mut s = self.clone();
         for spec in &mut s.cameras {
@@ -345,7 +346,6 @@ impl Scenario {
             })?;
             spec.camera = Arc::new(camera);
         }
-        s.resimulate()?;
         Ok(s)
     }
 
