@@ -236,3 +236,52 @@ fn a_study_file_runs_and_reports_its_comparisons() {
         "{err}"
     );
 }
+
+#[test]
+fn wall_time_measures_every_seed_and_thread_count_and_refuses_zero() {
+    let dir = temp("wall-time");
+    let out_dir = dir.path().to_str().unwrap_or_else(|| panic!("utf-8 path"));
+    let printed = ok(&[
+        "wall-time",
+        "--scenarios",
+        "mouse_hand_3d_mouse",
+        "--frames",
+        "3",
+        "--seeds",
+        "1,2",
+        "--threads",
+        "1,2",
+        "--out",
+        out_dir,
+    ]);
+    assert!(printed.contains("| runs | seeds | threads |"), "{printed}");
+    let csv = std::fs::read_to_string(dir.path().join("wall-time.csv")).unwrap_or_default();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    // round, seeds, threads, runs: two seeds run twice the runs of one, at either thread count
+    let runs = |seeds: &str, threads: &str| {
+        rows.iter()
+            .find(|r| r[1] == seeds && r[2] == threads)
+            .and_then(|r| r[3].parse::<usize>().ok())
+            .unwrap_or_else(|| panic!("no row for {seeds} seeds, {threads} threads: {csv}"))
+    };
+    assert!(runs("1", "1") > 0);
+    assert_eq!(runs("2", "1"), 2 * runs("1", "1"), "{csv}");
+    assert_eq!(runs("2", "2"), runs("2", "1"), "{csv}");
+    for file in [
+        "wall-time.md",
+        "wall-time.json",
+        "figures/wall-time.svg",
+        "figures/wall-time-xref.csv",
+    ] {
+        assert!(dir.path().join(file).is_file(), "{file} missing");
+    }
+    let refused = artrack(&["wall-time", "--seeds", "0", "--out", out_dir]);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("--seeds"), "{message}");
+}
