@@ -181,6 +181,7 @@ impl Registry {
             self.add(variant);
             if let Some(entry) = self.entries.last_mut() {
                 entry.only_scenarios = only;
+                entry.card.summary = format!("`{of}` with {patch} (a variant of this suite)");
             }
         }
         Ok(())
