@@ -64,6 +64,16 @@ fn reports_label_protocols_and_embed_everything() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// The text of the file `name` the report writes beside itself (a figure's CSV, a table).
+fn written(report: &eval::Report, name: &str) -> String {
+    report
+        .files
+        .iter()
+        .find(|(f, _)| f == name)
+        .map(|(_, b)| String::from_utf8_lossy(b).to_string())
+        .unwrap_or_else(|| panic!("{name} not written"))
+}
+
 /// A two-scenario sweep and one other scenario, three trackers at three seeds: tracker `good`
 /// is 1 cm better than `bad` on every frame.
 fn study_store(dir: &std::path::Path) -> ResultsStore {
@@ -120,14 +130,7 @@ fn a_study_report_opens_with_the_overview_and_draws_the_sweep_as_one_curve() {
         "{md}"
     );
     // every figure has its data, every table its CSV and LaTeX
-    let file = |name: &str| {
-        report
-            .files
-            .iter()
-            .find(|(f, _)| f == name)
-            .map(|(_, b)| String::from_utf8_lossy(b).to_string())
-            .unwrap_or_else(|| panic!("{name} not written"))
-    };
+    let file = |name: &str| written(&report, name);
     let sweep_csv = file("figures/sweep_post.csv");
     assert!(sweep_csv.starts_with("series,x,y,lo,hi\n"), "{sweep_csv}");
     // good at radius 0.05: mean over 3 seeds x 12 frames of (1 + 0.1 s + f) = 1.2 + 5.5
@@ -249,14 +252,7 @@ fn the_scaling_section_draws_cost_and_error_against_dof_and_each_sweep() {
     ] {
         assert!(md.contains(needle), "{needle} missing:\n{md}");
     }
-    let file = |name: &str| {
-        report
-            .files
-            .iter()
-            .find(|(f, _)| f == name)
-            .map(|(_, b)| String::from_utf8_lossy(b).to_string())
-            .unwrap_or_else(|| panic!("{name} not written"))
-    };
+    let file = |name: &str| written(&report, name);
     // cost: the median over seeds (4 x 1, 4 x 2 on the arm; twice that on the hand)
     let dof_cost = file("figures/scaling_dof_cost.csv");
     assert!(
