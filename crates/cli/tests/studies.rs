@@ -122,7 +122,11 @@ fn the_default_suites_sweep_is_one_curve_in_the_report() {
     let results = std::fs::read_to_string(dir.path().join("results.json"))
         .unwrap_or_else(|e| panic!("results.json: {e}"));
     let v: Value = serde_json::from_str(&results).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(v["sweeps"][0]["name"], "kuka_occlusion_sweep", "{results}");
+    let sweeps = v["sweeps"].as_array().cloned().unwrap_or_default();
+    assert!(
+        sweeps.iter().any(|s| s["name"] == "kuka_occlusion_sweep"),
+        "{results}"
+    );
     let md = std::fs::read_to_string(dir.path().join("report.md"))
         .unwrap_or_else(|e| panic!("report.md: {e}"));
     assert!(

@@ -193,8 +193,22 @@ fn list_json_describes_every_tracker_from_its_card() {
     let trackers = doc["trackers"].as_array().cloned().unwrap_or_default();
     assert_eq!(
         trackers.len(),
-        17,
-        "oracle, frozen and fifteen published variants (3 DigitEyes, 3 coarse-to-fine, 5 shading flow, 4 CPMC)"
+        21,
+        "oracle, frozen, fifteen published variants (3 DigitEyes, 3 coarse-to-fine, 5 shading flow, 4 CPMC) and the default suite's four scaling variants"
+    );
+    let own: Vec<&serde_json::Value> = trackers
+        .iter()
+        .filter(|t| {
+            t["summary"]
+                .as_str()
+                .is_some_and(|s| s.ends_with("(a variant of this suite)"))
+        })
+        .collect();
+    assert_eq!(own.len(), 4, "{own:?}");
+    assert!(
+        own.iter()
+            .any(|t| t["id"] == "cpmc_p25" && t["parameters"]["particles"] == 25),
+        "{own:?}"
     );
     for t in &trackers {
         for key in [
