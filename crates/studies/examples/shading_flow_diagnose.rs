@@ -1,0 +1,200 @@
+//! Diagnoses the shading-flow tracker against the truth (a study: it reads ground truth).
+//!
+//! ```text
+//! cargo run --release -p studies --example shading_flow_diagnose -- SUITE SCENARIO MODE [VARIANT]
+//! ```
+//!
+//! MODE:
+//! * `run`: the whole sequence from the frame-0 truth; per frame the mean joint error (deg)
+//!   and palm rotation error (deg) of the tracker and of the frozen reference;
+//! * `step`: for every frame k, a fresh tracker started at the truth of frame k sees frames k
+//!   and k + 1; its joint error at k + 1 against the frozen one (truth k): below 1 means the
+//!   forces of one frame move the model towards the truth;
+//! * `still`: the same, but frame k is shown twice: any change is drift at rest.
+//!
+//! `SF_SET="dynamics.substeps=40,gains.edge=20"` overrides parameters (dotted paths into
+//! the variant's parameters as JSON).
+
+use harness::runner::SequenceSource;
+use harness::{SceneSource, Suite};
+use kinematics::ParamKind;
+use shading_flow::{Params, ShadingFlowFamily};
+use std::error::Error;
+use std::path::Path;
+use track_api::{Family, Tracker, TrackerInit};
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [suite, scenario, mode, rest @ ..] = &args[..] else {
+        return Err("usage: shading_flow_diagnose SUITE SCENARIO run|step|still [VARIANT]".into());
+    };
+    let variant = rest.first().map_or("shading_flow", String::as_str);
+    let params = params_of(variant)?;
+    let suite = Suite::load(Path::new(suite))?;
+    let source = SceneSource::load(&suite, Some(std::slice::from_ref(scenario)), None)?;
+    let seed = source.scenarios()[0].base_seed;
+    let sequence = source.render(0, seed)?;
+    let truth: Vec<Vec<f64>> = sequence
+        .truth()
+        .frames
+        .iter()
+        .map(|f| f.state.clone())
+        .collect();
+    let model = sequence.model.clone();
+    let init_at = |q: &[f64]| TrackerInit {
+        model: model.clone(),
+        cameras: sequence.cameras.clone(),
+        initial_state: Some(q.to_vec()),
+        frame_rate_hz: sequence.frame_rate_hz,
+        seed,
+    };
+    let obs = &sequence.observations;
+    let n = obs.len();
+    match mode.as_str() {
+        "run" => {
+            let mut t = ShadingFlowFamily.build(&params);
+            t.init(&init_at(&truth[0]))?;
+            let (mut sum_t, mut sum_f) = (0.0, 0.0);
+            let mut per_joint = vec![0.0; model.layout().params().len()];
+            for k in 0..n {
+                let e = t.track(&obs[k])?;
+                let q = e.state.ok_or("no state")?;
+                let (jt, rt) = errors(&model, &truth[k], &q);
+                let (jf, rf) = errors(&model, &truth[k], &truth[0]);
+                for (i, p) in per_joint.iter_mut().enumerate() {
+                    *p += (q[i] - truth[k][i]).abs().to_degrees();
+                }
+                sum_t += jt;
+                sum_f += jf;
+                println!("{k:3} tracker {jt:6.2} rot {rt:6.2} | frozen {jf:6.2} rot {rf:6.2}");
+            }
+            println!("mean tracker {:.2} frozen {:.2}", sum_t / n as f64, sum_f / n as f64);
+            for (i, p) in model.layout().params().iter().enumerate() {
+                if matches!(p.kind, ParamKind::JointAngle(_)) {
+                    println!("  {:12} {:6.2}", p.name, per_joint[i] / n as f64);
+                }
+            }
+        }
+        "step" | "still" => {
+            let verbose: Option<usize> = std::env::var("SF_FRAME").ok().and_then(|v| v.parse().ok());
+            let (mut sum_t, mut sum_f) = (0.0, 0.0);
+            for k in 0..n - 1 {
+                let mut t = ShadingFlowFamily.build(&params);
+                t.init(&init_at(&truth[k]))?;
+                t.track(&obs[k])?;
+                let (next, target) = if mode == "still" {
+                    (&obs[k], &truth[k])
+                } else {
+                    (&obs[k + 1], &truth[k + 1])
+                };
+                let q = t.track(next)?.state.ok_or("no state")?;
+                let (jt, rt) = errors(&model, target, &q);
+                let (jf, rf) = errors(&model, target, &truth[k]);
+                if verbose == Some(k) {
+                    println!("frame {k}: joint, true change, tracker change (deg)");
+                    for (i, p) in model.layout().params().iter().enumerate() {
+                        if matches!(p.kind, ParamKind::JointAngle(_)) {
+                            println!(
+                                "  {:12} {:7.2} {:7.2}",
+                                p.name,
+                                (target[i] - truth[k][i]).to_degrees(),
+                                (q[i] - truth[k][i]).to_degrees()
+                            );
+                        }
+                    }
+                }
+                let kp = &sequence.truth().frames;
+                let motion_px = kp[k].keypoints_px[0]
+                    .iter()
+                    .zip(&kp[(k + 1).min(n - 1)].keypoints_px[0])
+                    .filter_map(|(a, b)| Some((a.pixel?, b.pixel?)))
+                    .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+                    .fold(0.0, f64::max);
+                print!("max keypoint motion {motion_px:5.1} px  ");
+                sum_t += jt;
+                sum_f += jf;
+                println!("{k:3} tracker {jt:6.2} rot {rt:6.2} | frozen {jf:6.2} rot {rf:6.2}");
+            }
+            println!(
+                "mean tracker {:.2} frozen {:.2}",
+                sum_t / (n - 1) as f64,
+                sum_f / (n - 1) as f64
+            );
+        }
+        "perturb" => {
+            // the unit / sign / scale test: start at the truth of frame k with one joint
+            // off by SF_DEG degrees, show frame k: does the joint come back?
+            let joint = std::env::var("SF_JOINT").unwrap_or_else(|_| "index_j3".into());
+            let deg: f64 = std::env::var("SF_DEG").ok().and_then(|v| v.parse().ok()).unwrap_or(5.0);
+            let i = model
+                .layout()
+                .params()
+                .iter()
+                .position(|p| p.name == joint)
+                .ok_or("SF_JOINT: no such joint")?;
+            for k in (0..n).step_by(6) {
+                let mut start = truth[k].clone();
+                start[i] += deg.to_radians();
+                let mut t = ShadingFlowFamily.build(&params);
+                t.init(&init_at(&start))?;
+                t.track(&obs[k])?;
+                let mut q = Vec::new();
+                let mut trace = String::new();
+                for _ in 0..4 {
+                    q = t.track(&obs[k])?.state.ok_or("no state")?;
+                    trace += &format!(" {:6.2}", (q[i] - truth[k][i]).to_degrees());
+                }
+                let (others, _) = errors(&model, &truth[k], &q);
+                println!("{k:3} {joint} offset {deg:.1} -> after 1..4 frames{trace}   mean joint err {others:.2}");
+            }
+        }
+        other => return Err(format!("unknown mode {other}").into()),
+    }
+    Ok(())
+}
+
+/// The variant's parameters with `SF_SET` applied.
+fn params_of(variant: &str) -> Result<Params, Box<dyn Error>> {
+    let spec = ShadingFlowFamily
+        .variants()
+        .into_iter()
+        .find(|v| v.id == variant)
+        .ok_or_else(|| format!("no variant {variant}"))?;
+    let mut json = serde_json::to_value(spec.params)?;
+    if let Ok(set) = std::env::var("SF_SET") {
+        for item in set.split(',').filter(|s| !s.is_empty()) {
+            let (path, value) = item.split_once('=').ok_or("SF_SET: path=value")?;
+            let mut node = &mut json;
+            for key in path.split('.') {
+                node = node.get_mut(key).ok_or_else(|| format!("SF_SET: no {path}"))?;
+            }
+            *node = serde_json::from_str(value)
+                .unwrap_or_else(|_| serde_json::Value::String(value.to_string()));
+        }
+    }
+    let params: Params = serde_json::from_value(json)?;
+    ShadingFlowFamily.validate(&params)?;
+    Ok(params)
+}
+
+/// Mean joint-angle error and palm rotation error (deg).
+fn errors(model: &kinematics::Model, truth: &[f64], q: &[f64]) -> (f64, f64) {
+    let mut sum = 0.0;
+    let mut count = 0;
+    let mut rot = 0.0;
+    for (i, p) in model.layout().params().iter().enumerate() {
+        match p.kind {
+            ParamKind::JointAngle(_) => {
+                sum += (q[i] - truth[i]).abs().to_degrees();
+                count += 1;
+            }
+            ParamKind::BaseQuaternion(0) => {
+                let dot: f64 = (0..4).map(|j| q[i + j] * truth[i + j]).sum::<f64>().abs();
+                let norm: f64 = (0..4).map(|j| q[i + j] * q[i + j]).sum::<f64>().sqrt();
+                rot = 2.0 * (dot / norm).min(1.0).acos().to_degrees();
+            }
+            _ => {}
+        }
+    }
+    (sum / count.max(1) as f64, rot)
+}
