@@ -8,13 +8,21 @@
 //! normal: the pair is kept when it is within `search_px` and the edge's normal is within
 //! `orientation_tolerance_deg` of the contour normal (as undirected lines; polarity depends
 //! on the background). Only the normal component of the displacement is used (the tangential
-//! one is the aperture problem's unobservable part).
+//! one is the aperture problem's unobservable part). As in the reading's search along the
+//! normal, an edge pixel more than [`MAX_TANGENTIAL_PX`] off the sample's normal line is no
+//! match, and the pixel grid's half-pixel bias is removed ([`unbiased_normal_offset`]): both
+//! were found by the at-rest test of the `shading_flow_diagnose` study (at the true pose, with
+//! the same frame shown again, the first version moved finger joints by up to 4 degrees per
+//! frame).
 
 use crate::params::EdgeSettings;
 use nalgebra::Vector2;
 use vision::GrayF32;
 use vision::canny::{Canny, CannyParams, EdgeMap, line_angle_between};
 use vision::distance::DistanceTransform;
+
+/// Largest offset (px) of a matched edge pixel from the contour sample's normal line.
+pub const MAX_TANGENTIAL_PX: f64 = 1.5;
 
 /// Canny edges of one frame and their distance transform.
 pub struct ObservedEdges {
@@ -93,9 +101,53 @@ impl ObservedEdges {
         if d.norm() > self.search_px {
             return None;
         }
+        // the reading's search is along the contour normal: an edge found off that line (the
+        // nearest edge pixel of a neighbouring segment where this contour has none) is no match
+        let dn = d.dot(normal);
+        if (d - normal * dn).norm() > MAX_TANGENTIAL_PX {
+            return None;
+        }
         let edge_normal = self.edges.normal_at(ex, ey)?;
         let model_normal = normal.y.atan2(normal.x) as f32;
         (line_angle_between(edge_normal, model_normal) <= self.tolerance_rad)
-            .then(|| normal * d.dot(normal))
+            .then(|| normal * unbiased_normal_offset(dn))
+    }
+}
+
+/// The edge residual along the outward normal without the pixel grid's bias: a contour sample
+/// is the last body pixel, whose centre lies half a pixel inside the silhouette, and Canny's
+/// non-maximum suppression puts a step edge on either of the two pixels beside it. So a raw
+/// normal offset `dn` of 0 or 1 px both mean "on the edge"; the residual is `dn - 1/2` with a
+/// dead zone of half a pixel (quantisation), which is zero at the true pose instead of an
+/// outward push of half a pixel on every sample (which, summed over a sequence, inflates the
+/// silhouette along directions the single view barely sees: finger flexion).
+pub fn unbiased_normal_offset(dn: f64) -> f64 {
+    let x = dn - 0.5;
+    x.signum() * (x.abs() - 0.5).max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn a_sample_next_to_its_edge_gets_no_force() {
+        // the contour pixel itself or the background pixel beside it: on the edge
+        assert_eq!(unbiased_normal_offset(0.0), 0.0);
+        assert_eq!(unbiased_normal_offset(1.0), 0.0);
+        // two pixels out: the silhouette lies one pixel farther out than the model's
+        assert!((unbiased_normal_offset(2.0) - 1.0).abs() < 1e-12);
+        assert!((unbiased_normal_offset(-1.0) + 1.0).abs() < 1e-12);
+    }
+
+    proptest! {
+        #[test]
+        fn the_residual_is_odd_about_the_half_pixel_and_never_overshoots(dn in -20.0f64..20.0) {
+            let r = unbiased_normal_offset(dn);
+            prop_assert!((r + unbiased_normal_offset(1.0 - dn)).abs() < 1e-12);
+            prop_assert!(r.abs() <= (dn - 0.5).abs());
+            prop_assert!(r == 0.0 || r.signum() == (dn - 0.5).signum());
+        }
     }
 }

@@ -49,8 +49,17 @@ pub struct Gains {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsSettings {
-    /// Integration substeps per frame (time is counted in frames).
+    /// Integration substeps per pass (time is counted in frames: one pass is one frame of
+    /// dynamics time).
     pub substeps: usize,
+    /// Largest number of passes per frame: the paper iterates each frame until the forces
+    /// balance; every pass re-renders the model at the current estimate (visibility and
+    /// contour samples) and integrates one more frame of dynamics time against the same
+    /// observed frame.
+    pub passes: usize,
+    /// A frame ends early when a pass moved the model's contour samples by less than this on
+    /// average (px): the forces balance.
+    pub settle_px: f64,
     /// Damping time constant (frames).
     pub damping_frames: f64,
     /// Density of the solids (kg/m^3).
@@ -160,6 +169,8 @@ impl Default for Params {
             },
             dynamics: DynamicsSettings {
                 substeps: 10,
+                passes: 4,
+                settle_px: 0.25,
                 damping_frames: 0.25,
                 density: 1000.0,
                 armature: 1e-9,
@@ -219,8 +230,15 @@ impl Params {
             (1..=1000).contains(&d.substeps),
             "dynamics.substeps",
             d.substeps,
-            "use 1 to 1000 substeps per frame",
+            "use 1 to 1000 substeps per pass",
         )?;
+        ParamError::check(
+            (1..=50).contains(&d.passes),
+            "dynamics.passes",
+            d.passes,
+            "use 1 to 50 passes per frame",
+        )?;
+        ParamError::non_negative("dynamics.settle_px", d.settle_px)?;
         ParamError::positive("dynamics.damping_frames", d.damping_frames)?;
         ParamError::positive("dynamics.density", d.density)?;
         ParamError::positive("dynamics.armature", d.armature)?;

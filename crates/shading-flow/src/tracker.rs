@@ -15,7 +15,17 @@
 //!    turned into 3-D displacements ([`crate::projection`]), averaged per link and cue, and
 //!    applied as link wrenches `m_link * gain * mean` (shading's rotation step as the torque
 //!    `I_link * gain * mean`); capsule penalties are added; one ABA step with lock-and-merge
-//!    limits follows.
+//!    limits follows;
+//! 6. passes: steps 1 (render and sample at the current estimate) and 5 are repeated, each
+//!    pass one more frame of dynamics time against the same frame k + 1, until the forces
+//!    balance (a pass moves the contour samples by less than `settle_px` on average) or
+//!    `passes` passes are done. The paper iterates each frame to equilibrium; the first
+//!    version ran one pass, and the diagnosis (results/shading-flow.md, study
+//!    `shading_flow_diagnose`) showed that one frame of dynamics time corrects only about
+//!    15 % of a palm offset, so the palm lagged 70 degrees behind the palm rotation. The
+//!    Lucas-Kanade targets and the shading samples of the frame are kept over the passes
+//!    (their model points are re-projected at every substep); the contour samples,
+//!    visibility and edge pairs are refreshed per pass.
 
 use crate::contact::{Capsules, Penetration};
 use crate::edges::ObservedEdges;
@@ -216,7 +226,7 @@ impl Tracker for ShadingFlowTracker {
         Ok(Estimate {
             state: Some(run.state.q.clone()),
             confidence: matched.clamp(0.0, 1.0),
-            iterations: params.dynamics.substeps as u32,
+            iterations: (params.dynamics.substeps * params.dynamics.passes) as u32,
             ..Estimate::default()
         })
     }
@@ -321,12 +331,49 @@ impl Run {
                 .collect(),
             _ => Vec::new(),
         };
-        let contour = if params.cues.edges {
-            view.contour.as_slice()
-        } else {
-            &[]
-        };
-        self.integrate(params, contour, &flow_targets, &shading_samples, next)
+        // The paper iterates each frame until the forces balance: pass after pass, the model
+        // is re-rendered at the current estimate (visibility, occluding contour) and driven
+        // for one more frame of dynamics time against the same frame k + 1.
+        let mut view = view;
+        let mut matched = 0.0;
+        for pass in 0..params.dynamics.passes {
+            if pass > 0 {
+                let poses = self.poses(&self.state.q)?;
+                view = self.view_at(params, &poses);
+            }
+            let contour = if params.cues.edges {
+                view.contour.as_slice()
+            } else {
+                &[]
+            };
+            let before = self.state.q.clone();
+            matched = self.integrate(params, contour, &flow_targets, &shading_samples, next)?;
+            if self.contour_motion_px(&view.contour, &before)? < params.dynamics.settle_px {
+                break;
+            }
+        }
+        Ok(matched)
+    }
+
+    /// Mean image motion (px) of the contour samples between the state `before` and now.
+    fn contour_motion_px(
+        &self,
+        contour: &[ContourSample],
+        before: &[f64],
+    ) -> Result<f64, TrackError> {
+        let (a, b) = (self.poses(before)?, self.poses(&self.state.q)?);
+        let mut sum = 0.0;
+        let mut count = 0usize;
+        for s in contour {
+            if let (Some((_, p)), Some((_, r))) = (
+                self.project(&a, s.link, &s.point_in_link),
+                self.project(&b, s.link, &s.point_in_link),
+            ) {
+                sum += (p[0] - r[0]).hypot(p[1] - r[1]);
+                count += 1;
+            }
+        }
+        Ok(if count == 0 { 0.0 } else { sum / count as f64 })
     }
 
     fn flow_targets(

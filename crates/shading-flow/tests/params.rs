@@ -58,6 +58,26 @@ fn invalid_parameters_are_refused_naming_the_field() {
         ),
         (
             Params {
+                dynamics: shading_flow::params::DynamicsSettings {
+                    passes: 0,
+                    ..base.dynamics
+                },
+                ..base
+            },
+            "dynamics.passes",
+        ),
+        (
+            Params {
+                dynamics: shading_flow::params::DynamicsSettings {
+                    settle_px: -1.0,
+                    ..base.dynamics
+                },
+                ..base
+            },
+            "dynamics.settle_px",
+        ),
+        (
+            Params {
                 gains: shading_flow::params::Gains {
                     edge: f64::NAN,
                     ..base.gains

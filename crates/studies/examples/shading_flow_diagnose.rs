@@ -126,15 +126,38 @@ fn main() -> Result<(), Box<dyn Error>> {
             // off by SF_DEG degrees, show frame k: does the joint come back?
             let joint = std::env::var("SF_JOINT").unwrap_or_else(|_| "index_j3".into());
             let deg: f64 = std::env::var("SF_DEG").ok().and_then(|v| v.parse().ok()).unwrap_or(5.0);
-            let i = model
-                .layout()
-                .params()
-                .iter()
-                .position(|p| p.name == joint)
-                .ok_or("SF_JOINT: no such joint")?;
+            let base_turn = joint == "base_z";
+            let i = if base_turn {
+                model
+                    .layout()
+                    .params()
+                    .iter()
+                    .position(|p| matches!(p.kind, ParamKind::BaseQuaternion(0)))
+                    .ok_or("no floating base")?
+            } else {
+                model
+                    .layout()
+                    .params()
+                    .iter()
+                    .position(|p| p.name == joint)
+                    .ok_or("SF_JOINT: no such joint")?
+            };
             for k in (0..n).step_by(6) {
                 let mut start = truth[k].clone();
-                start[i] += deg.to_radians();
+                if base_turn {
+                    // turn the palm about the world vertical through its origin
+                    let r = nalgebra::UnitQuaternion::from_axis_angle(
+                        &nalgebra::Vector3::z_axis(),
+                        deg.to_radians(),
+                    );
+                    let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                        start[i], start[i + 1], start[i + 2], start[i + 3],
+                    ));
+                    let t = r * q;
+                    start[i..i + 4].copy_from_slice(&[t.w, t.i, t.j, t.k]);
+                } else {
+                    start[i] += deg.to_radians();
+                }
                 let mut t = ShadingFlowFamily.build(&params);
                 t.init(&init_at(&start))?;
                 t.track(&obs[k])?;
@@ -142,7 +165,12 @@ fn main() -> Result<(), Box<dyn Error>> {
                 let mut trace = String::new();
                 for _ in 0..4 {
                     q = t.track(&obs[k])?.state.ok_or("no state")?;
-                    trace += &format!(" {:6.2}", (q[i] - truth[k][i]).to_degrees());
+                    let e = if base_turn {
+                        errors(&model, &truth[k], &q).1
+                    } else {
+                        (q[i] - truth[k][i]).to_degrees()
+                    };
+                    trace += &format!(" {e:6.2}");
                 }
                 let (others, _) = errors(&model, &truth[k], &q);
                 println!("{k:3} {joint} offset {deg:.1} -> after 1..4 frames{trace}   mean joint err {others:.2}");
