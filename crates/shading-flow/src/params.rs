@@ -104,6 +104,10 @@ pub struct FlowSettings {
     pub stride_px: usize,
     /// At most this many interior samples per link (uniformly thinned).
     pub max_samples_per_link: usize,
+    /// The reading's min-eigenvalue test: a window whose smaller structure-tensor eigenvalue
+    /// per pixel ((linear intensity per px)^2) is below this has no flow (aperture problem);
+    /// only windows that converged count.
+    pub min_eigenvalue: f64,
 }
 
 /// Shading-flow settings.
@@ -185,12 +189,16 @@ impl Default for Params {
                 stride_px: 3,
             },
             flow: FlowSettings {
-                window_radius: 3,
+                // 11 x 11 rather than the reading's 7 x 7: on the uniform-albedo skin a 7 x 7
+                // window passes the eigenvalue test about half as often (study
+                // `shading_flow_diagnose`, mode `flow`)
+                window_radius: 5,
                 levels: 3,
                 band_px: 4,
                 min_gradient: 0.02,
                 stride_px: 2,
                 max_samples_per_link: 48,
+                min_eigenvalue: 1e-4,
             },
             shading: ShadingSettings {
                 alpha: 0.3,
@@ -273,6 +281,7 @@ impl Params {
             "use 1 to 6 pyramid levels",
         )?;
         ParamError::non_negative("flow.min_gradient", f.min_gradient)?;
+        ParamError::non_negative("flow.min_eigenvalue", f.min_eigenvalue)?;
         ParamError::at_least("flow.stride_px", f.stride_px, 1)?;
         ParamError::at_least("flow.max_samples_per_link", f.max_samples_per_link, 1)?;
         let s = &self.shading;

@@ -6,7 +6,12 @@
 //! 1. the model at `q_k` is rendered and sampled ([`crate::segments`]);
 //! 2. Canny edges of frame k + 1 and their distance transform ([`crate::edges`]);
 //! 3. Lucas-Kanade from frame k to k + 1 at the interior samples with a strong gradient,
-//!    started from the motion the carried velocity predicts; each tracked sample becomes a
+//!    started from the motion the carried velocity predicts, kept only where the window
+//!    passes the min-eigenvalue test (`flow.min_eigenvalue`) and the iteration converged (the
+//!    first version accepted any window above 1e-6 and any flow still moving after its
+//!    iterations: measured against the true motion of the same surface points, its flow was
+//!    off by 5.8 px where the true flow was 1.4 px on `hand20_palm_rotation_top`, 2.9 px
+//!    against 0.4 px at 30 Hz; now 0.6 and 0.2 px); each tracked sample becomes a
 //!    target pixel; its force at a substep is the remaining displacement to the target
 //!    (at the first substep, without prediction, exactly the flow (u, v) of eq. 2);
 //! 4. the monitor ([`crate::monitor`]) picks the regions where the shading constraint
@@ -43,7 +48,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 use track_api::{Estimate, Observation, TrackError, Tracker, TrackerInit};
 use vision::filter::GaussianBlur;
-use vision::flow::{LkParams, track_points_with_guesses};
+use vision::flow::{FlowStatus, LkParams, track_points_with_guesses};
 
 /// The body models the family tracks.
 pub const BODIES: [&str; 1] = ["hand20"];
@@ -407,14 +412,14 @@ impl Run {
             levels: params.flow.levels,
             max_iterations: 10,
             epsilon_px: 0.03,
-            min_eigenvalue: 1e-6,
+            min_eigenvalue: params.flow.min_eigenvalue as f32,
         };
         let flows =
             track_points_with_guesses(&previous.pyramid, &next.pyramid, &points, &guesses, &lk);
         strong
             .iter()
             .zip(flows)
-            .filter(|(_, f)| f.is_valid())
+            .filter(|(_, f)| f.status == FlowStatus::Converged)
             .map(|(s, f)| FlowTarget {
                 sample: **s,
                 target: [

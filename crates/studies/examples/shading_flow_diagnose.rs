@@ -176,6 +176,66 @@ fn main() -> Result<(), Box<dyn Error>> {
                 println!("{k:3} {joint} offset {deg:.1} -> after 1..4 frames{trace}   mean joint err {others:.2}");
             }
         }
+        "flow" => {
+            // Lucas-Kanade as the tracker runs it, at the model's samples of the true pose of
+            // frame k, against the true image motion of the same surface points to frame k + 1
+            use shading_flow::images::{FrameImages, INTENSITY_SIGMA_PX};
+            use shading_flow::segments::{Sampling, SegmentRenderer};
+            let blur = vision::filter::GaussianBlur::new(INTENSITY_SIGMA_PX);
+            let mut renderer = SegmentRenderer::new(&model);
+            let camera = &sequence.cameras[0];
+            let sampling = Sampling {
+                contour_stride: params.edges.stride_px,
+                interior_stride: params.flow.stride_px,
+                band_px: params.flow.band_px,
+                max_interior_per_link: params.flow.max_samples_per_link,
+            };
+            let lk = vision::flow::LkParams {
+                window_radius: params.flow.window_radius,
+                levels: params.flow.levels,
+                max_iterations: 10,
+                epsilon_px: 0.03,
+                min_eigenvalue: params.flow.min_eigenvalue as f32,
+            };
+            let (mut all_true, mut all_err, mut all_n) = (0.0, 0.0, 0usize);
+            for k in 0..n - 1 {
+                let a = FrameImages::of_view(&obs[k].views[0], &blur, params.flow.levels)?;
+                let b = FrameImages::of_view(&obs[k + 1].views[0], &blur, params.flow.levels)?;
+                let pk = model.forward(&truth[k])?;
+                let pn = model.forward(&truth[k + 1])?;
+                let view = renderer.view(&model, &pk, camera, &sampling);
+                let mut pts = Vec::new();
+                let mut truth_flow = Vec::new();
+                for smp in &view.interior {
+                    let g = a.gradient(smp.pixel).unwrap_or([0.0; 2]);
+                    if g[0].hypot(g[1]) <= params.flow.min_gradient {
+                        continue;
+                    }
+                    let w = pn.world_from_link(kinematics::LinkId(smp.link)) * smp.point_in_link;
+                    let Some(px) = camera.project(&w) else { continue };
+                    pts.push([smp.pixel[0] as f32, smp.pixel[1] as f32]);
+                    truth_flow.push([px.x - smp.pixel[0], px.y - smp.pixel[1]]);
+                }
+                let zero = vec![[0.0f32; 2]; pts.len()];
+                let flows = vision::flow::track_points_with_guesses(&a.pyramid, &b.pyramid, &pts, &zero, &lk);
+                let (mut st, mut se, mut sn) = (0.0, 0.0, 0usize);
+                for (f, t) in flows.iter().zip(&truth_flow) {
+                    if f.status != vision::flow::FlowStatus::Converged {
+                        continue;
+                    }
+                    st += t[0].hypot(t[1]);
+                    se += (f64::from(f.flow[0]) - t[0]).hypot(f64::from(f.flow[1]) - t[1]);
+                    sn += 1;
+                }
+                if sn > 0 {
+                    println!("{k:3} samples {sn:4} true flow {:6.2} px  LK error {:6.2} px", st / sn as f64, se / sn as f64);
+                }
+                all_true += st;
+                all_err += se;
+                all_n += sn;
+            }
+            println!("mean true flow {:.2} px, LK error {:.2} px", all_true / all_n.max(1) as f64, all_err / all_n.max(1) as f64);
+        }
         other => return Err(format!("unknown mode {other}").into()),
     }
     Ok(())
