@@ -68,7 +68,11 @@ fn main() -> Result<(), Box<dyn Error>> {
                 sum_f += jf;
                 println!("{k:3} tracker {jt:6.2} rot {rt:6.2} | frozen {jf:6.2} rot {rf:6.2}");
             }
-            println!("mean tracker {:.2} frozen {:.2}", sum_t / n as f64, sum_f / n as f64);
+            println!(
+                "mean tracker {:.2} frozen {:.2}",
+                sum_t / n as f64,
+                sum_f / n as f64
+            );
             for (i, p) in model.layout().params().iter().enumerate() {
                 if matches!(p.kind, ParamKind::JointAngle(_)) {
                     println!("  {:12} {:6.2}", p.name, per_joint[i] / n as f64);
@@ -76,7 +80,8 @@ fn main() -> Result<(), Box<dyn Error>> {
             }
         }
         "step" | "still" => {
-            let verbose: Option<usize> = std::env::var("SF_FRAME").ok().and_then(|v| v.parse().ok());
+            let verbose: Option<usize> =
+                std::env::var("SF_FRAME").ok().and_then(|v| v.parse().ok());
             let (mut sum_t, mut sum_f) = (0.0, 0.0);
             for k in 0..n - 1 {
                 let mut t = ShadingFlowFamily.build(&params);
@@ -125,7 +130,10 @@ fn main() -> Result<(), Box<dyn Error>> {
             // the unit / sign / scale test: start at the truth of frame k with one joint
             // off by SF_DEG degrees, show frame k: does the joint come back?
             let joint = std::env::var("SF_JOINT").unwrap_or_else(|_| "index_j3".into());
-            let deg: f64 = std::env::var("SF_DEG").ok().and_then(|v| v.parse().ok()).unwrap_or(5.0);
+            let deg: f64 = std::env::var("SF_DEG")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(5.0);
             let base_turn = joint == "base_z";
             let i = if base_turn {
                 model
@@ -151,7 +159,10 @@ fn main() -> Result<(), Box<dyn Error>> {
                         deg.to_radians(),
                     );
                     let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                        start[i], start[i + 1], start[i + 2], start[i + 3],
+                        start[i],
+                        start[i + 1],
+                        start[i + 2],
+                        start[i + 3],
                     ));
                     let t = r * q;
                     start[i..i + 4].copy_from_slice(&[t.w, t.i, t.j, t.k]);
@@ -173,7 +184,9 @@ fn main() -> Result<(), Box<dyn Error>> {
                     trace += &format!(" {e:6.2}");
                 }
                 let (others, _) = errors(&model, &truth[k], &q);
-                println!("{k:3} {joint} offset {deg:.1} -> after 1..4 frames{trace}   mean joint err {others:.2}");
+                println!(
+                    "{k:3} {joint} offset {deg:.1} -> after 1..4 frames{trace}   mean joint err {others:.2}"
+                );
             }
         }
         "flow" => {
@@ -212,12 +225,16 @@ fn main() -> Result<(), Box<dyn Error>> {
                         continue;
                     }
                     let w = pn.world_from_link(kinematics::LinkId(smp.link)) * smp.point_in_link;
-                    let Some(px) = camera.project(&w) else { continue };
+                    let Some(px) = camera.project(&w) else {
+                        continue;
+                    };
                     pts.push([smp.pixel[0] as f32, smp.pixel[1] as f32]);
                     truth_flow.push([px.x - smp.pixel[0], px.y - smp.pixel[1]]);
                 }
                 let zero = vec![[0.0f32; 2]; pts.len()];
-                let flows = vision::flow::track_points_with_guesses(&a.pyramid, &b.pyramid, &pts, &zero, &lk);
+                let flows = vision::flow::track_points_with_guesses(
+                    &a.pyramid, &b.pyramid, &pts, &zero, &lk,
+                );
                 let (mut st, mut se, mut sn) = (0.0, 0.0, 0usize);
                 for (f, t) in flows.iter().zip(&truth_flow) {
                     if f.status != vision::flow::FlowStatus::Converged {
@@ -228,13 +245,21 @@ fn main() -> Result<(), Box<dyn Error>> {
                     sn += 1;
                 }
                 if sn > 0 {
-                    println!("{k:3} samples {sn:4} true flow {:6.2} px  LK error {:6.2} px", st / sn as f64, se / sn as f64);
+                    println!(
+                        "{k:3} samples {sn:4} true flow {:6.2} px  LK error {:6.2} px",
+                        st / sn as f64,
+                        se / sn as f64
+                    );
                 }
                 all_true += st;
                 all_err += se;
                 all_n += sn;
             }
-            println!("mean true flow {:.2} px, LK error {:.2} px", all_true / all_n.max(1) as f64, all_err / all_n.max(1) as f64);
+            println!(
+                "mean true flow {:.2} px, LK error {:.2} px",
+                all_true / all_n.max(1) as f64,
+                all_err / all_n.max(1) as f64
+            );
         }
         other => return Err(format!("unknown mode {other}").into()),
     }
@@ -254,7 +279,9 @@ fn params_of(variant: &str) -> Result<Params, Box<dyn Error>> {
             let (path, value) = item.split_once('=').ok_or("SF_SET: path=value")?;
             let mut node = &mut json;
             for key in path.split('.') {
-                node = node.get_mut(key).ok_or_else(|| format!("SF_SET: no {path}"))?;
+                node = node
+                    .get_mut(key)
+                    .ok_or_else(|| format!("SF_SET: no {path}"))?;
             }
             *node = serde_json::from_str(value)
                 .unwrap_or_else(|_| serde_json::Value::String(value.to_string()));
