@@ -21,7 +21,7 @@ use kinematics::ParamKind;
 use shading_flow::{Params, ShadingFlowFamily};
 use std::error::Error;
 use std::path::Path;
-use track_api::{Family, Tracker, TrackerInit};
+use track_api::{Family, TrackerInit};
 
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
