@@ -3,6 +3,7 @@
 mod conformance;
 mod contact;
 mod params;
+mod passes;
 mod projection;
 mod shading;
 mod support;
