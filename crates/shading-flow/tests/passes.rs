@@ -47,6 +47,6 @@ fn palm_error_after(passes: usize, frames: usize) -> f64 {
 fn more_passes_per_frame_correct_a_palm_offset_further() {
     let one = palm_error_after(1, 3);
     let four = palm_error_after(4, 3);
-    assert!(four < 0.005, "four passes: {four} m from a 5 mm start");
+    assert!(four < 0.0025, "four passes: {four} m from a 5 mm start");
     assert!(four < one, "four passes {four} m, one pass {one} m");
 }
