@@ -11,7 +11,10 @@
 //! Where this crate departs from the reading (notes-shading-flow.md) it says so in the module
 //! concerned: [`edges`] (pairing through the distance transform), [`shading`] (Gauss-Newton
 //! scaling of the forces, light estimated from the first frame), [`images`] (Canny on the
-//! encoded grey image, everything else in linear intensity), [`params`] (Canny thresholds).
+//! encoded grey image, everything else in linear intensity), [`params`] (Canny thresholds,
+//! an 11 x 11 Lucas-Kanade window), [`tracker`] (passes per frame until the forces balance, the
+//! Lucas-Kanade eigenvalue test) and [`edges`] (the normal-line gate and the half-pixel bias).
+//! The study `shading_flow_diagnose` (crates/studies) holds the diagnosis behind them.
 //!
 //! What this room may touch: observations (colour and grey images, cameras), the body model,
 //! the frame-0 state through `Tracker::init` (the protocol is "initialised from ground
