@@ -49,8 +49,17 @@ pub struct Gains {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsSettings {
-    /// Integration substeps per frame (time is counted in frames).
+    /// Integration substeps per pass (time is counted in frames: one pass is one frame of
+    /// dynamics time).
     pub substeps: usize,
+    /// Largest number of passes per frame: the paper iterates each frame until the forces
+    /// balance; every pass re-renders the model at the current estimate (visibility and
+    /// contour samples) and integrates one more frame of dynamics time against the same
+    /// observed frame.
+    pub passes: usize,
+    /// A frame ends early when a pass moved the model's contour samples by less than this on
+    /// average (px): the forces balance.
+    pub settle_px: f64,
     /// Damping time constant (frames).
     pub damping_frames: f64,
     /// Density of the solids (kg/m^3).
@@ -95,6 +104,10 @@ pub struct FlowSettings {
     pub stride_px: usize,
     /// At most this many interior samples per link (uniformly thinned).
     pub max_samples_per_link: usize,
+    /// The reading's min-eigenvalue test: a window whose smaller structure-tensor eigenvalue
+    /// per pixel ((linear intensity per px)^2) is below this has no flow (aperture problem);
+    /// only windows that converged count.
+    pub min_eigenvalue: f64,
 }
 
 /// Shading-flow settings.
@@ -160,6 +173,8 @@ impl Default for Params {
             },
             dynamics: DynamicsSettings {
                 substeps: 10,
+                passes: 4,
+                settle_px: 0.25,
                 damping_frames: 0.25,
                 density: 1000.0,
                 armature: 1e-9,
@@ -174,12 +189,16 @@ impl Default for Params {
                 stride_px: 3,
             },
             flow: FlowSettings {
-                window_radius: 3,
+                // 11 x 11 rather than the reading's 7 x 7: on the uniform-albedo skin a 7 x 7
+                // window passes the eigenvalue test about half as often (study
+                // `shading_flow_diagnose`, mode `flow`)
+                window_radius: 5,
                 levels: 3,
                 band_px: 4,
                 min_gradient: 0.02,
                 stride_px: 2,
                 max_samples_per_link: 48,
+                min_eigenvalue: 1e-4,
             },
             shading: ShadingSettings {
                 alpha: 0.3,
@@ -219,8 +238,15 @@ impl Params {
             (1..=1000).contains(&d.substeps),
             "dynamics.substeps",
             d.substeps,
-            "use 1 to 1000 substeps per frame",
+            "use 1 to 1000 substeps per pass",
         )?;
+        ParamError::check(
+            (1..=50).contains(&d.passes),
+            "dynamics.passes",
+            d.passes,
+            "use 1 to 50 passes per frame",
+        )?;
+        ParamError::non_negative("dynamics.settle_px", d.settle_px)?;
         ParamError::positive("dynamics.damping_frames", d.damping_frames)?;
         ParamError::positive("dynamics.density", d.density)?;
         ParamError::positive("dynamics.armature", d.armature)?;
@@ -255,6 +281,7 @@ impl Params {
             "use 1 to 6 pyramid levels",
         )?;
         ParamError::non_negative("flow.min_gradient", f.min_gradient)?;
+        ParamError::non_negative("flow.min_eigenvalue", f.min_eigenvalue)?;
         ParamError::at_least("flow.stride_px", f.stride_px, 1)?;
         ParamError::at_least("flow.max_samples_per_link", f.max_samples_per_link, 1)?;
         let s = &self.shading;

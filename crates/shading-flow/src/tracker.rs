@@ -6,7 +6,12 @@
 //! 1. the model at `q_k` is rendered and sampled ([`crate::segments`]);
 //! 2. Canny edges of frame k + 1 and their distance transform ([`crate::edges`]);
 //! 3. Lucas-Kanade from frame k to k + 1 at the interior samples with a strong gradient,
-//!    started from the motion the carried velocity predicts; each tracked sample becomes a
+//!    started from the motion the carried velocity predicts, kept only where the window
+//!    passes the min-eigenvalue test (`flow.min_eigenvalue`) and the iteration converged (the
+//!    first version accepted any window above 1e-6 and any flow still moving after its
+//!    iterations: measured against the true motion of the same surface points, its flow was
+//!    off by 5.8 px where the true flow was 1.4 px on `hand20_palm_rotation_top`, 2.9 px
+//!    against 0.4 px at 30 Hz; now 0.6 and 0.2 px); each tracked sample becomes a
 //!    target pixel; its force at a substep is the remaining displacement to the target
 //!    (at the first substep, without prediction, exactly the flow (u, v) of eq. 2);
 //! 4. the monitor ([`crate::monitor`]) picks the regions where the shading constraint
@@ -15,7 +20,17 @@
 //!    turned into 3-D displacements ([`crate::projection`]), averaged per link and cue, and
 //!    applied as link wrenches `m_link * gain * mean` (shading's rotation step as the torque
 //!    `I_link * gain * mean`); capsule penalties are added; one ABA step with lock-and-merge
-//!    limits follows.
+//!    limits follows;
+//! 6. passes: steps 1 (render and sample at the current estimate) and 5 are repeated, each
+//!    pass one more frame of dynamics time against the same frame k + 1, until the forces
+//!    balance (a pass moves the contour samples by less than `settle_px` on average) or
+//!    `passes` passes are done. The paper iterates each frame to equilibrium; the first
+//!    version ran one pass, and the diagnosis (results/shading-flow.md, study
+//!    `shading_flow_diagnose`) showed that one frame of dynamics time corrects only about
+//!    15 % of a palm offset, so the palm lagged 70 degrees behind the palm rotation. The
+//!    Lucas-Kanade targets and the shading samples of the frame are kept over the passes
+//!    (their model points are re-projected at every substep); the contour samples,
+//!    visibility and edge pairs are refreshed per pass.
 
 use crate::contact::{Capsules, Penetration};
 use crate::edges::ObservedEdges;
@@ -33,7 +48,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 use track_api::{Estimate, Observation, TrackError, Tracker, TrackerInit};
 use vision::filter::GaussianBlur;
-use vision::flow::{LkParams, track_points_with_guesses};
+use vision::flow::{FlowStatus, LkParams, track_points_with_guesses};
 
 /// The body models the family tracks.
 pub const BODIES: [&str; 1] = ["hand20"];
@@ -216,7 +231,7 @@ impl Tracker for ShadingFlowTracker {
         Ok(Estimate {
             state: Some(run.state.q.clone()),
             confidence: matched.clamp(0.0, 1.0),
-            iterations: params.dynamics.substeps as u32,
+            iterations: (params.dynamics.substeps * params.dynamics.passes) as u32,
             ..Estimate::default()
         })
     }
@@ -321,12 +336,49 @@ impl Run {
                 .collect(),
             _ => Vec::new(),
         };
-        let contour = if params.cues.edges {
-            view.contour.as_slice()
-        } else {
-            &[]
-        };
-        self.integrate(params, contour, &flow_targets, &shading_samples, next)
+        // The paper iterates each frame until the forces balance: pass after pass, the model
+        // is re-rendered at the current estimate (visibility, occluding contour) and driven
+        // for one more frame of dynamics time against the same frame k + 1.
+        let mut view = view;
+        let mut matched = 0.0;
+        for pass in 0..params.dynamics.passes {
+            if pass > 0 {
+                let poses = self.poses(&self.state.q)?;
+                view = self.view_at(params, &poses);
+            }
+            let contour = if params.cues.edges {
+                view.contour.as_slice()
+            } else {
+                &[]
+            };
+            let before = self.state.q.clone();
+            matched = self.integrate(params, contour, &flow_targets, &shading_samples, next)?;
+            if self.contour_motion_px(&view.contour, &before)? < params.dynamics.settle_px {
+                break;
+            }
+        }
+        Ok(matched)
+    }
+
+    /// Mean image motion (px) of the contour samples between the state `before` and now.
+    fn contour_motion_px(
+        &self,
+        contour: &[ContourSample],
+        before: &[f64],
+    ) -> Result<f64, TrackError> {
+        let (a, b) = (self.poses(before)?, self.poses(&self.state.q)?);
+        let mut sum = 0.0;
+        let mut count = 0usize;
+        for s in contour {
+            if let (Some((_, p)), Some((_, r))) = (
+                self.project(&a, s.link, &s.point_in_link),
+                self.project(&b, s.link, &s.point_in_link),
+            ) {
+                sum += (p[0] - r[0]).hypot(p[1] - r[1]);
+                count += 1;
+            }
+        }
+        Ok(if count == 0 { 0.0 } else { sum / count as f64 })
     }
 
     fn flow_targets(
@@ -360,14 +412,14 @@ impl Run {
             levels: params.flow.levels,
             max_iterations: 10,
             epsilon_px: 0.03,
-            min_eigenvalue: 1e-6,
+            min_eigenvalue: params.flow.min_eigenvalue as f32,
         };
         let flows =
             track_points_with_guesses(&previous.pyramid, &next.pyramid, &points, &guesses, &lk);
         strong
             .iter()
             .zip(flows)
-            .filter(|(_, f)| f.is_valid())
+            .filter(|(_, f)| f.status == FlowStatus::Converged)
             .map(|(s, f)| FlowTarget {
                 sample: **s,
                 target: [
