@@ -33,7 +33,7 @@ pub mod skin;
 pub mod tracker;
 
 pub use pf::Lambdas;
-pub use tracker::{CpmcTracker, MODEL_NAME};
+pub use tracker::{CpmcTracker, MODEL_NAME, TargetView};
 
 use serde::{Deserialize, Serialize};
 use track_api::{

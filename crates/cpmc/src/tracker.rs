@@ -79,7 +79,51 @@ pub struct CpmcTracker {
     scratch: Vec<f32>,
 }
 
+/// What a tracker holds for one target, read-only (for diagnostics outside the crate; the
+/// studies compare it with the truth).
+#[derive(Clone, Copy, Debug)]
+pub struct TargetView<'a> {
+    /// Which target.
+    pub target: track_api::Target,
+    /// Whether it was reported in the last frame.
+    pub present: bool,
+    /// The last estimate.
+    pub estimate: Particle,
+    /// The particles after the last update.
+    pub particles: &'a [Particle],
+    /// The box size at scale 1 (px).
+    pub size0: [f64; 2],
+    /// The reference histogram.
+    pub reference: &'a [f32],
+    /// Pixels the reference counted.
+    pub reference_count: usize,
+    /// Best Bhattacharyya distance of the last update.
+    pub best_distance: f64,
+}
+
 impl CpmcTracker {
+    /// Every tracked target, read-only.
+    pub fn targets(&self) -> Vec<TargetView<'_>> {
+        self.targets
+            .iter()
+            .map(|t| TargetView {
+                target: t.detection.target,
+                present: t.present,
+                estimate: t.estimate,
+                particles: &t.particles,
+                size0: t.size0,
+                reference: &t.reference,
+                reference_count: t.reference_count,
+                best_distance: t.best_distance,
+            })
+            .collect()
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
     /// A tracker with `params` and the shipped skin model.
     pub fn new(params: Params) -> Self {
         Self {
