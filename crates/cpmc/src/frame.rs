@@ -67,6 +67,28 @@ pub struct Frame<'a> {
     bins: RefCell<Vec<u16>>,
     bin_of: HsvBins,
     skin: Option<SkinGate<'a>>,
+    background_bin: bool,
+}
+
+/// [C] Pixels a hand's histogram leaves out: those inside another target's box (the face's)
+/// that are not clearly in front of it. The papers delete the face box before they look for
+/// the hands; we keep deleting it while tracking, except where something nearer than the
+/// face by `in_front_m` (a hand passing in front of it) is seen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Exclusion {
+    /// The box (px).
+    pub bbox: PixelBox,
+    /// Pixels nearer than this (m) are kept.
+    pub nearer_than_m: f64,
+}
+
+impl Exclusion {
+    /// Whether the pixel at (u, v) with depth `d` is left out.
+    #[inline]
+    pub fn excludes(&self, u: f64, v: f64, d: Option<f64>) -> bool {
+        let b = &self.bbox;
+        u >= b[0] && u <= b[2] && v >= b[1] && v <= b[3] && d.is_none_or(|d| d >= self.nearer_than_m)
+    }
 }
 
 impl<'a> Frame<'a> {
@@ -122,7 +144,16 @@ impl<'a> Frame<'a> {
             bins: RefCell::new(vec![UNBINNED; w * h]),
             bin_of: likelihood_bins(),
             skin,
+            background_bin: false,
         }
+    }
+
+    /// The frame with `bins` as its likelihood bins and, when `background_bin`, histograms
+    /// that count the box's uncounted pixels in a last bin ([`Frame::histogram_and_depth`]).
+    pub fn with_histograms(mut self, bins: HsvBins, background_bin: bool) -> Self {
+        self.bin_of = bins;
+        self.background_bin = background_bin;
+        self
     }
 
     /// Image width and height.
@@ -161,13 +192,19 @@ impl<'a> Frame<'a> {
         let mut bins = self.bins.borrow_mut();
         let slot = &mut bins[v * w + u];
         if *slot == UNBINNED {
-            let hsv = hsv_of(*self.colour.at(u, v));
-            let skin = self
-                .skin
-                .is_some_and(|g| f64::from(g.model.ratio(hsv)) >= g.threshold);
-            *slot = self.bin_of.index(hsv) as u16 | if skin { SKIN_BIT } else { 0 };
+            *slot = self.compute_slot(u, v);
         }
         *slot
+    }
+
+    /// The colour bin and skin bit of pixel (u, v).
+    #[inline]
+    fn compute_slot(&self, u: usize, v: usize) -> u16 {
+        let hsv = hsv_of(*self.colour.at(u, v));
+        let skin = self
+            .skin
+            .is_some_and(|g| f64::from(g.model.ratio(hsv)) >= g.threshold);
+        self.bin_of.index(hsv) as u16 | if skin { SKIN_BIT } else { 0 }
     }
 
     /// The likelihood bin of pixel (u, v).
@@ -205,39 +242,79 @@ impl<'a> Frame<'a> {
         gate_m: f64,
         out: &mut Vec<f32>,
     ) -> usize {
-        self.histogram_and_depth(b, z_m, gate_m, out).0
+        self.histogram_and_depth(b, z_m, gate_m, None, out).0
+    }
+
+    /// Bins of a likelihood histogram: the colour bins, then [`Frame::histogram_and_depth`]'s
+    /// background bin.
+    pub fn histogram_len(&self) -> usize {
+        self.bin_of.len() + 1
     }
 
     /// [`Frame::histogram`], and the mean depth of the counted pixels that have one (m).
+    ///
+    /// [C] The last bin (index `bin_of.len()`) counts the box's grid pixels that are not
+    /// counted (not skin, outside the blob or the depth gate, or in `exclude`) when the frame
+    /// was made with `background_bin`: the papers' histogram is of every pixel of the box, and
+    /// a box that slides half off a hand then scores worse than one on it, which a histogram
+    /// of the skin pixels alone cannot tell apart. The histogram is normalised over every
+    /// binned pixel.
     pub fn histogram_and_depth(
         &self,
         b: &PixelBox,
         z_m: Option<f64>,
         gate_m: f64,
+        exclude: Option<&Exclusion>,
         out: &mut Vec<f32>,
     ) -> (usize, Option<f64>) {
+        let colours = self.bin_of.len();
         out.clear();
-        out.resize(self.bin_of.len(), 0.0);
-        let (mut n, mut with_depth, mut z_sum) = (0usize, 0usize, 0.0);
+        out.resize(colours + 1, 0.0);
+        let (mut n, mut other, mut with_depth, mut z_sum) = (0usize, 0usize, 0usize, 0.0);
+        let w = self.depth.width();
+        let mut bins = self.bins.borrow_mut();
         for (u, v) in self.grid_pixels(b) {
-            if !self.counts(u, v) {
+            if !self.foreground(u, v) {
+                other += 1;
+                continue;
+            }
+            let slot = {
+                let slot = &mut bins[v * w + u];
+                if *slot == UNBINNED {
+                    *slot = self.compute_slot(u, v);
+                }
+                *slot
+            };
+            if self.skin.is_some() && slot & SKIN_BIT == 0 {
+                other += 1;
                 continue;
             }
             let d = self.depth_at(u, v);
             if let (Some(z), Some(d)) = (z_m, d)
                 && (d - z).abs() > gate_m
             {
+                other += 1;
+                continue;
+            }
+            if let Some(e) = exclude
+                && e.excludes(u as f64, v as f64, d)
+            {
+                other += 1;
                 continue;
             }
             if let Some(d) = d {
                 with_depth += 1;
                 z_sum += d;
             }
-            out[self.bin(u, v)] += 1.0;
+            out[usize::from(slot & !SKIN_BIT)] += 1.0;
             n += 1;
         }
-        if n > 0 {
-            let inv = 1.0 / n as f32;
+        if self.background_bin {
+            out[colours] = other as f32;
+        }
+        let total = n + if self.background_bin { other } else { 0 };
+        if total > 0 {
+            let inv = 1.0 / total as f32;
             out.iter_mut().for_each(|c| *c *= inv);
         }
         (n, (with_depth > 0).then(|| z_sum / with_depth as f64))

@@ -85,6 +85,8 @@ pub struct Params {
     pub sigma_z_m: f64,
     /// Random walk of the box scale.
     pub sigma_scale: f64,
+    /// B of the AR(2) prediction ([S] eq. 3: 1; [`pf::Noise::velocity_gain`]).
+    pub velocity_gain: f64,
     /// The six lambdas of the weight.
     pub lambdas: Lambdas,
     /// Targets whose previous estimates are nearer than this interact (px; [G] ~50, [C] 60).
@@ -100,6 +102,14 @@ pub struct Params {
     pub burn_in: f64,
     /// Mean shift: most shifts per frame.
     pub mean_shift_iterations: usize,
+    /// Likelihood histogram bins along hue, saturation and value ([C]).
+    pub bins: [usize; 3],
+    /// [C] Likelihood histograms count the box's other pixels in a last bin
+    /// ([`frame::Frame::histogram_and_depth`]).
+    pub background_bin: bool,
+    /// [C] A hand's histogram leaves out the face box's pixels that are not nearer than the
+    /// face by this (m; 0 = off) ([`frame::Exclusion`]).
+    pub face_exclusion_m: f64,
 }
 
 impl Default for Params {
@@ -117,6 +127,7 @@ impl Default for Params {
             sigma_xy_px: 6.0,
             sigma_z_m: 0.025,
             sigma_scale: 0.03,
+            velocity_gain: 1.0,
             lambdas: Lambdas::default(),
             interaction_px: 60.0,
             absent_distance: 0.7,
@@ -124,6 +135,9 @@ impl Default for Params {
             mrf_gamma: 10.0,
             burn_in: 0.25,
             mean_shift_iterations: 20,
+            bins: [8, 8, 4],
+            background_bin: true,
+            face_exclusion_m: 0.1,
         }
     }
 }
@@ -152,6 +166,7 @@ impl Params {
         ParamError::non_negative("sigma_xy_px", self.sigma_xy_px)?;
         ParamError::non_negative("sigma_z_m", self.sigma_z_m)?;
         ParamError::non_negative("sigma_scale", self.sigma_scale)?;
+        ParamError::within("velocity_gain", self.velocity_gain, 0.0, 1.0)?;
         for (name, v) in [
             "lambdas.colour",
             "lambdas.image_repulsion",
@@ -170,6 +185,11 @@ impl Params {
         ParamError::within("min_coverage", self.min_coverage, 0.0, 1.0)?;
         ParamError::non_negative("mrf_gamma", self.mrf_gamma)?;
         ParamError::within("burn_in", self.burn_in, 0.0, 0.9)?;
+        for (name, b) in ["bins[0]", "bins[1]", "bins[2]"].into_iter().zip(self.bins) {
+            ParamError::at_least(name, b, 1)?;
+            ParamError::check(b <= 32, name, b, "use 1 to 32 bins per axis")?;
+        }
+        ParamError::non_negative("face_exclusion_m", self.face_exclusion_m)?;
         ParamError::at_least("mean_shift_iterations", self.mean_shift_iterations, 1)
     }
 }

@@ -35,6 +35,10 @@ pub struct Noise {
     pub z_m: f64,
     /// Scale random walk.
     pub scale: f64,
+    /// B of [S] eq. 3, the share of the last displacement carried on ([S]: 1; [C] below 1
+    /// damps the constant-velocity overshoot that carries a hand through its partner when
+    /// two hands meet and bounce apart, as in a clap).
+    pub velocity_gain: f64,
 }
 
 /// Scale range of a box.
@@ -54,16 +58,21 @@ impl Particle {
 
     /// The AR(2) prediction without noise: `2 X_{t-1} - X_{t-2}` (A = B = 1).
     pub fn predicted_mean(&self) -> [f64; 3] {
+        self.predicted_mean_with(1.0)
+    }
+
+    /// The AR(2) prediction without noise, `X_{t-1} + B (X_{t-1} - X_{t-2})` ([S] eq. 3, A = 1).
+    pub fn predicted_mean_with(&self, b: f64) -> [f64; 3] {
         [
-            2.0 * self.x - self.prev[0],
-            2.0 * self.y - self.prev[1],
-            2.0 * self.z - self.prev[2],
+            self.x + b * (self.x - self.prev[0]),
+            self.y + b * (self.y - self.prev[1]),
+            self.z + b * (self.z - self.prev[2]),
         ]
     }
 
     /// The AR(2) prediction with noise drawn from `rng`.
     pub fn predict(&self, noise: &Noise, rng: &mut Stream) -> Particle {
-        let [x, y, z] = self.predicted_mean();
+        let [x, y, z] = self.predicted_mean_with(noise.velocity_gain);
         Particle {
             x: x + rng.gaussian(0.0, noise.xy_px),
             y: y + rng.gaussian(0.0, noise.xy_px),
@@ -236,10 +245,21 @@ mod tests {
             xy_px: 0.0,
             z_m: 0.0,
             scale: 0.0,
+            velocity_gain: 1.0,
         };
         let q = p.predict(&quiet, &mut Stream::new(1, "t"));
         assert_eq!((q.x, q.y, q.prev), (120.0, 45.0, [110.0, 50.0, 1.0]));
         assert!((q.z - 0.98).abs() < 1e-12);
+        // B = 0.5: half the last displacement (10, -5, -0.02) is carried on
+        let half = p.predict(
+            &Noise {
+                velocity_gain: 0.5,
+                ..quiet
+            },
+            &mut Stream::new(1, "t"),
+        );
+        assert_eq!((half.x, half.y), (115.0, 47.5));
+        assert!((half.z - 0.99).abs() < 1e-12);
     }
 
     #[test]

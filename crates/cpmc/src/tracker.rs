@@ -31,7 +31,7 @@
 //! looked for on its own side of the face.
 
 use crate::detect::{Detection, detect, redetect_hand};
-use crate::frame::{Frame, SkinGate, bhattacharyya, box_at};
+use crate::frame::{Exclusion, Frame, SkinGate, bhattacharyya, box_at};
 use crate::pf::{
     Noise, Particle, competition_log, motion_log, normalise, systematic_indices, weighted_mean,
 };
@@ -149,6 +149,7 @@ impl CpmcTracker {
             xy_px: self.params.sigma_xy_px * search,
             z_m: self.params.sigma_z_m,
             scale: self.params.sigma_scale,
+            velocity_gain: self.params.velocity_gain,
         }
     }
 
@@ -165,15 +166,23 @@ impl CpmcTracker {
 
     fn start(&mut self, frame: &Frame<'_>, detections: Vec<Detection>) {
         let n = self.params.particles;
+        let face = detections
+            .iter()
+            .find(|d| d.target == track_api::Target::Face)
+            .map(|d| (d.bbox, d.z_m));
         self.targets = detections
             .into_iter()
             .map(|d| {
                 let centre = [(d.bbox[0] + d.bbox[2]) / 2.0, (d.bbox[1] + d.bbox[3]) / 2.0];
                 let mut reference = Vec::new();
-                let reference_count = frame.histogram(
+                let exclude = face
+                    .filter(|_| d.target != track_api::Target::Face)
+                    .and_then(|(b, z)| self.face_exclusion(b, z));
+                let (reference_count, _) = frame.histogram_and_depth(
                     &d.bbox,
                     Some(d.z_m),
                     self.params.depth_gate_m,
+                    exclude.as_ref(),
                     &mut reference,
                 );
                 let p = Particle::at(centre[0], centre[1], d.z_m);
@@ -192,15 +201,47 @@ impl CpmcTracker {
             .collect();
     }
 
+    /// [C] The face box a hand's histogram leaves out ([`Exclusion`]), when that is on.
+    fn face_exclusion(&self, face_box: [f64; 4], face_z: f64) -> Option<Exclusion> {
+        (self.params.face_exclusion_m > 0.0).then_some(Exclusion {
+            bbox: face_box,
+            nearer_than_m: face_z - self.params.face_exclusion_m,
+        })
+    }
+
+    /// The exclusion target `t`'s histograms use: the face's last box for a hand.
+    fn exclusion_of(&self, t: usize) -> Option<Exclusion> {
+        if self.targets[t].detection.target == track_api::Target::Face {
+            return None;
+        }
+        let face = self
+            .targets
+            .iter()
+            .position(|x| x.detection.target == track_api::Target::Face)?;
+        let e = self.targets[face].estimate;
+        self.face_exclusion(self.box_of(face, &e), e.z)
+    }
+
     /// Colour log-weight of a particle, and its depth read from the frame: [C] the mean depth
     /// of the skin pixels its histogram counted (within `depth_gate_m` of its predicted
     /// depth), so that a particle drifting off the hand onto the body behind keeps the hand's
     /// depth instead of adopting the body's.
-    fn colour_weight(&mut self, frame: &Frame<'_>, t: usize, p: &mut Particle) -> f64 {
+    fn colour_weight(
+        &mut self,
+        frame: &Frame<'_>,
+        t: usize,
+        exclude: Option<&Exclusion>,
+        p: &mut Particle,
+    ) -> f64 {
         let target = &self.targets[t];
         let b = box_at([p.x, p.y], [p.s * target.size0[0], p.s * target.size0[1]]);
-        let (counted, z) =
-            frame.histogram_and_depth(&b, Some(p.z), self.params.depth_gate_m, &mut self.scratch);
+        let (counted, z) = frame.histogram_and_depth(
+            &b,
+            Some(p.z),
+            self.params.depth_gate_m,
+            exclude,
+            &mut self.scratch,
+        );
         if let Some(z) = z {
             p.z = z;
         }
@@ -237,6 +278,7 @@ impl CpmcTracker {
         for t in 0..k {
             self.targets[t].best_distance = 1.0;
             let noise = self.noise(t);
+            let exclude = self.exclusion_of(t);
             let mut ps: Vec<Particle> = self.targets[t]
                 .particles
                 .clone()
@@ -245,7 +287,7 @@ impl CpmcTracker {
                 .collect();
             let lw: Vec<f64> = ps
                 .iter_mut()
-                .map(|p| self.colour_weight(frame, t, p))
+                .map(|p| self.colour_weight(frame, t, exclude.as_ref(), p))
                 .collect();
             predicted.push(ps);
             log_w.push(lw);
@@ -321,7 +363,7 @@ impl CpmcTracker {
         let mut current: Vec<Particle> = (0..k)
             .map(|t| {
                 let e = self.targets[t].estimate;
-                let [x, y, z] = e.predicted_mean();
+                let [x, y, z] = e.predicted_mean_with(self.params.velocity_gain);
                 Particle {
                     x,
                     y,
@@ -331,10 +373,11 @@ impl CpmcTracker {
                 }
             })
             .collect();
+        let excludes: Vec<Option<Exclusion>> = (0..k).map(|t| self.exclusion_of(t)).collect();
         let mut log_l: Vec<f64> = (0..k)
             .map(|t| {
                 let mut p = current[t];
-                let w = self.colour_weight(frame, t, &mut p);
+                let w = self.colour_weight(frame, t, excludes[t].as_ref(), &mut p);
                 current[t] = p;
                 w
             })
@@ -344,7 +387,7 @@ impl CpmcTracker {
             let t = self.rng.index(k);
             let from = self.targets[t].particles[self.rng.index(self.targets[t].particles.len())];
             let mut proposal = from.predict(&noises[t], &mut self.rng);
-            let lp = self.colour_weight(frame, t, &mut proposal);
+            let lp = self.colour_weight(frame, t, excludes[t].as_ref(), &mut proposal);
             let ratio = lp + self.mrf_log(t, &proposal, &current)
                 - log_l[t]
                 - self.mrf_log(t, &current[t], &current);
@@ -450,13 +493,22 @@ impl CpmcTracker {
             let mut c = [self.targets[t].estimate.x, self.targets[t].estimate.y];
             let z = self.targets[t].estimate.z;
             let size = self.targets[t].size0;
+            let exclude = self.exclusion_of(t);
             for _ in 0..self.params.mean_shift_iterations {
                 let b = box_at(c, size);
-                frame.histogram(&b, Some(z), self.params.depth_gate_m, &mut self.scratch);
+                frame.histogram_and_depth(
+                    &b,
+                    Some(z),
+                    self.params.depth_gate_m,
+                    exclude.as_ref(),
+                    &mut self.scratch,
+                );
                 let q = &self.targets[t].reference;
                 let (mut su, mut sv, mut sw) = (0.0, 0.0, 0.0);
                 for (u, v) in frame.grid_pixels(&b) {
-                    if !frame.counts(u, v) {
+                    if !frame.counts(u, v)
+                        || exclude.is_some_and(|e| e.excludes(u as f64, v as f64, frame.depth_at(u, v)))
+                    {
                         continue;
                     }
                     let bin = frame.bin(u, v);
@@ -479,7 +531,13 @@ impl CpmcTracker {
                 }
             }
             let b = box_at(c, size);
-            let n = frame.histogram(&b, Some(z), self.params.depth_gate_m, &mut self.scratch);
+            let (n, _) = frame.histogram_and_depth(
+                &b,
+                Some(z),
+                self.params.depth_gate_m,
+                exclude.as_ref(),
+                &mut self.scratch,
+            );
             let d = if !self.covered(t, n, 1.0) {
                 1.0
             } else {
@@ -600,6 +658,14 @@ impl Tracker for CpmcTracker {
             self.params.depth_near_m,
             self.far_m(),
             Some(gate),
+        )
+        .with_histograms(
+            vision::histogram::HsvBins::new(
+                self.params.bins[0],
+                self.params.bins[1],
+                self.params.bins[2],
+            ),
+            self.params.background_bin,
         );
         if self.targets.is_empty() {
             if let Some(found) = detect(&frame, self.params.min_blob_px) {

@@ -11,7 +11,7 @@
 //! any other target's true box, the best Bhattacharyya distance; and the distance of each
 //! hand's reference on a grid around the true hand (min, at the truth, and the best distance
 //! on the face and on the other hand).
-use cpmc::frame::{Frame, SkinGate, bhattacharyya, box_at};
+use cpmc::frame::{Exclusion, Frame, SkinGate, bhattacharyya, box_at};
 use cpmc::skin::SkinModel;
 use cpmc::{CpmcTracker, Method, Params};
 use harness::{SceneSource, SequenceSource, Suite};
@@ -45,10 +45,23 @@ fn main() {
         "mean_shift" => Method::MeanShift,
         _ => Method::Cpmc,
     };
-    let params = Params {
+    let mut params = serde_json::to_value(Params {
         method,
         ..Params::default()
-    };
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    // CPMC_PARAMS='{"field": value, ...}' overrides parameters (for trying values on the
+    // training subjects).
+    if let Ok(text) = std::env::var("CPMC_PARAMS") {
+        let patch: serde_json::Value =
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("CPMC_PARAMS: {e}"));
+        if let (Some(map), Some(patch)) = (params.as_object_mut(), patch.as_object()) {
+            for (k, v) in patch {
+                map.insert(k.clone(), v.clone());
+            }
+        }
+    }
+    let params: Params = serde_json::from_value(params).unwrap_or_else(|e| panic!("{e}"));
     let mut tracker = CpmcTracker::new(params.clone());
     tracker
         .init(&sequence.tracker_init(&entry.card, seed))
@@ -74,7 +87,7 @@ fn main() {
                 }
             }
         }
-        if f % every != 0 {
+        if every == 0 || f % every != 0 {
             continue;
         }
         println!("frame {f}");
@@ -150,7 +163,29 @@ fn main() {
                 model: &skin,
                 threshold: params.skin_ratio_threshold,
             }),
+        )
+        .with_histograms(
+            vision::histogram::HsvBins::new(params.bins[0], params.bins[1], params.bins[2]),
+            params.background_bin,
         );
+        let face_box = views
+            .iter()
+            .find(|v| v.target == track_api::Target::Face)
+            .map(|v| {
+                (
+                    box_at(
+                        [v.estimate.x, v.estimate.y],
+                        [v.estimate.s * v.size0[0], v.estimate.s * v.size0[1]],
+                    ),
+                    v.estimate.z,
+                )
+            });
+        let exclusion = face_box
+            .filter(|_| params.face_exclusion_m > 0.0)
+            .map(|(bbox, z)| Exclusion {
+                bbox,
+                nearer_than_m: z - params.face_exclusion_m,
+            });
         let mut h = Vec::new();
         for v in views
             .iter()
@@ -163,7 +198,8 @@ fn main() {
             let z0 = frame.median_depth(&t.bbox_px);
             let score = |c: [f64; 2], z: Option<f64>, h: &mut Vec<f32>| {
                 let b = box_at(c, v.size0);
-                let n = frame.histogram(&b, z, params.depth_gate_m, h);
+                let (n, _) =
+                    frame.histogram_and_depth(&b, z, params.depth_gate_m, exclusion.as_ref(), h);
                 let need = params.min_coverage * v.reference_count as f64;
                 if n < 4 || (n as f64) < need {
                     (1.0, n)
