@@ -63,7 +63,7 @@ pub struct Frame<'a> {
     grid: Vec<bool>,
     grid_w: usize,
     grid_h: usize,
-    /// Colour bin per pixel (with [`SKIN_BIT`]), [`UNBINNED`] until computed.
+    /// Colour bin per grid pixel (with [`SKIN_BIT`]), [`UNBINNED`] until computed.
     bins: RefCell<Vec<u16>>,
     bin_of: HsvBins,
     skin: Option<SkinGate<'a>>,
@@ -141,7 +141,7 @@ impl<'a> Frame<'a> {
             grid,
             grid_w,
             grid_h,
-            bins: RefCell::new(vec![UNBINNED; w * h]),
+            bins: RefCell::new(vec![UNBINNED; grid_w * grid_h]),
             bin_of: likelihood_bins(),
             skin,
             background_bin: false,
@@ -184,13 +184,27 @@ impl<'a> Frame<'a> {
         })
     }
 
-    /// The cache slot of pixel (u, v): its likelihood bin and skin bit, computed once per
-    /// frame.
+    /// The grid cells whose pixels lie inside `b` (clipped to the image): columns
+    /// `gx0..=gx1`, rows `gy0..=gy1`; the same pixels as [`Frame::grid_pixels`].
+    fn grid_range(&self, b: &PixelBox) -> Option<(usize, usize, usize, usize)> {
+        let (w, h) = self.size();
+        let s = self.stride as f64;
+        let lo = |x: f64| (x.max(0.0) / s).ceil() as usize;
+        let hi = |x: f64, n: usize| {
+            let x = x.min(n as f64 - 1.0);
+            (x >= 0.0).then(|| (x.floor() / s).floor() as usize)
+        };
+        let (gx0, gy0) = (lo(b[0]), lo(b[1]));
+        let (gx1, gy1) = (hi(b[2], w)?, hi(b[3], h)?);
+        (gx0 <= gx1 && gy0 <= gy1).then_some((gx0, gx1, gy0, gy1))
+    }
+
+    /// The cache slot of grid pixel (u, v) (both multiples of the stride): its likelihood
+    /// bin and skin bit, computed once per frame.
     #[inline]
     fn slot(&self, u: usize, v: usize) -> u16 {
-        let w = self.depth.width();
         let mut bins = self.bins.borrow_mut();
-        let slot = &mut bins[v * w + u];
+        let slot = &mut bins[(v / self.stride) * self.grid_w + u / self.stride];
         if *slot == UNBINNED {
             *slot = self.compute_slot(u, v);
         }
@@ -207,13 +221,13 @@ impl<'a> Frame<'a> {
         self.bin_of.index(hsv) as u16 | if skin { SKIN_BIT } else { 0 }
     }
 
-    /// The likelihood bin of pixel (u, v).
+    /// The likelihood bin of grid pixel (u, v) (both multiples of the stride).
     #[inline]
     pub fn bin(&self, u: usize, v: usize) -> usize {
         usize::from(self.slot(u, v) & !SKIN_BIT)
     }
 
-    /// Whether pixel (u, v) is skin (the gate's model and threshold).
+    /// Whether grid pixel (u, v) is skin (the gate's model and threshold).
     #[inline]
     pub fn is_skin(&self, u: usize, v: usize) -> bool {
         self.slot(u, v) & SKIN_BIT != 0
@@ -271,44 +285,55 @@ impl<'a> Frame<'a> {
         out.clear();
         out.resize(colours + 1, 0.0);
         let (mut n, mut other, mut with_depth, mut z_sum) = (0usize, 0usize, 0usize, 0.0);
-        let w = self.depth.width();
+        let Some((gx0, gx1, gy0, gy1)) = self.grid_range(b) else {
+            return (0, None);
+        };
+        let s = self.stride;
         let mut bins = self.bins.borrow_mut();
-        for (u, v) in self.grid_pixels(b) {
-            if !self.foreground(u, v) {
-                other += 1;
-                continue;
-            }
-            let slot = {
-                let slot = &mut bins[v * w + u];
-                if *slot == UNBINNED {
-                    *slot = self.compute_slot(u, v);
+        for gy in gy0..=gy1 {
+            let v = gy * s;
+            let depth_row = self.depth.row(v);
+            let row = gy * self.grid_w;
+            for gx in gx0..=gx1 {
+                if !self.grid[row + gx] {
+                    other += 1;
+                    continue;
                 }
-                *slot
-            };
-            if self.skin.is_some() && slot & SKIN_BIT == 0 {
-                other += 1;
-                continue;
+                let u = gx * s;
+                let slot = {
+                    let slot = &mut bins[row + gx];
+                    if *slot == UNBINNED {
+                        *slot = self.compute_slot(u, v);
+                    }
+                    *slot
+                };
+                if self.skin.is_some() && slot & SKIN_BIT == 0 {
+                    other += 1;
+                    continue;
+                }
+                let z_px = f64::from(depth_row[u]);
+                let d = (z_px.is_finite() && z_px > 0.0).then_some(z_px);
+                if let (Some(z), Some(d)) = (z_m, d)
+                    && (d - z).abs() > gate_m
+                {
+                    other += 1;
+                    continue;
+                }
+                if let Some(e) = exclude
+                    && e.excludes(u as f64, v as f64, d)
+                {
+                    other += 1;
+                    continue;
+                }
+                if let Some(d) = d {
+                    with_depth += 1;
+                    z_sum += d;
+                }
+                out[usize::from(slot & !SKIN_BIT)] += 1.0;
+                n += 1;
             }
-            let d = self.depth_at(u, v);
-            if let (Some(z), Some(d)) = (z_m, d)
-                && (d - z).abs() > gate_m
-            {
-                other += 1;
-                continue;
-            }
-            if let Some(e) = exclude
-                && e.excludes(u as f64, v as f64, d)
-            {
-                other += 1;
-                continue;
-            }
-            if let Some(d) = d {
-                with_depth += 1;
-                z_sum += d;
-            }
-            out[usize::from(slot & !SKIN_BIT)] += 1.0;
-            n += 1;
         }
+        drop(bins);
         if self.background_bin {
             out[colours] = other as f32;
         }

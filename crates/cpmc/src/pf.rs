@@ -161,7 +161,7 @@ impl Default for Lambdas {
     fn default() -> Self {
         Self {
             colour: 20.0,
-            image_repulsion: 400.0,
+            image_repulsion: 4000.0,
             inertia: 0.005,
             depth_repulsion: 2500.0,
             direction: 1.0,
@@ -287,9 +287,9 @@ mod tests {
     #[test]
     fn interaction_terms_against_hand_values() {
         let l = Lambdas::default();
-        // d = 19 px -> 400 / 362; d_z = 49 mm -> 2500 / 2402
+        // d = 19 px -> 4000 / 362; d_z = 49 mm -> 2500 / 2402
         let c = competition_log(&l, 19.0, 49.0);
-        assert!((c + (400.0 / 362.0 + 2500.0 / 2402.0)).abs() < 1e-12);
+        assert!((c + (4000.0 / 362.0 + 2500.0 / 2402.0)).abs() < 1e-12);
         // opposite directions, speeds 10 and 4: θ = π, (A - A_ref)^2 = 36; d_prev = 10
         let m = motion_log(&l, 10.0, [10.0, 0.0, 0.0], [-4.0, 0.0, 0.0]);
         let want = 0.005 * 100.0 + std::f64::consts::PI.powi(2) + 0.01 * 36.0;

@@ -69,9 +69,33 @@ fn main() {
     let skin = SkinModel::shipped().unwrap_or_else(|e| panic!("{e}"));
     let truth = sequence.truth();
     let mut hits = [0usize; 3];
+    let mut cpu_ms: Vec<f64> = Vec::new();
+    let mut frame_ms: Vec<f64> = Vec::new();
     let mut present_frames = [0usize; 3];
     for (f, observation) in sequence.observations.iter().enumerate() {
+        let started = cpu_time::ThreadTime::now();
         let estimate = tracker.track(observation).unwrap_or_else(|e| panic!("{e}"));
+        if f > 0 {
+            cpu_ms.push(started.elapsed().as_secs_f64() * 1000.0);
+            if let Some(view) = observation.views.first()
+                && let (Ok(colour), Ok(depth)) = (view.colour(), view.depth())
+            {
+                let started = cpu_time::ThreadTime::now();
+                let frame = Frame::new(
+                    colour,
+                    depth,
+                    params.sample_stride,
+                    params.depth_near_m,
+                    1.5,
+                    Some(SkinGate {
+                        model: &skin,
+                        threshold: params.skin_ratio_threshold,
+                    }),
+                );
+                std::hint::black_box(&frame);
+                frame_ms.push(started.elapsed().as_secs_f64() * 1000.0);
+            }
+        }
         let tf = &truth.frames[f];
         let views = tracker.targets();
         for (k, v) in views.iter().enumerate() {
@@ -242,8 +266,12 @@ fn main() {
             }
         }
     }
+    cpu_ms.sort_by(f64::total_cmp);
+    let median = cpu_ms.get(cpu_ms.len() / 2).copied().unwrap_or(f64::NAN);
+    frame_ms.sort_by(f64::total_cmp);
+    let frame_median = frame_ms.get(frame_ms.len() / 2).copied().unwrap_or(f64::NAN);
     println!(
-        "centre-in-true-box (of present frames): face {}/{} left {}/{} right {}/{}",
+        "centre-in-true-box (of present frames): face {}/{} left {}/{} right {}/{} cpu_ms_median {median:.3} frame_new_ms_median {frame_median:.3}",
         hits[0], present_frames[0], hits[1], present_frames[1], hits[2], present_frames[2]
     );
 }
