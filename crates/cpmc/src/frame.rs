@@ -19,7 +19,8 @@ use vision::convert::hsv_of;
 use vision::histogram::HsvBins;
 use vision::{DepthImage, Mask, Rgb8};
 
-/// Bins of the likelihood histograms ([C] 8 x 8 x 4 HSV).
+/// Bins of the likelihood histograms of [`Frame::new`] ([C] 8 x 8 x 4 HSV; the tracker sets
+/// its own with [`Frame::with_histograms`], 8 x 8 x 1 by default).
 pub fn likelihood_bins() -> HsvBins {
     HsvBins::new(8, 8, 4)
 }

@@ -15,12 +15,23 @@
 //! training subjects, face and hands from blobs) and reads the same [`frame`] data. Where the
 //! code differs from the notes it says so at the place ([R] / [C] in the docs). Differences
 //! from the notes in one list: face detection is the top-most of the three largest near skin
-//! blobs, not Viola-Jones; the foreground and histograms sample every second pixel; the
-//! particles' depth is the mean depth of the skin pixels their box counts; the likelihood histograms count skin pixels
-//! only; pixels without a depth return bridge the foreground blob (the chin's shadow);
-//! absence is `min D > 0.7` or too few skin pixels in the box, and an absent target's
-//! particles search with wider noise; a hand absent for 5 frames is re-detected among the
-//! free skin blobs on its side of the face.
+//! blobs, not Viola-Jones; the foreground and histograms sample every fourth pixel (a grid
+//! of 160 x 120 at 640 x 480); the particles' depth is the mean depth of the skin pixels
+//! their box counts; the likelihood histograms have 8 x 8 x 1 HSV bins (hue and saturation
+//! only: a hand's shading changes with its orientation, and with 4 value bins the hand's own
+//! histogram a second later matched its reference worse than the face did) for the box's
+//! skin pixels plus one background bin for its other pixels (so the likelihood peaks where
+//! the box covers the target, [`frame::Frame::histogram_and_depth`]); a hand's histograms
+//! leave out the face box except where something is nearer than the face (the papers delete
+//! the face box before finding the hands; we keep it deleted while tracking,
+//! [`frame::Exclusion`]); the AR(2) prediction carries half the last displacement on
+//! (`velocity_gain` 0.5, [S]: B = 1), which keeps clapping hands from being carried through
+//! each other; λ2 is 4000 px² (the notes' start is 400, range 10-5000); pixels without a
+//! depth return bridge the foreground blob (the chin's shadow); absence is `min D > 0.7` or
+//! too few skin pixels in the box, and an absent target's particles search with wider
+//! noise; a hand absent for 5 frames is re-detected among the free skin blobs on its side of
+//! the face. The values were chosen on the training subjects t1, t2
+//! (`cargo run --release -p studies --example cpmc_diagnose`), never on the test subjects.
 //!
 //! This room may read observations (colour and depth) and the camera; it may not depend on
 //! scene, eval, harness or detector (the trackers crate's dependency test), nor read ground
