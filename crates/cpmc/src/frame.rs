@@ -88,7 +88,11 @@ impl Exclusion {
     #[inline]
     pub fn excludes(&self, u: f64, v: f64, d: Option<f64>) -> bool {
         let b = &self.bbox;
-        u >= b[0] && u <= b[2] && v >= b[1] && v <= b[3] && d.is_none_or(|d| d >= self.nearer_than_m)
+        u >= b[0]
+            && u <= b[2]
+            && v >= b[1]
+            && v <= b[3]
+            && d.is_none_or(|d| d >= self.nearer_than_m)
     }
 }
 

@@ -507,7 +507,8 @@ impl CpmcTracker {
                 let (mut su, mut sv, mut sw) = (0.0, 0.0, 0.0);
                 for (u, v) in frame.grid_pixels(&b) {
                     if !frame.counts(u, v)
-                        || exclude.is_some_and(|e| e.excludes(u as f64, v as f64, frame.depth_at(u, v)))
+                        || exclude
+                            .is_some_and(|e| e.excludes(u as f64, v as f64, frame.depth_at(u, v)))
                     {
                         continue;
                     }

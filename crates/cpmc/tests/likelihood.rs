@@ -79,7 +79,9 @@ fn an_exclusion_leaves_out_what_is_not_in_front_of_it() {
         bbox: [0.0, 0.0, 27.5, 39.0],
         nearer_than_m: 0.9,
     };
-    let kept = frame.histogram_and_depth(&b, None, 0.15, Some(&exclude), &mut h).0;
+    let kept = frame
+        .histogram_and_depth(&b, None, 0.15, Some(&exclude), &mut h)
+        .0;
     assert_eq!(kept, 128);
     // pixels nearer than the exclusion's depth (a hand in front of the face) are kept
     for v in 12..28 {

@@ -211,10 +211,7 @@ fn main() {
                 nearer_than_m: z - params.face_exclusion_m,
             });
         let mut h = Vec::new();
-        for v in views
-            .iter()
-            .filter(|v| v.target != track_api::Target::Face)
-        {
+        for v in views.iter().filter(|v| v.target != track_api::Target::Face) {
             let label = v.target.label();
             let Some(t) = tf.targets.iter().find(|t| t.label == label && t.present) else {
                 continue;
@@ -269,7 +266,10 @@ fn main() {
     cpu_ms.sort_by(f64::total_cmp);
     let median = cpu_ms.get(cpu_ms.len() / 2).copied().unwrap_or(f64::NAN);
     frame_ms.sort_by(f64::total_cmp);
-    let frame_median = frame_ms.get(frame_ms.len() / 2).copied().unwrap_or(f64::NAN);
+    let frame_median = frame_ms
+        .get(frame_ms.len() / 2)
+        .copied()
+        .unwrap_or(f64::NAN);
     println!(
         "centre-in-true-box (of present frames): face {}/{} left {}/{} right {}/{} cpu_ms_median {median:.3} frame_new_ms_median {frame_median:.3}",
         hits[0], present_frames[0], hits[1], present_frames[1], hits[2], present_frames[2]
