@@ -31,7 +31,7 @@ fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let suite = Suite::load(&root.join("scenarios/cpmc-training-suite.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    let source = SceneSource::load(&suite, Some(&[scenario.clone()]), Some(frames))
+    let source = SceneSource::load(&suite, Some(std::slice::from_ref(&scenario)), Some(frames))
         .unwrap_or_else(|e| panic!("{e}"));
     let seed = source.scenarios()[0].base_seed;
     let sequence = source.render(0, seed).unwrap_or_else(|e| panic!("{e}"));
