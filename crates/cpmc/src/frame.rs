@@ -469,10 +469,10 @@ mod tests {
         *depth.at_mut(1, 0) = 0.9;
         *depth.at_mut(2, 1) = 1.0;
         let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, Some(gate));
-        let (n, z) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(0.95), 0.15, &mut h);
+        let (n, z) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(0.95), 0.15, None, &mut h);
         assert_eq!(n, 2);
         assert!(z.is_some_and(|z| (z - 0.95).abs() < 1e-6), "{z:?}");
-        let (n, _) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(1.4), 0.15, &mut h);
+        let (n, _) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(1.4), 0.15, None, &mut h);
         assert_eq!(n, 0, "skin pixels outside the depth gate are not counted");
     }
 }

@@ -63,6 +63,8 @@ fn particle_mean_converges_to_kalman_mean() {
         xy_px: SIGMA_W,
         z_m: 0.0,
         scale: 0.0,
+        // the Kalman filter's model is [S]'s constant velocity, B = 1
+        velocity_gain: 1.0,
     };
     let mut gaps = Vec::new();
     for &y in &observations {
