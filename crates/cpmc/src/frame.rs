@@ -19,7 +19,8 @@ use vision::convert::hsv_of;
 use vision::histogram::HsvBins;
 use vision::{DepthImage, Mask, Rgb8};
 
-/// Bins of the likelihood histograms ([C] 8 x 8 x 4 HSV).
+/// Bins of the likelihood histograms of [`Frame::new`] ([C] 8 x 8 x 4 HSV; the tracker sets
+/// its own with [`Frame::with_histograms`], 8 x 8 x 1 by default).
 pub fn likelihood_bins() -> HsvBins {
     HsvBins::new(8, 8, 4)
 }
@@ -63,10 +64,36 @@ pub struct Frame<'a> {
     grid: Vec<bool>,
     grid_w: usize,
     grid_h: usize,
-    /// Colour bin per pixel (with [`SKIN_BIT`]), [`UNBINNED`] until computed.
+    /// Colour bin per grid pixel (with [`SKIN_BIT`]), [`UNBINNED`] until computed.
     bins: RefCell<Vec<u16>>,
     bin_of: HsvBins,
     skin: Option<SkinGate<'a>>,
+    background_bin: bool,
+}
+
+/// [C] Pixels a hand's histogram leaves out: those inside another target's box (the face's)
+/// that are not clearly in front of it. The papers delete the face box before they look for
+/// the hands; we keep deleting it while tracking, except where something nearer than the
+/// face by `in_front_m` (a hand passing in front of it) is seen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Exclusion {
+    /// The box (px).
+    pub bbox: PixelBox,
+    /// Pixels nearer than this (m) are kept.
+    pub nearer_than_m: f64,
+}
+
+impl Exclusion {
+    /// Whether the pixel at (u, v) with depth `d` is left out.
+    #[inline]
+    pub fn excludes(&self, u: f64, v: f64, d: Option<f64>) -> bool {
+        let b = &self.bbox;
+        u >= b[0]
+            && u <= b[2]
+            && v >= b[1]
+            && v <= b[3]
+            && d.is_none_or(|d| d >= self.nearer_than_m)
+    }
 }
 
 impl<'a> Frame<'a> {
@@ -119,10 +146,19 @@ impl<'a> Frame<'a> {
             grid,
             grid_w,
             grid_h,
-            bins: RefCell::new(vec![UNBINNED; w * h]),
+            bins: RefCell::new(vec![UNBINNED; grid_w * grid_h]),
             bin_of: likelihood_bins(),
             skin,
+            background_bin: false,
         }
+    }
+
+    /// The frame with `bins` as its likelihood bins and, when `background_bin`, histograms
+    /// that count the box's uncounted pixels in a last bin ([`Frame::histogram_and_depth`]).
+    pub fn with_histograms(mut self, bins: HsvBins, background_bin: bool) -> Self {
+        self.bin_of = bins;
+        self.background_bin = background_bin;
+        self
     }
 
     /// Image width and height.
@@ -153,30 +189,50 @@ impl<'a> Frame<'a> {
         })
     }
 
-    /// The cache slot of pixel (u, v): its likelihood bin and skin bit, computed once per
-    /// frame.
+    /// The grid cells whose pixels lie inside `b` (clipped to the image): columns
+    /// `gx0..=gx1`, rows `gy0..=gy1`; the same pixels as [`Frame::grid_pixels`].
+    fn grid_range(&self, b: &PixelBox) -> Option<(usize, usize, usize, usize)> {
+        let (w, h) = self.size();
+        let s = self.stride as f64;
+        let lo = |x: f64| (x.max(0.0) / s).ceil() as usize;
+        let hi = |x: f64, n: usize| {
+            let x = x.min(n as f64 - 1.0);
+            (x >= 0.0).then(|| (x.floor() / s).floor() as usize)
+        };
+        let (gx0, gy0) = (lo(b[0]), lo(b[1]));
+        let (gx1, gy1) = (hi(b[2], w)?, hi(b[3], h)?);
+        (gx0 <= gx1 && gy0 <= gy1).then_some((gx0, gx1, gy0, gy1))
+    }
+
+    /// The cache slot of grid pixel (u, v) (both multiples of the stride): its likelihood
+    /// bin and skin bit, computed once per frame.
     #[inline]
     fn slot(&self, u: usize, v: usize) -> u16 {
-        let w = self.depth.width();
         let mut bins = self.bins.borrow_mut();
-        let slot = &mut bins[v * w + u];
+        let slot = &mut bins[(v / self.stride) * self.grid_w + u / self.stride];
         if *slot == UNBINNED {
-            let hsv = hsv_of(*self.colour.at(u, v));
-            let skin = self
-                .skin
-                .is_some_and(|g| f64::from(g.model.ratio(hsv)) >= g.threshold);
-            *slot = self.bin_of.index(hsv) as u16 | if skin { SKIN_BIT } else { 0 };
+            *slot = self.compute_slot(u, v);
         }
         *slot
     }
 
-    /// The likelihood bin of pixel (u, v).
+    /// The colour bin and skin bit of pixel (u, v).
+    #[inline]
+    fn compute_slot(&self, u: usize, v: usize) -> u16 {
+        let hsv = hsv_of(*self.colour.at(u, v));
+        let skin = self
+            .skin
+            .is_some_and(|g| f64::from(g.model.ratio(hsv)) >= g.threshold);
+        self.bin_of.index(hsv) as u16 | if skin { SKIN_BIT } else { 0 }
+    }
+
+    /// The likelihood bin of grid pixel (u, v) (both multiples of the stride).
     #[inline]
     pub fn bin(&self, u: usize, v: usize) -> usize {
         usize::from(self.slot(u, v) & !SKIN_BIT)
     }
 
-    /// Whether pixel (u, v) is skin (the gate's model and threshold).
+    /// Whether grid pixel (u, v) is skin (the gate's model and threshold).
     #[inline]
     pub fn is_skin(&self, u: usize, v: usize) -> bool {
         self.slot(u, v) & SKIN_BIT != 0
@@ -205,39 +261,90 @@ impl<'a> Frame<'a> {
         gate_m: f64,
         out: &mut Vec<f32>,
     ) -> usize {
-        self.histogram_and_depth(b, z_m, gate_m, out).0
+        self.histogram_and_depth(b, z_m, gate_m, None, out).0
+    }
+
+    /// Bins of a likelihood histogram: the colour bins, then [`Frame::histogram_and_depth`]'s
+    /// background bin.
+    pub fn histogram_len(&self) -> usize {
+        self.bin_of.len() + 1
     }
 
     /// [`Frame::histogram`], and the mean depth of the counted pixels that have one (m).
+    ///
+    /// [C] The last bin (index `bin_of.len()`) counts the box's grid pixels that are not
+    /// counted (not skin, outside the blob or the depth gate, or in `exclude`) when the frame
+    /// was made with `background_bin`: the papers' histogram is of every pixel of the box, and
+    /// a box that slides half off a hand then scores worse than one on it, which a histogram
+    /// of the skin pixels alone cannot tell apart. The histogram is normalised over every
+    /// binned pixel.
     pub fn histogram_and_depth(
         &self,
         b: &PixelBox,
         z_m: Option<f64>,
         gate_m: f64,
+        exclude: Option<&Exclusion>,
         out: &mut Vec<f32>,
     ) -> (usize, Option<f64>) {
+        let colours = self.bin_of.len();
         out.clear();
-        out.resize(self.bin_of.len(), 0.0);
-        let (mut n, mut with_depth, mut z_sum) = (0usize, 0usize, 0.0);
-        for (u, v) in self.grid_pixels(b) {
-            if !self.counts(u, v) {
-                continue;
+        out.resize(colours + 1, 0.0);
+        let (mut n, mut other, mut with_depth, mut z_sum) = (0usize, 0usize, 0usize, 0.0);
+        let Some((gx0, gx1, gy0, gy1)) = self.grid_range(b) else {
+            return (0, None);
+        };
+        let s = self.stride;
+        let mut bins = self.bins.borrow_mut();
+        for gy in gy0..=gy1 {
+            let v = gy * s;
+            let depth_row = self.depth.row(v);
+            let row = gy * self.grid_w;
+            for gx in gx0..=gx1 {
+                if !self.grid[row + gx] {
+                    other += 1;
+                    continue;
+                }
+                let u = gx * s;
+                let slot = {
+                    let slot = &mut bins[row + gx];
+                    if *slot == UNBINNED {
+                        *slot = self.compute_slot(u, v);
+                    }
+                    *slot
+                };
+                if self.skin.is_some() && slot & SKIN_BIT == 0 {
+                    other += 1;
+                    continue;
+                }
+                let z_px = f64::from(depth_row[u]);
+                let d = (z_px.is_finite() && z_px > 0.0).then_some(z_px);
+                if let (Some(z), Some(d)) = (z_m, d)
+                    && (d - z).abs() > gate_m
+                {
+                    other += 1;
+                    continue;
+                }
+                if let Some(e) = exclude
+                    && e.excludes(u as f64, v as f64, d)
+                {
+                    other += 1;
+                    continue;
+                }
+                if let Some(d) = d {
+                    with_depth += 1;
+                    z_sum += d;
+                }
+                out[usize::from(slot & !SKIN_BIT)] += 1.0;
+                n += 1;
             }
-            let d = self.depth_at(u, v);
-            if let (Some(z), Some(d)) = (z_m, d)
-                && (d - z).abs() > gate_m
-            {
-                continue;
-            }
-            if let Some(d) = d {
-                with_depth += 1;
-                z_sum += d;
-            }
-            out[self.bin(u, v)] += 1.0;
-            n += 1;
         }
-        if n > 0 {
-            let inv = 1.0 / n as f32;
+        drop(bins);
+        if self.background_bin {
+            out[colours] = other as f32;
+        }
+        let total = n + if self.background_bin { other } else { 0 };
+        if total > 0 {
+            let inv = 1.0 / total as f32;
             out.iter_mut().for_each(|c| *c *= inv);
         }
         (n, (with_depth > 0).then(|| z_sum / with_depth as f64))
@@ -362,10 +469,10 @@ mod tests {
         *depth.at_mut(1, 0) = 0.9;
         *depth.at_mut(2, 1) = 1.0;
         let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, Some(gate));
-        let (n, z) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(0.95), 0.15, &mut h);
+        let (n, z) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(0.95), 0.15, None, &mut h);
         assert_eq!(n, 2);
         assert!(z.is_some_and(|z| (z - 0.95).abs() < 1e-6), "{z:?}");
-        let (n, _) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(1.4), 0.15, &mut h);
+        let (n, _) = f.histogram_and_depth(&[0.0, 0.0, 3.0, 1.0], Some(1.4), 0.15, None, &mut h);
         assert_eq!(n, 0, "skin pixels outside the depth gate are not counted");
     }
 }

@@ -15,12 +15,23 @@
 //! training subjects, face and hands from blobs) and reads the same [`frame`] data. Where the
 //! code differs from the notes it says so at the place ([R] / [C] in the docs). Differences
 //! from the notes in one list: face detection is the top-most of the three largest near skin
-//! blobs, not Viola-Jones; the foreground and histograms sample every second pixel; the
-//! particles' depth is the mean depth of the skin pixels their box counts; the likelihood histograms count skin pixels
-//! only; pixels without a depth return bridge the foreground blob (the chin's shadow);
-//! absence is `min D > 0.7` or too few skin pixels in the box, and an absent target's
-//! particles search with wider noise; a hand absent for 5 frames is re-detected among the
-//! free skin blobs on its side of the face.
+//! blobs, not Viola-Jones; the foreground and histograms sample every fourth pixel (a grid
+//! of 160 x 120 at 640 x 480); the particles' depth is the mean depth of the skin pixels
+//! their box counts; the likelihood histograms have 8 x 8 x 1 HSV bins (hue and saturation
+//! only: a hand's shading changes with its orientation, and with 4 value bins the hand's own
+//! histogram a second later matched its reference worse than the face did) for the box's
+//! skin pixels plus one background bin for its other pixels (so the likelihood peaks where
+//! the box covers the target, [`frame::Frame::histogram_and_depth`]); a hand's histograms
+//! leave out the face box except where something is nearer than the face (the papers delete
+//! the face box before finding the hands; we keep it deleted while tracking,
+//! [`frame::Exclusion`]); the AR(2) prediction carries half the last displacement on
+//! (`velocity_gain` 0.5, [S]: B = 1), which keeps clapping hands from being carried through
+//! each other; λ2 is 4000 px² (the notes' start is 400, range 10-5000); pixels without a
+//! depth return bridge the foreground blob (the chin's shadow); absence is `min D > 0.7` or
+//! too few skin pixels in the box, and an absent target's particles search with wider
+//! noise; a hand absent for 5 frames is re-detected among the free skin blobs on its side of
+//! the face. The values were chosen on the training subjects t1, t2
+//! (`cargo run --release -p studies --example cpmc_diagnose`), never on the test subjects.
 //!
 //! This room may read observations (colour and depth) and the camera; it may not depend on
 //! scene, eval, harness or detector (the trackers crate's dependency test), nor read ground
@@ -33,7 +44,7 @@ pub mod skin;
 pub mod tracker;
 
 pub use pf::Lambdas;
-pub use tracker::{CpmcTracker, MODEL_NAME};
+pub use tracker::{CpmcTracker, MODEL_NAME, TargetView};
 
 use serde::{Deserialize, Serialize};
 use track_api::{
@@ -85,6 +96,8 @@ pub struct Params {
     pub sigma_z_m: f64,
     /// Random walk of the box scale.
     pub sigma_scale: f64,
+    /// B of the AR(2) prediction ([S] eq. 3: 1; [`pf::Noise::velocity_gain`]).
+    pub velocity_gain: f64,
     /// The six lambdas of the weight.
     pub lambdas: Lambdas,
     /// Targets whose previous estimates are nearer than this interact (px; [G] ~50, [C] 60).
@@ -100,6 +113,14 @@ pub struct Params {
     pub burn_in: f64,
     /// Mean shift: most shifts per frame.
     pub mean_shift_iterations: usize,
+    /// Likelihood histogram bins along hue, saturation and value ([C]).
+    pub bins: [usize; 3],
+    /// [C] Likelihood histograms count the box's other pixels in a last bin
+    /// ([`frame::Frame::histogram_and_depth`]).
+    pub background_bin: bool,
+    /// [C] A hand's histogram leaves out the face box's pixels that are not nearer than the
+    /// face by this (m; 0 = off) ([`frame::Exclusion`]).
+    pub face_exclusion_m: f64,
 }
 
 impl Default for Params {
@@ -113,10 +134,11 @@ impl Default for Params {
             depth_gate_m: 0.15,
             skin_ratio_threshold: 1.0,
             min_blob_px: 150,
-            sample_stride: 2,
+            sample_stride: 4,
             sigma_xy_px: 6.0,
             sigma_z_m: 0.025,
             sigma_scale: 0.03,
+            velocity_gain: 0.5,
             lambdas: Lambdas::default(),
             interaction_px: 60.0,
             absent_distance: 0.7,
@@ -124,6 +146,9 @@ impl Default for Params {
             mrf_gamma: 10.0,
             burn_in: 0.25,
             mean_shift_iterations: 20,
+            bins: [8, 8, 1],
+            background_bin: true,
+            face_exclusion_m: 0.1,
         }
     }
 }
@@ -152,6 +177,7 @@ impl Params {
         ParamError::non_negative("sigma_xy_px", self.sigma_xy_px)?;
         ParamError::non_negative("sigma_z_m", self.sigma_z_m)?;
         ParamError::non_negative("sigma_scale", self.sigma_scale)?;
+        ParamError::within("velocity_gain", self.velocity_gain, 0.0, 1.0)?;
         for (name, v) in [
             "lambdas.colour",
             "lambdas.image_repulsion",
@@ -170,6 +196,11 @@ impl Params {
         ParamError::within("min_coverage", self.min_coverage, 0.0, 1.0)?;
         ParamError::non_negative("mrf_gamma", self.mrf_gamma)?;
         ParamError::within("burn_in", self.burn_in, 0.0, 0.9)?;
+        for (name, b) in ["bins[0]", "bins[1]", "bins[2]"].into_iter().zip(self.bins) {
+            ParamError::at_least(name, b, 1)?;
+            ParamError::check(b <= 32, name, b, "use 1 to 32 bins per axis")?;
+        }
+        ParamError::non_negative("face_exclusion_m", self.face_exclusion_m)?;
         ParamError::at_least("mean_shift_iterations", self.mean_shift_iterations, 1)
     }
 }

@@ -35,6 +35,10 @@ pub struct Noise {
     pub z_m: f64,
     /// Scale random walk.
     pub scale: f64,
+    /// B of [S] eq. 3, the share of the last displacement carried on ([S]: 1; [C] below 1
+    /// damps the constant-velocity overshoot that carries a hand through its partner when
+    /// two hands meet and bounce apart, as in a clap).
+    pub velocity_gain: f64,
 }
 
 /// Scale range of a box.
@@ -54,16 +58,21 @@ impl Particle {
 
     /// The AR(2) prediction without noise: `2 X_{t-1} - X_{t-2}` (A = B = 1).
     pub fn predicted_mean(&self) -> [f64; 3] {
+        self.predicted_mean_with(1.0)
+    }
+
+    /// The AR(2) prediction without noise, `X_{t-1} + B (X_{t-1} - X_{t-2})` ([S] eq. 3, A = 1).
+    pub fn predicted_mean_with(&self, b: f64) -> [f64; 3] {
         [
-            2.0 * self.x - self.prev[0],
-            2.0 * self.y - self.prev[1],
-            2.0 * self.z - self.prev[2],
+            self.x + b * (self.x - self.prev[0]),
+            self.y + b * (self.y - self.prev[1]),
+            self.z + b * (self.z - self.prev[2]),
         ]
     }
 
     /// The AR(2) prediction with noise drawn from `rng`.
     pub fn predict(&self, noise: &Noise, rng: &mut Stream) -> Particle {
-        let [x, y, z] = self.predicted_mean();
+        let [x, y, z] = self.predicted_mean_with(noise.velocity_gain);
         Particle {
             x: x + rng.gaussian(0.0, noise.xy_px),
             y: y + rng.gaussian(0.0, noise.xy_px),
@@ -152,7 +161,7 @@ impl Default for Lambdas {
     fn default() -> Self {
         Self {
             colour: 20.0,
-            image_repulsion: 400.0,
+            image_repulsion: 4000.0,
             inertia: 0.005,
             depth_repulsion: 2500.0,
             direction: 1.0,
@@ -236,10 +245,21 @@ mod tests {
             xy_px: 0.0,
             z_m: 0.0,
             scale: 0.0,
+            velocity_gain: 1.0,
         };
         let q = p.predict(&quiet, &mut Stream::new(1, "t"));
         assert_eq!((q.x, q.y, q.prev), (120.0, 45.0, [110.0, 50.0, 1.0]));
         assert!((q.z - 0.98).abs() < 1e-12);
+        // B = 0.5: half the last displacement (10, -5, -0.02) is carried on
+        let half = p.predict(
+            &Noise {
+                velocity_gain: 0.5,
+                ..quiet
+            },
+            &mut Stream::new(1, "t"),
+        );
+        assert_eq!((half.x, half.y), (115.0, 47.5));
+        assert!((half.z - 0.99).abs() < 1e-12);
     }
 
     #[test]
@@ -267,9 +287,9 @@ mod tests {
     #[test]
     fn interaction_terms_against_hand_values() {
         let l = Lambdas::default();
-        // d = 19 px -> 400 / 362; d_z = 49 mm -> 2500 / 2402
+        // d = 19 px -> 4000 / 362; d_z = 49 mm -> 2500 / 2402
         let c = competition_log(&l, 19.0, 49.0);
-        assert!((c + (400.0 / 362.0 + 2500.0 / 2402.0)).abs() < 1e-12);
+        assert!((c + (4000.0 / 362.0 + 2500.0 / 2402.0)).abs() < 1e-12);
         // opposite directions, speeds 10 and 4: θ = π, (A - A_ref)^2 = 36; d_prev = 10
         let m = motion_log(&l, 10.0, [10.0, 0.0, 0.0], [-4.0, 0.0, 0.0]);
         let want = 0.005 * 100.0 + std::f64::consts::PI.powi(2) + 0.01 * 36.0;
