@@ -391,6 +391,8 @@ fn a_suites_own_variants_image_sizes_and_sweeps_run_and_reach_the_report() {
         "size: against image_width_px",
         "figures/sweep_its_cost.svg",
         "figures/sweep_size.svg",
+        // digiteyes_it2 ran on one member of the size sweep: a point, not a curve
+        "Left out, a single member each: digiteyes_it2.",
     ] {
         assert!(report.contains(needle), "{needle} missing from\n{report}");
     }

@@ -291,13 +291,21 @@ fn sweep_blocks(
             .iter()
             .find(|c| c.scenario == m.scenario && c.tracker == m.tracker)
     };
-    let Some(main) = members.iter().find_map(|m| cell(m)).map(|c| c.main) else {
+    let Some(main) = members.iter().find_map(&cell).map(|c| c.main) else {
         return Vec::new();
     };
     let mut lines: BTreeMap<&str, Vec<&Member>> = BTreeMap::new();
     for m in &members {
         lines.entry(m.line).or_default().push(m);
     }
+    // a line of one member (a tracker that ran on one member scenario, a scenario that only
+    // one member tracker ran) is a point, not a curve: left out, and said so
+    let points_only: Vec<&str> = lines
+        .iter()
+        .filter(|(_, points)| points.len() < 2)
+        .map(|(line, _)| *line)
+        .collect();
+    lines.retain(|_, points| points.len() >= 2);
     // a tracker line is named as everywhere in the report, a scenario line by the scenario
     let name = |line: &str| -> String {
         cells
@@ -357,21 +365,27 @@ fn sweep_blocks(
                 .collect::<Vec<_>>()
                 .join(", ")
         )),
-        figure(
-            format!("figures/sweep_{}.svg", slug(&sweep.name)),
-            LineChart {
-                title: format!(
-                    "{}: {} vs {} (95% CI bands)",
-                    sweep.name, main.label, sweep.parameter
-                ),
-                x_label: sweep.parameter.clone(),
-                y_label: format!("{} ({})", main.label, main.unit),
-                series: error_series,
-                y_from_zero: true,
-                markers: true,
-            },
-        ),
     ];
+    if !points_only.is_empty() {
+        out.push(Block::Paragraph(format!(
+            "Left out, a single member each: {}.",
+            points_only.join(", ")
+        )));
+    }
+    out.push(figure(
+        format!("figures/sweep_{}.svg", slug(&sweep.name)),
+        LineChart {
+            title: format!(
+                "{}: {} vs {} (95% CI bands)",
+                sweep.name, main.label, sweep.parameter
+            ),
+            x_label: sweep.parameter.clone(),
+            y_label: format!("{} ({})", main.label, main.unit),
+            series: error_series,
+            y_from_zero: true,
+            markers: true,
+        },
+    ));
     if let Some(c) = cost {
         let cost_series: Vec<Series> = lines
             .iter()
