@@ -64,6 +64,16 @@ fn reports_label_protocols_and_embed_everything() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// The report of `store`'s results, without overlays or notes.
+fn report_of(store: &ResultsStore) -> eval::Report {
+    build_report(&ReportInput {
+        results: store.results(),
+        frames: store.all_frames(),
+        overlays: &[],
+        notes: &[],
+    })
+}
+
 /// The text of the file `name` the report writes beside itself (a figure's CSV, a table).
 fn written(report: &eval::Report, name: &str) -> String {
     report
@@ -104,12 +114,7 @@ fn study_store(dir: &std::path::Path) -> ResultsStore {
 fn a_study_report_opens_with_the_overview_and_draws_the_sweep_as_one_curve() {
     let tmp = temp_dir("study");
     let store = study_store(tmp.path());
-    let report = build_report(&ReportInput {
-        results: store.results(),
-        frames: store.all_frames(),
-        overlays: &[],
-        notes: &[],
-    });
+    let report = report_of(&store);
     let md = &report.markdown;
     let at = |needle: &str| {
         md.find(needle)
@@ -151,12 +156,7 @@ fn a_study_report_opens_with_the_overview_and_draws_the_sweep_as_one_curve() {
     // CIs over seeds and frames: the summary's main error carries an interval
     assert!(md.contains("seeds and blocks of frames"), "{md}");
     // same input, same bytes
-    let again = build_report(&ReportInput {
-        results: store.results(),
-        frames: store.all_frames(),
-        overlays: &[],
-        notes: &[],
-    });
+    let again = report_of(&store);
     assert_eq!(again, report);
 }
 
@@ -169,12 +169,7 @@ fn single_point_plots_are_left_out_with_a_note() {
     store
         .record(one, frames(1, 1.0))
         .unwrap_or_else(|e| panic!("{e}"));
-    let report = build_report(&ReportInput {
-        results: store.results(),
-        frames: store.all_frames(),
-        overlays: &[],
-        notes: &[],
-    });
+    let report = report_of(&store);
     assert!(
         report
             .markdown
@@ -232,12 +227,7 @@ fn the_scaling_section_draws_cost_and_error_against_dof_and_each_sweep() {
             }
         }
     }
-    let report = build_report(&ReportInput {
-        results: store.results(),
-        frames: store.all_frames(),
-        overlays: &[],
-        notes: &[],
-    });
+    let report = report_of(&store);
     let md = &report.markdown;
     for needle in [
         "## Scaling",
