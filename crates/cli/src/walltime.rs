@@ -140,14 +140,6 @@ fn measure(args: &WallTimeArgs, round: usize, seeds: u64, threads: usize) -> Res
     })
 }
 
-/// Median, min and max of `values` (`None` when empty).
-fn spread(values: &[f64]) -> Option<[f64; 3]> {
-    let m = eval::stats::median(values)?;
-    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Some([m, lo, hi])
-}
-
 /// The (runs, seeds, threads) cells of the grid with their rounds' values of `get`.
 fn cells(points: &[Point], get: fn(&Point) -> Option<f64>) -> Vec<(usize, u64, usize, Vec<f64>)> {
     let mut out: Vec<(usize, u64, usize, Vec<f64>)> = Vec::new();
@@ -176,7 +168,7 @@ fn chart(points: &[Point], get: fn(&Point) -> Option<f64>, y_label: &str) -> Lin
             let mine: Vec<(f64, [f64; 3])> = grid
                 .iter()
                 .filter(|c| c.2 == t)
-                .filter_map(|c| Some((c.0 as f64, spread(&c.3)?)))
+                .filter_map(|c| Some((c.0 as f64, eval::stats::median_and_range(&c.3)?)))
                 .collect();
             Series {
                 name: format!("{t} thread(s)"),
@@ -209,14 +201,15 @@ fn summary_table(points: &[Point]) -> String {
         let fmt = |v: Option<[f64; 3]>, d: usize| {
             v.map_or_else(|| "–".to_string(), |v| format!("{:.d$}", v[0]))
         };
-        let range = spread(w).map_or_else(String::new, |v| format!(" ({:.1}-{:.1})", v[1], v[2]));
+        let range = eval::stats::median_and_range(w)
+            .map_or_else(String::new, |v| format!(" ({:.1}-{:.1})", v[1], v[2]));
         let _ = writeln!(
             text,
             "| {runs} | {seeds} | {threads} | {} | {}{range} | {} | {} |",
             w.len(),
-            fmt(spread(w), 1),
-            fmt(spread(c), 1),
-            fmt(spread(x), 0)
+            fmt(eval::stats::median_and_range(w), 1),
+            fmt(eval::stats::median_and_range(c), 1),
+            fmt(eval::stats::median_and_range(x), 0)
         );
     }
     text

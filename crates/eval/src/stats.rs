@@ -35,6 +35,14 @@ pub fn median(values: &[f64]) -> Option<f64> {
     percentile(values, 50.0)
 }
 
+/// `[median, min, max]` of `values` (`None` when empty): a median with the range it came from.
+pub fn median_and_range(values: &[f64]) -> Option<[f64; 3]> {
+    let m = median(values)?;
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Some([m, lo, hi])
+}
+
 /// Share of `values` at or under `threshold`, over a population of `population` items (items
 /// without a value count as over the threshold); `None` for an empty population.
 pub fn share_at_most(values: &[f64], threshold: f64, population: usize) -> Option<f64> {

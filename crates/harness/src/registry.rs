@@ -143,8 +143,8 @@ impl Registry {
     /// Registers the variants `suite` defines, each a registered tracker variant with some
     /// parameters changed and validated by its family; a bad one names `variant[i]`.
     pub fn add_suite_variants(&mut self, suite: &crate::Suite) -> Result<(), HarnessError> {
-        for (i, (id, of, patch)) in suite.variant_patches()?.into_iter().enumerate() {
-            let only = suite.variants[i].scenarios.clone();
+        for (i, (v, patch)) in suite.variant_patches()?.into_iter().enumerate() {
+            let (id, of) = (v.id.clone(), v.of.clone());
             let invalid = |field: &str, value: String, fix: String| HarnessError::SuiteInvalid {
                 path: suite.path.clone(),
                 field: format!("variant[{i}].{field}"),
@@ -180,7 +180,7 @@ impl Registry {
                 .map_err(|e| invalid("params", patch.to_string(), e.to_string()))?;
             self.add(variant);
             if let Some(entry) = self.entries.last_mut() {
-                entry.only_scenarios = only;
+                entry.only_scenarios = v.scenarios.clone();
                 entry.card.summary = format!("`{of}` with {patch} (a variant of this suite)");
             }
         }

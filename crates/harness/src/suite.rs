@@ -411,10 +411,8 @@ impl Suite {
         })
     }
 
-    /// The suite's variants (`[[variant]]`) as parameter patches: (id, base id, JSON patch).
-    pub fn variant_patches(
-        &self,
-    ) -> Result<Vec<(String, String, serde_json::Value)>, HarnessError> {
+    /// The suite's variants (`[[variant]]`), each with its parameters as a JSON patch.
+    pub fn variant_patches(&self) -> Result<Vec<(&SuiteVariant, serde_json::Value)>, HarnessError> {
         self.variants
             .iter()
             .enumerate()
@@ -426,7 +424,7 @@ impl Suite {
                         value: v.params.to_string(),
                         fix: format!("give parameters as a TOML table ({e})"),
                     })?;
-                Ok((v.id.clone(), v.of.clone(), patch))
+                Ok((v, patch))
             })
             .collect()
     }

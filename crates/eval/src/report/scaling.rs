@@ -69,9 +69,7 @@ fn seed_cost(results: &ResultsFile, cost: Cost, scenario: &str, tracker: &str) -
         .filter(|r| r.scenario == scenario && r.tracker == tracker)
         .filter_map(|r| (cost.get)(&r.metrics))
         .collect();
-    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Some([median(&values)?, lo, hi])
+    crate::stats::median_and_range(&values)
 }
 
 /// Every scaling figure the results support.
