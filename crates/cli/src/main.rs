@@ -22,6 +22,7 @@ mod progress;
 mod scenes;
 mod studies;
 mod suite;
+mod tune;
 mod walltime;
 
 use clap::{Parser, Subcommand};
@@ -88,6 +89,10 @@ enum Command {
     /// How a suite's wall time grows with the number of runs (seeds) at each thread count:
     /// the whole suite per point, interleaved rounds; wall-time.md, .json, .csv and figures.
     WallTime(walltime::WallTimeArgs),
+    /// Parameter searches on training data: `tune cpmc` runs the CPMC papers' lambda
+    /// neighbourhood search on the training subjects (seeded, resumable).
+    #[command(subcommand)]
+    Tune(tune::TuneCommand),
 }
 
 /// Writes `text` to standard output. A reader that went away (broken pipe) is not an error
@@ -119,6 +124,7 @@ fn main() -> ExitCode {
         Command::Mouse(args) => mouse::run(args),
         Command::Gestures(args) => gestures::run(args),
         Command::WallTime(args) => walltime::run(args),
+        Command::Tune(cmd) => tune::run(cmd),
     };
     match result {
         Ok(code) => code,

@@ -96,6 +96,23 @@ impl Exclusion {
     }
 }
 
+/// Which grid cells a histogram counts: depth within `gate_m` of `z_m` (no gate when it is
+/// `None`), not in `exclude`.
+struct CountRule<'e> {
+    z_m: Option<f64>,
+    gate_m: f64,
+    exclude: Option<&'e Exclusion>,
+}
+
+/// A summed-area table over the frame's grid ([`Frame::count_table`]).
+#[derive(Clone, Debug)]
+pub struct CountTable {
+    /// Row length (grid width + 1).
+    w: usize,
+    /// `sums[(gy + 1) * w + gx + 1]`: counted cells of rows `..=gy`, columns `..=gx`.
+    sums: Vec<u32>,
+}
+
 impl<'a> Frame<'a> {
     /// The frame with the foreground `near_m..=far_m`, keeping only the largest 8-connected
     /// blob of the depth band (on the grid).
@@ -293,43 +310,19 @@ impl<'a> Frame<'a> {
         let Some((gx0, gx1, gy0, gy1)) = self.grid_range(b) else {
             return (0, None);
         };
-        let s = self.stride;
+        let rule = CountRule {
+            z_m,
+            gate_m,
+            exclude,
+        };
         let mut bins = self.bins.borrow_mut();
         for gy in gy0..=gy1 {
-            let v = gy * s;
-            let depth_row = self.depth.row(v);
-            let row = gy * self.grid_w;
+            let depth_row = self.depth.row(gy * self.stride);
             for gx in gx0..=gx1 {
-                if !self.grid[row + gx] {
+                let Some((slot, d)) = self.counted(&mut bins, gx, gy, depth_row, &rule) else {
                     other += 1;
                     continue;
-                }
-                let u = gx * s;
-                let slot = {
-                    let slot = &mut bins[row + gx];
-                    if *slot == UNBINNED {
-                        *slot = self.compute_slot(u, v);
-                    }
-                    *slot
                 };
-                if self.skin.is_some() && slot & SKIN_BIT == 0 {
-                    other += 1;
-                    continue;
-                }
-                let z_px = f64::from(depth_row[u]);
-                let d = (z_px.is_finite() && z_px > 0.0).then_some(z_px);
-                if let (Some(z), Some(d)) = (z_m, d)
-                    && (d - z).abs() > gate_m
-                {
-                    other += 1;
-                    continue;
-                }
-                if let Some(e) = exclude
-                    && e.excludes(u as f64, v as f64, d)
-                {
-                    other += 1;
-                    continue;
-                }
                 if let Some(d) = d {
                     with_depth += 1;
                     z_sum += d;
@@ -348,6 +341,116 @@ impl<'a> Frame<'a> {
             out.iter_mut().for_each(|c| *c *= inv);
         }
         (n, (with_depth > 0).then(|| z_sum / with_depth as f64))
+    }
+
+    /// Whether grid cell (gx, gy) is counted by a histogram with `rule` ([`Frame::counts`],
+    /// the depth gate, the exclusion): its cache slot and depth when it is. `depth_row` is
+    /// the depth image's row of the cell.
+    #[inline]
+    fn counted(
+        &self,
+        bins: &mut [u16],
+        gx: usize,
+        gy: usize,
+        depth_row: &[f32],
+        rule: &CountRule<'_>,
+    ) -> Option<(u16, Option<f64>)> {
+        let cell = gy * self.grid_w + gx;
+        if !self.grid[cell] {
+            return None;
+        }
+        let (u, v) = (gx * self.stride, gy * self.stride);
+        let slot = {
+            let slot = &mut bins[cell];
+            if *slot == UNBINNED {
+                *slot = self.compute_slot(u, v);
+            }
+            *slot
+        };
+        if self.skin.is_some() && slot & SKIN_BIT == 0 {
+            return None;
+        }
+        let z_px = f64::from(depth_row[u]);
+        let d = (z_px.is_finite() && z_px > 0.0).then_some(z_px);
+        if let (Some(z), Some(d)) = (rule.z_m, d)
+            && (d - z).abs() > rule.gate_m
+        {
+            return None;
+        }
+        if rule
+            .exclude
+            .is_some_and(|e| e.excludes(u as f64, v as f64, d))
+        {
+            return None;
+        }
+        Some((slot, d))
+    }
+
+    /// [C] The summed-area table of the grid cells a histogram centred on depth `z_m` counts
+    /// ([`Frame::histogram_and_depth`]'s rule with the target's predicted depth in place of
+    /// each particle's), for [`Frame::centre_surround`].
+    pub fn count_table(
+        &self,
+        z_m: Option<f64>,
+        gate_m: f64,
+        exclude: Option<&Exclusion>,
+    ) -> CountTable {
+        let (w, h) = (self.grid_w, self.grid_h);
+        let rule = CountRule {
+            z_m,
+            gate_m,
+            exclude,
+        };
+        let mut sums = vec![0u32; (w + 1) * (h + 1)];
+        let mut bins = self.bins.borrow_mut();
+        for gy in 0..h {
+            let depth_row = self.depth.row(gy * self.stride);
+            let mut row_sum = 0u32;
+            for gx in 0..w {
+                row_sum += u32::from(self.counted(&mut bins, gx, gy, depth_row, &rule).is_some());
+                sums[(gy + 1) * (w + 1) + gx + 1] = sums[gy * (w + 1) + gx + 1] + row_sum;
+            }
+        }
+        CountTable { w: w + 1, sums }
+    }
+
+    /// [C] The centre-surround fit of box `b` in `table`: the share of its grid cells that
+    /// are counted minus the share of the ring around it (the box grown by `ring` of its size
+    /// on every side) that are, in [-1, 1]. A box the size of the hand and on it scores
+    /// highest; one inside a larger skin region, or half off the hand, scores lower (a
+    /// histogram alone cannot tell these apart, [`CpmcTracker`](crate::CpmcTracker)'s docs).
+    pub fn centre_surround(&self, table: &CountTable, b: &PixelBox, ring: f64) -> f64 {
+        let (bw, bh) = (b[2] - b[0], b[3] - b[1]);
+        let outer = [
+            b[0] - ring * bw,
+            b[1] - ring * bh,
+            b[2] + ring * bw,
+            b[3] + ring * bh,
+        ];
+        let (inner_n, inner_area) = self.table_count(table, b);
+        let (outer_n, outer_area) = self.table_count(table, &outer);
+        if inner_area == 0 {
+            return -1.0;
+        }
+        let inside = inner_n as f64 / inner_area as f64;
+        let ring_area = outer_area.saturating_sub(inner_area);
+        let around = if ring_area == 0 {
+            0.0
+        } else {
+            outer_n.saturating_sub(inner_n) as f64 / ring_area as f64
+        };
+        inside - around
+    }
+
+    /// Counted cells and cells of the grid range of `b` in `table`.
+    fn table_count(&self, table: &CountTable, b: &PixelBox) -> (u32, u32) {
+        let Some((gx0, gx1, gy0, gy1)) = self.grid_range(b) else {
+            return (0, 0);
+        };
+        let at = |gx: usize, gy: usize| table.sums[gy * table.w + gx];
+        let n = at(gx1 + 1, gy1 + 1) + at(gx0, gy0) - at(gx0, gy1 + 1) - at(gx1 + 1, gy0);
+        let area = ((gx1 - gx0 + 1) * (gy1 - gy0 + 1)) as u32;
+        (n, area)
     }
 
     /// The median valid foreground depth of the grid pixels in `b` (m).
@@ -432,6 +535,53 @@ mod tests {
             "a pixel without depth is never foreground"
         );
         assert!(!f.foreground(8, 0), "the background is out of the band");
+    }
+
+    #[test]
+    fn centre_surround_peaks_on_a_box_the_size_of_the_skin_patch() {
+        // a 20 x 20 skin square at (40..60, 30..50) on blue, 100 x 80, stride 1
+        let (skin, blue) = ([220, 160, 130], [40, 60, 160]);
+        let model = crate::skin::two_colour_model(skin, blue);
+        let depth = DepthImage::new(100, 80, 1.0);
+        let mut colour = Rgb8::new(100, 80, blue);
+        for v in 30..50 {
+            for u in 40..60 {
+                *colour.at_mut(u, v) = skin;
+            }
+        }
+        let gate = SkinGate {
+            model: &model,
+            threshold: 1.0,
+        };
+        let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, Some(gate));
+        let table = f.count_table(Some(1.0), 0.15, None);
+        let fit =
+            |c: [f64; 2], size: f64| f.centre_surround(&table, &box_at(c, [size, size]), 0.25);
+        let on = fit([49.5, 39.5], 19.0);
+        assert!((on - 1.0).abs() < 1e-12, "box = square, empty ring: {on}");
+        assert!(fit([59.5, 39.5], 19.0) < 0.6, "half off the square");
+        assert!(
+            fit([49.5, 39.5], 9.0) < 0.5,
+            "inside a larger skin region: the ring is skin"
+        );
+        assert!(fit([49.5, 39.5], 39.0) < 0.4, "far larger than the square");
+        assert_eq!(fit([10.0, 10.0], 10.0), 0.0, "no skin at all");
+        // the table counts exactly what a histogram counts
+        let mut h = Vec::new();
+        for b in [
+            [35.0, 25.0, 52.0, 44.0],
+            [0.0, 0.0, 99.0, 79.0],
+            [55.0, 45.0, 70.0, 70.0],
+        ] {
+            let n = f.histogram(&b, Some(1.0), 0.15, &mut h);
+            assert_eq!(f.table_count(&table, &b).0 as usize, n, "{b:?}");
+        }
+        let behind = f.count_table(Some(1.5), 0.15, None);
+        assert_eq!(
+            f.table_count(&behind, &[0.0, 0.0, 99.0, 79.0]).0,
+            0,
+            "depth gate"
+        );
     }
 
     #[test]

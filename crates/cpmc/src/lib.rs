@@ -42,6 +42,7 @@ pub mod frame;
 pub mod pf;
 pub mod skin;
 pub mod tracker;
+pub mod tune;
 
 pub use pf::Lambdas;
 pub use tracker::{CpmcTracker, MODEL_NAME, TargetView};
@@ -121,6 +122,14 @@ pub struct Params {
     /// [C] A hand's histogram leaves out the face box's pixels that are not nearer than the
     /// face by this (m; 0 = off) ([`frame::Exclusion`]).
     pub face_exclusion_m: f64,
+    /// [C] Weight of the centre-surround misfit `(1 - fit)^2` beside the colour distance `D^2`
+    /// in the particle weights (`exp(-λ1 (D^2 + surround (1 - fit)^2))`,
+    /// [`frame::Frame::centre_surround`]; 0 = off, the papers' colour weight alone).
+    pub surround: f64,
+    /// [C] Depth consistency: a particle whose box's measured depth lies `dz` from its
+    /// predicted depth has its log-weight lowered by `(dz / depth_sigma_m)^2 / 2` (m; 0 =
+    /// off, the papers). A hand passing in front of the other is nearer by a hand's depth.
+    pub depth_sigma_m: f64,
 }
 
 impl Default for Params {
@@ -147,8 +156,10 @@ impl Default for Params {
             burn_in: 0.25,
             mean_shift_iterations: 20,
             bins: [8, 8, 1],
-            background_bin: true,
+            background_bin: false,
             face_exclusion_m: 0.1,
+            surround: 4.0,
+            depth_sigma_m: 0.0,
         }
     }
 }
@@ -201,6 +212,8 @@ impl Params {
             ParamError::check(b <= 32, name, b, "use 1 to 32 bins per axis")?;
         }
         ParamError::non_negative("face_exclusion_m", self.face_exclusion_m)?;
+        ParamError::non_negative("surround", self.surround)?;
+        ParamError::non_negative("depth_sigma_m", self.depth_sigma_m)?;
         ParamError::at_least("mean_shift_iterations", self.mean_shift_iterations, 1)
     }
 }

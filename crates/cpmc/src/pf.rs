@@ -160,7 +160,7 @@ impl Default for Lambdas {
     /// The notes' start values (no values are published).
     fn default() -> Self {
         Self {
-            colour: 20.0,
+            colour: 100.0,
             image_repulsion: 4000.0,
             inertia: 0.005,
             depth_repulsion: 2500.0,

@@ -31,7 +31,7 @@
 //! looked for on its own side of the face.
 
 use crate::detect::{Detection, detect, redetect_hand};
-use crate::frame::{Exclusion, Frame, SkinGate, bhattacharyya, box_at};
+use crate::frame::{CountTable, Exclusion, Frame, SkinGate, bhattacharyya, box_at};
 use crate::pf::{
     Noise, Particle, competition_log, motion_log, normalise, systematic_indices, weighted_mean,
 };
@@ -44,6 +44,9 @@ use track_api::{Estimate, Observation, TargetEstimate, TrackError, Tracker, Trac
 
 /// A hand absent this many frames in a row is looked for again among the skin blobs.
 pub const REDETECT_AFTER_FRAMES: usize = 5;
+
+/// [C] The ring of the centre-surround term, as a share of the box's size on every side.
+pub const SURROUND_RING: f64 = 0.25;
 
 /// Prediction noise of an absent target's particles, in units of the tracking noise.
 pub const SEARCH_NOISE: f64 = 3.0;
@@ -231,6 +234,7 @@ impl CpmcTracker {
         frame: &Frame<'_>,
         t: usize,
         exclude: Option<&Exclusion>,
+        table: Option<&CountTable>,
         p: &mut Particle,
     ) -> f64 {
         let target = &self.targets[t];
@@ -242,6 +246,7 @@ impl CpmcTracker {
             exclude,
             &mut self.scratch,
         );
+        let predicted_z = p.z;
         if let Some(z) = z {
             p.z = z;
         }
@@ -252,7 +257,34 @@ impl CpmcTracker {
         };
         let target = &mut self.targets[t];
         target.best_distance = target.best_distance.min(d);
-        -self.params.lambdas.colour * d * d
+        let misfit = table.map_or(0.0, |table| {
+            let fit = frame.centre_surround(table, &b, SURROUND_RING);
+            self.params.surround * (1.0 - fit) * (1.0 - fit)
+        });
+        let depth_jump = if self.params.depth_sigma_m > 0.0 {
+            let r = (p.z - predicted_z) / self.params.depth_sigma_m;
+            0.5 * r * r
+        } else {
+            0.0
+        };
+        -self.params.lambdas.colour * (d * d + misfit) - depth_jump
+    }
+
+    /// [C] Target `t`'s centre-surround table for this frame (at its last depth), when the
+    /// surround term is on.
+    fn count_table(
+        &self,
+        frame: &Frame<'_>,
+        t: usize,
+        exclude: Option<&Exclusion>,
+    ) -> Option<CountTable> {
+        (self.params.surround > 0.0).then(|| {
+            frame.count_table(
+                Some(self.targets[t].estimate.z),
+                self.params.depth_gate_m,
+                exclude,
+            )
+        })
     }
 
     /// Whether a box of scale `s` counted enough pixels to be scored against target `t`'s
@@ -279,6 +311,7 @@ impl CpmcTracker {
             self.targets[t].best_distance = 1.0;
             let noise = self.noise(t);
             let exclude = self.exclusion_of(t);
+            let table = self.count_table(frame, t, exclude.as_ref());
             let mut ps: Vec<Particle> = self.targets[t]
                 .particles
                 .clone()
@@ -287,7 +320,7 @@ impl CpmcTracker {
                 .collect();
             let lw: Vec<f64> = ps
                 .iter_mut()
-                .map(|p| self.colour_weight(frame, t, exclude.as_ref(), p))
+                .map(|p| self.colour_weight(frame, t, exclude.as_ref(), table.as_ref(), p))
                 .collect();
             predicted.push(ps);
             log_w.push(lw);
@@ -374,10 +407,14 @@ impl CpmcTracker {
             })
             .collect();
         let excludes: Vec<Option<Exclusion>> = (0..k).map(|t| self.exclusion_of(t)).collect();
+        let tables: Vec<Option<CountTable>> = (0..k)
+            .map(|t| self.count_table(frame, t, excludes[t].as_ref()))
+            .collect();
         let mut log_l: Vec<f64> = (0..k)
             .map(|t| {
                 let mut p = current[t];
-                let w = self.colour_weight(frame, t, excludes[t].as_ref(), &mut p);
+                let w =
+                    self.colour_weight(frame, t, excludes[t].as_ref(), tables[t].as_ref(), &mut p);
                 current[t] = p;
                 w
             })
@@ -387,7 +424,13 @@ impl CpmcTracker {
             let t = self.rng.index(k);
             let from = self.targets[t].particles[self.rng.index(self.targets[t].particles.len())];
             let mut proposal = from.predict(&noises[t], &mut self.rng);
-            let lp = self.colour_weight(frame, t, excludes[t].as_ref(), &mut proposal);
+            let lp = self.colour_weight(
+                frame,
+                t,
+                excludes[t].as_ref(),
+                tables[t].as_ref(),
+                &mut proposal,
+            );
             let ratio = lp + self.mrf_log(t, &proposal, &current)
                 - log_l[t]
                 - self.mrf_log(t, &current[t], &current);
