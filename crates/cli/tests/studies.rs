@@ -289,3 +289,93 @@ fn wall_time_measures_every_seed_and_thread_count_and_refuses_zero() {
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("--seeds"), "{message}");
 }
+
+/// A suite of one seated scenario (`subject_activity`, e.g. `t1_clap`), 4 frames, in `dir`.
+fn seated_suite(dir: &std::path::Path, subject_activity: &str) -> String {
+    let scenario = crate::repo().join(format!("scenarios/seated/seated_{subject_activity}.toml"));
+    let path = dir.join(format!("{subject_activity}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "frames = 4\ntrackers = [\"cpmc\"]\n[[scenario]]\npath = \"{}\"\n",
+            scenario.display()
+        ),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    path.display().to_string()
+}
+
+#[test]
+fn tune_cpmc_logs_every_point_resumes_from_the_log_and_refuses_test_subjects() {
+    let dir = temp("tune");
+    let suite = seated_suite(dir.path(), "t1_clap");
+    let out = dir.path().join("tune");
+    let out_dir = out.to_str().unwrap_or_else(|| panic!("utf-8 path"));
+    let args = [
+        "tune",
+        "cpmc",
+        "--suite",
+        &suite,
+        "--starts",
+        "1",
+        "--max-iterations",
+        "1",
+        "--threads",
+        "2",
+        "--out",
+        out_dir,
+    ];
+    ok(&args);
+    let log = std::fs::read_to_string(out.join("search.jsonl")).unwrap_or_default();
+    let lines: Vec<Value> = log
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect();
+    assert_eq!(lines[0]["kind"], "header", "{log}");
+    let points = lines.iter().filter(|l| l["kind"] == "point").count();
+    // the start, then its 12 neighbours (one iteration); none clamped at a start's bound
+    assert!((12..=13).contains(&points), "{log}");
+    for l in &lines[1..] {
+        let score = l["score"].as_f64().unwrap_or(-1.0);
+        assert!((0.0..=1.0).contains(&score), "{l}");
+    }
+    let best: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap_or_default())
+            .unwrap_or_else(|e| panic!("best.json: {e}"));
+    let best_score = best["tracking_accuracy"].as_f64().unwrap_or(-1.0);
+    let max_logged = lines[1..]
+        .iter()
+        .filter_map(|l| l["score"].as_f64())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(best_score, max_logged, "the best point is the best logged");
+    assert!(out.join("tune.md").is_file());
+
+    // resumed: every point comes from the log, none is scored (or logged) again
+    let again = artrack(&args);
+    assert!(again.status.success());
+    let message = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        message.contains(&format!("{points} points already scored")),
+        "{message}"
+    );
+    let log_again = std::fs::read_to_string(out.join("search.jsonl")).unwrap_or_default();
+    assert_eq!(
+        log_again, log,
+        "a resumed search adds nothing it already holds"
+    );
+
+    // another seed is another search: the log's header refuses it
+    let mut other_seed = args.to_vec();
+    other_seed.extend(["--seed", "2"]);
+    let refused = artrack(&other_seed);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("search.jsonl line 1"), "{message}");
+
+    // a test subject is never tuned on
+    let test_suite = seated_suite(dir.path(), "s1_clap");
+    let refused = artrack(&["tune", "cpmc", "--suite", &test_suite, "--out", out_dir]);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("test subject"), "{message}");
+}

@@ -19,9 +19,13 @@
 //! of 160 x 120 at 640 x 480); the particles' depth is the mean depth of the skin pixels
 //! their box counts; the likelihood histograms have 8 x 8 x 1 HSV bins (hue and saturation
 //! only: a hand's shading changes with its orientation, and with 4 value bins the hand's own
-//! histogram a second later matched its reference worse than the face did) for the box's
-//! skin pixels plus one background bin for its other pixels (so the likelihood peaks where
-//! the box covers the target, [`frame::Frame::histogram_and_depth`]); a hand's histograms
+//! histogram a second later matched its reference worse than the face did) of the box's
+//! skin pixels; beside the colour distance the weight scores the box's centre-surround fit
+//! (`exp(-λ1 (D^2 + surround (1 - fit)^2))`, fit = skin share of the box minus skin share of
+//! a ring around it, [`frame::Frame::centre_surround`]): a histogram alone, with or without
+//! a bin for the box's other pixels, scored a box half off a hand seen larger than at
+//! detection as well as one on it, and the filters trailed moving hands by 20-40 px (the
+//! diagnosis in results/cpmc.md); a hand's histograms
 //! leave out the face box except where something is nearer than the face (the papers delete
 //! the face box before finding the hands; we keep it deleted while tracking,
 //! [`frame::Exclusion`]); the AR(2) prediction carries half the last displacement on
@@ -31,7 +35,9 @@
 //! too few skin pixels in the box, and an absent target's particles search with wider
 //! noise; a hand absent for 5 frames is re-detected among the free skin blobs on its side of
 //! the face. The values were chosen on the training subjects t1, t2
-//! (`cargo run --release -p studies --example cpmc_diagnose`), never on the test subjects.
+//! (`cargo run --release -p studies --example cpmc_diagnose` and suites of variants), never
+//! on the test subjects; the six lambdas are those `artrack tune cpmc` ([`tune`], [S] 4.5)
+//! found there (its log: results/cpmc-tune/).
 //!
 //! This room may read observations (colour and depth) and the camera; it may not depend on
 //! scene, eval, harness or detector (the trackers crate's dependency test), nor read ground
@@ -117,7 +123,9 @@ pub struct Params {
     /// Likelihood histogram bins along hue, saturation and value ([C]).
     pub bins: [usize; 3],
     /// [C] Likelihood histograms count the box's other pixels in a last bin
-    /// ([`frame::Frame::histogram_and_depth`]).
+    /// ([`frame::Frame::histogram_and_depth`]); off by default: the centre-surround term
+    /// (`surround`) scores the box's cover of the target without the bias a background bin
+    /// has toward boxes at a hand's edge.
     pub background_bin: bool,
     /// [C] A hand's histogram leaves out the face box's pixels that are not nearer than the
     /// face by this (m; 0 = off) ([`frame::Exclusion`]).

@@ -4,7 +4,8 @@
 //! - `cpmc` ([S] Algorithm 4.2): per target, AR(2) prediction, the depth of each particle read
 //!   from the frame ([R/C]: eq. 5 has no depth term; the mean depth of the skin pixels its box
 //!   counts within `depth_gate_m` of the prediction replaces it), colour weight
-//!   `exp(-λ1 D^2)`; then, for targets whose previous
+//!   `exp(-λ1 D^2)` times [C] the centre-surround factor `exp(-λ1 surround (1 - fit)^2)`
+//!   (and, when `depth_sigma_m` is set, a depth-consistency factor); then, for targets whose previous
 //!   estimates are closer than `interaction_px` to another's ([S] includes face-hand pairs),
 //!   the competition potential against each partner's frozen colour-only estimate and the
 //!   motion-consistency terms; normalise, estimate (weighted mean), resample (systematic).
