@@ -59,12 +59,18 @@ impl Capsules {
         let mut capsules = Vec::new();
         for (l, link) in model.links().iter().enumerate() {
             for shape in &link.visuals {
-                let (radius, length) = match shape.kind {
-                    ShapeKind::Cylinder { radius, length }
-                    | ShapeKind::Capsule { radius, length } => (radius, length),
+                // a cylinder's capsule is the one inscribed in it (segment shortened by the
+                // radius at each end): the first version capped the full-length segment, so
+                // neighbouring knuckles overlapped at the true pose and the penalty pushed
+                // the fingers apart at rest (study `shading_flow_diagnose`, mode `still`)
+                let (radius, half_segment) = match shape.kind {
+                    ShapeKind::Cylinder { radius, length } => {
+                        (radius, (length / 2.0 - radius).max(0.0))
+                    }
+                    ShapeKind::Capsule { radius, length } => (radius, length / 2.0),
                     _ => continue,
                 };
-                let half = Point3::new(0.0, 0.0, length / 2.0);
+                let half = Point3::new(0.0, 0.0, half_segment);
                 capsules.push(LinkCapsule {
                     link: l,
                     chain: chain_of(model, l),
@@ -156,4 +162,32 @@ fn glam(p: &Point3<f64>) -> Vec3 {
 
 fn point(v: Vec3) -> Point3<f64> {
     Point3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kinematics::testing::shipped_model;
+
+    #[test]
+    fn a_cylinder_capsule_stays_inside_its_cylinder() {
+        let model = shipped_model("hand20.dh.toml");
+        let capsules = Capsules::of_model(&model);
+        assert!(!capsules.capsules.is_empty());
+        for c in &capsules.capsules {
+            let axis = (c.b_in_link - c.a_in_link).normalize();
+            // the caps' far points along the axis, in the link frame
+            for p in [c.a_in_link - axis * c.radius, c.b_in_link + axis * c.radius] {
+                let inside = model.links()[c.link]
+                    .visuals
+                    .iter()
+                    .any(|s| s.kind.signed_distance(&(s.link_from_shape.inverse() * p)) <= 1e-9);
+                assert!(
+                    inside,
+                    "link {}: cap point {p:?} outside its cylinder",
+                    c.link
+                );
+            }
+        }
+    }
 }

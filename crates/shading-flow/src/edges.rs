@@ -34,6 +34,7 @@ pub struct ObservedEdges {
     distance: DistanceTransform,
     search_px: f64,
     tolerance_rad: f32,
+    dead_zone_px: f64,
 }
 
 impl ObservedEdges {
@@ -51,6 +52,7 @@ impl ObservedEdges {
             distance: DistanceTransform::new(),
             search_px: settings.search_px,
             tolerance_rad: settings.orientation_tolerance_deg.to_radians() as f32,
+            dead_zone_px: settings.dead_zone_px,
         }
     }
 
@@ -87,6 +89,12 @@ impl ObservedEdges {
     /// The 2-D edge force on a model contour point at pixel `p` with outward normal
     /// `normal`: the normal component of the displacement to its edge, if it has one.
     pub fn force(&self, p: [f64; 2], normal: &Vector2<f64>) -> Option<Vector2<f64>> {
+        self.normal_offset(p, normal)
+            .map(|dn| normal * normal_residual(dn, self.dead_zone_px))
+    }
+
+    /// The raw normal offset (px) from the pixel of `p` to its matched edge pixel, if any.
+    pub fn normal_offset(&self, p: [f64; 2], normal: &Vector2<f64>) -> Option<f64> {
         let x = p[0].round() - self.origin[0] as f64;
         let y = p[1].round() - self.origin[1] as f64;
         let (w, h) = self.distance.distance().size();
@@ -109,8 +117,7 @@ impl ObservedEdges {
         }
         let edge_normal = self.edges.normal_at(ex, ey)?;
         let model_normal = normal.y.atan2(normal.x) as f32;
-        (line_angle_between(edge_normal, model_normal) <= self.tolerance_rad)
-            .then(|| normal * unbiased_normal_offset(dn))
+        (line_angle_between(edge_normal, model_normal) <= self.tolerance_rad).then_some(dn)
     }
 }
 
@@ -122,8 +129,14 @@ impl ObservedEdges {
 /// outward push of half a pixel on every sample (which, summed over a sequence, inflates the
 /// silhouette along directions the single view barely sees: finger flexion).
 pub fn unbiased_normal_offset(dn: f64) -> f64 {
+    normal_residual(dn, 0.5)
+}
+
+/// The normal residual about the half-pixel step position with a dead zone of half-width
+/// `dead_zone_px`: `x - dz sign(x)` for `|x| > dz`, else 0, with `x = dn - 1/2`.
+pub fn normal_residual(dn: f64, dead_zone_px: f64) -> f64 {
     let x = dn - 0.5;
-    x.signum() * (x.abs() - 0.5).max(0.0)
+    x.signum() * (x.abs() - dead_zone_px).max(0.0)
 }
 
 #[cfg(test)]
@@ -142,6 +155,21 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn the_dead_zone_silences_small_residuals_and_shifts_the_rest(
+            dn in -20.0f64..20.0,
+            dz in 0.0f64..5.0,
+        ) {
+            let r = normal_residual(dn, dz);
+            if (dn - 0.5).abs() <= dz {
+                prop_assert_eq!(r, 0.0);
+            } else {
+                prop_assert!((r.abs() - ((dn - 0.5).abs() - dz)).abs() < 1e-12);
+                prop_assert!(r.signum() == (dn - 0.5).signum());
+            }
+            prop_assert!((normal_residual(dn, 0.5) - unbiased_normal_offset(dn)).abs() < 1e-12);
+        }
+
         #[test]
         fn the_residual_is_odd_about_the_half_pixel_and_never_overshoots(dn in -20.0f64..20.0) {
             let r = unbiased_normal_offset(dn);

@@ -68,6 +68,12 @@ pub struct DynamicsSettings {
     pub armature: f64,
     /// Joint limits by lock-and-merge (false: limits ignored).
     pub joint_limits: bool,
+    /// Stiffness (1 / frame^2) of a spring on every joint towards the estimate the frame
+    /// started from: a joint off it by `dq` gets the torque `-k I_axis dq` (`I_axis` the
+    /// child link's inertia about the joint axis). Not in the paper (a [C] of this crate):
+    /// 0 is the paper's free joints.
+    #[serde(default)]
+    pub joint_stiffness: f64,
 }
 
 /// Edge cue settings.
@@ -86,6 +92,24 @@ pub struct EdgeSettings {
     pub orientation_tolerance_deg: f64,
     /// One contour sample every this many contour pixels.
     pub stride_px: usize,
+    /// Half-width (px) of the dead zone of the normal residual about the half-pixel step
+    /// position ([`crate::edges::normal_residual`]): 0.5 is pixel quantisation only (the
+    /// first version, and the value when a stored parameter set lacks the field).
+    #[serde(default = "default_dead_zone_px")]
+    pub dead_zone_px: f64,
+    /// Whether contour samples where the model's own projection shows another, farther link
+    /// beyond the contour (an occlusion edge between links) pair with image edges (true: the
+    /// first version, and the value when a stored parameter set lacks the field).
+    #[serde(default = "default_true")]
+    pub occlusion_contours: bool,
+}
+
+fn default_dead_zone_px() -> f64 {
+    0.5
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// Lucas-Kanade settings.
@@ -179,6 +203,10 @@ impl Default for Params {
                 density: 1000.0,
                 armature: 1e-9,
                 joint_limits: true,
+                // [C], not in the paper: measured on the four hand20 sequences (3 seeds), 10
+                // brings `shading_flow_edges_lk` from 16.5 to 11.6 deg mean joint error
+                // (results/shading-flow.md); 100 diverges
+                joint_stiffness: 10.0,
             },
             edges: EdgeSettings {
                 canny_sigma_px: 1.2,
@@ -187,6 +215,15 @@ impl Default for Params {
                 search_px: 12.0,
                 orientation_tolerance_deg: 30.0,
                 stride_px: 3,
+                // departures from eq. 1, measured at the true pose (study
+                // `shading_flow_diagnose`, modes `edges` and `still`): the Canny edge of a
+                // shaded finger lies 1-3 px inside its silhouette (the dark rim under top
+                // light, the terminator under side light), so residuals within 1.5 px of the
+                // step count as matched (2.5 px holds still better but leaves a 5 mm palm
+                // offset 3 mm off, test `passes`); and occlusion contours between two links,
+                // where fingers of one shade show no edge, do not pair at all
+                dead_zone_px: 1.5,
+                occlusion_contours: false,
             },
             flow: FlowSettings {
                 // 11 x 11 rather than the reading's 7 x 7: on the uniform-albedo skin a 7 x 7
@@ -250,6 +287,16 @@ impl Params {
         ParamError::positive("dynamics.damping_frames", d.damping_frames)?;
         ParamError::positive("dynamics.density", d.density)?;
         ParamError::positive("dynamics.armature", d.armature)?;
+        ParamError::non_negative("dynamics.joint_stiffness", d.joint_stiffness)?;
+        // semi-implicit Euler on the spring alone is stable for k dt^2 < 4; measured, the
+        // tracker diverged at k = 100 with 10 substeps (k dt^2 = 1): keep k dt^2 <= 0.5
+        let dt = 1.0 / d.substeps.max(1) as f64;
+        ParamError::check(
+            d.joint_stiffness * dt * dt <= 0.5,
+            "dynamics.joint_stiffness",
+            d.joint_stiffness,
+            "use at most 0.5 substeps^2 (the explicit spring goes unstable beyond)",
+        )?;
         let e = &self.edges;
         ParamError::positive("edges.canny_sigma_px", e.canny_sigma_px)?;
         ParamError::positive("edges.canny_low", e.canny_low)?;
@@ -267,6 +314,7 @@ impl Params {
             90.0,
         )?;
         ParamError::at_least("edges.stride_px", e.stride_px, 1)?;
+        ParamError::within("edges.dead_zone_px", e.dead_zone_px, 0.0, 10.0)?;
         let f = &self.flow;
         ParamError::check(
             (1..=15).contains(&f.window_radius),

@@ -28,6 +28,10 @@ pub struct ContourSample {
     pub point_in_link: Point3<f64>,
     /// Outward unit normal of the contour in the image.
     pub normal_px: Vector2<f64>,
+    /// Whether the model's own projection shows another (farther) link beyond this contour
+    /// pixel rather than background: an occlusion edge between two links, where the image
+    /// may have no edge at all (finger against finger of the same shade).
+    pub against_link: bool,
 }
 
 /// A visible point inside a projected segment.
@@ -184,9 +188,12 @@ fn contour_samples(grid: &Grid, bounds: [usize; 4], stride: usize) -> Vec<Contou
                 continue;
             };
             let mut normal = Vector2::zeros();
+            let mut against_link = false;
             for (dx, dy) in NEIGHBOURS_4 {
-                if grid.outside(link, x, y, x as i64 + dx, y as i64 + dy) {
+                let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                if grid.outside(link, x, y, nx, ny) {
                     normal += Vector2::new(dx as f64, dy as f64);
+                    against_link |= grid.link_at(nx, ny).is_some();
                 }
             }
             if normal == Vector2::zeros() {
@@ -203,6 +210,7 @@ fn contour_samples(grid: &Grid, bounds: [usize; 4], stride: usize) -> Vec<Contou
                 link,
                 point_in_link: grid.point_in_link(link, x, y),
                 normal_px: normal.normalize(),
+                against_link,
             });
         }
     }

@@ -130,7 +130,51 @@ struct Run {
     light: Option<Lambertian>,
     masses: Vec<f64>,
     rotational: Vec<f64>,
+    /// Per moving joint: its configuration index, torque index and inertia about its axis.
+    springs: Vec<JointSpring>,
+    /// The configuration the current frame started from (the joint springs' rest).
+    anchor: Vec<f64>,
     frame: usize,
+}
+
+/// A joint's spring towards the frame's starting estimate.
+#[derive(Clone, Copy, Debug)]
+struct JointSpring {
+    q_index: usize,
+    torque_index: usize,
+    inertia: f64,
+}
+
+/// The springs of every 1-DOF joint of `body`: the inertia of the child link about the joint
+/// axis (parallel axis theorem).
+fn joint_springs(model: &Model, body: &ArticulatedBody) -> Vec<JointSpring> {
+    let base = body.velocity_len() - body.joint_dofs();
+    model
+        .layout()
+        .params()
+        .iter()
+        .enumerate()
+        .filter_map(|(q_index, p)| {
+            let kinematics::ParamKind::JointAngle(j) = p.kind else {
+                return None;
+            };
+            let torque_index = body.velocity_index(j)?.checked_sub(base)?;
+            let joint = model.joint(j);
+            let inertial = body.inertials().get(joint.child.0)?;
+            let child_from_joint = joint.joint_from_child.inverse();
+            let axis = child_from_joint.rotation * joint.axis.into_inner();
+            let through = child_from_joint * Point3::origin();
+            let arm = inertial.com - through;
+            let perpendicular = arm - axis * arm.dot(&axis);
+            let inertia =
+                axis.dot(&(inertial.inertia * axis)) + inertial.mass * perpendicular.norm_squared();
+            Some(JointSpring {
+                q_index,
+                torque_index,
+                inertia,
+            })
+        })
+        .collect()
 }
 
 impl Tracker for ShadingFlowTracker {
@@ -171,7 +215,10 @@ impl Tracker for ShadingFlowTracker {
             .iter()
             .map(|i| i.inertia.trace() / 3.0)
             .collect();
+        let springs = joint_springs(&init.model, &body);
         self.run = Some(Run {
+            springs,
+            anchor: q0.clone(),
             segments: SegmentRenderer::new(&init.model),
             edges: ObservedEdges::new(&self.params.edges),
             blur: GaussianBlur::new(INTENSITY_SIGMA_PX),
@@ -295,6 +342,7 @@ impl Run {
         previous: &FrameImages,
         next: &FrameImages,
     ) -> Result<f64, TrackError> {
+        self.anchor.clone_from(&self.state.q);
         let poses_k = self.poses(&self.state.q)?;
         let view = self.view_at(params, &poses_k);
         if params.cues.edges {
@@ -346,13 +394,17 @@ impl Run {
                 let poses = self.poses(&self.state.q)?;
                 view = self.view_at(params, &poses);
             }
-            let contour = if params.cues.edges {
-                view.contour.as_slice()
+            let contour: Vec<ContourSample> = if params.cues.edges {
+                view.contour
+                    .iter()
+                    .filter(|s| params.edges.occlusion_contours || !s.against_link)
+                    .copied()
+                    .collect()
             } else {
-                &[]
+                Vec::new()
             };
             let before = self.state.q.clone();
-            matched = self.integrate(params, contour, &flow_targets, &shading_samples, next)?;
+            matched = self.integrate(params, &contour, &flow_targets, &shading_samples, next)?;
             if self.contour_motion_px(&view.contour, &before)? < params.dynamics.settle_px {
                 break;
             }
@@ -525,6 +577,7 @@ impl Run {
             shading_sums.apply_mean(&self.masses, g.shading, &mut loads.link_wrenches);
             torque_sums.apply_mean(&self.rotational, g.shading, &mut loads.link_wrenches);
             self.contact_forces(params, &poses, &mut penetrations, &mut loads);
+            self.spring_torques(params, &mut loads);
             let stepped = if params.dynamics.joint_limits {
                 self.body.step(&mut self.state, &loads, dt).map(|_| ())
             } else {
@@ -537,6 +590,18 @@ impl Run {
         } else {
             matched as f64 / contour.len() as f64
         })
+    }
+
+    /// The joint springs towards the frame's starting estimate (`dynamics.joint_stiffness`).
+    fn spring_torques(&self, params: &Params, loads: &mut Loads) {
+        let k = params.dynamics.joint_stiffness;
+        if k <= 0.0 {
+            return;
+        }
+        for s in &self.springs {
+            let dq = self.state.q[s.q_index] - self.anchor[s.q_index];
+            loads.joint_torques[s.torque_index] -= k * s.inertia * dq;
+        }
     }
 
     fn edge_forces(&self, poses: &Poses, contour: &[ContourSample], sums: &mut LinkSums) -> usize {

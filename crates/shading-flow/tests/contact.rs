@@ -85,8 +85,10 @@ fn the_penalty_separates_interpenetrating_fingers() {
         without > 1e-3,
         "without contact the overlap stays: {without}"
     );
+    // (0.25 with the first version's capsules, which capped the full cylinder length and so
+    // overlapped deeper; the inscribed capsules' shallower overlap gets a weaker penalty)
     assert!(
-        with < 0.25 * without,
+        with < 0.5 * without,
         "with contact {with} vs without {without}"
     );
 }

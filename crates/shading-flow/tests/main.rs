@@ -5,5 +5,6 @@ mod contact;
 mod params;
 mod passes;
 mod projection;
+mod rest;
 mod shading;
 mod support;

@@ -98,6 +98,26 @@ fn invalid_parameters_are_refused_naming_the_field() {
         ),
         (
             Params {
+                dynamics: shading_flow::params::DynamicsSettings {
+                    joint_stiffness: 100.0,
+                    ..base.dynamics
+                },
+                ..base
+            },
+            "dynamics.joint_stiffness",
+        ),
+        (
+            Params {
+                edges: shading_flow::params::EdgeSettings {
+                    dead_zone_px: -1.0,
+                    ..base.edges
+                },
+                ..base
+            },
+            "edges.dead_zone_px",
+        ),
+        (
+            Params {
                 flow: shading_flow::params::FlowSettings {
                     window_radius: 0,
                     ..base.flow

@@ -10,7 +10,14 @@
 //! * `step`: for every frame k, a fresh tracker started at the truth of frame k sees frames k
 //!   and k + 1; its joint error at k + 1 against the frozen one (truth k): below 1 means the
 //!   forces of one frame move the model towards the truth;
-//! * `still`: the same, but frame k is shown twice: any change is drift at rest.
+//! * `still`: the same, but frame k is shown twice: any change is drift at rest;
+//! * `perturb`: one joint (`SF_JOINT`, or `base_z` for the palm) off by `SF_DEG` degrees at
+//!   the truth of frame k, frame k shown four times;
+//! * `flow`: Lucas-Kanade at the model's samples against the true image motion;
+//! * `edges`: the edge pairs at the truth of every frame against the same frame (every
+//!   non-zero force is spurious), split by whether the model's own projection shows
+//!   background or another link beyond the contour sample, with the histogram of the raw
+//!   normal offsets of the background ones.
 //!
 //! `SF_SET="dynamics.substeps=40,gains.edge=20"` overrides parameters (dotted paths into
 //! the variant's parameters as JSON).
@@ -26,7 +33,7 @@ use track_api::{Family, TrackerInit};
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [suite, scenario, mode, rest @ ..] = &args[..] else {
-        return Err("usage: shading_flow_diagnose SUITE SCENARIO run|step|still [VARIANT]".into());
+        return Err("usage: shading_flow_diagnose SUITE SCENARIO run|step|still|perturb|flow|edges [VARIANT]".into());
     };
     let variant = rest.first().map_or("shading_flow", String::as_str);
     let params = params_of(variant)?;
@@ -56,6 +63,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             t.init(&init_at(&truth[0]))?;
             let (mut sum_t, mut sum_f) = (0.0, 0.0);
             let mut per_joint = vec![0.0; model.layout().params().len()];
+            let mut per_joint_frozen = vec![0.0; model.layout().params().len()];
             for k in 0..n {
                 let e = t.track(&obs[k])?;
                 let q = e.state.ok_or("no state")?;
@@ -63,6 +71,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 let (jf, rf) = errors(&model, &truth[k], &truth[0]);
                 for (i, p) in per_joint.iter_mut().enumerate() {
                     *p += (q[i] - truth[k][i]).abs().to_degrees();
+                    per_joint_frozen[i] += (truth[0][i] - truth[k][i]).abs().to_degrees();
                 }
                 sum_t += jt;
                 sum_f += jf;
@@ -75,7 +84,12 @@ fn main() -> Result<(), Box<dyn Error>> {
             );
             for (i, p) in model.layout().params().iter().enumerate() {
                 if matches!(p.kind, ParamKind::JointAngle(_)) {
-                    println!("  {:12} {:6.2}", p.name, per_joint[i] / n as f64);
+                    println!(
+                        "  {:12} {:6.2}  frozen {:6.2}",
+                        p.name,
+                        per_joint[i] / n as f64,
+                        per_joint_frozen[i] / n as f64
+                    );
                 }
             }
         }
@@ -260,6 +274,73 @@ fn main() -> Result<(), Box<dyn Error>> {
                 all_true / all_n.max(1) as f64,
                 all_err / all_n.max(1) as f64
             );
+        }
+        "edges" => {
+            // the edge forces at the truth of frame k against frame k itself: every non-zero
+            // force is spurious; split by whether the model's own projection shows background
+            // or another link beyond the contour sample
+            use shading_flow::edges::ObservedEdges;
+            use shading_flow::segments::{Sampling, SegmentRenderer};
+            let mut renderer = SegmentRenderer::new(&model);
+            let camera = &sequence.cameras[0];
+            let sampling = Sampling {
+                contour_stride: params.edges.stride_px,
+                interior_stride: params.flow.stride_px,
+                band_px: params.flow.band_px,
+                max_interior_per_link: params.flow.max_samples_per_link,
+            };
+            let mut edges = ObservedEdges::new(&params.edges);
+            // [against background, against link]: samples, matched, non-zero, sum |f| (px)
+            let mut totals = [[0.0f64; 5]; 2];
+            // histogram of the raw normal offset (px, rounded) of matched background samples,
+            // axis-aligned and diagonal normals apart
+            let mut hist = [[0usize; 25]; 2];
+            for k in 0..n {
+                let poses = model.forward(&truth[k])?;
+                let view = renderer.view(&model, &poses, camera, &sampling);
+                let Some(bounds) = view.bounds else { continue };
+                edges.detect(obs[k].views[0].grey()?, bounds);
+                for s in &view.contour {
+                    let w = poses.world_from_link(kinematics::LinkId(s.link)) * s.point_in_link;
+                    let Some(px) = camera.project(&w) else {
+                        continue;
+                    };
+                    let c = &mut totals[usize::from(s.against_link)];
+                    c[0] += 1.0;
+                    if !s.against_link
+                        && let Some(dn) = edges.normal_offset([px.x, px.y], &s.normal_px)
+                    {
+                        let diagonal = s.normal_px.x.abs() > 0.1 && s.normal_px.y.abs() > 0.1;
+                        let bin = (dn.round() as i64 + 12).clamp(0, 24) as usize;
+                        hist[usize::from(diagonal)][bin] += 1;
+                    }
+                    if let Some(f) = edges.force([px.x, px.y], &s.normal_px) {
+                        c[1] += 1.0;
+                        if f.norm() > 0.0 {
+                            c[2] += 1.0;
+                            c[3] += f.norm();
+                        }
+                        c[4] += f.dot(&s.normal_px);
+                    }
+                }
+            }
+            for (name, h) in ["axis", "diagonal"].iter().zip(&hist) {
+                let cells: Vec<String> = (0..25)
+                    .filter(|&b| h[b] > 0)
+                    .map(|b| format!("{}:{}", b as i64 - 12, h[b]))
+                    .collect();
+                println!("raw offset, {name} normals: {}", cells.join(" "));
+            }
+            for (name, c) in ["background", "link"].iter().zip(&totals) {
+                println!(
+                    "against {name:10}: {:6.0} samples, {:5.1} % matched, {:5.1} % with a force, mean |f| {:.2} px, mean outward {:+.3} px over matched",
+                    c[0],
+                    100.0 * c[1] / c[0].max(1.0),
+                    100.0 * c[2] / c[0].max(1.0),
+                    c[3] / c[1].max(1.0),
+                    c[4] / c[1].max(1.0)
+                );
+            }
         }
         other => return Err(format!("unknown mode {other}").into()),
     }
