@@ -203,9 +203,9 @@ impl Default for Params {
                 density: 1000.0,
                 armature: 1e-9,
                 joint_limits: true,
-                // [C], not in the paper: measured on the four hand20 sequences (3 seeds), 10
-                // brings `shading_flow_edges_lk` from 16.5 to 11.6 deg mean joint error
-                // (results/shading-flow.md); 100 diverges
+                // [C], not in the paper: on the four 8 Hz hand20 sequences (3 seeds), 10
+                // brings `shading_flow_edges_lk` from 16.6 to 12.1 deg mean joint error
+                // (results/shading-flow.md, third round); 100 diverges
                 joint_stiffness: 10.0,
             },
             edges: EdgeSettings {
