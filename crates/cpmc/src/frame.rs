@@ -104,13 +104,29 @@ struct CountRule<'e> {
     exclude: Option<&'e Exclusion>,
 }
 
-/// A summed-area table over the frame's grid ([`Frame::count_table`]).
+/// A summed-area table over a region of the frame's grid ([`Frame::count_table`]), with the
+/// counting rule it was made with, so that a box reaching outside the region is counted cell
+/// by cell by the same rule (the same count, only slower).
 #[derive(Clone, Debug)]
 pub struct CountTable {
-    /// Row length (grid width + 1).
+    /// The grid range covered, `(gx0, gx1, gy0, gy1)` inclusive; `None`: no cell.
+    range: Option<(usize, usize, usize, usize)>,
+    /// Row length (columns covered + 1).
     w: usize,
-    /// `sums[(gy + 1) * w + gx + 1]`: counted cells of rows `..=gy`, columns `..=gx`.
+    /// `sums[(gy - gy0 + 1) * w + gx - gx0 + 1]`: counted cells of rows `gy0..=gy`, columns
+    /// `gx0..=gx`.
     sums: Vec<u32>,
+    z_m: Option<f64>,
+    gate_m: f64,
+    exclude: Option<Exclusion>,
+}
+
+impl CountTable {
+    /// Whether the table covers the grid range `r`.
+    fn covers(&self, r: (usize, usize, usize, usize)) -> bool {
+        self.range
+            .is_some_and(|(x0, x1, y0, y1)| x0 <= r.0 && r.1 <= x1 && y0 <= r.2 && r.3 <= y1)
+    }
 }
 
 impl<'a> Frame<'a> {
@@ -388,30 +404,50 @@ impl<'a> Frame<'a> {
 
     /// [C] The summed-area table of the grid cells a histogram centred on depth `z_m` counts
     /// ([`Frame::histogram_and_depth`]'s rule with the target's predicted depth in place of
-    /// each particle's), for [`Frame::centre_surround`].
+    /// each particle's), for [`Frame::centre_surround`], over the cells of `region` (the
+    /// whole grid when `None`). Boxes inside the region cost four look-ups; a box reaching
+    /// outside it is counted cell by cell, so the region changes the cost, never the count.
     pub fn count_table(
         &self,
         z_m: Option<f64>,
         gate_m: f64,
         exclude: Option<&Exclusion>,
+        region: Option<&PixelBox>,
     ) -> CountTable {
-        let (w, h) = (self.grid_w, self.grid_h);
+        let whole =
+            (self.grid_w > 0 && self.grid_h > 0).then(|| (0, self.grid_w - 1, 0, self.grid_h - 1));
+        let range = region.map_or(whole, |r| self.grid_range(r));
         let rule = CountRule {
             z_m,
             gate_m,
             exclude,
         };
-        let mut sums = vec![0u32; (w + 1) * (h + 1)];
-        let mut bins = self.bins.borrow_mut();
-        for gy in 0..h {
-            let depth_row = self.depth.row(gy * self.stride);
-            let mut row_sum = 0u32;
-            for gx in 0..w {
-                row_sum += u32::from(self.counted(&mut bins, gx, gy, depth_row, &rule).is_some());
-                sums[(gy + 1) * (w + 1) + gx + 1] = sums[gy * (w + 1) + gx + 1] + row_sum;
+        let (w, sums) = match range {
+            Some((gx0, gx1, gy0, gy1)) => {
+                let w = gx1 - gx0 + 2;
+                let mut sums = vec![0u32; w * (gy1 - gy0 + 2)];
+                let mut bins = self.bins.borrow_mut();
+                for (row, gy) in (gy0..=gy1).enumerate() {
+                    let depth_row = self.depth.row(gy * self.stride);
+                    let mut row_sum = 0u32;
+                    for (col, gx) in (gx0..=gx1).enumerate() {
+                        let hit = self.counted(&mut bins, gx, gy, depth_row, &rule);
+                        row_sum += u32::from(hit.is_some());
+                        sums[(row + 1) * w + col + 1] = sums[row * w + col + 1] + row_sum;
+                    }
+                }
+                (w, sums)
             }
+            None => (1, Vec::new()),
+        };
+        CountTable {
+            range,
+            w,
+            sums,
+            z_m,
+            gate_m,
+            exclude: exclude.copied(),
         }
-        CountTable { w: w + 1, sums }
     }
 
     /// [C] The centre-surround fit of box `b` in `table`: the share of its grid cells that
@@ -442,15 +478,44 @@ impl<'a> Frame<'a> {
         inside - around
     }
 
-    /// Counted cells and cells of the grid range of `b` in `table`.
+    /// Counted cells and cells of the grid range of `b` by `table`'s rule: from the table
+    /// when it covers the range, else cell by cell.
     fn table_count(&self, table: &CountTable, b: &PixelBox) -> (u32, u32) {
-        let Some((gx0, gx1, gy0, gy1)) = self.grid_range(b) else {
+        let Some(r) = self.grid_range(b) else {
             return (0, 0);
         };
-        let at = |gx: usize, gy: usize| table.sums[gy * table.w + gx];
-        let n = at(gx1 + 1, gy1 + 1) + at(gx0, gy0) - at(gx0, gy1 + 1) - at(gx1 + 1, gy0);
+        let (gx0, gx1, gy0, gy1) = r;
         let area = ((gx1 - gx0 + 1) * (gy1 - gy0 + 1)) as u32;
+        let n = match table.range {
+            Some((tx0, _, ty0, _)) if table.covers(r) => {
+                let at = |gx: usize, gy: usize| table.sums[(gy - ty0) * table.w + gx - tx0];
+                at(gx1 + 1, gy1 + 1) + at(gx0, gy0) - at(gx0, gy1 + 1) - at(gx1 + 1, gy0)
+            }
+            _ => self.count_cells(table, r),
+        };
         (n, area)
+    }
+
+    /// The cells of grid range `r` that `table`'s rule counts, one by one.
+    fn count_cells(
+        &self,
+        table: &CountTable,
+        (gx0, gx1, gy0, gy1): (usize, usize, usize, usize),
+    ) -> u32 {
+        let rule = CountRule {
+            z_m: table.z_m,
+            gate_m: table.gate_m,
+            exclude: table.exclude.as_ref(),
+        };
+        let mut bins = self.bins.borrow_mut();
+        let mut n = 0;
+        for gy in gy0..=gy1 {
+            let depth_row = self.depth.row(gy * self.stride);
+            for gx in gx0..=gx1 {
+                n += u32::from(self.counted(&mut bins, gx, gy, depth_row, &rule).is_some());
+            }
+        }
+        n
     }
 
     /// The median valid foreground depth of the grid pixels in `b` (m).
@@ -554,7 +619,7 @@ mod tests {
             threshold: 1.0,
         };
         let f = Frame::new(&colour, &depth, 1, 0.4, 2.0, Some(gate));
-        let table = f.count_table(Some(1.0), 0.15, None);
+        let table = f.count_table(Some(1.0), 0.15, None, None);
         let fit =
             |c: [f64; 2], size: f64| f.centre_surround(&table, &box_at(c, [size, size]), 0.25);
         let on = fit([49.5, 39.5], 19.0);
@@ -572,11 +637,15 @@ mod tests {
             [35.0, 25.0, 52.0, 44.0],
             [0.0, 0.0, 99.0, 79.0],
             [55.0, 45.0, 70.0, 70.0],
+            [40.0, 30.0, 50.0, 45.0],
         ] {
             let n = f.histogram(&b, Some(1.0), 0.15, &mut h);
             assert_eq!(f.table_count(&table, &b).0 as usize, n, "{b:?}");
+            // a table over a smaller region counts the same, inside it and beyond it
+            let part = f.count_table(Some(1.0), 0.15, None, Some(&[38.0, 28.0, 56.0, 47.0]));
+            assert_eq!(f.table_count(&part, &b), f.table_count(&table, &b), "{b:?}");
         }
-        let behind = f.count_table(Some(1.5), 0.15, None);
+        let behind = f.count_table(Some(1.5), 0.15, None, None);
         assert_eq!(
             f.table_count(&behind, &[0.0, 0.0, 99.0, 79.0]).0,
             0,

@@ -30,7 +30,7 @@
 //! the face box before finding the hands; we keep it deleted while tracking,
 //! [`frame::Exclusion`]); the AR(2) prediction carries half the last displacement on
 //! (`velocity_gain` 0.5, [S]: B = 1), which keeps clapping hands from being carried through
-//! each other; λ2 is 4000 px² (the notes' start is 400, range 10-5000); pixels without a
+//! each other; λ2 is about 2100 px² (the search's; the notes' start is 400); pixels without a
 //! depth return bridge the foreground blob (the chin's shadow); absence is `min D > 0.7` or
 //! too few skin pixels in the box, and an absent target's particles search with wider
 //! noise; a hand absent for 5 frames is re-detected among the free skin blobs on its side of

@@ -157,16 +157,20 @@ pub struct Lambdas {
 }
 
 impl Default for Lambdas {
-    /// The notes' start values (no values are published).
+    /// The values `artrack tune cpmc` found ([S] 4.5's neighbourhood search from 5 random
+    /// starts on the training subjects t1, t2, 300 frames per video, seed 1: training tracking
+    /// accuracy 0.9587 against 0.9035 for the hand-chosen values it replaced, 100 / 4000 /
+    /// 0.005 / 2500 / 1 / 0.01); the log and the search's table are in results/cpmc-tune/.
+    /// The papers publish no values.
     fn default() -> Self {
-        Self {
-            colour: 100.0,
-            image_repulsion: 4000.0,
-            inertia: 0.005,
-            depth_repulsion: 2500.0,
-            direction: 1.0,
-            speed: 0.01,
-        }
+        Self::from_array([
+            129.98050222654794,
+            2144.3114101212896,
+            0.0013282377293983095,
+            1989.0163943969653,
+            0.24132984313098724,
+            0.08308324923827512,
+        ])
     }
 }
 
@@ -286,7 +290,7 @@ mod tests {
 
     #[test]
     fn interaction_terms_against_hand_values() {
-        let l = Lambdas::default();
+        let l = Lambdas::from_array([100.0, 4000.0, 0.005, 2500.0, 1.0, 0.01]);
         // d = 19 px -> 4000 / 362; d_z = 49 mm -> 2500 / 2402
         let c = competition_log(&l, 19.0, 49.0);
         assert!((c + (4000.0 / 362.0 + 2500.0 / 2402.0)).abs() < 1e-12);

@@ -32,7 +32,7 @@
 //! looked for on its own side of the face.
 
 use crate::detect::{Detection, detect, redetect_hand};
-use crate::frame::{CountTable, Exclusion, Frame, SkinGate, bhattacharyya, box_at};
+use crate::frame::{CountTable, Exclusion, Frame, PixelBox, SkinGate, bhattacharyya, box_at};
 use crate::pf::{
     Noise, Particle, competition_log, motion_log, normalise, systematic_indices, weighted_mean,
 };
@@ -272,20 +272,47 @@ impl CpmcTracker {
     }
 
     /// [C] Target `t`'s centre-surround table for this frame (at its last depth), when the
-    /// surround term is on.
+    /// surround term is on, over the cells of `region` (the whole grid when `None`; the
+    /// region changes the cost only, [`Frame::count_table`]).
     fn count_table(
         &self,
         frame: &Frame<'_>,
         t: usize,
         exclude: Option<&Exclusion>,
+        region: Option<&PixelBox>,
     ) -> Option<CountTable> {
         (self.params.surround > 0.0).then(|| {
             frame.count_table(
                 Some(self.targets[t].estimate.z),
                 self.params.depth_gate_m,
                 exclude,
+                region,
             )
         })
+    }
+
+    /// The bounding box of target `t`'s boxes at the particles `ps` grown by the surround
+    /// ring: the cells [`Frame::centre_surround`] reads for them.
+    fn cloud_region(&self, t: usize, ps: &[Particle]) -> PixelBox {
+        let size0 = self.targets[t].size0;
+        ps.iter().fold(
+            [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ],
+            |r, p| {
+                let grow = 1.0 + 2.0 * SURROUND_RING;
+                let b = box_at([p.x, p.y], [grow * p.s * size0[0], grow * p.s * size0[1]]);
+                [
+                    r[0].min(b[0]),
+                    r[1].min(b[1]),
+                    r[2].max(b[2]),
+                    r[3].max(b[3]),
+                ]
+            },
+        )
     }
 
     /// Whether a box of scale `s` counted enough pixels to be scored against target `t`'s
@@ -312,13 +339,14 @@ impl CpmcTracker {
             self.targets[t].best_distance = 1.0;
             let noise = self.noise(t);
             let exclude = self.exclusion_of(t);
-            let table = self.count_table(frame, t, exclude.as_ref());
             let mut ps: Vec<Particle> = self.targets[t]
                 .particles
                 .clone()
                 .iter()
                 .map(|p| p.predict(&noise, &mut self.rng))
                 .collect();
+            let region = self.cloud_region(t, &ps);
+            let table = self.count_table(frame, t, exclude.as_ref(), Some(&region));
             let lw: Vec<f64> = ps
                 .iter_mut()
                 .map(|p| self.colour_weight(frame, t, exclude.as_ref(), table.as_ref(), p))
@@ -409,7 +437,7 @@ impl CpmcTracker {
             .collect();
         let excludes: Vec<Option<Exclusion>> = (0..k).map(|t| self.exclusion_of(t)).collect();
         let tables: Vec<Option<CountTable>> = (0..k)
-            .map(|t| self.count_table(frame, t, excludes[t].as_ref()))
+            .map(|t| self.count_table(frame, t, excludes[t].as_ref(), None))
             .collect();
         let mut log_l: Vec<f64> = (0..k)
             .map(|t| {
