@@ -80,6 +80,18 @@ pub struct Sampling {
     pub max_interior_per_link: usize,
 }
 
+impl Sampling {
+    /// The sampling the tracker runs with `params`.
+    pub fn of(params: &crate::Params) -> Self {
+        Self {
+            contour_stride: params.edges.stride_px,
+            interior_stride: params.flow.stride_px,
+            band_px: params.flow.band_px,
+            max_interior_per_link: params.flow.max_samples_per_link,
+        }
+    }
+}
+
 /// Depth step (m) above which a neighbour of another link counts as behind.
 const OCCLUSION_STEP_M: f32 = 0.004;
 

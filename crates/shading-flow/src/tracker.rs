@@ -285,15 +285,6 @@ impl Tracker for ShadingFlowTracker {
 }
 
 impl Run {
-    fn sampling(params: &Params) -> Sampling {
-        Sampling {
-            contour_stride: params.edges.stride_px,
-            interior_stride: params.flow.stride_px,
-            band_px: params.flow.band_px,
-            max_interior_per_link: params.flow.max_samples_per_link,
-        }
-    }
-
     fn poses(&self, q: &[f64]) -> Result<Poses, TrackError> {
         self.model
             .forward(q)
@@ -301,7 +292,7 @@ impl Run {
     }
 
     fn view_at(&mut self, params: &Params, poses: &Poses) -> ModelView {
-        let sampling = Self::sampling(params);
+        let sampling = Sampling::of(params);
         self.segments
             .view(&self.model, poses, &self.camera, &sampling)
     }

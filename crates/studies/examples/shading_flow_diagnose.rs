@@ -211,12 +211,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             let blur = vision::filter::GaussianBlur::new(INTENSITY_SIGMA_PX);
             let mut renderer = SegmentRenderer::new(&model);
             let camera = &sequence.cameras[0];
-            let sampling = Sampling {
-                contour_stride: params.edges.stride_px,
-                interior_stride: params.flow.stride_px,
-                band_px: params.flow.band_px,
-                max_interior_per_link: params.flow.max_samples_per_link,
-            };
+            let sampling = Sampling::of(&params);
             let lk = vision::flow::LkParams {
                 window_radius: params.flow.window_radius,
                 levels: params.flow.levels,
@@ -283,12 +278,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             use shading_flow::segments::{Sampling, SegmentRenderer};
             let mut renderer = SegmentRenderer::new(&model);
             let camera = &sequence.cameras[0];
-            let sampling = Sampling {
-                contour_stride: params.edges.stride_px,
-                interior_stride: params.flow.stride_px,
-                band_px: params.flow.band_px,
-                max_interior_per_link: params.flow.max_samples_per_link,
-            };
+            let sampling = Sampling::of(&params);
             let mut edges = ObservedEdges::new(&params.edges);
             // [against background, against link]: samples, matched, non-zero, sum |f| (px)
             let mut totals = [[0.0f64; 5]; 2];
