@@ -24,6 +24,7 @@ mod studies;
 mod suite;
 mod tune;
 mod walltime;
+mod workers;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

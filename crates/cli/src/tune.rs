@@ -268,34 +268,11 @@ fn score_points(
     let jobs: Vec<(usize, usize)> = (0..points.len())
         .flat_map(|p| (0..sequences.len()).map(move |s| (p, s)))
         .collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<Result<(usize, usize, f64)>> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..threads.clamp(1, jobs.len().max(1)))
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut out = Vec::new();
-                    loop {
-                        let j = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&(p, s)) = jobs.get(j) else {
-                            break;
-                        };
-                        out.push(accuracy(&points[p], &sequences[s], card).map(|a| (p, s, a)));
-                    }
-                    out
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| {
-                w.join()
-                    .unwrap_or_else(|_| vec![Err(anyhow::anyhow!("a scoring worker panicked"))])
-            })
-            .collect()
-    });
+    let scores = crate::workers::map_ordered(&jobs, threads, |&(p, s)| {
+        accuracy(&points[p], &sequences[s], card)
+    })?;
     let mut sums = vec![0.0; points.len()];
-    for r in results {
-        let (p, _, a) = r?;
+    for (&(p, _), a) in jobs.iter().zip(scores) {
         sums[p] += a;
     }
     Ok(sums

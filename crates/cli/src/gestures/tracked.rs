@@ -15,13 +15,11 @@
 
 use super::seated::{Hand, SeatedScenes};
 use crate::progress;
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result};
 use gestures::observed::{Gaps, observed_trajectory};
 use gestures::{LexiconConfig, Sample};
 use seeded::Stream;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use track_api::Estimate;
 
@@ -119,33 +117,12 @@ impl TrackedSource<'_> {
     ) -> Result<(Vec<Sample>, TrackingSummary)> {
         let start = Instant::now();
         let bar = progress::bar(samples.len() as u64, "render + track");
-        let next = AtomicUsize::new(0);
-        let done: Mutex<Vec<Option<Result<Tracked>>>> =
-            Mutex::new((0..samples.len()).map(|_| None).collect());
-        std::thread::scope(|scope| {
-            for _ in 0..self.threads.max(1) {
-                scope.spawn(|| {
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(sample) = samples.get(i) else { break };
-                        let outcome = self.track_one(lexicon, sample);
-                        let failed = outcome.is_err();
-                        if let Ok(mut slots) = done.lock() {
-                            slots[i] = Some(outcome);
-                        }
-                        bar.inc(1);
-                        if failed {
-                            // let the other workers stop early
-                            next.store(samples.len(), Ordering::Relaxed);
-                        }
-                    }
-                });
-            }
+        let tracked = crate::workers::map_ordered(samples, self.threads, |sample| {
+            let outcome = self.track_one(lexicon, sample);
+            bar.inc(1);
+            outcome
         });
         bar.finish_and_clear();
-        let slots = done
-            .into_inner()
-            .map_err(|_| anyhow!("a tracking worker panicked"))?;
         let mut observed = Vec::with_capacity(samples.len());
         let mut summary = TrackingSummary {
             tracker: self.tracker.to_owned(),
@@ -153,9 +130,7 @@ impl TrackedSource<'_> {
             ..TrackingSummary::default()
         };
         let mut times = Vec::new();
-        for (slot, sample) in slots.into_iter().zip(samples) {
-            let tracked = slot
-                .ok_or_else(|| anyhow!("recording {} was not tracked", scenario_name(sample)))??;
+        for tracked in tracked? {
             summary.gaps = summary.gaps + tracked.gaps;
             summary.right_never_found +=
                 usize::from(tracked.gaps.right_missing == tracked.gaps.frames);
