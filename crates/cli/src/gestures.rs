@@ -46,6 +46,11 @@ pub struct GesturesArgs {
     /// --resolution 640x480` (hours here).
     #[arg(long, default_value = "320x240")]
     resolution: String,
+    /// A TOML file of parameters that differ from the source tracker's defaults, written as
+    /// its card writes them (`artrack list --json`; nested tables for nested parameters, as a
+    /// suite's `[[variant]] params`), validated by the tracker's family (tracker sources).
+    #[arg(long)]
+    params: Option<PathBuf>,
     /// Savitzky-Golay window (frames, order 2) applied to the tracked hand positions before
     /// recognition, training and test alike (tracker sources; 0: none). The default was chosen
     /// on development seed 7 (results/gestures.md).
@@ -73,6 +78,10 @@ pub struct GesturesArgs {
     /// Folds (cross-validation: at most the subjects).
     #[arg(long, default_value_t = 10)]
     folds: usize,
+    /// Velocity channels of the features: `xyz` (both hands' horizontal, vertical and depth
+    /// velocity, [G]) or `xy` (horizontal and vertical only, [S]).
+    #[arg(long, default_value = "xyz")]
+    channels: String,
     /// Methods, comma separated (default: all): condensation, basic_motion, motion_pca,
     /// dtw_nn, hmm.
     #[arg(long, value_delimiter = ',')]
@@ -100,6 +109,7 @@ pub fn run(args: GesturesArgs) -> Result<ExitCode> {
     config.impaired_subjects = 2.min(args.subjects);
     config.repetitions = repetitions(&args, &config.source);
     config.folds = args.folds;
+    config.channels = gestures::Channels::from_id(&args.channels)?;
     if let Some(methods) = &args.methods {
         config.methods = methods
             .iter()
@@ -189,8 +199,10 @@ fn tracked_protocol(
     let samples = gestures::lexicon::generate(&lexicon).context("gesture recordings")?;
     let scenes = seated::SeatedScenes::load(&args.seated_scenes, resolution)?;
     check_tracker(tracker, scenes.model_name())?;
+    let (registry, params) = source_registry(tracker, args.params.as_deref())?;
     let source = tracked::TrackedSource {
         tracker,
+        registry: &registry,
         scenes: &scenes,
         resolution,
         scratch: args.out.join("scratch-scenarios"),
@@ -198,6 +210,7 @@ fn tracked_protocol(
     };
     let (observed, mut summary) = source.observe(&lexicon, &samples)?;
     summary.tracked_smoothing = args.tracked_smoothing;
+    summary.params = params;
     write_json(&args.out.join("tracking.json"), &summary)?;
     let pairs: Vec<TrackedRecording> = samples
         .iter()
@@ -244,6 +257,42 @@ fn smooth_tracked(observed: Vec<gestures::Sample>, window: usize) -> Result<Vec<
             ..s
         })
         .collect())
+}
+
+/// The registry the recordings are tracked with: the standard one, with `tracker`'s
+/// parameters changed by the TOML file `params` when given (validated by its family), and the
+/// change as JSON for tracking.json.
+fn source_registry(
+    tracker: &str,
+    params: Option<&Path>,
+) -> Result<(harness::Registry, Option<serde_json::Value>)> {
+    let mut registry = harness::Registry::standard_default()?;
+    let Some(path) = params else {
+        return Ok((registry, None));
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("--params: reading {}", path.display()))?;
+    let table: toml::Table = toml::from_str(&text).with_context(|| {
+        format!(
+            "--params {}: not a TOML table of parameters (write them as `name = value` lines, as a suite's [[variant]] params)",
+            path.display()
+        )
+    })?;
+    let patch = serde_json::to_value(&table)
+        .with_context(|| format!("--params {}: parameters as JSON", path.display()))?;
+    let variant = match registry.get(tracker).map(|e| &e.kind) {
+        Some(harness::EntryKind::Tracker(variant)) => variant
+            .with_parameters(tracker, &patch)
+            .with_context(|| {
+                format!(
+                    "--params {}: not parameters of `{tracker}` (`artrack list --json` shows its parameters and their ranges)",
+                    path.display()
+                )
+            })?,
+        _ => bail!("--params: `{tracker}` is not a tracker with parameters"),
+    };
+    registry.add(variant);
+    Ok((registry, Some(patch)))
 }
 
 /// Refuses a tracker the harness does not know or that does not track the seated user, before

@@ -6,7 +6,7 @@
 //! ratio in the same run.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use gestures::features::{FeatureScale, velocities};
+use gestures::features::{Channels, FeatureScale, velocities};
 use gestures::lexicon::{LexiconConfig, generate};
 use gestures::{LEXICON, Labelled, METHODS, MotionModels, Recogniser, RecogniserConfig};
 use std::hint::black_box;
@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
         f[s.motion_frames.0 - 1..s.motion_frames.1 - 1].to_vec()
     };
     let raw: Vec<_> = samples.iter().map(segment).collect();
-    let scale = FeatureScale::fit(&raw).expect("scale");
+    let scale = FeatureScale::fit(&raw, Channels::Xyz).expect("scale");
     let (train, test): (Vec<_>, Vec<_>) = samples
         .iter()
         .zip(&raw)

@@ -6,6 +6,10 @@
 //! for all channels (the RMS channel value of the training set's gestures). The notes propose a
 //! per-channel sigma [C]; a per-channel scale would blow the resting left hand's tremor up to
 //! the size of the moving right hand's strokes, so one common scale is used instead.
+//!
+//! [`Channels`] chooses between the two papers' feature sets: [`Channels::Xyz`] ([G], the
+//! default) or [`Channels::Xy`] ([S]: the depth components are set to zero when the scale is
+//! applied, so every method sees the same six-channel frames with nothing in z).
 
 use crate::error::{GestureError, Result};
 use crate::lexicon::Trajectory;
@@ -46,21 +50,76 @@ pub fn velocities(t: &Trajectory, smoothing: Option<&SavitzkyGolay>) -> Result<F
         .collect())
 }
 
-/// The common channel scale (m/s per feature unit), learned from training features.
+/// Which velocity components the features keep.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Channels {
+    /// Horizontal, vertical and depth velocity of both hands ([G] §IV-B).
+    #[default]
+    Xyz,
+    /// Horizontal and vertical only ([S]); the depth channels are zero.
+    Xy,
+}
+
+impl Channels {
+    /// Every set, by id.
+    pub const ALL: [Channels; 2] = [Channels::Xyz, Channels::Xy];
+
+    /// The set's id (`xyz`, `xy`).
+    pub fn id(self) -> &'static str {
+        match self {
+            Channels::Xyz => "xyz",
+            Channels::Xy => "xy",
+        }
+    }
+
+    /// The set of id `id`.
+    pub fn from_id(id: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.id() == id)
+            .ok_or_else(|| GestureError::Unknown {
+                kind: "feature channels",
+                name: id.to_owned(),
+                known: "xyz ([G]), xy ([S])".to_owned(),
+            })
+    }
+
+    /// Whether channel `c` (right x, y, z, left x, y, z) is kept.
+    pub fn keeps(self, c: usize) -> bool {
+        self == Channels::Xyz || c % 3 != 2
+    }
+
+    /// How many of the [`CHANNELS`] channels are kept.
+    pub fn kept(self) -> usize {
+        (0..CHANNELS).filter(|&c| self.keeps(c)).count()
+    }
+}
+
+/// The common channel scale (m/s per feature unit), learned from training features, and the
+/// channels kept.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FeatureScale {
     /// Metres per second per unit.
     pub mps: f64,
+    /// The channels kept; the others are zero after [`FeatureScale::apply`].
+    pub channels: Channels,
 }
 
 impl FeatureScale {
-    /// RMS channel value over all frames of `sequences` (at least 1e-6 m/s).
-    pub fn fit<'a>(sequences: impl IntoIterator<Item = &'a Features>) -> Result<Self> {
+    /// RMS value of the kept `channels` over all frames of `sequences` (at least 1e-6 m/s).
+    pub fn fit<'a>(
+        sequences: impl IntoIterator<Item = &'a Features>,
+        channels: Channels,
+    ) -> Result<Self> {
         let (mut sum, mut count) = (0.0, 0usize);
         for seq in sequences {
             for frame in seq {
-                sum += frame.iter().map(|v| v * v).sum::<f64>();
-                count += CHANNELS;
+                sum += (0..CHANNELS)
+                    .filter(|&c| channels.keeps(c))
+                    .map(|c| frame[c] * frame[c])
+                    .sum::<f64>();
+                count += channels.kept();
             }
         }
         if count == 0 {
@@ -71,12 +130,24 @@ impl FeatureScale {
         }
         Ok(Self {
             mps: (sum / count as f64).sqrt().max(1e-6),
+            channels,
         })
     }
 
-    /// `features` divided by the scale.
+    /// `features` divided by the scale, the channels not kept set to zero.
     pub fn apply(&self, features: &[Frame]) -> Features {
-        features.iter().map(|f| f.map(|v| v / self.mps)).collect()
+        features
+            .iter()
+            .map(|f| {
+                let mut out = [0.0; CHANNELS];
+                for (c, o) in out.iter_mut().enumerate() {
+                    if self.channels.keeps(c) {
+                        *o = f[c] / self.mps;
+                    }
+                }
+                out
+            })
+            .collect()
     }
 }
 
@@ -162,7 +233,22 @@ mod tests {
             velocities(&line_trajectory(1), None),
             Err(GestureError::TooShort { .. })
         ));
-        assert!(FeatureScale::fit([]).is_err());
+        assert!(FeatureScale::fit([], Channels::Xyz).is_err());
+    }
+
+    #[test]
+    fn the_xy_set_zeroes_depth_and_scales_by_the_kept_channels() {
+        // Right hand moving 3 m/s in x and 4 m/s in z, nothing else.
+        let f: Features = vec![[3.0, 0.0, 4.0, 0.0, 0.0, 0.0]; 3];
+        let xyz = FeatureScale::fit([&f], Channels::Xyz).expect("scale");
+        assert!((xyz.mps - (25.0f64 / 6.0).sqrt()).abs() < 1e-12);
+        let xy = FeatureScale::fit([&f], Channels::Xy).expect("scale");
+        assert!((xy.mps - (9.0f64 / 4.0).sqrt()).abs() < 1e-12);
+        let scaled = xy.apply(&f);
+        assert_eq!(scaled[0], [2.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(Channels::Xy.kept(), 4);
+        assert_eq!(Channels::from_id("xy").expect("id"), Channels::Xy);
+        assert!(Channels::from_id("z").is_err());
     }
 
     #[test]

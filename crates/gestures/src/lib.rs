@@ -43,7 +43,7 @@ pub mod stats;
 
 pub use condensation::{Condensation, CondensationConfig, Posterior};
 pub use error::{GestureError, Result};
-pub use features::{CHANNELS, FeatureScale, Features, Frame};
+pub use features::{CHANNELS, Channels, FeatureScale, Features, Frame};
 pub use lexicon::{EXTENDED_LEXICON, Gesture, LEXICON, LexiconConfig, Sample, Trajectory};
 pub use models::{Labelled, MotionModel, MotionModels};
 pub use protocol::{Protocol, ProtocolConfig, Source, run_protocol, run_protocol_on};

@@ -19,7 +19,7 @@
 //! Nothing here is tuned: the parameters are the defaults of each module.
 
 use crate::error::{GestureError, Result, check_count};
-use crate::features::{FeatureScale, Features, velocities};
+use crate::features::{Channels, FeatureScale, Features, velocities};
 use crate::lexicon::{
     EXTENDED_LEXICON, Gesture, LEXICON, LexiconConfig, Sample, Trajectory, generate,
 };
@@ -141,6 +141,8 @@ pub struct ProtocolConfig {
     pub one_shot_smoothing: (usize, usize),
     /// Spotting.
     pub spotter: SpotterConfig,
+    /// The velocity components the features keep ([G] xyz, [S] xy).
+    pub channels: Channels,
 }
 
 impl ProtocolConfig {
@@ -164,6 +166,7 @@ impl ProtocolConfig {
             bootstrap_resamples: 2000,
             one_shot_smoothing: (9, 2),
             spotter: SpotterConfig::default(),
+            channels: Channels::Xyz,
         }
     }
 
@@ -310,7 +313,7 @@ fn learn_fold(train: &[&Sample], config: &ProtocolConfig) -> Result<FoldModels> 
             f[a..b].to_vec()
         })
         .collect();
-    let scale = FeatureScale::fit(&motion)?;
+    let scale = FeatureScale::fit(&motion, config.channels)?;
     let scaled: Vec<Features> = raw.iter().map(|f| scale.apply(f)).collect();
     let recordings: Vec<(&[Frame], (usize, usize))> = train
         .iter()
@@ -610,5 +613,6 @@ fn run_on_samples(config: &ProtocolConfig, samples: &[Sample]) -> Result<Protoco
         window: config.recognisers.condensation.window,
         spotting: spotting.finish(),
         recognisers: config.recognisers.clone(),
+        channels: config.channels,
     })
 }

@@ -104,6 +104,9 @@ pub struct ProtocolResults {
     pub spotting: SpottingSummary,
     /// Recogniser parameters.
     pub recognisers: RecogniserConfig,
+    /// The velocity components the features kept.
+    #[serde(default)]
+    pub channels: crate::Channels,
 }
 
 /// The papers' figure for a method under a protocol (for the report's comparison column).
@@ -149,14 +152,15 @@ pub fn markdown(r: &ProtocolResults) -> String {
     let _ = writeln!(
         out,
         "{} subjects ({} with reduced range and tremor) x {} repetitions x {} gestures; \
-         {} folds; seed {}; CONDENSATION window w = {}.\n",
+         {} folds; seed {}; CONDENSATION window w = {}; velocity channels {}.\n",
         r.subjects,
         r.impaired_subjects,
         r.repetitions,
         r.gestures.len(),
         r.folds,
         r.seed,
-        r.window
+        r.window,
+        r.channels.id()
     );
     let _ = writeln!(
         out,

@@ -73,4 +73,4 @@ pub use runner::{
 pub use scenes::{SceneSource, run_suite};
 pub use sequence::{FrameStream, OverlayFrame, RenderedSequence, SequenceHeader};
 pub use suite::Suite;
-pub use track::{TrackedSequence, track_rendered, track_scenario};
+pub use track::{TrackedSequence, track_rendered, track_scenario, track_scenario_in};

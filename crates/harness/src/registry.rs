@@ -133,6 +133,16 @@ impl Registry {
         Ok(registry)
     }
 
+    /// The standard registry with the default detector's pixel noise (as a scenario run
+    /// outside a suite has it, [`crate::track_scenario`]).
+    pub fn standard_default() -> Result<Self, HarnessError> {
+        Self::standard(
+            detector::SimulatedDetectorParams::default()
+                .keypoints
+                .pixel_sigma_px,
+        )
+    }
+
     /// The standard registry plus the variants `suite` defines (`[[variant]]`).
     pub fn for_suite(suite: &crate::Suite) -> Result<Self, HarnessError> {
         let mut registry = Self::standard(suite.detector.keypoints.pixel_sigma_px)?;

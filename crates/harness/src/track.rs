@@ -79,8 +79,20 @@ pub fn track_scenario(
     frames: Option<usize>,
     seed: Option<u64>,
 ) -> Result<TrackedSequence, HarnessError> {
+    let registry = Registry::for_suite(&single_scenario_suite(scenario_path, frames))?;
+    track_scenario_in(&registry, scenario_path, tracker_id, frames, seed)
+}
+
+/// [`track_scenario`] with the tracker `tracker_id` of `registry` (for example the standard
+/// registry with a variant of changed parameters added, [`Registry::add`]).
+pub fn track_scenario_in(
+    registry: &Registry,
+    scenario_path: &Path,
+    tracker_id: &str,
+    frames: Option<usize>,
+    seed: Option<u64>,
+) -> Result<TrackedSequence, HarnessError> {
     let suite = single_scenario_suite(scenario_path, frames);
-    let registry = Registry::for_suite(&suite)?;
     if registry.get(tracker_id).is_none() {
         return Err(HarnessError::UnknownTracker {
             name: tracker_id.to_string(),
@@ -90,7 +102,7 @@ pub fn track_scenario(
     let source = SceneSource::load(&suite, None, frames)?;
     let seed = seed.unwrap_or(source.scenarios()[0].base_seed);
     let sequence = source.render(0, seed)?;
-    track_rendered(&sequence, &registry, tracker_id, suite.runner.divergence_m)
+    track_rendered(&sequence, registry, tracker_id, suite.runner.divergence_m)
 }
 
 /// Runs `tracker_id` of `registry` over a rendered sequence (at the sequence's seed), failing on

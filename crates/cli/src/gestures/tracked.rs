@@ -38,6 +38,8 @@ pub struct TrackingSummary {
     pub targets_pulled_into_reach: usize,
     /// Camera resolution (px).
     pub resolution: [u32; 2],
+    /// The parameters that differ from the tracker's defaults (`--params`), if any.
+    pub params: Option<serde_json::Value>,
     /// Savitzky-Golay window applied to the tracked positions before recognition (0: none).
     pub tracked_smoothing: usize,
     /// Wall time of rendering and tracking (s).
@@ -48,8 +50,10 @@ pub struct TrackingSummary {
 
 /// Renders and tracks the lexicon's recordings.
 pub struct TrackedSource<'a> {
-    /// Tracker id (a registered tracker of the harness).
+    /// Tracker id (a tracker of `registry`).
     pub tracker: &'a str,
+    /// The trackers (the standard registry, or one with the source's parameters changed).
+    pub registry: &'a harness::Registry,
     /// The bodies.
     pub scenes: &'a SeatedScenes,
     /// Camera resolution (px), for the summary.
@@ -153,7 +157,7 @@ impl TrackedSource<'_> {
         let (text, pulled) = body.scenario_text(sample, &name, seed)?;
         let path = self.scratch.join(format!("{name}.toml"));
         std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
-        let run = harness::track_scenario(&path, self.tracker, None, Some(seed));
+        let run = harness::track_scenario_in(self.registry, &path, self.tracker, None, Some(seed));
         remove_scratch(&path)?;
         let run = run.with_context(|| format!("rendering and tracking recording {name}"))?;
         let positions = |hand: Hand| -> Vec<Option<[f64; 3]>> {
@@ -220,9 +224,11 @@ mod tests {
             .collect();
         let scenes = SeatedScenes::load(&seated_dir(), [320, 240]).expect("scenes");
         let dir = tempfile::tempdir().expect("temporary directory");
+        let registry = harness::Registry::standard_default().expect("registry");
         let run = |threads: usize| {
             TrackedSource {
                 tracker: "cpmc",
+                registry: &registry,
                 scenes: &scenes,
                 resolution: [320, 240],
                 scratch: dir.path().join(format!("scratch{threads}")),
