@@ -22,6 +22,10 @@ pub const TRACKED_REPETITIONS: usize = 1;
 /// development seed 7).
 pub const TRACKED_SMOOTHING: usize = 17;
 
+/// Savitzky-Golay window applied to the depth axis of tracked positions by default (frames;
+/// chosen on development seed 7 among 17, 31, 45 and 61).
+pub const TRACKED_DEPTH_SMOOTHING: usize = 45;
+
 /// `artrack gestures`.
 #[derive(Args)]
 pub struct GesturesArgs {
@@ -56,6 +60,12 @@ pub struct GesturesArgs {
     /// on development seed 7 (results/gestures.md).
     #[arg(long, default_value_t = TRACKED_SMOOTHING)]
     tracked_smoothing: usize,
+    /// Savitzky-Golay window (frames, order 2) of the depth axis (z, towards the camera) of the
+    /// tracked hand positions, in place of --tracked-smoothing's (tracker sources; 0: none):
+    /// the tracked depth jitters more than the image position. The default was chosen on
+    /// development seed 7 (results/gestures.md).
+    #[arg(long, default_value_t = TRACKED_DEPTH_SMOOTHING)]
+    tracked_depth_smoothing: usize,
     /// The seated-user scenes the rendered sequences are built from (tracker sources).
     #[arg(long, default_value = "scenarios/seated")]
     seated_scenes: PathBuf,
@@ -210,6 +220,7 @@ fn tracked_protocol(
     };
     let (observed, mut summary) = source.observe(&lexicon, &samples)?;
     summary.tracked_smoothing = args.tracked_smoothing;
+    summary.tracked_depth_smoothing = args.tracked_depth_smoothing;
     summary.params = params;
     write_json(&args.out.join("tracking.json"), &summary)?;
     let pairs: Vec<TrackedRecording> = samples
@@ -225,7 +236,11 @@ fn tracked_protocol(
         })
         .collect();
     write_json(&args.out.join("trajectories.json"), &pairs)?;
-    let observed = smooth_tracked(observed, args.tracked_smoothing)?;
+    let observed = smooth_tracked(
+        observed,
+        args.tracked_smoothing,
+        args.tracked_depth_smoothing,
+    )?;
     outln!(
         "{} recordings rendered at {}x{} and tracked by {} in {:.0} s ({:.2} ms per tracker call, median); hand estimate missing in {} (right) and {} (left) of {} frames; right hand never found in {} recordings; {} hand targets pulled into reach",
         summary.recordings,
@@ -243,17 +258,31 @@ fn tracked_protocol(
     gestures::run_protocol_on(config, &observed).context("gesture protocol on tracked trajectories")
 }
 
-/// The tracked recordings with their positions Savitzky-Golay smoothed (`window` 0: as they are).
-fn smooth_tracked(observed: Vec<gestures::Sample>, window: usize) -> Result<Vec<gestures::Sample>> {
-    if window == 0 {
+/// The tracked recordings with their positions Savitzky-Golay smoothed, x and y with window
+/// `window`, the depth axis z with `depth_window` (0: that axis as it is).
+fn smooth_tracked(
+    observed: Vec<gestures::Sample>,
+    window: usize,
+    depth_window: usize,
+) -> Result<Vec<gestures::Sample>> {
+    let filter = |w: usize, flag: &str| {
+        (w > 0)
+            .then(|| gestures::SavitzkyGolay::new(w, 2))
+            .transpose()
+            .with_context(|| format!("{flag} {w}"))
+    };
+    let xy = filter(window, "--tracked-smoothing")?;
+    let z = filter(depth_window, "--tracked-depth-smoothing")?;
+    if xy.is_none() && z.is_none() {
         return Ok(observed);
     }
-    let filter = gestures::SavitzkyGolay::new(window, 2)
-        .with_context(|| format!("--tracked-smoothing {window}"))?;
     Ok(observed
         .into_iter()
         .map(|s| gestures::Sample {
-            trajectory: gestures::observed::smoothed(&s.trajectory, &filter),
+            trajectory: gestures::observed::smoothed(
+                &s.trajectory,
+                [xy.as_ref(), xy.as_ref(), z.as_ref()],
+            ),
             ..s
         })
         .collect())

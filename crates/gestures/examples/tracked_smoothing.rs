@@ -1,6 +1,7 @@
 //! Development study: CONDENSATION's accuracy on tracked trajectories (the `trajectories.json`
 //! that `artrack gestures --source TRACKER` writes) for several Savitzky–Golay windows applied to
-//! the tracked positions before recognition, without rendering again.
+//! the tracked positions before recognition (one for x and y, one for the depth axis z), with
+//! the [G] (xyz) and [S] (xy) feature channels, without rendering again.
 //!
 //! `cargo run --release -p gestures --example tracked_smoothing -- TRAJECTORIES.json cv|one-shot SEED SUBJECTS REPETITIONS`
 //!
@@ -9,7 +10,7 @@
 
 use gestures::observed::smoothed;
 use gestures::protocol::{Protocol, ProtocolConfig, Source, run_protocol_on};
-use gestures::{Gesture, Method, Sample, SavitzkyGolay, Trajectory};
+use gestures::{Channels, Gesture, Method, Sample, SavitzkyGolay, Trajectory};
 
 #[derive(serde::Deserialize)]
 struct Recording {
@@ -37,29 +38,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     config.repetitions = repetitions.parse()?;
     config.windows.clear();
     config.methods = vec![Method::Condensation, Method::Hmm, Method::DtwNn];
-    for window in [0usize, 5, 9, 13, 17, 21] {
-        let filter = (window > 0)
-            .then(|| SavitzkyGolay::new(window, 2))
-            .transpose()?;
-        let samples: Vec<Sample> = recordings
-            .iter()
-            .map(|r| Sample {
-                gesture: r.gesture,
-                subject: r.subject,
-                repetition: r.repetition,
-                trajectory: filter
-                    .as_ref()
-                    .map_or_else(|| r.tracked.clone(), |f| smoothed(&r.tracked, f)),
-                motion_frames: r.motion_frames,
-            })
-            .collect();
-        let results = run_protocol_on(&config, &samples)?;
-        let line: Vec<String> = results
-            .methods
-            .iter()
-            .map(|m| format!("{} {:.1} %", m.method, 100.0 * m.accuracy))
-            .collect();
-        println!("Savitzky-Golay window {window:2}: {}", line.join(", "));
+    let windows = [
+        (0usize, 0usize),
+        (9, 9),
+        (17, 17),
+        (17, 31),
+        (17, 45),
+        (17, 61),
+        (21, 21),
+    ];
+    for channels in Channels::ALL {
+        config.channels = channels;
+        for (window, depth_window) in windows {
+            let filter = |w: usize| (w > 0).then(|| SavitzkyGolay::new(w, 2)).transpose();
+            let (xy, z) = (filter(window)?, filter(depth_window)?);
+            let samples: Vec<Sample> = recordings
+                .iter()
+                .map(|r| Sample {
+                    gesture: r.gesture,
+                    subject: r.subject,
+                    repetition: r.repetition,
+                    trajectory: smoothed(&r.tracked, [xy.as_ref(), xy.as_ref(), z.as_ref()]),
+                    motion_frames: r.motion_frames,
+                })
+                .collect();
+            let results = run_protocol_on(&config, &samples)?;
+            let line: Vec<String> = results
+                .methods
+                .iter()
+                .map(|m| format!("{} {:.1} %", m.method, 100.0 * m.accuracy))
+                .collect();
+            println!(
+                "channels {}, Savitzky-Golay window {window:2} (x, y) / {depth_window:2} (z): {}",
+                channels.id(),
+                line.join(", ")
+            );
+        }
     }
     Ok(())
 }

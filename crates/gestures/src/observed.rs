@@ -15,7 +15,7 @@
 
 use crate::error::Result;
 use crate::lexicon::{REST_LEFT_M, REST_RIGHT_M, Trajectory};
-use crate::smoothing::{SavitzkyGolay, smooth_points};
+use crate::smoothing::{SavitzkyGolay, smooth_points_per_axis};
 use serde::{Deserialize, Serialize};
 
 /// How much of a recording the tracker missed.
@@ -83,13 +83,15 @@ pub fn observed_trajectory(
     Ok((trajectory, gaps))
 }
 
-/// `trajectory` with both hands' positions Savitzky–Golay smoothed per coordinate: the
-/// tracker's frame-to-frame jitter is close to white, and velocities amplify it.
-pub fn smoothed(trajectory: &Trajectory, filter: &SavitzkyGolay) -> Trajectory {
+/// `trajectory` with both hands' positions Savitzky–Golay smoothed per coordinate, `filters[a]`
+/// on axis `a` (x right, y up, z forward; `None`: as it is): the tracker's frame-to-frame
+/// jitter is close to white, velocities amplify it, and its depth (z) is noisier than its
+/// image position.
+pub fn smoothed(trajectory: &Trajectory, filters: [Option<&SavitzkyGolay>; 3]) -> Trajectory {
     Trajectory {
         rate_hz: trajectory.rate_hz,
-        right_m: smooth_points(filter, &trajectory.right_m),
-        left_m: smooth_points(filter, &trajectory.left_m),
+        right_m: smooth_points_per_axis(filters, &trajectory.right_m),
+        left_m: smooth_points_per_axis(filters, &trajectory.left_m),
     }
 }
 

@@ -125,8 +125,19 @@ fn fit_whole(x: &[f64], order: usize) -> Vec<f64> {
 
 /// Smooths each axis of each point sequence.
 pub fn smooth_points(filter: &SavitzkyGolay, points: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    smooth_points_per_axis([Some(filter); 3], points)
+}
+
+/// Smooths axis `a` of each point with `filters[a]` (`None`: the axis as it is).
+pub fn smooth_points_per_axis(
+    filters: [Option<&SavitzkyGolay>; 3],
+    points: &[[f64; 3]],
+) -> Vec<[f64; 3]> {
     let axes: Vec<Vec<f64>> = (0..3)
-        .map(|axis| filter.smooth(&points.iter().map(|p| p[axis]).collect::<Vec<_>>()))
+        .map(|axis| {
+            let values: Vec<f64> = points.iter().map(|p| p[axis]).collect();
+            filters[axis].map_or(values.clone(), |f| f.smooth(&values))
+        })
         .collect();
     (0..points.len())
         .map(|i| [axes[0][i], axes[1][i], axes[2][i]])

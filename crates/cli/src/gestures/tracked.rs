@@ -40,6 +40,8 @@ pub struct TrackingSummary {
     pub resolution: [u32; 2],
     /// The parameters that differ from the tracker's defaults (`--params`), if any.
     pub params: Option<serde_json::Value>,
+    /// Savitzky-Golay window of the depth axis (z) of the tracked positions (0: none).
+    pub tracked_depth_smoothing: usize,
     /// Savitzky-Golay window applied to the tracked positions before recognition (0: none).
     pub tracked_smoothing: usize,
     /// Wall time of rendering and tracking (s).
