@@ -255,8 +255,12 @@ fn main() {
                 others.push_str(&format!(" best-on-{} {b:.3}", o.label));
             }
             println!(
-                "  L {label:10} D@truth {at_truth:.3} (n {n_truth}, ref n {}) min {:.3} at ({:+},{:+}){others}",
-                v.reference_count, best.0, best.1, best.2
+                "  L {label:10} D@truth {at_truth:.3} (n {n_truth}, ref n {}) min {:.3} at ({:+},{:+}){others} | true-box median depth {}",
+                v.reference_count,
+                best.0,
+                best.1,
+                best.2,
+                z0.map_or("-".to_string(), |z| format!("{z:.3}"))
             );
             if std::env::var("CPMC_GRID").is_ok() {
                 println!("    grid {grid}");
