@@ -103,6 +103,14 @@ pub struct GesturesArgs {
 }
 
 pub fn run(args: GesturesArgs) -> Result<ExitCode> {
+    if Source::from_id(&args.source)? == Source::Truth
+        && let Some(params) = &args.params
+    {
+        bail!(
+            "--params {}: tracker parameters need a tracker source (--source cpmc, ...); the truth has none",
+            params.display()
+        );
+    }
     if args.protocol == "robot" {
         return robot(&args);
     }

@@ -93,5 +93,7 @@ fn gesture_source_parameters_are_validated_before_rendering() {
     }
     let missing = dir.path().join("missing.toml").display().to_string();
     assert!(refused(&missing).contains(&missing));
+    let fine = write("fine.toml", "surround = 0.0\n");
+    assert!(failure(&["gestures", "--params", &fine]).contains("need a tracker source"));
     assert!(!dir.path().join("out").join("results.json").exists());
 }
