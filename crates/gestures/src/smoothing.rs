@@ -149,6 +149,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn each_axis_gets_its_own_filter_and_none_leaves_it_as_it_is() {
+        // A zig-zag on every axis: the 3-point mean flattens its inside, the 5-point
+        // quadratic filter reproduces neither, no filter keeps it.
+        let points: Vec<[f64; 3]> = (0..9)
+            .map(|i| {
+                let v = if i % 2 == 0 { 1.0 } else { -1.0 };
+                [v, v, v]
+            })
+            .collect();
+        let mean3 = SavitzkyGolay::new(3, 0).expect("filter");
+        let quad5 = SavitzkyGolay::new(5, 2).expect("filter");
+        let out = smooth_points_per_axis([Some(&mean3), None, Some(&quad5)], &points);
+        let alone = |f: &SavitzkyGolay| f.smooth(&points.iter().map(|p| p[0]).collect::<Vec<_>>());
+        let (x, z) = (alone(&mean3), alone(&quad5));
+        for (i, p) in out.iter().enumerate() {
+            assert_eq!(p[0], x[i]);
+            assert_eq!(p[1], points[i][1]);
+            assert_eq!(p[2], z[i]);
+        }
+        assert!((out[4][0] + 1.0 / 3.0).abs() < 1e-12);
+        assert_ne!(out[4][0], out[4][2]);
+        assert_eq!(
+            smooth_points(&mean3, &points),
+            smooth_points_per_axis([Some(&mean3); 3], &points)
+        );
+    }
+
+    #[test]
     fn bad_parameters_are_refused() {
         assert!(SavitzkyGolay::new(8, 2).is_err());
         assert!(SavitzkyGolay::new(1, 0).is_err());
