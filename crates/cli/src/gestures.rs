@@ -216,8 +216,9 @@ fn tracked_protocol(
     let lexicon = config.lexicon_config();
     let samples = gestures::lexicon::generate(&lexicon).context("gesture recordings")?;
     let scenes = seated::SeatedScenes::load(&args.seated_scenes, resolution)?;
-    check_tracker(tracker, scenes.model_name())?;
-    let (registry, params) = source_registry(tracker, args.params.as_deref())?;
+    let mut registry = harness::Registry::standard_default()?;
+    check_tracker(&registry, tracker, scenes.model_name())?;
+    let params = change_parameters(&mut registry, tracker, args.params.as_deref())?;
     let source = tracked::TrackedSource {
         tracker,
         registry: &registry,
@@ -296,16 +297,15 @@ fn smooth_tracked(
         .collect())
 }
 
-/// The registry the recordings are tracked with: the standard one, with `tracker`'s
-/// parameters changed by the TOML file `params` when given (validated by its family), and the
-/// change as JSON for tracking.json.
-fn source_registry(
+/// Changes `tracker`'s parameters in `registry` by the TOML file `params` when given
+/// (validated by its family); the change as JSON for tracking.json.
+fn change_parameters(
+    registry: &mut harness::Registry,
     tracker: &str,
     params: Option<&Path>,
-) -> Result<(harness::Registry, Option<serde_json::Value>)> {
-    let mut registry = harness::Registry::standard_default()?;
+) -> Result<Option<serde_json::Value>> {
     let Some(path) = params else {
-        return Ok((registry, None));
+        return Ok(None);
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("--params: reading {}", path.display()))?;
@@ -329,14 +329,12 @@ fn source_registry(
         _ => bail!("--params: `{tracker}` is not a tracker with parameters"),
     };
     registry.add(variant);
-    Ok((registry, Some(patch)))
+    Ok(Some(patch))
 }
 
-/// Refuses a tracker the harness does not know or that does not track the seated user, before
+/// Refuses a tracker `registry` does not know or that does not track the seated user, before
 /// anything is rendered.
-fn check_tracker(tracker: &str, model_name: &str) -> Result<()> {
-    // The pixel noise only matters for the oracle's multi-target centres.
-    let registry = harness::Registry::standard(1.0)?;
+fn check_tracker(registry: &harness::Registry, tracker: &str, model_name: &str) -> Result<()> {
     let fit: Vec<&str> = registry
         .entries()
         .iter()

@@ -295,6 +295,7 @@ impl CpmcTracker {
     /// ring: the cells [`Frame::centre_surround`] reads for them.
     fn cloud_region(&self, t: usize, ps: &[Particle]) -> PixelBox {
         let size0 = self.targets[t].size0;
+        let grow = 1.0 + 2.0 * SURROUND_RING;
         ps.iter().fold(
             [
                 f64::INFINITY,
@@ -303,7 +304,6 @@ impl CpmcTracker {
                 f64::NEG_INFINITY,
             ],
             |r, p| {
-                let grow = 1.0 + 2.0 * SURROUND_RING;
                 let b = box_at([p.x, p.y], [grow * p.s * size0[0], grow * p.s * size0[1]]);
                 [
                     r[0].min(b[0]),

@@ -113,13 +113,14 @@ impl FeatureScale {
         channels: Channels,
     ) -> Result<Self> {
         let (mut sum, mut count) = (0.0, 0usize);
+        let kept = channels.kept();
         for seq in sequences {
             for frame in seq {
                 sum += (0..CHANNELS)
                     .filter(|&c| channels.keeps(c))
                     .map(|c| frame[c] * frame[c])
                     .sum::<f64>();
-                count += channels.kept();
+                count += kept;
             }
         }
         if count == 0 {

@@ -136,7 +136,10 @@ pub fn smooth_points_per_axis(
     let axes: Vec<Vec<f64>> = (0..3)
         .map(|axis| {
             let values: Vec<f64> = points.iter().map(|p| p[axis]).collect();
-            filters[axis].map_or(values.clone(), |f| f.smooth(&values))
+            match filters[axis] {
+                Some(f) => f.smooth(&values),
+                None => values,
+            }
         })
         .collect();
     (0..points.len())
