@@ -76,7 +76,7 @@ pub struct Sampling {
     pub interior_stride: usize,
     /// Interior band (px).
     pub band_px: usize,
-    /// Interior samples kept per link at most.
+    /// Interior samples kept per link at most (0: none, the interior is not scanned).
     pub max_interior_per_link: usize,
 }
 
@@ -93,7 +93,7 @@ impl Sampling {
 }
 
 /// Depth step (m) above which a neighbour of another link counts as behind.
-const OCCLUSION_STEP_M: f32 = 0.004;
+pub const OCCLUSION_STEP_M: f32 = 0.004;
 
 impl SegmentRenderer {
     /// Tessellates the model once.
@@ -146,9 +146,7 @@ struct Grid<'a> {
 impl Grid<'_> {
     fn link_at(&self, x: i64, y: i64) -> Option<usize> {
         let label = *self.labels.get(x, y)?;
-        (LINK_LABEL_BASE..OBJECT_LABEL_BASE)
-            .contains(&label)
-            .then(|| usize::from(label - LINK_LABEL_BASE))
+        is_link_label(label).then(|| usize::from(label - LINK_LABEL_BASE))
     }
 
     fn point_in_link(&self, link: usize, x: usize, y: usize) -> Point3<f64> {
@@ -176,15 +174,22 @@ impl Grid<'_> {
     }
 }
 
+fn is_link_label(label: u16) -> bool {
+    (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&label)
+}
+
 fn body_bounds(labels: &LabelImage) -> Option<[usize; 4]> {
     let (w, h) = labels.size();
     let mut b = [usize::MAX, usize::MAX, 0, 0];
     for y in 0..h {
-        for (x, &l) in labels.row(y).iter().enumerate() {
-            if (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&l) {
-                b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
-            }
-        }
+        let row = labels.row(y);
+        let (Some(first), Some(last)) = (
+            row.iter().position(|&l| is_link_label(l)),
+            row.iter().rposition(|&l| is_link_label(l)),
+        ) else {
+            continue;
+        };
+        b = [b[0].min(first), b[1].min(y), b[2].max(last), b[3].max(y)];
     }
     (b[0] <= b[2] && b[2] < w).then_some(b)
 }
@@ -194,11 +199,29 @@ const NEIGHBOURS_4: [(i64, i64); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
 fn contour_samples(grid: &Grid, bounds: [usize; 4], stride: usize) -> Vec<ContourSample> {
     let mut out = Vec::new();
     let mut count_per_link: Vec<usize> = Vec::new();
+    let (w, h) = grid.labels.size();
     for y in bounds[1]..=bounds[3] {
+        let row = grid.labels.row(y);
+        let up = grid.labels.row(y.saturating_sub(1));
+        let down = grid.labels.row((y + 1).min(h - 1));
         for x in bounds[0]..=bounds[2] {
-            let Some(link) = grid.link_at(x as i64, y as i64) else {
+            let label = row[x];
+            if !is_link_label(label) {
                 continue;
-            };
+            }
+            // most body pixels have their own link on all four sides: no contour, no lookups
+            let inner = x > 0
+                && x + 1 < w
+                && y > 0
+                && y + 1 < h
+                && row[x - 1] == label
+                && row[x + 1] == label
+                && up[x] == label
+                && down[x] == label;
+            if inner {
+                continue;
+            }
+            let link = usize::from(label - LINK_LABEL_BASE);
             let mut normal = Vector2::zeros();
             let mut against_link = false;
             for (dx, dy) in NEIGHBOURS_4 {
@@ -235,9 +258,16 @@ fn interior_samples(
     bounds: [usize; 4],
     sampling: &Sampling,
 ) -> Vec<InteriorSample> {
+    if sampling.max_interior_per_link == 0 {
+        return Vec::new();
+    }
     let step = sampling.interior_stride.max(1);
     let band = sampling.band_px as i64;
-    let mut per_link: Vec<Vec<InteriorSample>> = vec![Vec::new(); model.links().len()];
+    // Pixels first, thinned per link; the link-frame point and the surface normal (the
+    // costly part: several signed distances each) only for the pixels kept. A pixel whose
+    // normal is undefined (no gradient of the signed distance: never seen on a rendered
+    // surface) is dropped after thinning, where the first version dropped it before.
+    let mut per_link: Vec<Vec<[usize; 2]>> = vec![Vec::new(); model.links().len()];
     let y0 = bounds[1].div_ceil(step) * step;
     let x0 = bounds[0].div_ceil(step) * step;
     for y in (y0..=bounds[3]).step_by(step) {
@@ -248,27 +278,40 @@ fn interior_samples(
             let inside = NEIGHBOURS_4.iter().all(|(dx, dy)| {
                 (1..=band).all(|r| grid.link_at(x as i64 + dx * r, y as i64 + dy * r) == Some(link))
             });
-            if !inside {
-                continue;
+            if inside && let Some(pixels) = per_link.get_mut(link) {
+                pixels.push([x, y]);
             }
-            let point_in_link = grid.point_in_link(link, x, y);
-            let Some(normal_in_link) = surface_normal(&model.links()[link].visuals, &point_in_link)
-            else {
-                continue;
-            };
-            per_link[link].push(InteriorSample {
-                link,
-                point_in_link,
-                normal_in_link,
-                pixel: [x as f64, y as f64],
-                region: region_of(link, &point_in_link),
-            });
         }
     }
     per_link
         .into_iter()
-        .flat_map(|s| thin(s, sampling.max_interior_per_link))
+        .enumerate()
+        .flat_map(|(link, pixels)| {
+            thin(pixels, sampling.max_interior_per_link)
+                .into_iter()
+                .filter_map(move |[x, y]| interior_sample(model, grid, link, x, y))
+        })
         .collect()
+}
+
+/// The interior sample of `link` seen at pixel (x, y); `None` where the shape's normal is
+/// undefined.
+fn interior_sample(
+    model: &Model,
+    grid: &Grid,
+    link: usize,
+    x: usize,
+    y: usize,
+) -> Option<InteriorSample> {
+    let point_in_link = grid.point_in_link(link, x, y);
+    let normal_in_link = surface_normal(&model.links().get(link)?.visuals, &point_in_link)?;
+    Some(InteriorSample {
+        link,
+        point_in_link,
+        normal_in_link,
+        pixel: [x as f64, y as f64],
+        region: region_of(link, &point_in_link),
+    })
 }
 
 /// At most `max` of `samples`, evenly spread over their order.

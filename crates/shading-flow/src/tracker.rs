@@ -297,6 +297,16 @@ impl Run {
             .view(&self.model, poses, &self.camera, &sampling)
     }
 
+    /// The view with contour samples only: what a frame's later passes refresh.
+    fn contour_view_at(&mut self, params: &Params, poses: &Poses) -> ModelView {
+        let sampling = Sampling {
+            max_interior_per_link: 0,
+            ..Sampling::of(params)
+        };
+        self.segments
+            .view(&self.model, poses, &self.camera, &sampling)
+    }
+
     /// The light from the first frame at the known pose (see [`crate::shading`]).
     fn fit_light(&mut self, params: &Params, images: &FrameImages) -> Option<Lambertian> {
         if params.cues.shading == ShadingUse::Off {
@@ -383,7 +393,7 @@ impl Run {
         for pass in 0..params.dynamics.passes {
             if pass > 0 {
                 let poses = self.poses(&self.state.q)?;
-                view = self.view_at(params, &poses);
+                view = self.contour_view_at(params, &poses);
             }
             let contour: Vec<ContourSample> = if params.cues.edges {
                 view.contour

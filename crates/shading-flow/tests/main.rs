@@ -6,5 +6,6 @@ mod params;
 mod passes;
 mod projection;
 mod rest;
+mod segments;
 mod shading;
 mod support;
