@@ -115,9 +115,12 @@ impl SegmentRenderer {
     ) -> ModelView {
         self.instances.clear();
         self.body.instances(model, poses, &mut self.instances);
-        let (depth, labels) = self.renderer.render_depth_labels(camera, &self.instances);
+        self.renderer.render_depth_labels(camera, &self.instances);
+        let frame = self.renderer.frame();
+        let (depth, labels) = (&frame.depth, &frame.labels);
         let mut view = ModelView {
-            bounds: body_bounds(labels),
+            // every drawn pixel is a link's: the bounds come from the rasteriser, no scan
+            bounds: self.renderer.drawn_bounds(),
             ..ModelView::default()
         };
         let Some(bounds) = view.bounds else {
@@ -176,22 +179,6 @@ impl Grid<'_> {
 
 fn is_link_label(label: u16) -> bool {
     (LINK_LABEL_BASE..OBJECT_LABEL_BASE).contains(&label)
-}
-
-fn body_bounds(labels: &LabelImage) -> Option<[usize; 4]> {
-    let (w, h) = labels.size();
-    let mut b = [usize::MAX, usize::MAX, 0, 0];
-    for y in 0..h {
-        let row = labels.row(y);
-        let (Some(first), Some(last)) = (
-            row.iter().position(|&l| is_link_label(l)),
-            row.iter().rposition(|&l| is_link_label(l)),
-        ) else {
-            continue;
-        };
-        b = [b[0].min(first), b[1].min(y), b[2].max(last), b[3].max(y)];
-    }
-    (b[0] <= b[2] && b[2] < w).then_some(b)
 }
 
 const NEIGHBOURS_4: [(i64, i64); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];

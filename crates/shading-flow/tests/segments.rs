@@ -154,6 +154,18 @@ fn samples_are_the_contour_and_interior_pixels_of_the_render() {
         })
         .collect();
     assert_eq!(interior, expected_interior(&labels, &SAMPLING));
+    let (w, h) = labels.size();
+    let body: Vec<[usize; 2]> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| [x, y]))
+        .filter(|&[x, y]| link_at(&labels, x as i64, y as i64).is_some())
+        .collect();
+    let bounds = [
+        body.iter().map(|p| p[0]).min(),
+        body.iter().map(|p| p[1]).min(),
+        body.iter().map(|p| p[0]).max(),
+        body.iter().map(|p| p[1]).max(),
+    ];
+    assert_eq!(v.bounds.map(|b| b.map(Some)), Some(bounds));
 }
 
 #[test]

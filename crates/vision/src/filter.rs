@@ -217,9 +217,39 @@ impl Gradients {
 
     /// Recomputes the gradients of `src` in place, reusing the buffers.
     pub fn compute_into(&mut self, src: &GrayF32, operator: GradientOperator) {
+        if operator == GradientOperator::CentralDifference {
+            self.central_difference_into(src);
+            return;
+        }
         let cross = operator.cross_kernel();
         correlate_separable(src, &CENTRAL_DIFFERENCE, cross, 1, &mut self.gx);
         correlate_separable(src, cross, &CENTRAL_DIFFERENCE, 1, &mut self.gy);
+    }
+
+    /// The central difference in one pass per output (its cross kernel `[1]` makes two of the
+    /// separable passes plain copies). Every output is the separable correlation's own
+    /// expression, in its order of accumulation from 0 (so signed zeros and non-finite
+    /// inputs come out the same): bit-identical to [`correlate_separable`], tested.
+    fn central_difference_into(&mut self, src: &GrayF32) {
+        let (width, height) = src.size();
+        let [a, b, c] = CENTRAL_DIFFERENCE;
+        let tap = |p: f32, q: f32, r: f32| ((0.0 + a * p) + b * q) + c * r;
+        self.gx.resize(width, height, 0.0); // every pixel is written
+        self.gx.par_rows_mut(|y, out| {
+            let row = src.row(y);
+            let at = |x: usize| 0.0 + 1.0 * row[x];
+            for (x, o) in out.iter_mut().enumerate() {
+                *o = tap(at(x.saturating_sub(1)), at(x), at((x + 1).min(width - 1)));
+            }
+        });
+        self.gy.resize(width, height, 0.0);
+        self.gy.par_rows_mut(|y, out| {
+            let (up, here) = (src.row(y.saturating_sub(1)), src.row(y));
+            let down = src.row((y + 1).min(height - 1));
+            for (x, o) in out.iter_mut().enumerate() {
+                *o = 0.0 + 1.0 * tap(up[x], here[x], down[x]);
+            }
+        });
     }
 
     /// dI/dx, grey units per pixel (positive: brighter to the right).
@@ -470,6 +500,28 @@ mod tests {
         let level = pyramid.level(1);
         for (x, y) in [(3, 3), (10, 5), (15, 7)] {
             assert!((level.at(x, y) - img.at(2 * x, 2 * y)).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn the_central_difference_is_the_separable_correlation_bit_for_bit() {
+        let mut sizes = vec![(1, 1), (1, 7), (7, 1), (2, 2), (33, 17)];
+        sizes.extend((0..4).map(|k| (5 + 11 * k, 3 + 7 * k)));
+        for (i, (w, h)) in sizes.into_iter().enumerate() {
+            let mut img = random_image(w, h, 40 + i as u64);
+            // signed zeros and non-finite values come out as the separable passes make them
+            *img.at_mut(0, 0) = -0.0;
+            if w > 2 {
+                *img.at_mut(w - 1, h - 1) = f32::INFINITY;
+            }
+            let fast = Gradients::compute(&img, GradientOperator::CentralDifference);
+            let mut gx = GrayF32::new(0, 0, 0.0);
+            let mut gy = GrayF32::new(0, 0, 0.0);
+            correlate_separable(&img, &CENTRAL_DIFFERENCE, &[1.0], 1, &mut gx);
+            correlate_separable(&img, &[1.0], &CENTRAL_DIFFERENCE, 1, &mut gy);
+            let bits = |g: &GrayF32| g.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(fast.gx()), bits(&gx), "gx of {w} x {h}");
+            assert_eq!(bits(fast.gy()), bits(&gy), "gy of {w} x {h}");
         }
     }
 

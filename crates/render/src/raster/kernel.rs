@@ -23,6 +23,8 @@ pub struct Target {
     pub height: usize,
     pub keys: Vec<f32>,
     pub ids: Vec<u32>,
+    /// Bounds (x0, y0, x1, y1, inclusive) of the pixels the last draw covered.
+    pub covered: Option<[usize; 4]>,
     bins: Vec<Vec<u32>>,
 }
 
@@ -40,25 +42,29 @@ impl Target {
         self.bin(tris);
         let band = TILE_ROWS * width;
         let bins = &self.bins;
-        if with_ids {
+        // min / max are associative and commutative: the union is the same for any split
+        let covered = if with_ids {
             self.keys
                 .par_chunks_mut(band)
                 .zip(self.ids[..pixels].par_chunks_mut(band))
                 .enumerate()
-                .for_each(|(tile, (keys, ids))| {
+                .map(|(tile, (keys, ids))| {
                     keys.fill(EMPTY_KEY);
                     ids.fill(0);
-                    draw_tile::<true>(tris, &bins[tile], tile * TILE_ROWS, width, keys, ids);
-                });
+                    draw_tile::<true>(tris, &bins[tile], tile * TILE_ROWS, width, keys, ids)
+                })
+                .reduce(|| None, union)
         } else {
             self.keys
                 .par_chunks_mut(band)
                 .enumerate()
-                .for_each(|(tile, keys)| {
+                .map(|(tile, keys)| {
                     keys.fill(EMPTY_KEY);
-                    draw_tile::<false>(tris, &bins[tile], tile * TILE_ROWS, width, keys, &mut []);
-                });
-        }
+                    draw_tile::<false>(tris, &bins[tile], tile * TILE_ROWS, width, keys, &mut [])
+                })
+                .reduce(|| None, union)
+        };
+        self.covered = covered;
     }
 
     /// Lists, per tile, the triangles whose bounds reach it (in submission order).
@@ -78,7 +84,22 @@ impl Target {
     }
 }
 
-/// Draws the listed triangles into one tile (rows `y0..y0 + keys.len() / width`).
+/// The smallest rectangle holding both (`None`: empty).
+fn union(a: Option<[usize; 4]>, b: Option<[usize; 4]>) -> Option<[usize; 4]> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some([
+            a[0].min(b[0]),
+            a[1].min(b[1]),
+            a[2].max(b[2]),
+            a[3].max(b[3]),
+        ]),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+/// Draws the listed triangles into one tile (rows `y0..y0 + keys.len() / width`); returns
+/// the bounds of the pixels they cover.
 fn draw_tile<const IDS: bool>(
     tris: &[ScreenTri],
     list: &[u32],
@@ -86,15 +107,20 @@ fn draw_tile<const IDS: bool>(
     width: usize,
     keys: &mut [f32],
     ids: &mut [u32],
-) {
+) -> Option<[usize; 4]> {
     let rows = keys.len() / width;
     let y_last = (y0 + rows) as i32 - 1;
+    let mut covered = None;
     for &index in list {
         let t = &tris[index as usize];
         for y in t.min_y.max(y0 as i32)..=t.max_y.min(y_last) {
             let Some((lo, hi)) = row_span(t, y) else {
                 continue;
             };
+            covered = union(
+                covered,
+                Some([lo as usize, y as usize, hi as usize, y as usize]),
+            );
             let row_key = t.key0 + t.dkdy * (y - t.min_y) as f32;
             let offset = (y as usize - y0) * width;
             let row_keys = &mut keys[offset + lo as usize..=offset + hi as usize];
@@ -110,6 +136,7 @@ fn draw_tile<const IDS: bool>(
             }
         }
     }
+    covered
 }
 
 /// The inclusive range of pixel columns of row `y` whose centres the triangle covers.

@@ -251,6 +251,13 @@ impl Renderer {
         &self.frame
     }
 
+    /// Bounds `[x0, y0, x1, y1]` (inclusive pixels) of everything the last render drew:
+    /// the non-background pixels of its depth and labels, found while rasterising (no scan of
+    /// the image). `None` when nothing was drawn.
+    pub fn drawn_bounds(&self) -> Option<[usize; 4]> {
+        self.target.covered
+    }
+
     /// The fast hypothesis path: z-depth of `instances` only (no ids, no shading).
     pub fn render_depth(&mut self, camera: &Camera, instances: &[Instance]) -> &DepthImage {
         self.depth_and_maybe_labels(camera, instances, false);
@@ -480,6 +487,31 @@ mod tests {
             let b = coverage(&view, &quad, &[[0, 1, 3], [1, 2, 3]]);
             prop_assert!(a.iter().all(|&c| c <= 1) && b.iter().all(|&c| c <= 1));
             prop_assert_eq!(a, b);
+        }
+
+        /// The bounds the kernel reports are those of the pixels it covered, over tiles.
+        #[test]
+        fn drawn_bounds_are_the_bounds_of_the_covered_pixels(
+            points in proptest::collection::vec(proptest::array::uniform2(-10.0f32..50.0), 3..9),
+            size in 1usize..40,
+        ) {
+            let view = pixel_view(size);
+            let triangles: Vec<[u32; 3]> =
+                (2..points.len() as u32).map(|k| [0, k - 1, k]).collect();
+            let inst = flat_mesh(&points, triangles);
+            let mut set = TriangleSet::default();
+            set.build(&view, std::slice::from_ref(&inst), |_| true, Cull::None, false);
+            let mut target = Target::default();
+            target.draw(view.width, view.height, &set.tris, true);
+            let mut expected: Option<[usize; 4]> = None;
+            for (i, k) in target.keys.iter().enumerate() {
+                if k.is_finite() {
+                    let (x, y) = (i % size, i / size);
+                    let b = expected.get_or_insert([x, y, x, y]);
+                    *b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+                }
+            }
+            prop_assert_eq!(target.covered, expected);
         }
     }
 }
