@@ -228,26 +228,42 @@ impl Gradients {
 
     /// The central difference in one pass per output (its cross kernel `[1]` makes two of the
     /// separable passes plain copies). Every output is the separable correlation's own
-    /// expression, in its order of accumulation from 0 (so signed zeros and non-finite
-    /// inputs come out the same): bit-identical to [`correlate_separable`], tested.
+    /// expression in its order of accumulation from `0.0`, so bit-identical to
+    /// [`correlate_separable`] (tested, signed zeros and non-finite inputs included: an
+    /// accumulator started as `0.0 + a p` is never `-0.0`, so the copies' `0.0 + 1.0 v` of
+    /// the inputs cannot change a bit of it). The loops run over whole rows so the compiler
+    /// vectorises them.
     fn central_difference_into(&mut self, src: &GrayF32) {
         let (width, height) = src.size();
         let [a, b, c] = CENTRAL_DIFFERENCE;
-        let tap = |p: f32, q: f32, r: f32| ((0.0 + a * p) + b * q) + c * r;
+        let tap = move |p: f32, q: f32, r: f32| ((0.0 + a * p) + b * q) + c * r;
         self.gx.resize(width, height, 0.0); // every pixel is written
         self.gx.par_rows_mut(|y, out| {
             let row = src.row(y);
-            let at = |x: usize| 0.0 + 1.0 * row[x];
-            for (x, o) in out.iter_mut().enumerate() {
-                *o = tap(at(x.saturating_sub(1)), at(x), at((x + 1).min(width - 1)));
+            let last = width - 1;
+            if width < 3 {
+                for (x, o) in out.iter_mut().enumerate() {
+                    *o = tap(row[x.saturating_sub(1)], row[x], row[(x + 1).min(last)]);
+                }
+                return;
+            }
+            out[0] = tap(row[0], row[0], row[1]);
+            out[last] = tap(row[last - 1], row[last], row[last]);
+            let inner = out[1..last].iter_mut();
+            for (((o, &p), &q), &r) in inner
+                .zip(&row[..last - 1])
+                .zip(&row[1..last])
+                .zip(&row[2..])
+            {
+                *o = tap(p, q, r);
             }
         });
         self.gy.resize(width, height, 0.0);
         self.gy.par_rows_mut(|y, out| {
             let (up, here) = (src.row(y.saturating_sub(1)), src.row(y));
             let down = src.row((y + 1).min(height - 1));
-            for (x, o) in out.iter_mut().enumerate() {
-                *o = 0.0 + 1.0 * tap(up[x], here[x], down[x]);
+            for (((o, &p), &q), &r) in out.iter_mut().zip(up).zip(here).zip(down) {
+                *o = 0.0 + 1.0 * tap(p, q, r);
             }
         });
     }
