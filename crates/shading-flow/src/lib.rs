@@ -6,7 +6,8 @@
 //! are lifted through the perspective projection Jacobian (eqs. 3-4) to 3-D forces and link
 //! wrenches, which drive forward recursive dynamics of the palm (floating base) and five
 //! chains (`kinematics::dynamics`: articulated-body algorithm, damping, lock-and-merge joint
-//! limits) with capsule contact penalties between fingers (parry3d).
+//! limits) with capsule contact penalties between fingers (closed-form capsule contact; see
+//! [`contact`] for why not parry3d's query).
 //!
 //! Where this crate departs from the reading (notes-shading-flow.md) it says so in the module
 //! concerned: [`edges`] (pairing through the distance transform), [`shading`] (Gauss-Newton
