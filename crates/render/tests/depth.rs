@@ -111,6 +111,41 @@ const DEPTH_SLACK_PER_M: f64 = 2e-4;
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
+    /// A cropped render is the whole-image render's window, bit for bit, and everything
+    /// outside the window is background.
+    #[test]
+    fn a_cropped_render_is_the_window_of_the_full_render(model_index in 0usize..4, seed in any::<u64>()) {
+        let model = &models()[model_index];
+        let mut rng = seeded::Stream::new(seed, "cropped-render");
+        let q = model.layout().sample(&mut rng);
+        let poses = model.forward(&q).expect("sampled state is valid");
+        let camera = camera_for(&poses, &mut rng);
+        let body = BodyMeshes::new(model, &Tessellation::default());
+        let mut instances = Vec::new();
+        body.instances(model, &poses, &mut instances);
+        let mut renderer = Renderer::new(1, 1);
+        let (depth, labels) = renderer.render_depth_labels(&camera, &instances);
+        let (depth, labels) = (depth.clone(), labels.clone());
+        let drawn = renderer.drawn_bounds();
+        let ([x0, y0], cdepth, clabels) = renderer.render_depth_labels_cropped(&camera, &instances);
+        let (cw, ch) = clabels.size();
+        prop_assert_eq!(cdepth.size(), (cw, ch));
+        let (w, h) = labels.size();
+        for y in 0..h {
+            for x in 0..w {
+                let inside = (x0..x0 + cw).contains(&x) && (y0..y0 + ch).contains(&y);
+                if inside {
+                    let (cx, cy) = (x - x0, y - y0);
+                    prop_assert_eq!(cdepth.at(cx, cy).to_bits(), depth.at(x, y).to_bits(), "depth at ({}, {})", x, y);
+                    prop_assert_eq!(clabels.at(cx, cy), labels.at(x, y), "label at ({}, {})", x, y);
+                } else {
+                    prop_assert_eq!(*labels.at(x, y), 0, "drawn outside the window at ({}, {})", x, y);
+                }
+            }
+        }
+        prop_assert_eq!(renderer.drawn_bounds(), drawn);
+    }
+
     /// Back-projected depth pixels labelled link i lie on one of link i's visual shapes,
     /// within the tessellation bound of `surface_tolerance_m` plus [`DEPTH_SLACK_PER_M`] per
     /// metre of depth.

@@ -115,7 +115,11 @@ impl SegmentRenderer {
     ) -> ModelView {
         self.instances.clear();
         self.body.instances(model, poses, &mut self.instances);
-        self.renderer.render_depth_labels(camera, &self.instances);
+        // only the window that holds the model's triangles: the same pixels as a whole-image
+        // render there, background around it (`render::Renderer::render_depth_labels_cropped`)
+        let (origin, _, _) = self
+            .renderer
+            .render_depth_labels_cropped(camera, &self.instances);
         let frame = self.renderer.frame();
         let (depth, labels) = (&frame.depth, &frame.labels);
         let mut view = ModelView {
@@ -129,6 +133,7 @@ impl SegmentRenderer {
         let grid = Grid {
             depth,
             labels,
+            origin,
             camera,
             poses,
         };
@@ -138,22 +143,36 @@ impl SegmentRenderer {
     }
 }
 
-/// The rendered buffers and what turns a pixel into a link-frame point.
+/// The rendered buffers (a window of the image whose top-left pixel is `origin`) and what
+/// turns a pixel into a link-frame point. Pixels are image pixels; outside the window is
+/// background.
 struct Grid<'a> {
     depth: &'a DepthImage,
     labels: &'a LabelImage,
+    origin: [usize; 2],
     camera: &'a Camera,
     poses: &'a Poses,
 }
 
 impl Grid<'_> {
+    /// Image pixel (x, y) in the buffers' coordinates.
+    fn in_window(&self, x: i64, y: i64) -> (i64, i64) {
+        (x - self.origin[0] as i64, y - self.origin[1] as i64)
+    }
+
     fn link_at(&self, x: i64, y: i64) -> Option<usize> {
+        let (x, y) = self.in_window(x, y);
         let label = *self.labels.get(x, y)?;
         is_link_label(label).then(|| usize::from(label - LINK_LABEL_BASE))
     }
 
+    fn depth_at(&self, x: i64, y: i64) -> Option<f32> {
+        let (x, y) = self.in_window(x, y);
+        self.depth.get(x, y).copied()
+    }
+
     fn point_in_link(&self, link: usize, x: usize, y: usize) -> Point3<f64> {
-        let z = f64::from(*self.depth.at(x, y));
+        let z = f64::from(self.depth_at(x as i64, y as i64).unwrap_or(f32::NAN));
         let in_camera = self.camera.backproject(x as f64, y as f64, z);
         let world = self.camera.world_from_camera() * in_camera;
         self.poses
@@ -169,8 +188,8 @@ impl Grid<'_> {
             None => true,
             Some(other) if other == link => false,
             Some(_) => {
-                let here = *self.depth.at(x, y);
-                let there = self.depth.get(nx, ny).copied().unwrap_or(f32::INFINITY);
+                let here = self.depth_at(x as i64, y as i64).unwrap_or(f32::INFINITY);
+                let there = self.depth_at(nx, ny).unwrap_or(f32::INFINITY);
                 there > here + OCCLUSION_STEP_M
             }
         }
@@ -186,25 +205,29 @@ const NEIGHBOURS_4: [(i64, i64); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
 fn contour_samples(grid: &Grid, bounds: [usize; 4], stride: usize) -> Vec<ContourSample> {
     let mut out = Vec::new();
     let mut count_per_link: Vec<usize> = Vec::new();
+    // the rows are read in the buffers' window (wx, wy); the samples keep image pixels
     let (w, h) = grid.labels.size();
+    let [ox, oy] = grid.origin;
     for y in bounds[1]..=bounds[3] {
-        let row = grid.labels.row(y);
-        let up = grid.labels.row(y.saturating_sub(1));
-        let down = grid.labels.row((y + 1).min(h - 1));
+        let wy = y - oy;
+        let row = grid.labels.row(wy);
+        let up = grid.labels.row(wy.saturating_sub(1));
+        let down = grid.labels.row((wy + 1).min(h - 1));
         for x in bounds[0]..=bounds[2] {
-            let label = row[x];
+            let wx = x - ox;
+            let label = row[wx];
             if !is_link_label(label) {
                 continue;
             }
             // most body pixels have their own link on all four sides: no contour, no lookups
-            let inner = x > 0
-                && x + 1 < w
-                && y > 0
-                && y + 1 < h
-                && row[x - 1] == label
-                && row[x + 1] == label
-                && up[x] == label
-                && down[x] == label;
+            let inner = wx > 0
+                && wx + 1 < w
+                && wy > 0
+                && wy + 1 < h
+                && row[wx - 1] == label
+                && row[wx + 1] == label
+                && up[wx] == label
+                && down[wx] == label;
             if inner {
                 continue;
             }

@@ -16,11 +16,14 @@ use rayon::prelude::*;
 pub const TILE_ROWS: usize = 16;
 
 /// A depth-key buffer with an optional triangle-id buffer (id = triangle index + 1, 0 where
-/// nothing is drawn).
+/// nothing is drawn), covering a window of the image: buffer pixel (x, y) is image pixel
+/// (x + origin x, y + origin y).
 #[derive(Default)]
 pub struct Target {
     pub width: usize,
     pub height: usize,
+    /// Image pixel of the buffers' (0, 0).
+    pub origin: [usize; 2],
     pub keys: Vec<f32>,
     pub ids: Vec<u32>,
     /// Bounds (x0, y0, x1, y1, inclusive) of the pixels the last draw covered.
@@ -32,8 +35,18 @@ impl Target {
     /// Rasterises `tris` into a cleared `width x height` target; `with_ids` also records which
     /// triangle won each pixel.
     pub fn draw(&mut self, width: usize, height: usize, tris: &[ScreenTri], with_ids: bool) {
+        self.draw_window([0, 0, width, height], tris, with_ids);
+    }
+
+    /// Rasterises `tris` into the `width x height` window of the image whose top-left pixel
+    /// is (`x0`, `y0`) (`window` = [x0, y0, width, height]). Every pixel of the window gets
+    /// the key and id a whole-image draw gives it: the triangles keep their image
+    /// coordinates, and only the pixel loops are cut to the window.
+    pub fn draw_window(&mut self, window: [usize; 4], tris: &[ScreenTri], with_ids: bool) {
+        let [x0, y0, width, height] = window;
         self.width = width;
         self.height = height;
+        self.origin = [x0, y0];
         let pixels = width * height;
         self.keys.resize(pixels, EMPTY_KEY);
         if with_ids {
@@ -51,7 +64,8 @@ impl Target {
                 .map(|(tile, (keys, ids))| {
                     keys.fill(EMPTY_KEY);
                     ids.fill(0);
-                    draw_tile::<true>(tris, &bins[tile], tile * TILE_ROWS, width, keys, ids)
+                    let corner = [x0, y0 + tile * TILE_ROWS];
+                    draw_tile::<true>(tris, &bins[tile], corner, width, keys, ids)
                 })
                 .reduce(|| None, union)
         } else {
@@ -60,23 +74,31 @@ impl Target {
                 .enumerate()
                 .map(|(tile, keys)| {
                     keys.fill(EMPTY_KEY);
-                    draw_tile::<false>(tris, &bins[tile], tile * TILE_ROWS, width, keys, &mut [])
+                    let corner = [x0, y0 + tile * TILE_ROWS];
+                    draw_tile::<false>(tris, &bins[tile], corner, width, keys, &mut [])
                 })
                 .reduce(|| None, union)
         };
         self.covered = covered;
     }
 
-    /// Lists, per tile, the triangles whose bounds reach it (in submission order).
+    /// Lists, per tile, the triangles whose bounds reach it inside the window (in submission
+    /// order).
     fn bin(&mut self, tris: &[ScreenTri]) {
         let tiles = self.height.div_ceil(TILE_ROWS);
         self.bins.resize_with(tiles, Vec::new);
         for bin in &mut self.bins[..tiles] {
             bin.clear();
         }
+        let [x0, y0] = self.origin.map(|v| v as i32);
+        let (x1, y1) = (x0 + self.width as i32 - 1, y0 + self.height as i32 - 1);
         for (index, t) in tris.iter().enumerate() {
-            let first = t.min_y as usize / TILE_ROWS;
-            let last = t.max_y as usize / TILE_ROWS;
+            let (top, bottom) = (t.min_y.max(y0), t.max_y.min(y1));
+            if top > bottom || t.max_x < x0 || t.min_x > x1 {
+                continue;
+            }
+            let first = (top - y0) as usize / TILE_ROWS;
+            let last = (bottom - y0) as usize / TILE_ROWS;
             for bin in &mut self.bins[first..=last] {
                 bin.push(index as u32);
             }
@@ -98,39 +120,47 @@ fn union(a: Option<[usize; 4]>, b: Option<[usize; 4]>) -> Option<[usize; 4]> {
     }
 }
 
-/// Draws the listed triangles into one tile (rows `y0..y0 + keys.len() / width`); returns
-/// the bounds of the pixels they cover.
+/// Draws the listed triangles into one tile: the `keys.len() / width` image rows from
+/// `corner[1]`, columns `corner[0]..corner[0] + width`. Returns the image bounds of the
+/// pixels they cover there.
 fn draw_tile<const IDS: bool>(
     tris: &[ScreenTri],
     list: &[u32],
-    y0: usize,
+    corner: [usize; 2],
     width: usize,
     keys: &mut [f32],
     ids: &mut [u32],
 ) -> Option<[usize; 4]> {
+    let [x0, y0] = corner.map(|v| v as i32);
     let rows = keys.len() / width;
-    let y_last = (y0 + rows) as i32 - 1;
+    let (x_last, y_last) = (x0 + width as i32 - 1, y0 + rows as i32 - 1);
     let mut covered = None;
     for &index in list {
         let t = &tris[index as usize];
-        for y in t.min_y.max(y0 as i32)..=t.max_y.min(y_last) {
+        for y in t.min_y.max(y0)..=t.max_y.min(y_last) {
             let Some((lo, hi)) = row_span(t, y) else {
                 continue;
             };
+            let (lo, hi) = (lo.max(x0), hi.min(x_last));
+            if lo > hi {
+                continue;
+            }
             covered = union(
                 covered,
                 Some([lo as usize, y as usize, hi as usize, y as usize]),
             );
             let row_key = t.key0 + t.dkdy * (y - t.min_y) as f32;
-            let offset = (y as usize - y0) * width;
-            let row_keys = &mut keys[offset + lo as usize..=offset + hi as usize];
+            // the buffer index of image pixel (lo + k, y) is offset + first + k
+            let offset = (y - y0) as usize * width;
+            let (first, last) = ((lo - x0) as usize, (hi - x0) as usize);
+            let row_keys = &mut keys[offset + first..=offset + last];
             for (k, stored) in row_keys.iter_mut().enumerate() {
                 let x = lo + k as i32;
                 let key = (row_key + t.dkdx * (x - t.min_x) as f32).clamp(t.key_lo, t.key_hi);
                 if key > *stored {
                     *stored = key;
                     if IDS {
-                        ids[offset + x as usize] = index + 1;
+                        ids[offset + first + k] = index + 1;
                     }
                 }
             }

@@ -222,6 +222,7 @@ impl Renderer {
         }
         let inputs = ShadeInputs {
             view: &view,
+            size: (w, h),
             keys: &self.target.keys,
             ids: &self.target.ids,
             tri_shading: &self.triangles.shading,
@@ -260,7 +261,7 @@ impl Renderer {
 
     /// The fast hypothesis path: z-depth of `instances` only (no ids, no shading).
     pub fn render_depth(&mut self, camera: &Camera, instances: &[Instance]) -> &DepthImage {
-        self.depth_and_maybe_labels(camera, instances, false);
+        self.depth_and_maybe_labels(camera, instances, false, false);
         &self.frame.depth
     }
 
@@ -270,22 +271,48 @@ impl Renderer {
         camera: &Camera,
         instances: &[Instance],
     ) -> (&DepthImage, &LabelImage) {
-        self.depth_and_maybe_labels(camera, instances, true);
+        self.depth_and_maybe_labels(camera, instances, true, false);
         (&self.frame.depth, &self.frame.labels)
     }
 
-    fn depth_and_maybe_labels(&mut self, camera: &Camera, instances: &[Instance], labels: bool) {
+    /// z-depth and labels of `instances` in the smallest window of the image that holds the
+    /// pixel bounds of every triangle (after clipping): the image pixel of the buffers'
+    /// (0, 0) comes first. Inside the window every pixel is what [`Self::render_depth_labels`]
+    /// gives it (the triangles keep their image coordinates; tested); outside it nothing is
+    /// drawn. For a tracker that renders its own model, much smaller than the image, many
+    /// times per frame. Nothing drawn: a 1 x 1 background window at (0, 0).
+    pub fn render_depth_labels_cropped(
+        &mut self,
+        camera: &Camera,
+        instances: &[Instance],
+    ) -> ([usize; 2], &DepthImage, &LabelImage) {
+        self.depth_and_maybe_labels(camera, instances, true, true);
+        (self.target.origin, &self.frame.depth, &self.frame.labels)
+    }
+
+    fn depth_and_maybe_labels(
+        &mut self,
+        camera: &Camera,
+        instances: &[Instance],
+        labels: bool,
+        cropped: bool,
+    ) {
         let view = View::of_camera(camera);
         self.triangles
             .build(&view, instances, |_| true, Cull::Back, false);
+        let window = if cropped {
+            triangle_bounds(&self.triangles.tris).unwrap_or([0, 0, 1, 1])
+        } else {
+            [0, 0, view.width, view.height]
+        };
         self.target
-            .draw(view.width, view.height, &self.triangles.tris, labels);
+            .draw_window(window, &self.triangles.tris, labels);
         // No shading: labels come from the per-id table, nothing reads instance shades.
         self.instance_shades.clear();
         if labels {
             labels_of_ids(&mut self.label_of_id, &self.triangles.instance, instances);
         }
-        let (w, h) = (view.width, view.height);
+        let (w, h) = (window[2], window[3]);
         let frame = &mut self.frame;
         frame.depth.resize(w, h, 0.0);
         if labels {
@@ -293,6 +320,7 @@ impl Renderer {
         }
         let inputs = ShadeInputs {
             view: &view,
+            size: (w, h),
             keys: &self.target.keys,
             ids: &self.target.ids,
             tri_shading: &[],
@@ -365,6 +393,24 @@ impl Renderer {
         }
         lights
     }
+}
+
+/// The window `[x0, y0, width, height]` holding every triangle's pixel bounds, if any.
+fn triangle_bounds(tris: &[setup::ScreenTri]) -> Option<[usize; 4]> {
+    let first = tris.first()?;
+    let b = tris.iter().fold(
+        [first.min_x, first.min_y, first.max_x, first.max_y],
+        |b, t| {
+            [
+                b[0].min(t.min_x),
+                b[1].min(t.min_y),
+                b[2].max(t.max_x),
+                b[3].max(t.max_y),
+            ]
+        },
+    );
+    let [x0, y0, x1, y1] = b.map(|v| v.max(0) as usize);
+    Some([x0, y0, x1 - x0 + 1, y1 - y0 + 1])
 }
 
 /// Fills `label_of_id` with the label of every triangle id: entry 0 (no triangle) is the

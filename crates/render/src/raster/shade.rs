@@ -40,6 +40,8 @@ pub struct CameraLight {
 /// Everything the resolve pass reads.
 pub struct ShadeInputs<'a> {
     pub view: &'a View,
+    /// Width and height of the buffers (the image, or the window of a cropped render).
+    pub size: (usize, usize),
     pub keys: &'a [f32],
     pub ids: &'a [u32],
     pub tri_shading: &'a [TriShading],
@@ -106,8 +108,8 @@ pub fn resolve(inputs: &ShadeInputs, tiles: Vec<TileOut>) {
 }
 
 fn resolve_tile(inp: &ShadeInputs, y0: usize, out: &mut TileOut) {
-    let w = inp.view.width;
-    let rows = (inp.view.height - y0).min(TILE_ROWS);
+    let (w, h) = inp.size;
+    let rows = (h - y0).min(TILE_ROWS);
     let base = y0 * w;
     let keys = &inp.keys[base..base + rows * w];
     let ids = if inp.ids.is_empty() {
