@@ -108,6 +108,23 @@ fn camera_for(poses: &kinematics::Poses, rng: &mut seeded::Stream) -> Camera {
 /// millimetre.
 const DEPTH_SLACK_PER_M: f64 = 2e-4;
 
+/// One of the shipped models at a random state, a camera that sees it, and its instances.
+fn random_scene(
+    model_index: usize,
+    seed: u64,
+    stream: &str,
+) -> (Model, kinematics::Poses, Camera, Vec<render::Instance>) {
+    let model = models().swap_remove(model_index);
+    let mut rng = seeded::Stream::new(seed, stream);
+    let q = model.layout().sample(&mut rng);
+    let poses = model.forward(&q).expect("sampled state is valid");
+    let camera = camera_for(&poses, &mut rng);
+    let body = BodyMeshes::new(&model, &Tessellation::default());
+    let mut instances = Vec::new();
+    body.instances(&model, &poses, &mut instances);
+    (model, poses, camera, instances)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
@@ -115,14 +132,7 @@ proptest! {
     /// outside the window is background.
     #[test]
     fn a_cropped_render_is_the_window_of_the_full_render(model_index in 0usize..4, seed in any::<u64>()) {
-        let model = &models()[model_index];
-        let mut rng = seeded::Stream::new(seed, "cropped-render");
-        let q = model.layout().sample(&mut rng);
-        let poses = model.forward(&q).expect("sampled state is valid");
-        let camera = camera_for(&poses, &mut rng);
-        let body = BodyMeshes::new(model, &Tessellation::default());
-        let mut instances = Vec::new();
-        body.instances(model, &poses, &mut instances);
+        let (_, _, camera, instances) = random_scene(model_index, seed, "cropped-render");
         let mut renderer = Renderer::new(1, 1);
         let (depth, labels) = renderer.render_depth_labels(&camera, &instances);
         let (depth, labels) = (depth.clone(), labels.clone());
@@ -151,15 +161,9 @@ proptest! {
     /// metre of depth.
     #[test]
     fn labelled_depth_pixels_lie_on_their_link(model_index in 0usize..4, seed in any::<u64>()) {
-        let model = &models()[model_index];
-        let mut rng = seeded::Stream::new(seed, "depth-on-surface");
-        let q = model.layout().sample(&mut rng);
-        let poses = model.forward(&q).expect("sampled state is valid");
-        let camera = camera_for(&poses, &mut rng);
+        let (model, poses, camera, instances) = random_scene(model_index, seed, "depth-on-surface");
+        let model = &model;
         let quality = Tessellation::default();
-        let body = BodyMeshes::new(model, &quality);
-        let mut instances = Vec::new();
-        body.instances(model, &poses, &mut instances);
         let mut renderer = Renderer::new(200, 150);
         let (depth, labels) = renderer.render_depth_labels(&camera, &instances);
         for y in (0..150).step_by(3) {
