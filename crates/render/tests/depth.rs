@@ -197,14 +197,8 @@ proptest! {
 #[test]
 fn every_shipped_model_is_seen_in_its_reference_views() {
     // Guards the property test against passing vacuously: its cameras do see the bodies.
-    for model in models() {
-        let mut rng = seeded::Stream::new(5, "coverage");
-        let q = model.layout().sample(&mut rng);
-        let poses = model.forward(&q).expect("valid");
-        let camera = camera_for(&poses, &mut rng);
-        let body = BodyMeshes::new(&model, &Tessellation::default());
-        let mut instances = Vec::new();
-        body.instances(&model, &poses, &mut instances);
+    for model_index in 0..models().len() {
+        let (model, _, camera, instances) = random_scene(model_index, 5, "coverage");
         let mut renderer = Renderer::new(200, 150);
         let (_, labels) = renderer.render_depth_labels(&camera, &instances);
         let foreground = labels.as_slice().iter().filter(|&&l| l != 0).count();
