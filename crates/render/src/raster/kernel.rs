@@ -1,5 +1,5 @@
-//! The z-buffer kernel: triangles binned into tiles of [`TILE_ROWS`] full-width rows, tiles
-//! rasterised in parallel.
+//! The z-buffer kernel: triangles binned into tiles of [`TILE_ROWS`] rows of the target (the
+//! whole image or a window of it, always in image coordinates), tiles rasterised in parallel.
 //!
 //! Every tile owns a disjoint slice of the buffers and draws its triangles in submission order
 //! with a strict `key > stored` test, so the result does not depend on which thread runs which

@@ -3,7 +3,8 @@
 //!
 //! Pipeline per frame: triangle setup (bounding-sphere frustum culling per instance, near and
 //! guard-band clipping, back-face culling, 1/256-pixel snapping), binning into tiles of 16
-//! full-width rows, a parallel z-buffer pass that stores a perspective-correct depth key and the
+//! rows of the target (the whole image, or for `render_depth_labels_cropped` the window that
+//! holds the triangles), a parallel z-buffer pass that stores a perspective-correct depth key and the
 //! winning triangle per pixel, then a parallel deferred resolve pass. Shadows come from one
 //! orthographic shadow map per shadow-casting light, rendered with the same kernel.
 //!
