@@ -1,9 +1,9 @@
 //! One observed frame as the cues read it: linear intensity (sRGB undone, Rec. 709 luminance,
 //! `vision::convert::rgb_to_linear_luminance`) smoothed with a small Gaussian (8-bit `I_t` is
-//! noisy, the reading's pitfall), its central-difference gradient, its pyramid for
-//! Lucas-Kanade, and the encoded grey image for Canny (edge contrast is perceptual: the dark
-//! side of a side-lit finger is a few linear levels above the background but a clear step in
-//! the encoded grey).
+//! noisy, the reading's pitfall), its central-difference gradient and its pyramid for
+//! Lucas-Kanade (level 0 is the intensity itself, not a copy). Canny reads the view's encoded
+//! grey image instead (edge contrast is perceptual: the dark side of a side-lit finger is a
+//! few linear levels above the background but a clear step in the encoded grey).
 
 use track_api::{TrackError, View};
 use vision::GrayF32;
@@ -15,35 +15,35 @@ pub const INTENSITY_SIGMA_PX: f32 = 1.0;
 /// The images of one frame.
 #[derive(Clone, Debug)]
 pub struct FrameImages {
-    /// Smoothed linear intensity in [0, 1].
-    pub intensity: GrayF32,
     /// Its gradient (per px).
     pub gradients: Gradients,
-    /// Its pyramid.
+    /// The pyramid of the smoothed linear intensity in [0, 1]; level 0 is the intensity
+    /// itself ([`FrameImages::intensity`]).
     pub pyramid: Pyramid,
-    /// The encoded grey image, for Canny.
-    pub grey: GrayF32,
 }
 
 impl FrameImages {
-    /// The images of `view` (colour and grey required), with a `levels`-level pyramid.
+    /// The images of `view` (colour required), with a `levels`-level pyramid. Canny reads the
+    /// view's encoded grey image directly.
     pub fn of_view(view: &View, blur: &GaussianBlur, levels: usize) -> Result<Self, TrackError> {
         let linear = vision::convert::rgb_to_linear_luminance(view.colour()?);
         let mut intensity = GrayF32::new(0, 0, 0.0);
         blur.apply(&linear, &mut intensity);
         let gradients = Gradients::compute(&intensity, GradientOperator::CentralDifference);
-        let pyramid = Pyramid::new(&intensity, levels);
         Ok(Self {
-            intensity,
             gradients,
-            pyramid,
-            grey: view.grey()?.clone(),
+            pyramid: Pyramid::from_base(intensity, levels),
         })
+    }
+
+    /// Smoothed linear intensity in [0, 1].
+    pub fn intensity(&self) -> &GrayF32 {
+        self.pyramid.level(0)
     }
 
     /// Intensity at a sub-pixel position (None outside the image).
     pub fn sample(&self, p: [f64; 2]) -> Option<f64> {
-        self.intensity
+        self.intensity()
             .bilinear(p[0] as f32, p[1] as f32)
             .map(f64::from)
     }

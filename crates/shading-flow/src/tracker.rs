@@ -47,6 +47,7 @@ use nalgebra::{Point3, Vector2, Vector3, Vector6};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use track_api::{Estimate, Observation, TrackError, Tracker, TrackerInit};
+use vision::GrayF32;
 use vision::filter::GaussianBlur;
 use vision::flow::{FlowStatus, LkParams, track_points_with_guesses};
 
@@ -248,6 +249,7 @@ impl Tracker for ShadingFlowTracker {
             .first()
             .ok_or(TrackError::MissingInput(track_api::Inputs::COLOUR))?;
         let images = FrameImages::of_view(view, &run.blur, params.flow.levels)?;
+        let grey = view.grey()?;
         let matched = match run.previous.take() {
             None => {
                 run.light = run.fit_light(&params, &images);
@@ -255,7 +257,7 @@ impl Tracker for ShadingFlowTracker {
             }
             Some(previous) => {
                 let before = run.state.clone();
-                let matched = run.track_frame(&params, &previous, &images);
+                let matched = run.track_frame(&params, &previous, &images, grey);
                 if matched.is_err()
                     || run
                         .state
@@ -336,22 +338,24 @@ impl Run {
         Some((world, [px.x, px.y]))
     }
 
-    /// Tracks one frame; returns the share of contour samples with an edge.
+    /// Tracks one frame (`grey`: its encoded grey image, for Canny); returns the share of
+    /// contour samples with an edge.
     fn track_frame(
         &mut self,
         params: &Params,
         previous: &FrameImages,
         next: &FrameImages,
+        grey: &GrayF32,
     ) -> Result<f64, TrackError> {
         self.anchor.clone_from(&self.state.q);
         let poses_k = self.poses(&self.state.q)?;
         let view = self.view_at(params, &poses_k);
         if params.cues.edges {
-            let (w, h) = next.grey.size();
+            let (w, h) = grey.size();
             let bounds = view
                 .bounds
                 .unwrap_or([0, 0, w.saturating_sub(1), h.saturating_sub(1)]);
-            self.edges.detect(&next.grey, bounds);
+            self.edges.detect(grey, bounds);
         }
         let predicted = {
             let tangent = self.body.tangent_velocity(&self.state);

@@ -363,10 +363,26 @@ impl Pyramid {
         pyramid
     }
 
+    /// A pyramid whose level 0 is `base` itself (moved in, not copied).
+    pub fn from_base(base: GrayF32, max_levels: usize) -> Self {
+        let mut pyramid = Self { levels: vec![base] };
+        pyramid.build_levels(max_levels);
+        pyramid
+    }
+
     /// Rebuilds the pyramid for a new input, reusing the level buffers.
     pub fn rebuild(&mut self, base: &GrayF32, max_levels: usize) {
+        self.levels
+            .resize_with(self.levels.len().max(1), || GrayF32::new(0, 0, 0.0));
+        self.levels[0].copy_from(base);
+        self.build_levels(max_levels);
+    }
+
+    /// Levels 1.. from level 0: at most `max_levels` in all, none with a side under
+    /// [`Self::MIN_SIDE_PX`].
+    fn build_levels(&mut self, max_levels: usize) {
         let mut count = 1;
-        let (mut width, mut height) = base.size();
+        let (mut width, mut height) = self.levels[0].size();
         while count < max_levels
             && width.div_ceil(2) >= Self::MIN_SIDE_PX
             && height.div_ceil(2) >= Self::MIN_SIDE_PX
@@ -375,7 +391,6 @@ impl Pyramid {
             count += 1;
         }
         self.levels.resize_with(count, || GrayF32::new(0, 0, 0.0));
-        self.levels[0].copy_from(base);
         for l in 1..count {
             let (finer, coarser) = self.levels.split_at_mut(l);
             downsample2_into(&finer[l - 1], &mut coarser[0]);
@@ -516,6 +531,16 @@ mod tests {
         let level = pyramid.level(1);
         for (x, y) in [(3, 3), (10, 5), (15, 7)] {
             assert!((level.at(x, y) - img.at(2 * x, 2 * y)).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn a_pyramid_from_its_base_is_the_pyramid_of_a_copy() {
+        for (w, h, levels) in [(40, 30, 4), (9, 9, 3), (1, 1, 2), (64, 17, 1)] {
+            let img = random_image(w, h, 7);
+            let copied = Pyramid::new(&img, levels);
+            let moved = Pyramid::from_base(img, levels);
+            assert_eq!(moved, copied, "{w} x {h}, {levels} levels");
         }
     }
 
