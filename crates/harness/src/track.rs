@@ -79,8 +79,14 @@ pub fn track_scenario(
     frames: Option<usize>,
     seed: Option<u64>,
 ) -> Result<TrackedSequence, HarnessError> {
-    let registry = Registry::for_suite(&single_scenario_suite(scenario_path, frames))?;
-    track_scenario_in(&registry, scenario_path, tracker_id, frames, seed)
+    // a single-scenario suite has the default detector and no variants: the standard registry
+    track_scenario_in(
+        &Registry::standard_default()?,
+        scenario_path,
+        tracker_id,
+        frames,
+        seed,
+    )
 }
 
 /// [`track_scenario`] with the tracker `tracker_id` of `registry` (for example the standard

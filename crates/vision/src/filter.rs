@@ -372,8 +372,9 @@ impl Pyramid {
 
     /// Rebuilds the pyramid for a new input, reusing the level buffers.
     pub fn rebuild(&mut self, base: &GrayF32, max_levels: usize) {
-        self.levels
-            .resize_with(self.levels.len().max(1), || GrayF32::new(0, 0, 0.0));
+        if self.levels.is_empty() {
+            self.levels.push(GrayF32::new(0, 0, 0.0));
+        }
         self.levels[0].copy_from(base);
         self.build_levels(max_levels);
     }
