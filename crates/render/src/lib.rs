@@ -27,7 +27,7 @@ pub mod stats;
 
 pub use body::BodyMeshes;
 pub use mesh::{RenderMesh, Tessellation, tessellate};
-pub use raster::{Frame, RenderOptions, Renderer};
+pub use raster::{Frame, RenderOptions, Renderer, ShadowCaster};
 pub use scene::{
     BACKGROUND_LABEL, Background, DirectionalLight, Instance, LINK_LABEL_BASE, Lighting,
     OBJECT_LABEL_BASE, SceneGeometry, Surface, Texture,

@@ -34,7 +34,7 @@ pub mod segments;
 pub mod shading;
 pub mod tracker;
 
-pub use params::{Cues, Params, ShadingUse};
+pub use params::{CastShadows, Cues, Params, ShadingUse};
 pub use tracker::{BODIES, ShadingFlowTracker};
 
 use track_api::{

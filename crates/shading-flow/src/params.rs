@@ -17,6 +17,21 @@ pub enum ShadingUse {
     Everywhere,
 }
 
+/// What the shading cue does about the model's cast shadows on itself ([C], not in the paper,
+/// whose Lambertian model has none): the shadow map of the model at the frame's starting
+/// estimate under the fitted light ([`render::ShadowCaster`]) gives each shading sample the
+/// fraction `v` of the light that reaches it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CastShadows {
+    /// No shadows: `L(n) = c + max(0, b . n)` everywhere (the paper).
+    Ignore,
+    /// Shadow-aware prediction: `L(n) = c + v max(0, b . n)`.
+    Predict,
+    /// Samples the light does not reach in full (`v < 1`) are left out of the shading cue.
+    Exclude,
+}
+
 /// Which cues make forces.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -145,6 +160,8 @@ pub struct ShadingSettings {
     /// Samples whose residual exceeds this (linear intensity) are dropped: cast shadows and
     /// mismatched pixels.
     pub residual_gate: f64,
+    /// The model's cast shadows on itself.
+    pub cast_shadows: CastShadows,
 }
 
 /// The intensity-change monitor.
@@ -241,6 +258,7 @@ impl Default for Params {
                 alpha: 0.3,
                 min_cos: 0.1,
                 residual_gate: 0.15,
+                cast_shadows: CastShadows::Ignore,
             },
             monitor: MonitorSettings {
                 intensity_change: 0.03,

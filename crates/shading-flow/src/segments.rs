@@ -16,7 +16,9 @@
 
 use kinematics::{Camera, Model, Poses, Shape};
 use nalgebra::{Point3, Vector2, Vector3};
-use render::{BodyMeshes, Instance, LINK_LABEL_BASE, OBJECT_LABEL_BASE, Renderer, Tessellation};
+use render::{
+    BodyMeshes, Instance, LINK_LABEL_BASE, OBJECT_LABEL_BASE, Renderer, ShadowCaster, Tessellation,
+};
 use vision::{DepthImage, LabelImage};
 
 /// A point on the model's occluding contour.
@@ -65,7 +67,12 @@ pub struct SegmentRenderer {
     body: BodyMeshes,
     renderer: Renderer,
     instances: Vec<Instance>,
+    shadows: ShadowCaster,
 }
+
+/// Side (texels) of the model's shadow map: the renderer's default, so that a map framing the
+/// hand alone has the scene renderer's texel size when it frames the hand alone too.
+pub const SHADOW_MAP_TEXELS: usize = 256;
 
 /// How samples are taken.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,7 +109,28 @@ impl SegmentRenderer {
             body: BodyMeshes::new(model, &Tessellation::default()),
             renderer: Renderer::new(1, 1),
             instances: Vec::new(),
+            shadows: ShadowCaster::new(SHADOW_MAP_TEXELS),
         }
+    }
+
+    /// Renders the shadow map of `model` at `poses` under a directional light travelling along
+    /// `travel_world`; [`Self::light_visibility`] then answers for it. Returns whether the
+    /// model casts anything.
+    pub fn cast_shadows(
+        &mut self,
+        model: &Model,
+        poses: &Poses,
+        travel_world: &Vector3<f64>,
+    ) -> bool {
+        self.instances.clear();
+        self.body.instances(model, poses, &mut self.instances);
+        self.shadows.update(travel_world, &self.instances)
+    }
+
+    /// Fraction of the light of the last [`Self::cast_shadows`] that reaches world point `p`
+    /// past the model (1 before any map).
+    pub fn light_visibility(&self, p: &Point3<f64>) -> f64 {
+        self.shadows.visibility(p)
     }
 
     /// Renders `model` at `poses` in `camera` and samples it.

@@ -57,6 +57,15 @@ impl Lambertian {
         self.ambient + self.light.dot(n).max(0.0)
     }
 
+    /// The same light with its directional term scaled by `visibility` (the share of it that
+    /// reaches a point past cast shadows, 0..=1): `c + v max(0, b . n)`.
+    pub fn dimmed(&self, visibility: f64) -> Self {
+        Self {
+            ambient: self.ambient,
+            light: self.light * visibility,
+        }
+    }
+
     /// Cosine between `n` and the light direction (0 without a directional term).
     pub fn cosine(&self, n: &Vector3<f64>) -> f64 {
         let b = self.light.norm();
@@ -145,4 +154,59 @@ fn median(values: &[f64]) -> f64 {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Lambertian;
+    use nalgebra::Vector3;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Samples of `c + v max(0, b . n)` with cast shadows (v = 0 on a quarter of them):
+        /// the fit on the normals scaled by v recovers (c, b), as the tracker's refit uses it.
+        #[test]
+        fn a_fit_on_dimmed_normals_recovers_a_shadowed_light(
+            c in 0.02f64..0.2,
+            b in proptest::array::uniform3(-0.8f64..0.8),
+            seed in 0u64..1000,
+        ) {
+            let b = Vector3::from(b);
+            prop_assume!(b.norm() > 0.2);
+            let truth = Lambertian { ambient: c, light: b };
+            let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let mut next = move || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            // normals clear of the fit's grazing band (lit below a cosine of 0.1 counts as
+            // unlit there, see `fit`)
+            let mut samples: Vec<(Vector3<f64>, f64)> = Vec::new();
+            for _ in 0..400 {
+                let n = Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+                let v = if next() < 0.25 { 0.0 } else { 1.0 };
+                if !(-0.02..0.15).contains(&truth.cosine(&n)) {
+                    samples.push((n * v, truth.dimmed(v).intensity(&n)));
+                }
+            }
+            let fit = Lambertian::fit(&samples);
+            prop_assert!(fit.is_some());
+            let fit = fit.unwrap_or(truth);
+            prop_assert!((fit.ambient - c).abs() < 1e-6, "{fit:?} against {truth:?}");
+            prop_assert!((fit.light - b).norm() < 1e-6, "{fit:?} against {truth:?}");
+        }
+    }
+
+    #[test]
+    fn dimming_scales_the_directional_term_only() {
+        let light = Lambertian {
+            ambient: 0.1,
+            light: Vector3::new(0.0, 0.0, 0.6),
+        };
+        let n = Vector3::new(0.0, 0.6, 0.8);
+        assert_eq!(light.dimmed(1.0), light);
+        assert!((light.dimmed(0.0).intensity(&n) - 0.1).abs() < 1e-15);
+        assert!((light.dimmed(0.5).intensity(&n) - (0.1 + 0.5 * 0.48)).abs() < 1e-15);
+        assert_eq!(light.dimmed(0.0).rotation_step(&n, 0.2), Vector3::zeros());
+    }
 }

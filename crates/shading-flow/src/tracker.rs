@@ -36,7 +36,7 @@ use crate::contact::{Capsules, Penetration};
 use crate::edges::ObservedEdges;
 use crate::images::{FrameImages, INTENSITY_SIGMA_PX};
 use crate::monitor::{Monitor, RegionEvidence};
-use crate::params::{Params, ShadingUse};
+use crate::params::{CastShadows, Params, ShadingUse};
 use crate::projection::{displacement_of_pixel_force, wrench_of_point_force};
 use crate::segments::{ContourSample, InteriorSample, ModelView, Sampling, SegmentRenderer};
 use crate::shading::{Lambertian, normal_flow_step};
@@ -74,11 +74,14 @@ struct FlowTarget {
     target: [f64; 2],
 }
 
-/// A shading sample with its previous constraint value.
+/// A shading sample with its previous constraint value and the light that reaches it.
 #[derive(Clone, Copy, Debug)]
 struct ShadingSample {
     sample: InteriorSample,
     previous_c: f64,
+    /// The fitted light dimmed by the model's own cast shadow at the frame's starting pose
+    /// (`shading.cast_shadows`; the undimmed light when shadows are ignored).
+    light: Lambertian,
 }
 
 /// Per-link sums of one cue.
@@ -316,15 +319,32 @@ impl Run {
         }
         let poses = self.poses(&self.state.q).ok()?;
         let view = self.view_at(params, &poses);
-        let samples: Vec<(Vector3<f64>, f64)> = view
+        let samples: Vec<(&InteriorSample, Vector3<f64>, f64)> = view
             .interior
             .iter()
             .filter_map(|s| {
                 let n = normal_world(&poses, s);
-                images.sample(s.pixel).map(|i| (n, i))
+                images.sample(s.pixel).map(|i| (s, n, i))
             })
             .collect();
-        Lambertian::fit(&samples)
+        let pairs: Vec<(Vector3<f64>, f64)> = samples.iter().map(|(_, n, i)| (*n, *i)).collect();
+        let fit = Lambertian::fit(&pairs)?;
+        if params.shading.cast_shadows == CastShadows::Ignore
+            || !self.segments.cast_shadows(&self.model, &poses, &-fit.light)
+        {
+            return Some(fit);
+        }
+        // Refit with the model's cast shadows under the first fit's light: `c + v max(0, b . n)
+        // = c + max(0, b . (v n))` for v >= 0, so a sample seen through visibility v enters
+        // the same fit with its normal scaled by v (a shadowed one constrains c alone).
+        let dimmed: Vec<(Vector3<f64>, f64)> = samples
+            .iter()
+            .map(|(s, n, i)| {
+                let world = poses.world_from_link(LinkId(s.link)) * s.point_in_link;
+                (n * self.segments.light_visibility(&world), *i)
+            })
+            .collect();
+        Lambertian::fit(&dimmed).or(Some(fit))
     }
 
     fn project(
@@ -362,6 +382,12 @@ impl Run {
             let q = self.model.layout().integrate(&self.state.q, &tangent, 1.0);
             self.poses(&q)?
         };
+        let shadows = match self.light {
+            Some(light) if params.shading.cast_shadows != CastShadows::Ignore => self
+                .segments
+                .cast_shadows(&self.model, &poses_k, &-light.light),
+            _ => false,
+        };
         let flow_targets = if params.cues.flow {
             self.flow_targets(params, &view, &predicted, previous, next)
         } else {
@@ -373,22 +399,8 @@ impl Run {
             .into_iter()
             .filter(|t| !shading_on(t.sample.region))
             .collect();
-        let shading_samples = match self.light {
-            Some(light) if params.cues.shading != ShadingUse::Off => view
-                .interior
-                .iter()
-                .filter(|s| shading_on(s.region))
-                .filter_map(|s| {
-                    let i = previous.sample(s.pixel)?;
-                    let n = normal_world(&poses_k, s);
-                    Some(ShadingSample {
-                        sample: *s,
-                        previous_c: i - light.intensity(&n),
-                    })
-                })
-                .collect(),
-            _ => Vec::new(),
-        };
+        let shading_samples =
+            self.shading_samples(params, &view, &poses_k, previous, shading_on, shadows);
         // The paper iterates each frame until the forces balance: pass after pass, the model
         // is re-rendered at the current estimate (visibility, occluding contour) and driven
         // for one more frame of dynamics time against the same frame k + 1.
@@ -415,6 +427,50 @@ impl Run {
             }
         }
         Ok(matched)
+    }
+
+    /// The frame's shading samples: the interior samples of the regions that use shading,
+    /// each with its constraint value in frame k at `poses_k` and the light that reaches it.
+    /// The cast shadows are those of the model at `poses_k`, kept over the frame's passes:
+    /// the constraint's derivative ignores how a shadow moves with the pose.
+    fn shading_samples(
+        &mut self,
+        params: &Params,
+        view: &ModelView,
+        poses_k: &Poses,
+        previous: &FrameImages,
+        shading_on: impl Fn(usize) -> bool,
+        shadows: bool,
+    ) -> Vec<ShadingSample> {
+        let Some(light) = self.light else {
+            return Vec::new();
+        };
+        if params.cues.shading == ShadingUse::Off {
+            return Vec::new();
+        }
+        view.interior
+            .iter()
+            .filter(|s| shading_on(s.region))
+            .filter_map(|s| {
+                let visibility = if shadows {
+                    let world = poses_k.world_from_link(LinkId(s.link)) * s.point_in_link;
+                    self.segments.light_visibility(&world)
+                } else {
+                    1.0
+                };
+                if params.shading.cast_shadows == CastShadows::Exclude && visibility < 1.0 {
+                    return None;
+                }
+                let lit = light.dimmed(visibility);
+                let i = previous.sample(s.pixel)?;
+                let n = normal_world(poses_k, s);
+                Some(ShadingSample {
+                    sample: *s,
+                    previous_c: i - lit.intensity(&n),
+                    light: lit,
+                })
+            })
+            .collect()
     }
 
     /// Mean image motion (px) of the contour samples between the state `before` and now.
@@ -653,13 +709,14 @@ impl Run {
                 continue;
             };
             let n = normal_world(poses, &s.sample);
+            // the grazing test is geometric: the undimmed light's direction
             if light.cosine(&n) < params.shading.min_cos {
                 continue;
             }
             let (Some(i), Some(g)) = (next.sample(p), next.gradient(p)) else {
                 continue;
             };
-            let r = light.residual(i, &n, s.previous_c, params.shading.alpha);
+            let r = s.light.residual(i, &n, s.previous_c, params.shading.alpha);
             if r.abs() > params.shading.residual_gate {
                 continue;
             }
@@ -669,7 +726,7 @@ impl Run {
             point_sums.add(s.sample.link, wrench_of_point_force(&world, &d));
             torque_sums.add(
                 s.sample.link,
-                join(&Vector3::zeros(), &light.rotation_step(&n, r)),
+                join(&Vector3::zeros(), &s.light.rotation_step(&n, r)),
             );
         }
     }

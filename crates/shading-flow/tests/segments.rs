@@ -185,3 +185,38 @@ fn a_contour_only_view_has_the_same_contour_and_no_interior() {
     assert_eq!(contour_only.contour, full.contour);
     assert_eq!(contour_only.bounds, full.bounds);
 }
+
+/// The model's shadow map (`SegmentRenderer::cast_shadows`): for every visual shape whose
+/// own origin lies at least 2 mm inside it, the point 12 cm beyond that origin along the
+/// light's travel (past the far side of the largest shape, the 9.5 cm palm) is in the shape's
+/// shadow, and the point 30 cm before it (towards the
+/// light, clear of the hand) is lit.
+#[test]
+fn each_shape_shadows_the_points_behind_it_and_not_before_it() {
+    let (model, poses) = pose();
+    let mut segments = SegmentRenderer::new(&model);
+    let mut checked = 0;
+    for travel in [
+        nalgebra::Vector3::new(0.77, 0.64, -0.5),
+        nalgebra::Vector3::new(0.0, 1.0, -0.5),
+        nalgebra::Vector3::new(-0.3, 0.2, 1.0),
+    ] {
+        assert!(segments.cast_shadows(&model, &poses, &travel));
+        let d = travel.normalize();
+        for (link, l) in model.links().iter().enumerate() {
+            for shape in &l.visuals {
+                let centre = nalgebra::Point3::origin();
+                if shape.kind.signed_distance(&centre) > -0.002 {
+                    continue;
+                }
+                let inside = poses.world_from_link(LinkId(link)) * shape.link_from_shape * centre;
+                let behind = segments.light_visibility(&(inside + d * 0.12));
+                let before = segments.light_visibility(&(inside - d * 0.3));
+                assert_eq!(behind, 0.0, "link {link}, travel {travel:?}");
+                assert_eq!(before, 1.0, "link {link}, travel {travel:?}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 3 * 16, "only {checked} shapes checked");
+}

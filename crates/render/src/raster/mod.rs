@@ -26,6 +26,7 @@ mod shadow;
 mod view;
 
 pub use setup::Cull;
+pub use shadow::ShadowCaster;
 pub use view::NEAR_M;
 
 use crate::scene::{Instance, Lighting, SceneGeometry};
@@ -366,22 +367,11 @@ impl Renderer {
                 .then(|| shadow::fit_light_view(&travel, instances, self.shadow_map_size))
                 .flatten();
             let shadow = frame.map(|frame| {
-                self.shadow_triangles.build(
-                    &frame.view,
-                    instances,
-                    |inst| inst.casts_shadows,
-                    Cull::Front,
-                    false,
-                );
-                self.shadow_target.draw(
-                    frame.view.width,
-                    frame.view.height,
-                    &self.shadow_triangles.tris,
-                    false,
-                );
-                self.shadow_maps.push(ShadowMap::new(
+                self.shadow_maps.push(shadow::render_map(
+                    &mut self.shadow_target,
+                    &mut self.shadow_triangles,
                     &frame,
-                    &self.shadow_target.keys,
+                    instances,
                     &view.camera_from_world,
                 ));
                 self.shadow_maps.len() - 1

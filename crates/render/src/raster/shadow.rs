@@ -8,6 +8,8 @@
 //! Depths are stored as 16-bit codes over the casters' depth range (about 0.03 mm steps for a
 //! 2 m range), halving the memory the per-pixel look-ups walk through.
 
+use super::kernel::Target;
+use super::setup::{Cull, TriangleSet};
 use super::view::{Affine, EMPTY_KEY, View};
 use crate::scene::Instance;
 use crate::scene::floor_i32;
@@ -102,6 +104,79 @@ pub fn fit_light_view(
     })
 }
 
+/// Renders the shadow map of the casters of `instances` in `frame` (front faces culled: the
+/// casters' far side), for look-ups from a camera whose camera_from_world is
+/// `camera_from_world`. `target` and `triangles` are reused buffers.
+pub fn render_map(
+    target: &mut Target,
+    triangles: &mut TriangleSet,
+    frame: &LightFrame,
+    instances: &[Instance],
+    camera_from_world: &Pose,
+) -> ShadowMap {
+    triangles.build(
+        &frame.view,
+        instances,
+        |inst| inst.casts_shadows,
+        Cull::Front,
+        false,
+    );
+    target.draw(frame.view.width, frame.view.height, &triangles.tris, false);
+    ShadowMap::new(frame, &target.keys, camera_from_world)
+}
+
+/// The cast shadows of a caller's own instances under one directional light, queried at world
+/// points: the shadow map the colour renderer uses (same fit, bias and percentage-closer
+/// filter), without rendering an image. For a tracker that predicts where its own model
+/// shadows itself under the light it has estimated.
+pub struct ShadowCaster {
+    size: usize,
+    target: Target,
+    triangles: TriangleSet,
+    map: Option<ShadowMap>,
+}
+
+impl ShadowCaster {
+    /// A caster with `size x size` texel maps (at least 16).
+    pub fn new(size: usize) -> Self {
+        Self {
+            size: size.max(16),
+            target: Target::default(),
+            triangles: TriangleSet::default(),
+            map: None,
+        }
+    }
+
+    /// Renders the map of the shadow-casting `instances` lit by a light that travels along
+    /// `travel_world` (the light's direction, pointing away from it, as
+    /// `DirectionalLight::direction_world`). Returns whether anything casts: with no caster,
+    /// a zero or non-finite direction, every point is lit.
+    pub fn update(&mut self, travel_world: &Vector3<f64>, instances: &[Instance]) -> bool {
+        let norm = travel_world.norm();
+        self.map = (norm.is_finite() && norm > 0.0)
+            .then(|| fit_light_view(&(travel_world / norm), instances, self.size))
+            .flatten()
+            .map(|frame| {
+                render_map(
+                    &mut self.target,
+                    &mut self.triangles,
+                    &frame,
+                    instances,
+                    &Pose::identity(),
+                )
+            });
+        self.map.is_some()
+    }
+
+    /// Fraction of the light (0..=1) that reaches world point `p` past the casters of the last
+    /// [`Self::update`]; 1 with no map.
+    pub fn visibility(&self, p: &Point3<f64>) -> f64 {
+        self.map.as_ref().map_or(1.0, |m| {
+            f64::from(m.visibility([p.x as f32, p.y as f32, p.z as f32]))
+        })
+    }
+}
+
 impl ShadowMap {
     /// A map from the depth keys rendered in `frame.view` (orthographic keys are -z), seen
     /// from a camera whose camera_from_world is `camera_from_world`.
@@ -180,5 +255,73 @@ impl ShadowMap {
             at(x0, y0 + 1),
             at(x0 + 1, y0 + 1),
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ShadowCaster;
+    use crate::mesh::{Tessellation, tessellate};
+    use crate::scene::{Instance, Surface};
+    use kinematics::{Pose, ShapeKind};
+    use nalgebra::{Point3, Translation3, Vector3};
+    use proptest::prelude::*;
+    use std::sync::Arc;
+
+    /// A shadow-casting ball of radius `r` (m) at `centre`.
+    fn ball(centre: [f64; 3], r: f64) -> Instance {
+        Instance {
+            label: 1,
+            mesh: Arc::new(tessellate(
+                &ShapeKind::Sphere { radius: r },
+                &Tessellation::default(),
+            )),
+            world_from_mesh: Pose::from_parts(
+                Translation3::new(centre[0], centre[1], centre[2]),
+                nalgebra::Rotation3::identity(),
+            ),
+            surface: Surface::plain([1.0; 3]),
+            casts_shadows: true,
+        }
+    }
+
+    #[test]
+    fn nothing_casts_without_a_caster_or_a_direction() {
+        let mut caster = ShadowCaster::new(64);
+        assert!(!caster.update(&Vector3::new(0.0, 0.0, -1.0), &[]));
+        assert_eq!(caster.visibility(&Point3::origin()), 1.0);
+        let mut no_caster = ball([0.0; 3], 0.05);
+        no_caster.casts_shadows = false;
+        assert!(!caster.update(&Vector3::new(0.0, 0.0, -1.0), &[no_caster]));
+        assert!(!caster.update(&Vector3::zeros(), &[ball([0.0; 3], 0.05)]));
+        assert!(!caster.update(&Vector3::new(f64::NAN, 0.0, 1.0), &[ball([0.0; 3], 0.05)]));
+        assert_eq!(caster.visibility(&Point3::new(0.0, 0.0, -1.0)), 1.0);
+    }
+
+    proptest! {
+        /// A ball lit along a random direction: points on the axis behind it (beyond its far
+        /// side) are in full shadow, points well off the axis and the ball's own lit
+        /// hemisphere are fully lit (no self-shadowing acne).
+        #[test]
+        fn a_ball_shadows_the_cylinder_behind_it_and_nothing_else(
+            theta in 0.0f64..std::f64::consts::PI,
+            phi in 0.0f64..std::f64::consts::TAU,
+            behind in 0.06f64..0.5,
+            side in 0.07f64..0.3,
+        ) {
+            let r = 0.05;
+            let centre = Vector3::new(0.1, -0.2, 0.4);
+            let travel = Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            let mut caster = ShadowCaster::new(256);
+            prop_assert!(caster.update(&(travel * 3.0), &[ball(centre.into(), r)]));
+            let shadowed = Point3::from(centre + travel * behind);
+            prop_assert_eq!(caster.visibility(&shadowed), 0.0);
+            let off_axis = travel.cross(&Vector3::new(0.3, -0.7, 0.2)).normalize();
+            let beside = Point3::from(centre + travel * behind + off_axis * side);
+            prop_assert_eq!(caster.visibility(&beside), 1.0);
+            // the lit cap of the ball itself (the tessellation's vertices lie on the sphere)
+            let lit_surface = Point3::from(centre - travel * (r * 0.999));
+            prop_assert_eq!(caster.visibility(&lit_surface), 1.0);
+        }
     }
 }
