@@ -15,6 +15,11 @@
 //! encoded grey image, everything else in linear intensity), [`params`] (Canny thresholds,
 //! an 11 x 11 Lucas-Kanade window), [`tracker`] (passes per frame until the forces balance, the
 //! Lucas-Kanade eigenvalue test) and [`edges`] (the normal-line gate and the half-pixel bias).
+//! Two departures are options, off in the paper's variants and on in
+//! `shading_flow_augmented`: the model's cast shadows in the shading prediction
+//! ([`params::CastShadows`]; the reading's "drop cast-shadow pixels (model shadow map)" is its
+//! `exclude`) and shading forces beside the Lucas-Kanade ones rather than in their place
+//! (`shading.replaces_flow`).
 //! The study `shading_flow_diagnose` (crates/studies) holds the diagnosis behind them.
 //!
 //! What this room may touch: observations (colour and grey images, cameras), the body model,
@@ -34,7 +39,7 @@ pub mod segments;
 pub mod shading;
 pub mod tracker;
 
-pub use params::{CastShadows, Cues, Params, ShadingUse};
+pub use params::{CastShadows, Cues, Params, ShadingSettings, ShadingUse};
 pub use tracker::{BODIES, ShadingFlowTracker};
 
 use track_api::{
@@ -44,7 +49,8 @@ use track_api::{
 /// The paper, as reports name it.
 pub const PAPER: &str = "Lu, Metaxas, Samaras, Oliensis: Using multiple cues for hand tracking and model refinement (CVPR 2003), seed 001";
 
-/// The family: five variants on the 20-joint hand.
+/// The family: six variants on the 20-joint hand (five of the paper's ablations and one with
+/// the [C] departures `shading_flow_augmented`).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ShadingFlowFamily;
 
@@ -97,6 +103,19 @@ impl Family for ShadingFlowFamily {
                 id: "shading_flow_everywhere",
                 summary: "edges + shading flow in every region (no monitor, no plain LK)",
                 params: with(true, false, ShadingUse::Everywhere),
+            },
+            VariantSpec {
+                id: "shading_flow_augmented",
+                summary: "edges + Lucas-Kanade + shading flow beside it in every region, with the \
+                          model's cast shadows (not the paper's: [C] departures)",
+                params: Params {
+                    shading: ShadingSettings {
+                        cast_shadows: CastShadows::Predict,
+                        replaces_flow: false,
+                        ..all.shading
+                    },
+                    ..with(true, true, ShadingUse::Everywhere)
+                },
             },
         ]
     }

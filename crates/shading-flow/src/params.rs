@@ -162,6 +162,10 @@ pub struct ShadingSettings {
     pub residual_gate: f64,
     /// The model's cast shadows on itself.
     pub cast_shadows: CastShadows,
+    /// Whether a region that uses shading drops its Lucas-Kanade forces (true: the paper's
+    /// "replaced it with a more general equation", sec. 7) or keeps them beside the shading
+    /// forces (false, [C]: eq. 9's normal-flow term then adds to the windowed flow).
+    pub replaces_flow: bool,
 }
 
 /// The intensity-change monitor.
@@ -259,6 +263,7 @@ impl Default for Params {
                 min_cos: 0.1,
                 residual_gate: 0.15,
                 cast_shadows: CastShadows::Ignore,
+                replaces_flow: true,
             },
             monitor: MonitorSettings {
                 intensity_change: 0.03,

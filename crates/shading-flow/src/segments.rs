@@ -72,7 +72,7 @@ pub struct SegmentRenderer {
 
 /// Side (texels) of the model's shadow map: the renderer's default, so that a map framing the
 /// hand alone has the scene renderer's texel size when it frames the hand alone too.
-pub const SHADOW_MAP_TEXELS: usize = 256;
+pub const SHADOW_MAP_TEXELS: usize = render::raster::DEFAULT_SHADOW_MAP_SIZE;
 
 /// How samples are taken.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -397,7 +397,7 @@ impl Run {
             self.shading_regions(params, &view, &predicted, previous, next, &flow_targets);
         let flow_targets: Vec<FlowTarget> = flow_targets
             .into_iter()
-            .filter(|t| !shading_on(t.sample.region))
+            .filter(|t| !(params.shading.replaces_flow && shading_on(t.sample.region)))
             .collect();
         let shading_samples =
             self.shading_samples(params, &view, &poses_k, previous, shading_on, shadows);

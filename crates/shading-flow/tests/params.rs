@@ -1,10 +1,10 @@
-//! Parameters: the five variants, and invalid sets refused with the field named.
+//! Parameters: the six variants, and invalid sets refused with the field named.
 
 use shading_flow::{Params, ShadingFlowFamily, ShadingUse};
 use track_api::{Family, Variant};
 
 #[test]
-fn the_five_variants_have_their_fixed_ids_and_valid_parameters() {
+fn the_six_variants_have_their_fixed_ids_and_valid_parameters() {
     let ids: Vec<&str> = ShadingFlowFamily.variants().iter().map(|v| v.id).collect();
     assert_eq!(
         ids,
@@ -13,11 +13,12 @@ fn the_five_variants_have_their_fixed_ids_and_valid_parameters() {
             "shading_flow_edges",
             "shading_flow_lk",
             "shading_flow_edges_lk",
-            "shading_flow_everywhere"
+            "shading_flow_everywhere",
+            "shading_flow_augmented"
         ]
     );
     let all = Variant::all_of(ShadingFlowFamily).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(all.len(), 5);
+    assert_eq!(all.len(), 6);
     assert_eq!(all[0].card().init.label(), "initialised from ground truth");
 }
 
