@@ -2,11 +2,11 @@
 //! and how peaked the likelihood is at the true hand (a study: it reads the truth, which the
 //! tracker never does). Training subjects only: choose parameters there.
 //!
-//!   cargo run --release -p studies --example cpmc_diagnose -- SCENARIO [VARIANT] [FRAMES] [EVERY]
+//!   cargo run --release -p studies --example cpmc_diagnose -- SCENARIO [VARIANT] [FRAMES] [EVERY] [SEED]
 //!
 //! SCENARIO is a scenario name of scenarios/cpmc-training-suite.toml (e.g. seated_t1_clap),
 //! VARIANT one of cpmc, spf, mcmc_pf, mean_shift (default cpmc). Every EVERY-th frame
-//! (default 10) it prints, per target: the true centre, the estimate, whether the estimate
+//! (default 10; SEED: the scenario's own by default) it prints, per target: the true centre, the estimate, whether the estimate
 //! lies in the true box, the share of particles inside the target's own true box and inside
 //! any other target's true box, the best Bhattacharyya distance; and the distance of each
 //! hand's reference on a grid around the true hand (min, at the truth, and the best distance
@@ -33,7 +33,10 @@ fn main() {
         .unwrap_or_else(|e| panic!("{e}"));
     let source = SceneSource::load(&suite, Some(std::slice::from_ref(&scenario)), Some(frames))
         .unwrap_or_else(|e| panic!("{e}"));
-    let seed = source.scenarios()[0].base_seed;
+    let seed = args
+        .get(4)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(source.scenarios()[0].base_seed);
     let sequence = source.render(0, seed).unwrap_or_else(|e| panic!("{e}"));
     let registry = harness::Registry::standard(1.0).unwrap_or_else(|e| panic!("{e}"));
     let entry = registry
@@ -209,6 +212,7 @@ fn main() {
             .map(|(bbox, z)| Exclusion {
                 bbox,
                 nearer_than_m: z - params.face_exclusion_m,
+                nearest_m: f64::NEG_INFINITY,
             });
         let mut h = Vec::new();
         for v in views.iter().filter(|v| v.target != track_api::Target::Face) {
