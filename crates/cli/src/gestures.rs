@@ -317,18 +317,15 @@ fn change_parameters(
     })?;
     let patch = serde_json::to_value(&table)
         .with_context(|| format!("--params {}: parameters as JSON", path.display()))?;
-    let variant = match registry.get(tracker).map(|e| &e.kind) {
-        Some(harness::EntryKind::Tracker(variant)) => variant
-            .with_parameters(tracker, &patch)
-            .with_context(|| {
-                format!(
-                    "--params {}: not parameters of `{tracker}` (`artrack list --json` shows its parameters and their ranges)",
-                    path.display()
-                )
-            })?,
-        _ => bail!("--params: `{tracker}` is not a tracker with parameters"),
-    };
-    registry.add(variant);
+    registry
+        .add_patched(tracker, tracker, &patch)
+        .map_err(|e| match e {
+            harness::PatchError::Invalid(_) => anyhow::Error::new(e).context(format!(
+                "--params {}: not parameters of `{tracker}` (`artrack list --json` shows its parameters and their ranges)",
+                path.display()
+            )),
+            _ => anyhow::anyhow!("--params: `{tracker}` is not a tracker with parameters ({e})"),
+        })?;
     Ok(Some(patch))
 }
 

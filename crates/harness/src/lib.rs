@@ -65,7 +65,7 @@ pub use byo::{
 pub use dataset_run::{DatasetSource, run_dataset};
 pub use error::HarnessError;
 pub use merge::{MergeOutcome, merge_shards};
-pub use registry::{Entry, EntryKind, Registry};
+pub use registry::{Entry, EntryKind, PatchError, Registry};
 pub use runner::{
     Progress, ProgressUpdate, RunOptions, ScenarioInfo, SequenceSource, SuiteOutcome,
     run_suite_with,

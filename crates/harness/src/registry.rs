@@ -25,6 +25,29 @@ pub enum EntryKind {
     Tracker(Variant),
 }
 
+/// Why [`Registry::add_patched`] refused a patch.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PatchError {
+    /// No entry of that id; the registered ids, for the message.
+    Unknown(String),
+    /// The entry is the oracle, which has no parameters.
+    NotATracker,
+    /// The family refused the patched parameters: its message.
+    Invalid(String),
+}
+
+impl std::fmt::Display for PatchError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Unknown(ids) => write!(f, "not a registered tracker (registered: {ids})"),
+            Self::NotATracker => write!(f, "the oracle is not a tracker and has no parameters"),
+            Self::Invalid(why) => write!(f, "{why}"),
+        }
+    }
+}
+
+impl std::error::Error for PatchError {}
+
 /// One registered tracker or baseline.
 #[derive(Clone, Debug)]
 pub struct Entry {
@@ -168,32 +191,46 @@ impl Registry {
                     "a tracker of that id is registered already; choose a new id".into(),
                 ));
             }
-            let base = match self.get(&of).map(|e| &e.kind) {
-                Some(EntryKind::Tracker(variant)) => variant,
-                Some(EntryKind::Oracle { .. }) => {
-                    return Err(invalid(
-                        "of",
-                        of,
-                        "the oracle is not a tracker and has no parameters; start from a tracker variant".into(),
-                    ));
-                }
-                None => {
-                    return Err(invalid(
-                        "of",
-                        of,
-                        format!("start from a registered tracker: {}", self.ids()),
-                    ));
-                }
-            };
-            let variant = base
-                .with_parameters(&id, &patch)
-                .map_err(|e| invalid("params", patch.to_string(), e.to_string()))?;
-            self.add(variant);
+            self.add_patched(&id, &of, &patch).map_err(|e| match e {
+                PatchError::NotATracker => invalid(
+                    "of",
+                    of.clone(),
+                    "the oracle is not a tracker and has no parameters; start from a tracker variant".into(),
+                ),
+                PatchError::Unknown(ids) => invalid(
+                    "of",
+                    of.clone(),
+                    format!("start from a registered tracker: {ids}"),
+                ),
+                PatchError::Invalid(why) => invalid("params", patch.to_string(), why),
+            })?;
             if let Some(entry) = self.entries.last_mut() {
                 entry.only_scenarios = v.scenarios.clone();
                 entry.card.summary = format!("`{of}` with {patch} (a variant of this suite)");
             }
         }
+        Ok(())
+    }
+
+    /// Registers `id` (replacing an entry of that id): the tracker variant `of` with the
+    /// parameters of `patch` (JSON, merged into `of`'s; [`Variant::with_parameters`]). The
+    /// suite's `[[variant]]` tables and `artrack gestures --params` both come here, each
+    /// naming its own input in the error.
+    pub fn add_patched(
+        &mut self,
+        id: &str,
+        of: &str,
+        patch: &serde_json::Value,
+    ) -> Result<(), PatchError> {
+        let base = match self.get(of).map(|e| &e.kind) {
+            Some(EntryKind::Tracker(variant)) => variant,
+            Some(EntryKind::Oracle { .. }) => return Err(PatchError::NotATracker),
+            None => return Err(PatchError::Unknown(self.ids())),
+        };
+        let variant = base
+            .with_parameters(id, patch)
+            .map_err(|e| PatchError::Invalid(e.to_string()))?;
+        self.add(variant);
         Ok(())
     }
 
@@ -245,6 +282,28 @@ mod tests {
                 && !p.labels.iter().any(|l| l.contains("detector"))
         }));
         assert!(r.get("frozen").is_some_and(|e| e.supports("any_body")));
+    }
+
+    #[test]
+    fn a_patch_registers_a_variant_or_says_why_not() {
+        let mut r = Registry::standard(1.5).unwrap_or_default();
+        let patch = serde_json::json!({ "particles": 25 });
+        assert_eq!(r.add_patched("c25", "cpmc", &patch), Ok(()));
+        assert!(r.get("c25").is_some() && r.get("cpmc").is_some());
+        assert_eq!(
+            r.add_patched("o", "oracle", &patch),
+            Err(PatchError::NotATracker)
+        );
+        assert!(matches!(
+            r.add_patched("x", "nope", &patch),
+            Err(PatchError::Unknown(ids)) if ids.contains("cpmc")
+        ));
+        let bad = serde_json::json!({ "particles": 0 });
+        assert!(matches!(
+            r.add_patched("c0", "cpmc", &bad),
+            Err(PatchError::Invalid(why)) if why.contains("particles")
+        ));
+        assert!(r.get("c0").is_none() && r.get("x").is_none() && r.get("o").is_none());
     }
 
     #[test]

@@ -212,7 +212,6 @@ fn main() {
             .map(|(bbox, z)| Exclusion {
                 bbox,
                 nearer_than_m: z - params.face_exclusion_m,
-                nearest_m: f64::NEG_INFINITY,
             });
         let mut h = Vec::new();
         for v in views.iter().filter(|v| v.target != track_api::Target::Face) {
