@@ -193,8 +193,8 @@ fn list_json_describes_every_tracker_from_its_card() {
     let trackers = doc["trackers"].as_array().cloned().unwrap_or_default();
     assert_eq!(
         trackers.len(),
-        21,
-        "oracle, frozen, fifteen published variants (3 DigitEyes, 3 coarse-to-fine, 5 shading flow, 4 CPMC) and the default suite's four scaling variants"
+        22,
+        "oracle, frozen, sixteen variants (3 DigitEyes, 3 coarse-to-fine, 6 shading flow, 4 CPMC) and the default suite's four scaling variants"
     );
     let own: Vec<&serde_json::Value> = trackers
         .iter()

@@ -38,8 +38,8 @@ mod tests {
         let all = registry().unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
             all.len(),
-            15,
-            "three DigitEyes, three coarse-to-fine, five shading-flow and four CPMC variants"
+            16,
+            "three DigitEyes, three coarse-to-fine, six shading-flow and four CPMC variants"
         );
         let mut ids: Vec<&str> = all.iter().map(Variant::id).collect();
         ids.sort_unstable();
