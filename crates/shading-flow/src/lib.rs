@@ -15,11 +15,12 @@
 //! encoded grey image, everything else in linear intensity), [`params`] (Canny thresholds,
 //! an 11 x 11 Lucas-Kanade window), [`tracker`] (passes per frame until the forces balance, the
 //! Lucas-Kanade eigenvalue test) and [`edges`] (the normal-line gate and the half-pixel bias).
-//! Two departures are options, off in the paper's variants and on in
+//! Three departures are options, off in the paper's variants and on in
 //! `shading_flow_augmented`: the model's cast shadows in the shading prediction
 //! ([`params::CastShadows`]; the reading's "drop cast-shadow pixels (model shadow map)" is its
 //! `exclude`) and shading forces beside the Lucas-Kanade ones rather than in their place
-//! (`shading.replaces_flow`).
+//! (`shading.replaces_flow`), and a link's shading torque only when its samples constrain more
+//! than one rotation axis (`shading.min_torque_rank`).
 //! The study `shading_flow_diagnose` (crates/studies) holds the diagnosis behind them.
 //!
 //! What this room may touch: observations (colour and grey images, cameras), the body model,
@@ -107,11 +108,13 @@ impl Family for ShadingFlowFamily {
             VariantSpec {
                 id: "shading_flow_augmented",
                 summary: "edges + Lucas-Kanade + shading flow beside it in every region, with the \
-                          model's cast shadows (not the paper's: [C] departures)",
+                          model's cast shadows and torques only where they are observable (not \
+                          the paper's: [C] departures)",
                 params: Params {
                     shading: ShadingSettings {
                         cast_shadows: CastShadows::Predict,
                         replaces_flow: false,
+                        min_torque_rank: 0.1,
                         ..all.shading
                     },
                     ..with(true, true, ShadingUse::Everywhere)

@@ -166,6 +166,10 @@ pub struct ShadingSettings {
     /// "replaced it with a more general equation", sec. 7) or keeps them beside the shading
     /// forces (false, [C]: eq. 9's normal-flow term then adds to the windowed flow).
     pub replaces_flow: bool,
+    /// [C] A link's shading torque is applied only when its samples constrain more than one
+    /// rotation axis: the second eigenvalue of `sum (n x b)(n x b)^T` over its lit samples at
+    /// least this share of the first (0: always, the paper). A flat face gives one axis.
+    pub min_torque_rank: f64,
 }
 
 /// The intensity-change monitor.
@@ -264,6 +268,7 @@ impl Default for Params {
                 residual_gate: 0.15,
                 cast_shadows: CastShadows::Ignore,
                 replaces_flow: true,
+                min_torque_rank: 0.0,
             },
             monitor: MonitorSettings {
                 intensity_change: 0.03,
@@ -364,6 +369,7 @@ impl Params {
         )?;
         ParamError::within("shading.min_cos", s.min_cos, 0.0, 1.0)?;
         ParamError::positive("shading.residual_gate", s.residual_gate)?;
+        ParamError::within("shading.min_torque_rank", s.min_torque_rank, 0.0, 1.0)?;
         let m = &self.monitor;
         ParamError::positive("monitor.intensity_change", m.intensity_change)?;
         ParamError::positive("monitor.lk_residual", m.lk_residual)?;

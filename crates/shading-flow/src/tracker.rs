@@ -82,6 +82,9 @@ struct ShadingSample {
     /// The fitted light dimmed by the model's own cast shadow at the frame's starting pose
     /// (`shading.cast_shadows`; the undimmed light when shadows are ignored).
     light: Lambertian,
+    /// Whether its torque is applied: its link's samples constrain more than one rotation
+    /// axis this frame (`shading.min_torque_rank`).
+    turns: bool,
 }
 
 /// Per-link sums of one cue.
@@ -448,7 +451,8 @@ impl Run {
         if params.cues.shading == ShadingUse::Off {
             return Vec::new();
         }
-        view.interior
+        let mut samples: Vec<ShadingSample> = view
+            .interior
             .iter()
             .filter(|s| shading_on(s.region))
             .filter_map(|s| {
@@ -468,9 +472,22 @@ impl Run {
                     sample: *s,
                     previous_c: i - lit.intensity(&n),
                     light: lit,
+                    turns: true,
                 })
             })
-            .collect()
+            .collect();
+        if params.shading.min_torque_rank > 0.0 {
+            let turning = torque_rank_links(
+                &samples,
+                poses_k,
+                self.model.links().len(),
+                params.shading.min_torque_rank,
+            );
+            for s in &mut samples {
+                s.turns = turning[s.sample.link];
+            }
+        }
+        samples
     }
 
     /// Mean image motion (px) of the contour samples between the state `before` and now.
@@ -724,10 +741,12 @@ impl Run {
             let d =
                 displacement_of_pixel_force(&self.camera, &world, &Vector2::new(step[0], step[1]));
             point_sums.add(s.sample.link, wrench_of_point_force(&world, &d));
-            torque_sums.add(
-                s.sample.link,
-                join(&Vector3::zeros(), &s.light.rotation_step(&n, r)),
-            );
+            if s.turns {
+                torque_sums.add(
+                    s.sample.link,
+                    join(&Vector3::zeros(), &s.light.rotation_step(&n, r)),
+                );
+            }
         }
     }
 
@@ -750,6 +769,35 @@ impl Run {
             loads.link_wrenches[p.link_b] += wrench_of_point_force(&p.point_b, &(-f));
         }
     }
+}
+
+/// Per link, whether its shading samples constrain its rotation about more than one axis:
+/// a lit sample's intensity changes only with rotation about `a = n x b`, so the samples of a
+/// flat face (one normal) give one axis, and their minimum-norm step turns the link about it
+/// whatever the true rotation was. A link turns when the second eigenvalue of `sum a a^T`
+/// over its lit samples is at least `min_rank` times the first.
+fn torque_rank_links(
+    samples: &[ShadingSample],
+    poses: &Poses,
+    links: usize,
+    min_rank: f64,
+) -> Vec<bool> {
+    let mut scatter = vec![nalgebra::Matrix3::<f64>::zeros(); links];
+    for s in samples {
+        let n = normal_world(poses, &s.sample);
+        if s.light.light.dot(&n) > 0.0 {
+            let a = n.cross(&s.light.light);
+            scatter[s.sample.link] += a * a.transpose();
+        }
+    }
+    scatter
+        .into_iter()
+        .map(|m| {
+            let mut e: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
+            e.sort_by(|x, y| y.total_cmp(x));
+            e[0] > 0.0 && e[1] >= min_rank * e[0]
+        })
+        .collect()
 }
 
 /// A sample's world normal at `poses`.
