@@ -35,7 +35,7 @@
 //! visible interior samples, refit on the lit ones with outliers (cast shadows) removed. No
 //! truth buffer is read.
 
-use nalgebra::{Matrix4, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
 /// Regulariser of `|grad I|^2` ((linear intensity per px)^2).
 pub const GRADIENT_FLOOR_SQ: f64 = 0.01 * 0.01;
@@ -115,6 +115,28 @@ impl Lambertian {
     }
 }
 
+/// Whether lit samples `(n, b)` (world normal, the light that reaches the sample) constrain a
+/// rotation about more than one axis. A sample's intensity changes to first order only with
+/// rotation about `a = n x b`, so a flat face (one normal) constrains one axis, and the
+/// minimum-norm step of [`Lambertian::rotation_step`] turns the link about that axis
+/// whatever the true rotation was. True when the second eigenvalue of `sum a a^T` over the
+/// lit samples is at least `min_rank` times the first (and the first is positive).
+pub fn constrains_several_axes(
+    samples: impl IntoIterator<Item = (Vector3<f64>, Vector3<f64>)>,
+    min_rank: f64,
+) -> bool {
+    let mut scatter = Matrix3::zeros();
+    for (n, b) in samples {
+        if b.dot(&n) > 0.0 {
+            let a = n.cross(&b);
+            scatter += a * a.transpose();
+        }
+    }
+    let mut e: Vec<f64> = scatter.symmetric_eigenvalues().iter().copied().collect();
+    e.sort_by(|x, y| y.total_cmp(x));
+    e[0] > 0.0 && e[1] >= min_rank * e[0]
+}
+
 /// The image displacement (px) that reduces `r` given the image gradient:
 /// `-r grad I / (|grad I|^2 + floor)`.
 pub fn normal_flow_step(gradient: [f64; 2], r: f64) -> [f64; 2] {
@@ -158,7 +180,7 @@ fn median(values: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::Lambertian;
+    use super::{Lambertian, constrains_several_axes};
     use nalgebra::Vector3;
     use proptest::prelude::*;
 
@@ -195,6 +217,33 @@ mod tests {
             prop_assert!((fit.ambient - c).abs() < 1e-6, "{fit:?} against {truth:?}");
             prop_assert!((fit.light - b).norm() < 1e-6, "{fit:?} against {truth:?}");
         }
+    }
+
+    #[test]
+    fn a_flat_face_constrains_one_rotation_axis_and_a_cylinder_two() {
+        let b = Vector3::new(0.3, 0.25, -0.2);
+        // a lit face: it constrains one axis (rank 0 accepts it, any rank above refuses it)
+        let face = vec![(Vector3::new(0.6, 0.8, 0.0), b); 40];
+        assert!(constrains_several_axes(face.iter().copied(), 0.0));
+        assert!(!constrains_several_axes(face.iter().copied(), 0.05));
+        // a cylinder along z seen over the lit half of its circumference
+        let cylinder: Vec<_> = (0..40)
+            .map(|k| {
+                let t = k as f64 * std::f64::consts::TAU / 40.0;
+                (Vector3::new(t.cos(), t.sin(), 0.0), b)
+            })
+            .collect();
+        assert!(constrains_several_axes(cylinder.iter().copied(), 0.1));
+        // the flat face with a second face beside it whose axis n x b is another one
+        let mut box_corner = face.clone();
+        box_corner.extend(vec![(Vector3::new(1.0, 0.0, 0.0), b); 20]);
+        assert!(constrains_several_axes(box_corner, 0.1));
+        // unlit samples constrain nothing
+        assert!(!constrains_several_axes(
+            cylinder.iter().map(|(n, b)| (*n, -b * 0.0)),
+            0.1
+        ));
+        assert!(!constrains_several_axes(std::iter::empty(), 0.1));
     }
 
     #[test]

@@ -39,7 +39,7 @@ use crate::monitor::{Monitor, RegionEvidence};
 use crate::params::{CastShadows, Params, ShadingUse};
 use crate::projection::{displacement_of_pixel_force, wrench_of_point_force};
 use crate::segments::{ContourSample, InteriorSample, ModelView, Sampling, SegmentRenderer};
-use crate::shading::{Lambertian, normal_flow_step};
+use crate::shading::{Lambertian, constrains_several_axes, normal_flow_step};
 use kinematics::dynamics::inertia::join;
 use kinematics::dynamics::{ArticulatedBody, DynState, DynamicsParams, Loads};
 use kinematics::{Camera, LinkId, Model, Poses};
@@ -771,31 +771,23 @@ impl Run {
     }
 }
 
-/// Per link, whether its shading samples constrain its rotation about more than one axis:
-/// a lit sample's intensity changes only with rotation about `a = n x b`, so the samples of a
-/// flat face (one normal) give one axis, and their minimum-norm step turns the link about it
-/// whatever the true rotation was. A link turns when the second eigenvalue of `sum a a^T`
-/// over its lit samples is at least `min_rank` times the first.
+/// Per link, whether its shading samples turn it ([`crate::shading::constrains_several_axes`]
+/// over the link's samples at `poses`).
 fn torque_rank_links(
     samples: &[ShadingSample],
     poses: &Poses,
     links: usize,
     min_rank: f64,
 ) -> Vec<bool> {
-    let mut scatter = vec![nalgebra::Matrix3::<f64>::zeros(); links];
-    for s in samples {
-        let n = normal_world(poses, &s.sample);
-        if s.light.light.dot(&n) > 0.0 {
-            let a = n.cross(&s.light.light);
-            scatter[s.sample.link] += a * a.transpose();
-        }
-    }
-    scatter
-        .into_iter()
-        .map(|m| {
-            let mut e: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
-            e.sort_by(|x, y| y.total_cmp(x));
-            e[0] > 0.0 && e[1] >= min_rank * e[0]
+    (0..links)
+        .map(|link| {
+            constrains_several_axes(
+                samples
+                    .iter()
+                    .filter(|s| s.sample.link == link)
+                    .map(|s| (normal_world(poses, &s.sample), s.light.light)),
+                min_rank,
+            )
         })
         .collect()
 }
