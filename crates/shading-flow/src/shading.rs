@@ -33,7 +33,11 @@
 //! initial pose (the protocol hands the tracker that pose; the paper fits its model to the
 //! first images the same way, sec. 2), by least squares on the model's own normals at its
 //! visible interior samples, refit on the lit ones with outliers (cast shadows) removed. No
-//! truth buffer is read.
+//! truth buffer is read. With `shading.cast_shadows` on, the fit is repeated once with each
+//! normal scaled by the share of the first fit's light that reaches the sample past the
+//! model's own shadow map (`c + v max(0, b . n) = c + max(0, b . (v n))`). The reading fits
+//! `rho` and `a` per link; one fit for the whole hand is enough here, because the scenes give
+//! every link the same skin.
 
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 

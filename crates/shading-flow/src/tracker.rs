@@ -15,7 +15,11 @@
 //!    target pixel; its force at a substep is the remaining displacement to the target
 //!    (at the first substep, without prediction, exactly the flow (u, v) of eq. 2);
 //! 4. the monitor ([`crate::monitor`]) picks the regions where the shading constraint
-//!    replaces Lucas-Kanade;
+//!    replaces Lucas-Kanade (or, with `shading.replaces_flow = false`, works beside it);
+//!    with `shading.cast_shadows` on, the model's own shadow map at `q_k` under the fitted
+//!    light dims each shading sample's light, and with `shading.min_torque_rank` a link's
+//!    shading torque is kept only when its samples see more than one rotation axis
+//!    ([`crate::shading::constrains_several_axes`]);
 //! 5. substeps: at the current state every sample is re-projected, each cue's 2-D forces are
 //!    turned into 3-D displacements ([`crate::projection`]), averaged per link and cue, and
 //!    applied as link wrenches `m_link * gain * mean` (shading's rotation step as the torque
