@@ -4,7 +4,8 @@
 //! * [`mesh`]: tessellation of every `kinematics::ShapeKind` into a [`mesh::RenderMesh`].
 //! * [`scene`]: instances, surfaces and textures, lights, background, label convention.
 //! * [`body`]: a model's tessellated visual shapes and their per-frame instances.
-//! * [`raster`]: the tiled z-buffer rasteriser: z-depth, colour with shadows, labels, normals.
+//! * [`raster`]: the tiled z-buffer rasteriser: z-depth, colour with shadows, labels, normals;
+//!   [`ShadowCaster`], the same shadow maps queried at world points.
 //! * [`stats`]: label pixel counts, occlusion ratios, keypoint projections and visibility.
 //! * [`sensor`]: seeded sensor models (perfect, Kinect-v1-like depth, colour noise).
 //! * [`overlay`]: wireframes, contours and markers over a colour frame (tiny-skia).
