@@ -136,7 +136,7 @@ pub fn constrains_several_axes(
             scatter += a * a.transpose();
         }
     }
-    let mut e: Vec<f64> = scatter.symmetric_eigenvalues().iter().copied().collect();
+    let mut e: [f64; 3] = scatter.symmetric_eigenvalues().into();
     e.sort_by(|x, y| y.total_cmp(x));
     e[0] > 0.0 && e[1] >= min_rank * e[0]
 }
@@ -195,26 +195,25 @@ mod tests {
         fn a_fit_on_dimmed_normals_recovers_a_shadowed_light(
             c in 0.02f64..0.2,
             b in proptest::array::uniform3(-0.8f64..0.8),
-            seed in 0u64..1000,
+            directions in proptest::collection::vec(
+                (proptest::array::uniform3(-1.0f64..1.0), proptest::bool::weighted(0.25)),
+                400,
+            ),
         ) {
             let b = Vector3::from(b);
             prop_assume!(b.norm() > 0.2);
             let truth = Lambertian { ambient: c, light: b };
-            let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            let mut next = move || {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
             // normals clear of the fit's grazing band (lit below a cosine of 0.1 counts as
             // unlit there, see `fit`)
-            let mut samples: Vec<(Vector3<f64>, f64)> = Vec::new();
-            for _ in 0..400 {
-                let n = Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
-                let v = if next() < 0.25 { 0.0 } else { 1.0 };
-                if !(-0.02..0.15).contains(&truth.cosine(&n)) {
-                    samples.push((n * v, truth.dimmed(v).intensity(&n)));
-                }
-            }
+            let samples: Vec<(Vector3<f64>, f64)> = directions
+                .iter()
+                .filter_map(|(d, shadowed)| {
+                    let n = Vector3::from(*d).try_normalize(1e-3)?;
+                    let v = if *shadowed { 0.0 } else { 1.0 };
+                    (!(-0.02..0.15).contains(&truth.cosine(&n)))
+                        .then(|| (n * v, truth.dimmed(v).intensity(&n)))
+                })
+                .collect();
             let fit = Lambertian::fit(&samples);
             prop_assert!(fit.is_some());
             let fit = fit.unwrap_or(truth);
@@ -230,7 +229,7 @@ mod tests {
         let face = vec![(Vector3::new(0.6, 0.8, 0.0), b); 40];
         assert!(constrains_several_axes(face.iter().copied(), 0.0));
         assert!(!constrains_several_axes(face.iter().copied(), 0.05));
-        // a cylinder along z seen over the lit half of its circumference
+        // a cylinder along z, all round (only its lit half counts)
         let cylinder: Vec<_> = (0..40)
             .map(|k| {
                 let t = k as f64 * std::f64::consts::TAU / 40.0;
@@ -242,12 +241,16 @@ mod tests {
         let mut box_corner = face.clone();
         box_corner.extend(vec![(Vector3::new(1.0, 0.0, 0.0), b); 20]);
         assert!(constrains_several_axes(box_corner, 0.1));
-        // unlit samples constrain nothing
+        // the face lit from behind, or not at all, constrains nothing, even at rank 0
         assert!(!constrains_several_axes(
-            cylinder.iter().map(|(n, b)| (*n, -b * 0.0)),
-            0.1
+            face.iter().map(|(n, b)| (*n, -b)),
+            0.0
         ));
-        assert!(!constrains_several_axes(std::iter::empty(), 0.1));
+        assert!(!constrains_several_axes(
+            cylinder.iter().map(|(n, _)| (*n, Vector3::zeros())),
+            0.0
+        ));
+        assert!(!constrains_several_axes(std::iter::empty(), 0.0));
     }
 
     #[test]

@@ -389,12 +389,6 @@ impl Run {
             let q = self.model.layout().integrate(&self.state.q, &tangent, 1.0);
             self.poses(&q)?
         };
-        let shadows = match self.light {
-            Some(light) if params.shading.cast_shadows != CastShadows::Ignore => self
-                .segments
-                .cast_shadows(&self.model, &poses_k, &-light.light),
-            _ => false,
-        };
         let flow_targets = if params.cues.flow {
             self.flow_targets(params, &view, &predicted, previous, next)
         } else {
@@ -406,8 +400,7 @@ impl Run {
             .into_iter()
             .filter(|t| !(params.shading.replaces_flow && shading_on(t.sample.region)))
             .collect();
-        let shading_samples =
-            self.shading_samples(params, &view, &poses_k, previous, shading_on, shadows);
+        let shading_samples = self.shading_samples(params, &view, &poses_k, previous, shading_on);
         // The paper iterates each frame until the forces balance: pass after pass, the model
         // is re-rendered at the current estimate (visibility, occluding contour) and driven
         // for one more frame of dynamics time against the same frame k + 1.
@@ -447,7 +440,6 @@ impl Run {
         poses_k: &Poses,
         previous: &FrameImages,
         shading_on: impl Fn(usize) -> bool,
-        shadows: bool,
     ) -> Vec<ShadingSample> {
         let Some(light) = self.light else {
             return Vec::new();
@@ -455,10 +447,19 @@ impl Run {
         if params.cues.shading == ShadingUse::Off {
             return Vec::new();
         }
-        let mut samples: Vec<ShadingSample> = view
+        let candidates: Vec<&InteriorSample> = view
             .interior
             .iter()
             .filter(|s| shading_on(s.region))
+            .collect();
+        // the shadow map only when a sample uses it
+        let shadows = params.shading.cast_shadows != CastShadows::Ignore
+            && !candidates.is_empty()
+            && self
+                .segments
+                .cast_shadows(&self.model, poses_k, &-light.light);
+        let mut samples: Vec<ShadingSample> = candidates
+            .into_iter()
             .filter_map(|s| {
                 let visibility = if shadows {
                     let world = poses_k.world_from_link(LinkId(s.link)) * s.point_in_link;

@@ -5,12 +5,12 @@
 //!   cargo run --release -p studies --example cpmc_diagnose -- SCENARIO [VARIANT] [FRAMES] [EVERY] [SEED]
 //!
 //! SCENARIO is a scenario name of scenarios/cpmc-training-suite.toml (e.g. seated_t1_clap),
-//! VARIANT one of cpmc, spf, mcmc_pf, mean_shift (default cpmc). Every EVERY-th frame
-//! (default 10; SEED: the scenario's own by default) it prints, per target: the true centre, the estimate, whether the estimate
-//! lies in the true box, the share of particles inside the target's own true box and inside
-//! any other target's true box, the best Bhattacharyya distance; and the distance of each
-//! hand's reference on a grid around the true hand (min, at the truth, and the best distance
-//! on the face and on the other hand).
+//! VARIANT one of cpmc, spf, mcmc_pf, mean_shift (default cpmc), SEED the scenario's own by
+//! default. Every EVERY-th frame (default 10) it prints, per target: the true centre, the
+//! estimate, whether the estimate lies in the true box, the share of particles inside the
+//! target's own true box and inside any other target's true box, the best Bhattacharyya
+//! distance; and the distance of each hand's reference on a grid around the true hand (min,
+//! at the truth, and the best distance on the face and on the other hand).
 use cpmc::frame::{Exclusion, Frame, SkinGate, bhattacharyya, box_at};
 use cpmc::skin::SkinModel;
 use cpmc::{CpmcTracker, Method, Params};

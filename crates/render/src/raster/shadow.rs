@@ -311,7 +311,8 @@ mod tests {
         ) {
             let r = 0.05;
             let centre = Vector3::new(0.1, -0.2, 0.4);
-            let travel = Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            let (s, c) = theta.sin_cos();
+            let travel = Vector3::new(s * phi.cos(), s * phi.sin(), c);
             let mut caster = ShadowCaster::new(256);
             prop_assert!(caster.update(&(travel * 3.0), &[ball(centre.into(), r)]));
             let shadowed = Point3::from(centre + travel * behind);
