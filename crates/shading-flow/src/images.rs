@@ -1,13 +1,15 @@
 //! One observed frame as the cues read it: linear intensity (sRGB undone, Rec. 709 luminance,
 //! `vision::convert::rgb_to_linear_luminance`) smoothed with a small Gaussian (8-bit `I_t` is
 //! noisy, the reading's pitfall), its central-difference gradient and its pyramid for
-//! Lucas-Kanade (level 0 is the intensity itself, not a copy). Canny reads the view's encoded
+//! Lucas-Kanade (level 0 is the intensity itself, not a copy). The gradient is computed where
+//! it is read (`vision::filter::central_difference_bilinear`, bit for bit the gradient images'
+//! interpolation): the cues read it at a few thousand points of the 640 x 480 frame. Canny reads the view's encoded
 //! grey image instead (edge contrast is perceptual: the dark side of a side-lit finger is a
 //! few linear levels above the background but a clear step in the encoded grey).
 
 use track_api::{TrackError, View};
 use vision::GrayF32;
-use vision::filter::{GaussianBlur, GradientOperator, Gradients, Pyramid};
+use vision::filter::{GaussianBlur, Pyramid, central_difference_bilinear};
 
 /// Smoothing of the linear intensity before differentiation (px).
 pub const INTENSITY_SIGMA_PX: f32 = 1.0;
@@ -15,8 +17,6 @@ pub const INTENSITY_SIGMA_PX: f32 = 1.0;
 /// The images of one frame.
 #[derive(Clone, Debug)]
 pub struct FrameImages {
-    /// Its gradient (per px).
-    pub gradients: Gradients,
     /// The pyramid of the smoothed linear intensity in [0, 1]; level 0 is the intensity
     /// itself ([`FrameImages::intensity`]).
     pub pyramid: Pyramid,
@@ -29,9 +29,7 @@ impl FrameImages {
         let linear = vision::convert::rgb_to_linear_luminance(view.colour()?);
         let mut intensity = GrayF32::new(0, 0, 0.0);
         blur.apply(&linear, &mut intensity);
-        let gradients = Gradients::compute(&intensity, GradientOperator::CentralDifference);
         Ok(Self {
-            gradients,
             pyramid: Pyramid::from_base(intensity, levels),
         })
     }
@@ -48,11 +46,10 @@ impl FrameImages {
             .map(f64::from)
     }
 
-    /// Gradient at a sub-pixel position (None outside the image).
+    /// Central-difference gradient (per px) of the smoothed intensity at a sub-pixel position
+    /// (None outside the image).
     pub fn gradient(&self, p: [f64; 2]) -> Option<[f64; 2]> {
-        let (x, y) = (p[0] as f32, p[1] as f32);
-        let gx = self.gradients.gx().bilinear(x, y)?;
-        let gy = self.gradients.gy().bilinear(x, y)?;
+        let [gx, gy] = central_difference_bilinear(self.intensity(), p[0] as f32, p[1] as f32)?;
         Some([f64::from(gx), f64::from(gy)])
     }
 }

@@ -17,7 +17,7 @@
 //! * Rows are filtered in parallel with rayon; every output row is computed by the same code
 //!   whatever thread runs it, so results are bit-identical for any thread count.
 
-use crate::image::GrayF32;
+use crate::image::{BilinearCell, GrayF32};
 
 /// Gaussian kernel of standard deviation `sigma_px` pixels, radius `ceil(3 sigma)`,
 /// normalised to sum 1. `sigma_px <= 0` (or NaN) gives the identity kernel `[1]`.
@@ -326,6 +326,42 @@ impl Gradients {
     }
 }
 
+/// The central-difference gradient (gx, gy) of `src` at pixel (x, y) (inside the image): the
+/// values [`Gradients::compute`] with [`GradientOperator::CentralDifference`] writes there, bit
+/// for bit (the same taps in the same order, the same replicated borders).
+#[inline]
+pub fn central_difference_at(src: &GrayF32, x: usize, y: usize) -> [f32; 2] {
+    let (width, height) = src.size();
+    let [a, b, c] = CENTRAL_DIFFERENCE;
+    let tap = move |p: f32, q: f32, r: f32| ((0.0 + a * p) + b * q) + c * r;
+    let row = src.row(y);
+    let gx = tap(
+        row[x.saturating_sub(1)],
+        row[x],
+        row[(x + 1).min(width - 1)],
+    );
+    let up = src.row(y.saturating_sub(1))[x];
+    let down = src.row((y + 1).min(height - 1))[x];
+    [gx, 0.0 + 1.0 * tap(up, row[x], down)]
+}
+
+/// The central-difference gradient of `src` bilinearly interpolated at (x, y), computed from
+/// `src` alone: bit for bit `gx().bilinear(x, y)` and `gy().bilinear(x, y)` of
+/// [`Gradients::compute`] with [`GradientOperator::CentralDifference`], and `None` where those
+/// are. For a reader that samples the gradient at a few thousand points of a large image, this
+/// is cheaper than the two gradient images and reads only the image's own cache lines.
+#[inline]
+pub fn central_difference_bilinear(src: &GrayF32, x: f32, y: f32) -> Option<[f32; 2]> {
+    let cell = BilinearCell::of(src.size(), x, y)?;
+    let corners = [
+        central_difference_at(src, cell.x0, cell.y0),
+        central_difference_at(src, cell.x1, cell.y0),
+        central_difference_at(src, cell.x0, cell.y1),
+        central_difference_at(src, cell.x1, cell.y1),
+    ];
+    Some([0, 1].map(|axis| cell.blend(corners.map(|g| g[axis]))))
+}
+
 /// Binomial approximation of a Gaussian (sigma about 1 px) used before decimation.
 const BINOMIAL_5: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
 
@@ -568,6 +604,58 @@ mod tests {
     }
 
     #[test]
+    fn the_central_difference_on_demand_is_the_gradient_images_bit_for_bit() {
+        let mut sizes = vec![(1, 1), (1, 7), (7, 1), (2, 2), (33, 17)];
+        sizes.extend((0..4).map(|k| (5 + 11 * k, 3 + 7 * k)));
+        for (i, (w, h)) in sizes.into_iter().enumerate() {
+            let mut img = random_image(w, h, 80 + i as u64);
+            *img.at_mut(0, 0) = -0.0;
+            let g = Gradients::compute(&img, GradientOperator::CentralDifference);
+            for y in 0..h {
+                for x in 0..w {
+                    let [gx, gy] = central_difference_at(&img, x, y);
+                    assert_eq!(
+                        gx.to_bits(),
+                        g.gx().at(x, y).to_bits(),
+                        "gx ({x}, {y}) of {w} x {h}"
+                    );
+                    assert_eq!(
+                        gy.to_bits(),
+                        g.gy().at(x, y).to_bits(),
+                        "gy ({x}, {y}) of {w} x {h}"
+                    );
+                }
+            }
+            // the last pixel exactly, outside on each side, and NaN
+            let (wf, hf) = ((w - 1) as f32, (h - 1) as f32);
+            for (x, y) in [
+                (wf, hf),
+                (-0.5, 0.0),
+                (0.0, -0.01),
+                (w as f32, 0.0),
+                (f32::NAN, 1.0),
+            ] {
+                assert_eq!(
+                    on_demand_bits(&img, x, y),
+                    image_bits(&g, x, y),
+                    "({x}, {y})"
+                );
+            }
+        }
+    }
+
+    /// The gradient at (x, y) from the two gradient images, as bits.
+    fn image_bits(g: &Gradients, x: f32, y: f32) -> Option<[u32; 2]> {
+        let both = g.gx().bilinear(x, y).zip(g.gy().bilinear(x, y));
+        both.map(|(a, b)| [a.to_bits(), b.to_bits()])
+    }
+
+    /// The gradient at (x, y) computed on demand, as bits.
+    fn on_demand_bits(img: &GrayF32, x: f32, y: f32) -> Option<[u32; 2]> {
+        central_difference_bilinear(img, x, y).map(|v| v.map(f32::to_bits))
+    }
+
+    #[test]
     fn filtering_is_bit_identical_across_thread_counts() {
         let img = random_image(203, 97, 7);
         let run = |threads: usize| {
@@ -615,6 +703,18 @@ mod tests {
             prop_assert_eq!(fast.size(), slow.size());
             for (a, b) in fast.as_slice().iter().zip(slow.as_slice()) {
                 prop_assert!((a - b).abs() < 1e-5, "{} vs {}", a, b);
+            }
+        }
+
+        #[test]
+        fn the_gradient_on_demand_interpolates_as_the_gradient_images(
+            w in 1usize..12, h in 1usize..12, seed: u64,
+            points in prop::collection::vec((-1.0f32..13.0, -1.0f32..13.0), 1..40),
+        ) {
+            let img = random_image(w, h, seed);
+            let g = Gradients::compute(&img, GradientOperator::CentralDifference);
+            for (x, y) in points {
+                prop_assert_eq!(on_demand_bits(&img, x, y), image_bits(&g, x, y));
             }
         }
 

@@ -345,11 +345,9 @@ impl Image<f32> {
     /// [0, width - 1] x [0, height - 1] (pixel centres at integer coordinates) or for NaN input.
     #[inline]
     pub fn bilinear(&self, x: f32, y: f32) -> Option<f32> {
-        let inside = x >= 0.0
-            && y >= 0.0
-            && x <= (self.width as f32 - 1.0)
-            && y <= (self.height as f32 - 1.0);
-        inside.then(|| self.interpolate(x, y))
+        let cell = BilinearCell::of(self.size(), x, y)?;
+        let (top, bottom) = (self.row(cell.y0), self.row(cell.y1));
+        Some(cell.blend([top[cell.x0], top[cell.x1], bottom[cell.x0], bottom[cell.x1]]))
     }
 
     /// Bilinear interpolation with the position clamped into the image first, i.e. the border
@@ -368,17 +366,57 @@ impl Image<f32> {
     /// Bilinear interpolation for a position already known to lie inside the image.
     #[inline]
     fn interpolate(&self, x: f32, y: f32) -> f32 {
+        let cell = BilinearCell::inside(self.size(), x, y);
+        let (top, bottom) = (self.row(cell.y0), self.row(cell.y1));
+        cell.blend([top[cell.x0], top[cell.x1], bottom[cell.x0], bottom[cell.x1]])
+    }
+}
+
+/// The four pixels around a position inside an image and its fractional offsets: the one
+/// place the bilinear weights are computed, so that an interpolation of values computed on
+/// demand ([`crate::filter::central_difference_bilinear`]) is bit for bit
+/// [`Image::bilinear`] of the image of those values.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BilinearCell {
+    pub(crate) x0: usize,
+    pub(crate) x1: usize,
+    pub(crate) y0: usize,
+    pub(crate) y1: usize,
+    fx: f32,
+    fy: f32,
+}
+
+impl BilinearCell {
+    /// The cell of (x, y) in an image of `(width, height)`, or `None` outside
+    /// [0, width - 1] x [0, height - 1] or for NaN input (as [`Image::bilinear`]).
+    #[inline]
+    pub(crate) fn of(size: (usize, usize), x: f32, y: f32) -> Option<Self> {
+        let inside =
+            x >= 0.0 && y >= 0.0 && x <= (size.0 as f32 - 1.0) && y <= (size.1 as f32 - 1.0);
+        inside.then(|| Self::inside(size, x, y))
+    }
+
+    /// The cell of a position already known to lie inside the image.
+    #[inline]
+    fn inside(size: (usize, usize), x: f32, y: f32) -> Self {
         let x0 = x as usize; // floor, since x >= 0
         let y0 = y as usize;
-        let x1 = (x0 + 1).min(self.width - 1);
-        let y1 = (y0 + 1).min(self.height - 1);
-        let fx = x - x0 as f32;
-        let fy = y - y0 as f32;
-        let top = self.row(y0);
-        let bottom = self.row(y1);
-        let t = top[x0] + fx * (top[x1] - top[x0]);
-        let b = bottom[x0] + fx * (bottom[x1] - bottom[x0]);
-        t + fy * (b - t)
+        Self {
+            x0,
+            x1: (x0 + 1).min(size.0 - 1),
+            y0,
+            y1: (y0 + 1).min(size.1 - 1),
+            fx: x - x0 as f32,
+            fy: y - y0 as f32,
+        }
+    }
+
+    /// The interpolated value of the corner values `[(x0, y0), (x1, y0), (x0, y1), (x1, y1)]`.
+    #[inline]
+    pub(crate) fn blend(&self, [a, b, c, d]: [f32; 4]) -> f32 {
+        let t = a + self.fx * (b - a);
+        let u = c + self.fx * (d - c);
+        t + self.fy * (u - t)
     }
 }
 
