@@ -93,19 +93,56 @@ impl ObservedEdges {
             .map(|dn| normal * normal_residual(dn, self.dead_zone_px))
     }
 
+    /// [`Self::force`] through `cache`'s entry `sample` (the sample's index in the pass's
+    /// contour, the cache reset for it): the same answer, without the distance transform's read
+    /// when the sample is on the same pixel as at its last lookup.
+    pub fn force_cached(
+        &self,
+        cache: &mut NearestEdgeCache,
+        sample: usize,
+        p: [f64; 2],
+        normal: &Vector2<f64>,
+    ) -> Option<Vector2<f64>> {
+        let pixel = [p[0].round(), p[1].round()];
+        let near = match cache.entries.get(sample) {
+            Some(Some((at, near))) if *at == pixel => *near,
+            _ => {
+                let near = self.nearest_edge(pixel);
+                if let Some(entry) = cache.entries.get_mut(sample) {
+                    *entry = Some((pixel, near));
+                }
+                near
+            }
+        };
+        self.offset_to(near?, p, normal)
+            .map(|dn| normal * normal_residual(dn, self.dead_zone_px))
+    }
+
     /// The raw normal offset (px) from the pixel of `p` to its matched edge pixel, if any.
     pub fn normal_offset(&self, p: [f64; 2], normal: &Vector2<f64>) -> Option<f64> {
-        let x = p[0].round() - self.origin[0] as f64;
-        let y = p[1].round() - self.origin[1] as f64;
+        let near = self.nearest_edge([p[0].round(), p[1].round()])?;
+        self.offset_to(near, p, normal)
+    }
+
+    /// The edge pixel nearest the (integer-valued) full-image pixel `pixel`, with its normal.
+    fn nearest_edge(&self, pixel: [f64; 2]) -> Option<NearEdge> {
+        let x = pixel[0] - self.origin[0] as f64;
+        let y = pixel[1] - self.origin[1] as f64;
         let (w, h) = self.distance.distance().size();
         if x < 0.0 || y < 0.0 || x >= w as f64 || y >= h as f64 {
             return None;
         }
         let (ex, ey) = self.distance.nearest_at(x as usize, y as usize)?;
-        let d = Vector2::new(
-            (ex + self.origin[0]) as f64 - p[0],
-            (ey + self.origin[1]) as f64 - p[1],
-        );
+        Some(NearEdge {
+            pixel: [ex + self.origin[0], ey + self.origin[1]],
+            normal_rad: self.edges.normal_at(ex, ey)?,
+        })
+    }
+
+    /// The normal offset from `p` to the edge pixel `near`, if it matches: within the search
+    /// distance, on the sample's normal line, and oriented as the contour.
+    fn offset_to(&self, near: NearEdge, p: [f64; 2], normal: &Vector2<f64>) -> Option<f64> {
+        let d = Vector2::new(near.pixel[0] as f64 - p[0], near.pixel[1] as f64 - p[1]);
         if d.norm() > self.search_px {
             return None;
         }
@@ -115,9 +152,33 @@ impl ObservedEdges {
         if (d - normal * dn).norm() > MAX_TANGENTIAL_PX {
             return None;
         }
-        let edge_normal = self.edges.normal_at(ex, ey)?;
         let model_normal = normal.y.atan2(normal.x) as f32;
-        (line_angle_between(edge_normal, model_normal) <= self.tolerance_rad).then_some(dn)
+        (line_angle_between(near.normal_rad, model_normal) <= self.tolerance_rad).then_some(dn)
+    }
+}
+
+/// An edge pixel (full-image coordinates) and its normal (radians).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct NearEdge {
+    pixel: [usize; 2],
+    normal_rad: f32,
+}
+
+/// The nearest-edge lookups of one pass's contour samples, kept across its substeps: a sample
+/// moves by a fraction of a pixel per substep, so its rounded pixel, and with it the distance
+/// transform's read (a cache miss at 640 x 480: it was a fifth of the edge forces' time), mostly
+/// repeats. The answers are [`ObservedEdges::force`]'s.
+#[derive(Clone, Debug, Default)]
+pub struct NearestEdgeCache {
+    /// Per sample: the pixel of its last lookup and what it found.
+    entries: Vec<Option<([f64; 2], Option<NearEdge>)>>,
+}
+
+impl NearestEdgeCache {
+    /// Forgets every lookup and makes room for `samples` samples.
+    pub fn reset(&mut self, samples: usize) {
+        self.entries.clear();
+        self.entries.resize(samples, None);
     }
 }
 
@@ -154,7 +215,71 @@ mod tests {
         assert!((unbiased_normal_offset(-1.0) + 1.0).abs() < 1e-12);
     }
 
+    /// Edges of a bright square of side 40 px centred at (60, 50) on a 120 x 100 image (its
+    /// right side steps from x = 79 to 80), detected in the window (30, 20)-(90, 80).
+    fn square_edges() -> ObservedEdges {
+        let inside = |v: usize, centre: usize| v + 20 >= centre && v < centre + 20;
+        let grey = GrayF32::from_fn(120, 100, |x, y| {
+            if inside(x, 60) && inside(y, 50) {
+                0.8
+            } else {
+                0.2
+            }
+        });
+        let mut edges = ObservedEdges::new(&crate::Params::default().edges);
+        edges.detect(&grey, [30, 20, 90, 80]);
+        assert!(!edges.is_empty());
+        edges
+    }
+
+    #[test]
+    fn a_contour_inside_the_square_is_pushed_out_to_its_edge() {
+        let edges = square_edges();
+        let mut cache = NearestEdgeCache::default();
+        cache.reset(1);
+        // the right side's edge is five or six pixels out
+        let (p, normal) = ([74.0, 50.0], Vector2::new(1.0, 0.0));
+        let f = edges
+            .force_cached(&mut cache, 0, p, &normal)
+            .expect("an edge 5 px out");
+        assert!(f.x > 2.0 && f.y == 0.0, "{f:?}");
+        assert_eq!(Some(f), edges.force(p, &normal));
+        // facing the other way the edge's orientation still matches (undirected lines): the
+        // edge lies behind the sample, and the force still points at it
+        let back = edges.force(p, &Vector2::new(-1.0, 0.0));
+        assert!(back.is_some_and(|b| b.x > 2.0), "{back:?}");
+        // far outside the search distance nothing matches
+        assert_eq!(
+            edges.force_cached(&mut cache, 0, [60.0, 50.0], &normal),
+            None
+        );
+    }
+
     proptest! {
+        #[test]
+        fn cached_lookups_answer_as_the_uncached_force(
+            walk in prop::collection::vec((0.0f64..360.0, 14.0f64..27.0, -0.7f64..0.7), 1..60),
+            samples in 1usize..4,
+        ) {
+            // a few contour samples wandering round the square's edge in sub-pixel steps,
+            // with their outward normal a little off the radius
+            let edges = square_edges();
+            let mut cache = NearestEdgeCache::default();
+            cache.reset(samples);
+            for (k, &(angle_deg, r, tilt)) in walk.iter().enumerate() {
+                let sample = k % samples;
+                let a = angle_deg.to_radians();
+                let p = [60.0 + r * a.cos(), 50.0 + r * a.sin()];
+                let normal = Vector2::new((a + tilt).cos(), (a + tilt).sin());
+                let cached = edges.force_cached(&mut cache, sample, p, &normal);
+                prop_assert_eq!(cached, edges.force(p, &normal));
+                // the same pixel again, a fraction of a pixel away: the cached entry answers
+                let q = [p[0].round() + 0.2, p[1].round() - 0.3];
+                let again = edges.force_cached(&mut cache, sample, q, &normal);
+                prop_assert_eq!(again, edges.force(q, &normal));
+            }
+        }
+
         #[test]
         fn the_dead_zone_silences_small_residuals_and_shifts_the_rest(
             dn in -20.0f64..20.0,

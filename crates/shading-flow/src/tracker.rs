@@ -37,7 +37,7 @@
 //!    visibility and edge pairs are refreshed per pass.
 
 use crate::contact::{Capsules, Penetration};
-use crate::edges::ObservedEdges;
+use crate::edges::{NearestEdgeCache, ObservedEdges};
 use crate::images::{FrameImages, INTENSITY_SIGMA_PX};
 use crate::monitor::{Monitor, RegionEvidence};
 use crate::params::{CastShadows, Params, ShadingUse};
@@ -133,6 +133,8 @@ struct Run {
     camera: Arc<Camera>,
     segments: SegmentRenderer,
     edges: ObservedEdges,
+    /// The edge lookups of the current pass's contour samples.
+    edge_cache: NearestEdgeCache,
     blur: GaussianBlur,
     capsules: Capsules,
     monitor: Monitor,
@@ -232,6 +234,7 @@ impl Tracker for ShadingFlowTracker {
             anchor: q0.clone(),
             segments: SegmentRenderer::new(&init.model),
             edges: ObservedEdges::new(&self.params.edges),
+            edge_cache: NearestEdgeCache::default(),
             blur: GaussianBlur::new(INTENSITY_SIGMA_PX),
             capsules: Capsules::of_model(&init.model),
             monitor: Monitor::new(self.params.monitor),
@@ -633,6 +636,8 @@ impl Run {
         let mut penetrations: Vec<Penetration> = Vec::new();
         let dt = 1.0 / params.dynamics.substeps as f64;
         let mut matched = 0usize;
+        let mut edge_cache = std::mem::take(&mut self.edge_cache);
+        edge_cache.reset(contour.len());
         for _ in 0..params.dynamics.substeps {
             let poses = self.poses(&self.state.q)?;
             for s in [
@@ -643,7 +648,7 @@ impl Run {
             ] {
                 s.clear();
             }
-            matched = self.edge_forces(&poses, contour, &mut edge_sums);
+            matched = self.edge_forces(&poses, contour, &mut edge_cache, &mut edge_sums);
             self.flow_forces(&poses, flow, &mut flow_sums);
             self.shading_forces(
                 params,
@@ -668,6 +673,7 @@ impl Run {
             };
             stepped.map_err(|e| TrackError::Diverged(e.to_string()))?;
         }
+        self.edge_cache = edge_cache;
         Ok(if contour.is_empty() {
             0.0
         } else {
@@ -687,13 +693,19 @@ impl Run {
         }
     }
 
-    fn edge_forces(&self, poses: &Poses, contour: &[ContourSample], sums: &mut LinkSums) -> usize {
+    fn edge_forces(
+        &self,
+        poses: &Poses,
+        contour: &[ContourSample],
+        cache: &mut NearestEdgeCache,
+        sums: &mut LinkSums,
+    ) -> usize {
         let mut matched = 0;
-        for s in contour {
+        for (i, s) in contour.iter().enumerate() {
             let Some((world, p)) = self.project(poses, s.link, &s.point_in_link) else {
                 continue;
             };
-            let Some(f) = self.edges.force(p, &s.normal_px) else {
+            let Some(f) = self.edges.force_cached(cache, i, p, &s.normal_px) else {
                 continue;
             };
             matched += 1;
