@@ -3,9 +3,10 @@
 //! Difference from the paper, following the reading's [C]: the paper pairs image edges of
 //! frame k with those of frame k + 1 between finger base points found by a curvature operator;
 //! here `p_k` is the model's projected occluding contour ([`crate::segments`]) and `p_{k+1}`
-//! the nearest Canny edge pixel of frame k + 1, found through the exact distance transform
-//! with nearest-pixel indices (`vision::distance`) instead of a search along the contour
-//! normal: the pair is kept when it is within `search_px` and the edge's normal is within
+//! the nearest Canny edge pixel of frame k + 1, the exact distance transform's nearest pixel
+//! (`vision::distance::NearestWithin`: its column pass, then a query over the search distance,
+//! which gives the full transform's answer wherever it matters) instead of a search along the
+//! contour normal: the pair is kept when it is within `search_px` and the edge's normal is within
 //! `orientation_tolerance_deg` of the contour normal (as undirected lines; polarity depends
 //! on the background). Only the normal component of the displacement is used (the tangential
 //! one is the aperture problem's unobservable part). As in the reading's search along the
@@ -19,19 +20,23 @@ use crate::params::EdgeSettings;
 use nalgebra::Vector2;
 use vision::GrayF32;
 use vision::canny::{Canny, CannyParams, EdgeMap, line_angle_between};
-use vision::distance::DistanceTransform;
+use vision::distance::NearestWithin;
 
 /// Largest offset (px) of a matched edge pixel from the contour sample's normal line.
 pub const MAX_TANGENTIAL_PX: f64 = 1.5;
 
-/// Canny edges of one frame and their distance transform.
+/// Canny edges of one frame and their nearest-pixel index.
 pub struct ObservedEdges {
     canny: Canny,
     crop: GrayF32,
     /// Full-image pixel of the crop's (0, 0).
     origin: [usize; 2],
     edges: EdgeMap,
-    distance: DistanceTransform,
+    nearest: NearestWithin,
+    /// The lookup radius (px between pixel centres): the search distance plus one pixel, since
+    /// the search distance is measured from the sample's sub-pixel position, at most half a
+    /// diagonal from its pixel's centre.
+    lookup_px: usize,
     search_px: f64,
     tolerance_rad: f32,
     dead_zone_px: f64,
@@ -49,7 +54,8 @@ impl ObservedEdges {
             crop: GrayF32::new(0, 0, 0.0),
             origin: [0, 0],
             edges: EdgeMap::default(),
-            distance: DistanceTransform::new(),
+            nearest: NearestWithin::new(),
+            lookup_px: settings.search_px.ceil() as usize + 1,
             search_px: settings.search_px,
             tolerance_rad: settings.orientation_tolerance_deg.to_radians() as f32,
             dead_zone_px: settings.dead_zone_px,
@@ -73,7 +79,7 @@ impl ObservedEdges {
             self.crop = GrayF32::from_fn(cw, ch, |x, y| *grey.at(x0 + x, y0 + y));
         }
         self.canny.detect_into(&self.crop, &mut self.edges);
-        self.distance.compute_into(self.edges.mask());
+        self.nearest.compute_into(self.edges.mask());
     }
 
     /// Number of edge pixels found.
@@ -94,8 +100,8 @@ impl ObservedEdges {
     }
 
     /// [`Self::force`] through `cache`'s entry `sample` (the sample's index in the pass's
-    /// contour, the cache reset for it): the same answer, without the distance transform's read
-    /// when the sample is on the same pixel as at its last lookup.
+    /// contour, the cache reset for it): the same answer, without the nearest-pixel lookup when
+    /// the sample is on the same pixel as at its last lookup.
     pub fn force_cached(
         &self,
         cache: &mut NearestEdgeCache,
@@ -128,11 +134,15 @@ impl ObservedEdges {
     fn nearest_edge(&self, pixel: [f64; 2]) -> Option<NearEdge> {
         let x = pixel[0] - self.origin[0] as f64;
         let y = pixel[1] - self.origin[1] as f64;
-        let (w, h) = self.distance.distance().size();
+        let (w, h) = self.nearest.size();
         if x < 0.0 || y < 0.0 || x >= w as f64 || y >= h as f64 {
             return None;
         }
-        let (ex, ey) = self.distance.nearest_at(x as usize, y as usize)?;
+        // farther than the lookup radius, an edge pixel is beyond the search distance of
+        // every position on this pixel: no match either way
+        let (ex, ey) = self
+            .nearest
+            .nearest_within(x as usize, y as usize, self.lookup_px)?;
         Some(NearEdge {
             pixel: [ex + self.origin[0], ey + self.origin[1]],
             normal_rad: self.edges.normal_at(ex, ey)?,
@@ -165,9 +175,9 @@ struct NearEdge {
 }
 
 /// The nearest-edge lookups of one pass's contour samples, kept across its substeps: a sample
-/// moves by a fraction of a pixel per substep, so its rounded pixel, and with it the distance
-/// transform's read (a cache miss at 640 x 480: it was a fifth of the edge forces' time), mostly
-/// repeats. The answers are [`ObservedEdges::force`]'s.
+/// moves by a fraction of a pixel per substep, so its rounded pixel, and with it the lookup
+/// (reads of the edge index and normals that miss the cache at 640 x 480), mostly repeats. The
+/// answers are [`ObservedEdges::force`]'s.
 #[derive(Clone, Debug, Default)]
 pub struct NearestEdgeCache {
     /// Per sample: the pixel of its last lookup and what it found.

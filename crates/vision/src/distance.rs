@@ -178,7 +178,7 @@ impl DistanceTransform {
             pixels < NO_FEATURE as usize && features.width() < 1 << 20,
             "image too large for the distance transform's integer indices"
         );
-        self.nearest_feature_rows_by_column(features);
+        nearest_feature_rows_by_column(features, &mut self.column_nearest_row);
         self.nearest_features_by_row();
     }
 
@@ -208,43 +208,6 @@ impl DistanceTransform {
     pub fn squared_distance_at(&self, x: usize, y: usize) -> Option<u64> {
         self.nearest_at(x, y)
             .map(|(fx, fy)| squared_distance((x, y), (fx, fy)))
-    }
-
-    /// Column pass: two sweeps (down, then up) keeping the nearest feature row per column.
-    fn nearest_feature_rows_by_column(&mut self, features: &Mask) {
-        let (width, height) = features.size();
-        let rows = &mut self.column_nearest_row;
-        rows.resize(width, height, NO_FEATURE); // the downward sweep writes every pixel
-        // Downwards: the last feature row at or above y.
-        let mut above = vec![NO_FEATURE; width];
-        for y in 0..height {
-            for ((last, &is_feature), out) in
-                above.iter_mut().zip(features.row(y)).zip(rows.row_mut(y))
-            {
-                if is_feature {
-                    *last = y as u32;
-                }
-                *out = *last;
-            }
-        }
-        // Upwards: replace by the first feature row below y where that one is nearer.
-        let mut below = above; // reuse the allocation
-        below.fill(NO_FEATURE);
-        for y in (0..height).rev() {
-            for ((next, &is_feature), out) in
-                below.iter_mut().zip(features.row(y)).zip(rows.row_mut(y))
-            {
-                if is_feature {
-                    *next = y as u32;
-                }
-                let y = y as u32;
-                let nearer_below =
-                    *next != NO_FEATURE && (*out == NO_FEATURE || *next - y < y - *out);
-                if nearer_below {
-                    *out = *next;
-                }
-            }
-        }
     }
 
     /// Row pass: in every row, the lower envelope of `(x - x')^2 + dy(x')^2` picks the column
@@ -295,6 +258,115 @@ impl DistanceTransform {
                 }
             },
         );
+    }
+}
+
+/// Column pass: two sweeps (down, then up) writing, per pixel, the row of the nearest feature in
+/// its column ([`NO_FEATURE`]: none; of two at the same distance, the one above).
+fn nearest_feature_rows_by_column(features: &Mask, rows: &mut Image<u32>) {
+    let (width, height) = features.size();
+    rows.resize(width, height, NO_FEATURE); // the downward sweep writes every pixel
+    // Downwards: the last feature row at or above y.
+    let mut above = vec![NO_FEATURE; width];
+    for y in 0..height {
+        for ((last, &is_feature), out) in above.iter_mut().zip(features.row(y)).zip(rows.row_mut(y))
+        {
+            if is_feature {
+                *last = y as u32;
+            }
+            *out = *last;
+        }
+    }
+    // Upwards: replace by the first feature row below y where that one is nearer.
+    let mut below = above; // reuse the allocation
+    below.fill(NO_FEATURE);
+    for y in (0..height).rev() {
+        for ((next, &is_feature), out) in below.iter_mut().zip(features.row(y)).zip(rows.row_mut(y))
+        {
+            if is_feature {
+                *next = y as u32;
+            }
+            let y = y as u32;
+            let nearer_below = *next != NO_FEATURE && (*out == NO_FEATURE || *next - y < y - *out);
+            if nearer_below {
+                *out = *next;
+            }
+        }
+    }
+}
+
+/// The nearest feature pixel within a bounded distance, from the transform's column pass alone:
+/// what [`DistanceTransform::nearest_at`] reports wherever that lies within the bound, for a
+/// reader that asks at a few thousand pixels of a large mask and only about features nearby
+/// (an edge matcher with a search distance). A query reads `2 radius + 1` entries of one row
+/// instead of the row pass's envelope over every pixel.
+///
+/// Ties: the row pass's envelope keeps, of several parabolas equally low at a pixel, the one of
+/// the leftmost column, and the column pass keeps the feature above; the query breaks ties the
+/// same way (tested against [`DistanceTransform`] on random masks).
+#[derive(Clone, Debug)]
+pub struct NearestWithin {
+    /// Per pixel, the row of the nearest feature in the same column ([`NO_FEATURE`]: none).
+    column_nearest_row: Image<u32>,
+}
+
+impl Default for NearestWithin {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl NearestWithin {
+    /// An empty index, to be filled by [`NearestWithin::compute_into`].
+    pub fn new() -> Self {
+        Self {
+            column_nearest_row: Image::new(0, 0, NO_FEATURE),
+        }
+    }
+
+    /// Indexes `features`, reusing the buffer.
+    ///
+    /// # Panics
+    /// If the mask has `u32::MAX` rows or more (row indices are `u32`).
+    pub fn compute_into(&mut self, features: &Mask) {
+        assert!(
+            features.height() < NO_FEATURE as usize,
+            "mask too tall for the integer row indices"
+        );
+        nearest_feature_rows_by_column(features, &mut self.column_nearest_row);
+    }
+
+    /// (width, height) of the indexed mask.
+    pub fn size(&self) -> (usize, usize) {
+        self.column_nearest_row.size()
+    }
+
+    /// The nearest feature of pixel (x, y) if it lies within `radius` pixels (between pixel
+    /// centres), else `None`: [`DistanceTransform::nearest_at`]'s answer, ties included, when
+    /// that is within `radius`. `None` outside the mask.
+    pub fn nearest_within(&self, x: usize, y: usize, radius: usize) -> Option<(usize, usize)> {
+        let (width, height) = self.size();
+        if x >= width || y >= height {
+            return None;
+        }
+        let rows = self.column_nearest_row.row(y);
+        let first = x.saturating_sub(radius);
+        let last = (x + radius).min(width - 1);
+        let mut best: Option<(u64, usize)> = None;
+        for (fx, &row) in rows[first..=last].iter().enumerate() {
+            if row == NO_FEATURE {
+                continue;
+            }
+            let fx = first + fx;
+            let d2 = squared_distance((x, y), (fx, row as usize));
+            // strictly nearer only: of equals, the leftmost column stays
+            if best.is_none_or(|(b, _)| d2 < b) {
+                best = Some((d2, fx));
+            }
+        }
+        let (d2, fx) = best?;
+        let r = radius as u64;
+        (d2 <= r * r).then(|| (fx, *self.column_nearest_row.at(fx, y) as usize))
     }
 }
 
@@ -393,6 +465,25 @@ mod tests {
                     }
                 }
             }
+        }
+
+        #[test]
+        fn bounded_queries_answer_as_the_transform_ties_included(
+            mask in mask_strategy(), radius in 0usize..6,
+        ) {
+            let dt = distance_transform(&mask);
+            let mut near = NearestWithin::new();
+            near.compute_into(&mask);
+            let r2 = (radius * radius) as u64;
+            for y in 0..mask.height() {
+                for x in 0..mask.width() {
+                    let expected = dt
+                        .nearest_at(x, y)
+                        .filter(|&f| squared_distance((x, y), f) <= r2);
+                    prop_assert_eq!(near.nearest_within(x, y, radius), expected, "at ({}, {})", x, y);
+                }
+            }
+            prop_assert_eq!(near.nearest_within(mask.width(), 0, radius), None);
         }
 
         #[test]
