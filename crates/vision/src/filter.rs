@@ -68,11 +68,9 @@ pub fn correlate_separable(
 /// pass for one output row centred on input row `centre`. Overwrites all of `out`.
 fn correlate_column(src: &GrayF32, kernel: &[f32], centre: usize, out: &mut [f32]) {
     let radius = kernel.len() / 2;
-    out.fill(0.0);
-    for (j, &k) in kernel.iter().enumerate() {
-        let y = clamped_offset(centre, j, radius, src.height());
-        axpy(out, k, src.row(y), 1);
-    }
+    weighted_sum_into(out, kernel, 1, |j| {
+        src.row(clamped_offset(centre, j, radius, src.height()))
+    });
 }
 
 /// Horizontal pass: `out[x] = sum_j kernel[j] src[clamp(step x + j - r)]`. Interior outputs
@@ -89,11 +87,10 @@ fn correlate_row(src: &[f32], kernel: &[f32], step: usize, out: &mut [f32]) {
     let inner_end = inner_end.clamp(inner_start, out.len());
 
     let inner = &mut out[inner_start..inner_end];
-    inner.fill(0.0);
     if !inner.is_empty() {
-        for (j, &k) in kernel.iter().enumerate() {
-            axpy(inner, k, &src[step * inner_start + j - radius..], step);
-        }
+        weighted_sum_into(inner, kernel, step, |j| {
+            &src[step * inner_start + j - radius..]
+        });
     }
     for x in (0..inner_start).chain(inner_end..out.len()) {
         // Same accumulation order as the interior, so both paths agree bit for bit.
@@ -103,17 +100,46 @@ fn correlate_row(src: &[f32], kernel: &[f32], step: usize, out: &mut [f32]) {
     }
 }
 
-/// `acc[i] += k * src[step i]`.
+/// Outputs accumulated per register-sized chunk by [`weighted_sum_into`].
+const LANES: usize = 8;
+
+/// `out[i] = sum_j kernel[j] taps(j)[step i]`, each output accumulated from `0.0` one tap after
+/// another in kernel order: the roundings of zeroing `out` and adding the taps' scaled rows one
+/// by one, so the result is that loop's bit for bit. Chunks of [`LANES`] outputs are summed in
+/// registers (one store per output instead of a load and a store per tap).
 #[inline]
-fn axpy(acc: &mut [f32], k: f32, src: &[f32], step: usize) {
-    if step == 1 {
-        for (a, &v) in acc.iter_mut().zip(src) {
-            *a += k * v;
+fn weighted_sum_into<'a>(
+    out: &mut [f32],
+    kernel: &[f32],
+    step: usize,
+    taps: impl Fn(usize) -> &'a [f32],
+) {
+    let mut chunks = out.chunks_exact_mut(LANES);
+    let mut start = 0;
+    for chunk in &mut chunks {
+        let mut acc = [0.0f32; LANES];
+        for (j, &k) in kernel.iter().enumerate() {
+            let src = taps(j);
+            if step == 1 {
+                let src = &src[start..start + LANES];
+                for (a, &v) in acc.iter_mut().zip(src) {
+                    *a += k * v;
+                }
+            } else {
+                for (i, a) in acc.iter_mut().enumerate() {
+                    *a += k * src[step * (start + i)];
+                }
+            }
         }
-    } else {
-        for (a, &v) in acc.iter_mut().zip(src.iter().step_by(step)) {
-            *a += k * v;
-        }
+        chunk.copy_from_slice(&acc);
+        start += LANES;
+    }
+    for (i, o) in chunks.into_remainder().iter_mut().enumerate() {
+        let x = step * (start + i);
+        *o = kernel
+            .iter()
+            .enumerate()
+            .fold(0.0, |acc, (j, &k)| acc + k * taps(j)[x]);
     }
 }
 
@@ -503,6 +529,25 @@ mod tests {
         })
     }
 
+    /// The separable correlation in f32 with the documented order of accumulation: down the
+    /// column from 0.0 tap by tap, then along the row of column sums from 0.0 tap by tap.
+    fn correlate_in_tap_order(src: &GrayF32, kr: &[f32], kc: &[f32], step: usize) -> GrayF32 {
+        let (w, h) = src.size();
+        let clamp = |v: isize, n: usize| v.clamp(0, n as isize - 1) as usize;
+        let (rr, rc) = ((kr.len() / 2) as isize, (kc.len() / 2) as isize);
+        GrayF32::from_fn(w.div_ceil(step), h.div_ceil(step), |x, y| {
+            let (cx, cy) = ((step * x) as isize, (step * y) as isize);
+            let column_sum = |sx: usize| {
+                kc.iter().enumerate().fold(0.0f32, |acc, (j, &k)| {
+                    acc + k * src.at(sx, clamp(cy + j as isize - rc, h))
+                })
+            };
+            kr.iter().enumerate().fold(0.0f32, |acc, (i, &k)| {
+                acc + k * column_sum(clamp(cx + i as isize - rr, w))
+            })
+        })
+    }
+
     fn random_image(w: usize, h: usize, seed: u64) -> GrayF32 {
         let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
         GrayF32::from_fn(w, h, |_, _| {
@@ -716,6 +761,22 @@ mod tests {
             for (x, y) in points {
                 prop_assert_eq!(on_demand_bits(&img, x, y), image_bits(&g, x, y));
             }
+        }
+
+        #[test]
+        fn correlation_is_the_tap_by_tap_f32_sum_bit_for_bit(
+            w in 1usize..40, h in 1usize..12, seed: u64, step in 1usize..3,
+            kr in prop::collection::vec(-1.0f32..1.0, 0..5),
+            kc in prop::collection::vec(-1.0f32..1.0, 0..5),
+        ) {
+            let odd = |k: &[f32]| -> Vec<f32> { let mut v = k.to_vec(); v.push(0.5); v.extend(k.iter().rev()); v };
+            let (kr, kc) = (odd(&kr), odd(&kc));
+            let img = random_image(w, h, seed);
+            let mut fast = GrayF32::new(0, 0, 0.0);
+            correlate_separable(&img, &kr, &kc, step, &mut fast);
+            let slow = correlate_in_tap_order(&img, &kr, &kc, step);
+            let bits = |g: &GrayF32| g.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&fast), bits(&slow));
         }
 
         #[test]
