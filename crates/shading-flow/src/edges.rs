@@ -76,7 +76,7 @@ impl ObservedEdges {
             let y1 = (bounds[3] + margin).min(h - 1);
             self.origin = [x0, y0];
             let (cw, ch) = ((x1 + 1).saturating_sub(x0), (y1 + 1).saturating_sub(y0));
-            self.crop = GrayF32::from_fn(cw, ch, |x, y| *grey.at(x0 + x, y0 + y));
+            grey.crop_into([x0, y0], [cw, ch], &mut self.crop);
         }
         self.canny.detect_into(&self.crop, &mut self.edges);
         self.nearest.compute_into(self.edges.mask());

@@ -133,6 +133,21 @@ impl<T: Clone> Image<T> {
         self.data.resize(width * height, value);
     }
 
+    /// Writes into `out` (allocation reused) the window of `size` (width, height) pixels whose
+    /// top-left pixel is `origin`, cut to the image: row by row, as slices.
+    pub fn crop_into(&self, origin: [usize; 2], size: [usize; 2], out: &mut Image<T>) {
+        let x0 = origin[0].min(self.width);
+        let y0 = origin[1].min(self.height);
+        let w = size[0].min(self.width - x0);
+        let h = size[1].min(self.height - y0);
+        out.width = w;
+        out.height = h;
+        out.data.clear();
+        for y in y0..y0 + h {
+            out.data.extend_from_slice(&self.row(y)[x0..x0 + w]);
+        }
+    }
+
     /// Makes `self` a copy of `src`, reusing the allocation.
     pub fn copy_from(&mut self, src: &Self) {
         self.width = src.width;
@@ -433,6 +448,19 @@ pub fn depth_reading(depth: &DepthImage, pixel: [f64; 2]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_crop_is_the_window_cut_to_the_image() {
+        let img = Image::from_fn(7, 5, |x, y| 10 * y + x);
+        let mut out = Image::new(2, 2, 0);
+        img.crop_into([2, 1], [3, 2], &mut out);
+        assert_eq!(out.size(), (3, 2));
+        assert_eq!(out.as_slice(), &[12, 13, 14, 22, 23, 24]);
+        img.crop_into([5, 3], [9, 9], &mut out);
+        assert_eq!(out.as_slice(), &[35, 36, 45, 46]);
+        img.crop_into([9, 0], [2, 2], &mut out);
+        assert_eq!(out.size(), (0, 2));
+    }
 
     #[test]
     fn depth_comes_from_the_observed_image() {

@@ -7,9 +7,9 @@
 //! |---|---|---|
 //! | [`image`] | [`Image<T>`] buffers, [`Rect`], bilinear sampling | everyone |
 //! | [`convert`] | sRGB <-> linear, RGB -> grey, RGB <-> HSV | all trackers |
-//! | [`filter`] | Gaussian blur, gradients, pyramids | Canny, flow, shading |
+//! | [`filter`] | Gaussian blur, gradients (also at a point), pyramids | Canny, flow, shading |
 //! | [`canny`] | edge mask with per-pixel edge normals | coarse_to_fine, shading_flow |
-//! | [`distance`] | exact Euclidean distance transform + nearest edge pixel | coarse_to_fine |
+//! | [`distance`] | exact Euclidean distance transform + nearest edge pixel; the nearest within a radius | coarse_to_fine, shading_flow |
 //! | [`flow`] | pyramidal Lucas-Kanade at points, dense over a mask | shading_flow |
 //! | [`histogram`] | HSV histograms, Bhattacharyya distance | cpmc |
 //! | [`components`] | connected components with area, box, centroid | cpmc |
@@ -25,7 +25,8 @@
 //! * whatever runs in parallel (rayon, by rows or by points) gives bit-identical results for
 //!   any thread count;
 //! * `_into` variants and reusable structs ([`canny::Canny`],
-//!   [`distance::DistanceTransform`], [`profile::EdgeSearch`]) keep their buffers across frames.
+//!   [`distance::DistanceTransform`], [`distance::NearestWithin`], [`profile::EdgeSearch`]) keep
+//!   their buffers across frames.
 
 pub mod canny;
 pub mod components;
