@@ -626,11 +626,16 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_central_difference_is_the_separable_correlation_bit_for_bit() {
+    /// Image sizes for the gradient tests: degenerate widths and heights, and odd sizes.
+    fn gradient_test_sizes() -> Vec<(usize, usize)> {
         let mut sizes = vec![(1, 1), (1, 7), (7, 1), (2, 2), (33, 17)];
         sizes.extend((0..4).map(|k| (5 + 11 * k, 3 + 7 * k)));
-        for (i, (w, h)) in sizes.into_iter().enumerate() {
+        sizes
+    }
+
+    #[test]
+    fn the_central_difference_is_the_separable_correlation_bit_for_bit() {
+        for (i, (w, h)) in gradient_test_sizes().into_iter().enumerate() {
             let mut img = random_image(w, h, 40 + i as u64);
             // signed zeros and non-finite values come out as the separable passes make them
             *img.at_mut(0, 0) = -0.0;
@@ -650,9 +655,7 @@ mod tests {
 
     #[test]
     fn the_central_difference_on_demand_is_the_gradient_images_bit_for_bit() {
-        let mut sizes = vec![(1, 1), (1, 7), (7, 1), (2, 2), (33, 17)];
-        sizes.extend((0..4).map(|k| (5 + 11 * k, 3 + 7 * k)));
-        for (i, (w, h)) in sizes.into_iter().enumerate() {
+        for (i, (w, h)) in gradient_test_sizes().into_iter().enumerate() {
             let mut img = random_image(w, h, 80 + i as u64);
             *img.at_mut(0, 0) = -0.0;
             let g = Gradients::compute(&img, GradientOperator::CentralDifference);
@@ -732,9 +735,11 @@ mod tests {
     }
 
     proptest! {
+        /// Within rounding of the f64 definition, and bit for bit the f32 sum in the documented
+        /// order of accumulation.
         #[test]
         fn correlation_matches_direct_definition(
-            w in 1usize..24, h in 1usize..24, seed: u64, step in 1usize..3,
+            w in 1usize..40, h in 1usize..24, seed: u64, step in 1usize..3,
             kr in prop::collection::vec(-1.0f32..1.0, 0..4),
             kc in prop::collection::vec(-1.0f32..1.0, 0..4),
         ) {
@@ -749,6 +754,9 @@ mod tests {
             for (a, b) in fast.as_slice().iter().zip(slow.as_slice()) {
                 prop_assert!((a - b).abs() < 1e-5, "{} vs {}", a, b);
             }
+            let in_order = correlate_in_tap_order(&img, &kr, &kc, step);
+            let bits = |g: &GrayF32| g.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&fast), bits(&in_order));
         }
 
         #[test]
@@ -761,22 +769,6 @@ mod tests {
             for (x, y) in points {
                 prop_assert_eq!(on_demand_bits(&img, x, y), image_bits(&g, x, y));
             }
-        }
-
-        #[test]
-        fn correlation_is_the_tap_by_tap_f32_sum_bit_for_bit(
-            w in 1usize..40, h in 1usize..12, seed: u64, step in 1usize..3,
-            kr in prop::collection::vec(-1.0f32..1.0, 0..5),
-            kc in prop::collection::vec(-1.0f32..1.0, 0..5),
-        ) {
-            let odd = |k: &[f32]| -> Vec<f32> { let mut v = k.to_vec(); v.push(0.5); v.extend(k.iter().rev()); v };
-            let (kr, kc) = (odd(&kr), odd(&kc));
-            let img = random_image(w, h, seed);
-            let mut fast = GrayF32::new(0, 0, 0.0);
-            correlate_separable(&img, &kr, &kc, step, &mut fast);
-            let slow = correlate_in_tap_order(&img, &kr, &kc, step);
-            let bits = |g: &GrayF32| g.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-            prop_assert_eq!(bits(&fast), bits(&slow));
         }
 
         #[test]
