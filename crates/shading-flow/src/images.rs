@@ -3,9 +3,10 @@
 //! noisy, the reading's pitfall), its central-difference gradient and its pyramid for
 //! Lucas-Kanade (level 0 is the intensity itself, not a copy). The gradient is computed where
 //! it is read (`vision::filter::central_difference_bilinear`, bit for bit the gradient images'
-//! interpolation): the cues read it at a few thousand points of the 640 x 480 frame. Canny reads the view's encoded
-//! grey image instead (edge contrast is perceptual: the dark side of a side-lit finger is a
-//! few linear levels above the background but a clear step in the encoded grey).
+//! interpolation): the cues read it at a few thousand points of the 640 x 480 frame. Canny
+//! reads the view's encoded grey image instead (edge contrast is perceptual: the dark side of a
+//! side-lit finger is a few linear levels above the background but a clear step in the encoded
+//! grey).
 
 use track_api::{TrackError, View};
 use vision::GrayF32;

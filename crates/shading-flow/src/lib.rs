@@ -10,9 +10,10 @@
 //! [`contact`] for why not parry3d's query).
 //!
 //! Where this crate departs from the reading (notes-shading-flow.md) it says so in the module
-//! concerned: [`edges`] (pairing with the distance transform's nearest edge pixel), [`shading`] (Gauss-Newton
-//! scaling of the forces, light estimated from the first frame), [`images`] (Canny on the
-//! encoded grey image, everything else in linear intensity), [`params`] (Canny thresholds,
+//! concerned: [`edges`] (pairing with the distance transform's nearest edge pixel),
+//! [`shading`] (Gauss-Newton scaling of the forces, light estimated from the first frame),
+//! [`images`] (Canny on the encoded grey image, everything else in linear intensity),
+//! [`params`] (Canny thresholds,
 //! an 11 x 11 Lucas-Kanade window), [`tracker`] (passes per frame until the forces balance, the
 //! Lucas-Kanade eigenvalue test) and [`edges`] (the normal-line gate and the half-pixel bias).
 //! Three departures are options, off in the paper's variants and on in

@@ -14,8 +14,10 @@
 //! the second runs row-parallel (bit-identical for any thread count). The result is exact, not
 //! a chamfer approximation; distances are measured between pixel centres.
 //!
-//! Ties (several features at the same distance) are broken deterministically but without a
-//! documented preference; any of them is a correct nearest feature.
+//! Ties (several features at the same distance) are broken deterministically: the column pass
+//! keeps the feature above, and the row pass's envelope the one of the leftmost column.
+//! [`NearestWithin`] answers bounded queries from the column pass alone with the same rule
+//! (its test checks it against the transform).
 
 use crate::image::{GrayF32, Image, Mask, par_rows_mut_pair};
 
@@ -351,7 +353,7 @@ impl NearestWithin {
         }
         let rows = self.column_nearest_row.row(y);
         let first = x.saturating_sub(radius);
-        let last = (x + radius).min(width - 1);
+        let last = x.saturating_add(radius).min(width - 1);
         let mut best: Option<(u64, usize)> = None;
         for (fx, &row) in rows[first..=last].iter().enumerate() {
             if row == NO_FEATURE {
@@ -366,7 +368,7 @@ impl NearestWithin {
         }
         let (d2, fx) = best?;
         let r = radius as u64;
-        (d2 <= r * r).then(|| (fx, *self.column_nearest_row.at(fx, y) as usize))
+        (d2 <= r.saturating_mul(r)).then(|| (fx, *self.column_nearest_row.at(fx, y) as usize))
     }
 }
 
@@ -480,7 +482,8 @@ mod tests {
                     let expected = dt
                         .nearest_at(x, y)
                         .filter(|&f| squared_distance((x, y), f) <= r2);
-                    prop_assert_eq!(near.nearest_within(x, y, radius), expected, "at ({}, {})", x, y);
+                    let got = near.nearest_within(x, y, radius);
+                    prop_assert_eq!(got, expected, "at ({}, {})", x, y);
                 }
             }
             prop_assert_eq!(near.nearest_within(mask.width(), 0, radius), None);

@@ -360,9 +360,7 @@ impl Image<f32> {
     /// [0, width - 1] x [0, height - 1] (pixel centres at integer coordinates) or for NaN input.
     #[inline]
     pub fn bilinear(&self, x: f32, y: f32) -> Option<f32> {
-        let cell = BilinearCell::of(self.size(), x, y)?;
-        let (top, bottom) = (self.row(cell.y0), self.row(cell.y1));
-        Some(cell.blend([top[cell.x0], top[cell.x1], bottom[cell.x0], bottom[cell.x1]]))
+        BilinearCell::of(self.size(), x, y).map(|cell| self.blend_cell(&cell))
     }
 
     /// Bilinear interpolation with the position clamped into the image first, i.e. the border
@@ -381,7 +379,12 @@ impl Image<f32> {
     /// Bilinear interpolation for a position already known to lie inside the image.
     #[inline]
     fn interpolate(&self, x: f32, y: f32) -> f32 {
-        let cell = BilinearCell::inside(self.size(), x, y);
+        self.blend_cell(&BilinearCell::inside(self.size(), x, y))
+    }
+
+    /// The bilinear blend of the image's four pixels of `cell`.
+    #[inline]
+    fn blend_cell(&self, cell: &BilinearCell) -> f32 {
         let (top, bottom) = (self.row(cell.y0), self.row(cell.y1));
         cell.blend([top[cell.x0], top[cell.x1], bottom[cell.x0], bottom[cell.x1]])
     }

@@ -9,7 +9,7 @@
 //! | [`convert`] | sRGB <-> linear, RGB -> grey, RGB <-> HSV | all trackers |
 //! | [`filter`] | Gaussian blur, gradients (also at a point), pyramids | Canny, flow, shading |
 //! | [`canny`] | edge mask with per-pixel edge normals | coarse_to_fine, shading_flow |
-//! | [`distance`] | exact Euclidean distance transform + nearest edge pixel; the nearest within a radius | coarse_to_fine, shading_flow |
+//! | [`distance`] | exact distance transform, nearest edge pixel (or within a radius) | edge pairing |
 //! | [`flow`] | pyramidal Lucas-Kanade at points, dense over a mask | shading_flow |
 //! | [`histogram`] | HSV histograms, Bhattacharyya distance | cpmc |
 //! | [`components`] | connected components with area, box, centroid | cpmc |
