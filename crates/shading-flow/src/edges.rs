@@ -96,7 +96,12 @@ impl ObservedEdges {
     /// `normal`: the normal component of the displacement to its edge, if it has one.
     pub fn force(&self, p: [f64; 2], normal: &Vector2<f64>) -> Option<Vector2<f64>> {
         self.normal_offset(p, normal)
-            .map(|dn| normal * normal_residual(dn, self.dead_zone_px))
+            .map(|dn| self.force_of_offset(dn, normal))
+    }
+
+    /// The force of a raw normal offset `dn` along `normal` (the dead zone's residual).
+    fn force_of_offset(&self, dn: f64, normal: &Vector2<f64>) -> Vector2<f64> {
+        normal * normal_residual(dn, self.dead_zone_px)
     }
 
     /// [`Self::force`] through `cache`'s entry `sample` (the sample's index in the pass's
@@ -121,7 +126,7 @@ impl ObservedEdges {
             }
         };
         self.offset_to(near?, p, normal)
-            .map(|dn| normal * normal_residual(dn, self.dead_zone_px))
+            .map(|dn| self.force_of_offset(dn, normal))
     }
 
     /// The raw normal offset (px) from the pixel of `p` to its matched edge pixel, if any.

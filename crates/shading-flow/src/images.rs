@@ -10,7 +10,9 @@
 
 use track_api::{TrackError, View};
 use vision::GrayF32;
-use vision::filter::{GaussianBlur, Pyramid, central_difference_bilinear};
+use vision::filter::{
+    GaussianBlur, Pyramid, bilinear_with_central_difference, central_difference_bilinear,
+};
 
 /// Smoothing of the linear intensity before differentiation (px).
 pub const INTENSITY_SIGMA_PX: f32 = 1.0;
@@ -52,5 +54,13 @@ impl FrameImages {
     pub fn gradient(&self, p: [f64; 2]) -> Option<[f64; 2]> {
         let [gx, gy] = central_difference_bilinear(self.intensity(), p[0] as f32, p[1] as f32)?;
         Some([f64::from(gx), f64::from(gy)])
+    }
+
+    /// [`Self::sample`] and [`Self::gradient`] at the same position, from one interpolation
+    /// cell.
+    pub fn sample_with_gradient(&self, p: [f64; 2]) -> Option<(f64, [f64; 2])> {
+        let (i, [gx, gy]) =
+            bilinear_with_central_difference(self.intensity(), p[0] as f32, p[1] as f32)?;
+        Some((f64::from(i), [f64::from(gx), f64::from(gy)]))
     }
 }

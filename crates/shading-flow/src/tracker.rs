@@ -350,8 +350,10 @@ impl Run {
         let dimmed: Vec<(Vector3<f64>, f64)> = samples
             .iter()
             .map(|(s, n, i)| {
-                let world = poses.world_from_link(LinkId(s.link)) * s.point_in_link;
-                (n * self.segments.light_visibility(&world), *i)
+                (
+                    n * self.segments.light_visibility(&point_world(&poses, s)),
+                    *i,
+                )
             })
             .collect();
         Lambertian::fit(&dimmed).or(Some(fit))
@@ -465,8 +467,7 @@ impl Run {
             .into_iter()
             .filter_map(|s| {
                 let visibility = if shadows {
-                    let world = poses_k.world_from_link(LinkId(s.link)) * s.point_in_link;
-                    self.segments.light_visibility(&world)
+                    self.segments.light_visibility(&point_world(poses_k, s))
                 } else {
                     1.0
                 };
@@ -747,7 +748,7 @@ impl Run {
             if light.cosine(&n) < params.shading.min_cos {
                 continue;
             }
-            let (Some(i), Some(g)) = (next.sample(p), next.gradient(p)) else {
+            let Some((i, g)) = next.sample_with_gradient(p) else {
                 continue;
             };
             let r = s.light.residual(i, &n, s.previous_c, params.shading.alpha);
@@ -807,6 +808,11 @@ fn torque_rank_links(
             )
         })
         .collect()
+}
+
+/// A sample's world point at `poses`.
+fn point_world(poses: &Poses, s: &InteriorSample) -> Point3<f64> {
+    poses.world_from_link(LinkId(s.link)) * s.point_in_link
 }
 
 /// A sample's world normal at `poses`.

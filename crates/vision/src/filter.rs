@@ -202,6 +202,14 @@ pub enum GradientOperator {
 /// Derivative kernel (correlation form) shared by both operators.
 const CENTRAL_DIFFERENCE: [f32; 3] = [-0.5, 0.0, 0.5];
 
+/// The central difference of three consecutive samples as [`correlate_separable`] accumulates
+/// it, from `0.0` tap by tap: the one expression every central-difference path evaluates.
+#[inline]
+fn central_tap(p: f32, q: f32, r: f32) -> f32 {
+    let [a, b, c] = CENTRAL_DIFFERENCE;
+    ((0.0 + a * p) + b * q) + c * r
+}
+
 impl GradientOperator {
     /// The smoothing kernel applied across the derivative axis.
     fn cross_kernel(self) -> &'static [f32] {
@@ -261,8 +269,7 @@ impl Gradients {
     /// vectorises them.
     fn central_difference_into(&mut self, src: &GrayF32) {
         let (width, height) = src.size();
-        let [a, b, c] = CENTRAL_DIFFERENCE;
-        let tap = move |p: f32, q: f32, r: f32| ((0.0 + a * p) + b * q) + c * r;
+        let tap = central_tap;
         self.gx.resize(width, height, 0.0); // every pixel is written
         self.gx.par_rows_mut(|y, out| {
             let row = src.row(y);
@@ -358,17 +365,15 @@ impl Gradients {
 #[inline]
 pub fn central_difference_at(src: &GrayF32, x: usize, y: usize) -> [f32; 2] {
     let (width, height) = src.size();
-    let [a, b, c] = CENTRAL_DIFFERENCE;
-    let tap = move |p: f32, q: f32, r: f32| ((0.0 + a * p) + b * q) + c * r;
     let row = src.row(y);
-    let gx = tap(
+    let gx = central_tap(
         row[x.saturating_sub(1)],
         row[x],
         row[(x + 1).min(width - 1)],
     );
     let up = src.row(y.saturating_sub(1))[x];
     let down = src.row((y + 1).min(height - 1))[x];
-    [gx, 0.0 + 1.0 * tap(up, row[x], down)]
+    [gx, 0.0 + 1.0 * central_tap(up, row[x], down)]
 }
 
 /// The central-difference gradient of `src` bilinearly interpolated at (x, y), computed from
@@ -378,14 +383,27 @@ pub fn central_difference_at(src: &GrayF32, x: usize, y: usize) -> [f32; 2] {
 /// is cheaper than the two gradient images and reads only the image's own cache lines.
 #[inline]
 pub fn central_difference_bilinear(src: &GrayF32, x: f32, y: f32) -> Option<[f32; 2]> {
+    BilinearCell::of(src.size(), x, y).map(|cell| gradient_in_cell(src, &cell))
+}
+
+/// `src.bilinear(x, y)` and [`central_difference_bilinear`] together, bit for bit both, from
+/// one cell: for a reader that needs the intensity and its gradient at the same point.
+#[inline]
+pub fn bilinear_with_central_difference(src: &GrayF32, x: f32, y: f32) -> Option<(f32, [f32; 2])> {
     let cell = BilinearCell::of(src.size(), x, y)?;
+    Some((src.blend_cell(&cell), gradient_in_cell(src, &cell)))
+}
+
+/// The central-difference gradient of `src` interpolated in `cell`.
+#[inline]
+fn gradient_in_cell(src: &GrayF32, cell: &BilinearCell) -> [f32; 2] {
     let corners = [
         central_difference_at(src, cell.x0, cell.y0),
         central_difference_at(src, cell.x1, cell.y0),
         central_difference_at(src, cell.x0, cell.y1),
         central_difference_at(src, cell.x1, cell.y1),
     ];
-    Some([0, 1].map(|axis| cell.blend(corners.map(|g| g[axis]))))
+    [0, 1].map(|axis| cell.blend(corners.map(|g| g[axis])))
 }
 
 /// Binomial approximation of a Gaussian (sigma about 1 px) used before decimation.
@@ -768,6 +786,11 @@ mod tests {
             let g = Gradients::compute(&img, GradientOperator::CentralDifference);
             for (x, y) in points {
                 prop_assert_eq!(on_demand_bits(&img, x, y), image_bits(&g, x, y));
+                let both = bilinear_with_central_difference(&img, x, y)
+                    .map(|(i, [gx, gy])| [i.to_bits(), gx.to_bits(), gy.to_bits()]);
+                let apart = img.bilinear(x, y).zip(central_difference_bilinear(&img, x, y))
+                    .map(|(i, [gx, gy])| [i.to_bits(), gx.to_bits(), gy.to_bits()]);
+                prop_assert_eq!(both, apart);
             }
         }
 

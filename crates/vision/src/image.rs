@@ -384,7 +384,7 @@ impl Image<f32> {
 
     /// The bilinear blend of the image's four pixels of `cell`.
     #[inline]
-    fn blend_cell(&self, cell: &BilinearCell) -> f32 {
+    pub(crate) fn blend_cell(&self, cell: &BilinearCell) -> f32 {
         let (top, bottom) = (self.row(cell.y0), self.row(cell.y1));
         cell.blend([top[cell.x0], top[cell.x1], bottom[cell.x0], bottom[cell.x1]])
     }
